@@ -1,0 +1,59 @@
+cmake_minimum_required(VERSION 3.25)
+project(anemone VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "Real-time fiber animation in a field of key-framed singularities (Aliaga & Larboulette 2009)")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(ANEMONE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(ANEMONE_BUILD_APPS "Build the anemone command-line program" ON)
+option(ANEMONE_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(ANEMONE_BUILD_EXAMPLES "Build the examples" ON)
+option(ANEMONE_NATIVE "Compile for the build machine's instruction set (-march=native)" OFF)
+option(ANEMONE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+include(GNUInstallDirs)
+include(cmake/warnings.cmake)
+
+find_package(glm CONFIG REQUIRED)
+find_package(TBB 2021 CONFIG REQUIRED)
+find_package(tomlplusplus CONFIG REQUIRED)
+find_package(fmt 9 CONFIG REQUIRED)
+
+add_subdirectory(src)
+if(ANEMONE_BUILD_APPS)
+  find_package(CLI11 2.1 CONFIG REQUIRED)
+  add_subdirectory(apps)
+endif()
+if(ANEMONE_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(ANEMONE_BUILD_BENCH)
+  find_package(benchmark 1.7 CONFIG REQUIRED)
+  add_subdirectory(bench)
+endif()
+if(ANEMONE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest 1.12 CONFIG REQUIRED)
+  add_subdirectory(tests)
+endif()
+
+# Package config so that find_package(anemone CONFIG) works from an installed prefix.
+include(CMakePackageConfigHelpers)
+install(DIRECTORY include/anemone DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT anemoneTargets NAMESPACE anemone:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/anemone)
+configure_package_config_file(cmake/anemoneConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/anemoneConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/anemone)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/anemoneConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/anemoneConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/anemoneConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/anemone)

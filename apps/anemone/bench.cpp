@@ -1,0 +1,81 @@
+// anemone bench [SCENE]: node-steps per second of the solver.
+#include <anemone/builders.hpp>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <thread>
+
+#include "common.hpp"
+
+namespace anemone::cli {
+
+void addBenchCommand(CLI::App& app) {
+    auto* cmd = app.add_subcommand(
+        "bench", "Measure solver speed in node-steps per second (median, min, max over repetitions). "
+                 "Default scene: the paper's 14,760 nodes (36 x 41 fibers of 10 nodes) under a "
+                 "current and two fish carrying a Source and a Hole");
+    struct Options {
+        std::string scene;
+        int repetitions = 5, threads = 0;
+        double seconds = 0.5;
+        bool allowUnknownKeys = false;
+    };
+    auto options = std::make_shared<Options>();
+    cmd->add_option("scene", options->scene, "Scene file (.toml); default: the built-in paper scene");
+    cmd->add_option("--repetitions,-r", options->repetitions, "Timed repetitions")
+        ->check(CLI::Range(1, 1000))->capture_default_str();
+    cmd->add_option("--seconds", options->seconds, "Target duration of one repetition, s")
+        ->check(CLI::Range(0.001, 600.0))->capture_default_str();
+    cmd->add_option("--threads,-j", options->threads, "Worker threads (0 = all cores)")
+        ->check(CLI::Range(0, 1024));
+    cmd->add_flag("--allow-unknown-keys", options->allowUnknownKeys,
+                  "Report unknown keys as warnings only, instead of failing");
+    cmd->callback([options] {
+        WorldDesc desc;
+        std::string name = "built-in paper scene";
+        if (!options->scene.empty()) {
+            auto scene = loadSceneOrReport(options->scene, options->allowUnknownKeys);
+            if (!scene) {
+                exitCode() = kExitBadInput;
+                return;
+            }
+            desc = std::move(scene->world);
+            name = options->scene;
+        } else {
+            desc = builders::paperBenchmark();
+        }
+        desc.settings.solver.threads = options->threads;
+        World world(desc);
+        const double dt = world.settings().solver.timeStep;
+        using Clock = std::chrono::steady_clock;
+        // Warm up, and size a repetition to about --seconds.
+        auto start = Clock::now();
+        int calibrationSteps = 0;
+        while (std::chrono::duration<double>(Clock::now() - start).count() < 0.1 || calibrationSteps < 3) {
+            world.step(dt);
+            ++calibrationSteps;
+        }
+        const double perStep = std::chrono::duration<double>(Clock::now() - start).count() / calibrationSteps;
+        const int steps = std::max(1, static_cast<int>(options->seconds / perStep));
+        std::vector<double> rates;
+        for (int r = 0; r < options->repetitions; ++r) {
+            start = Clock::now();
+            for (int s = 0; s < steps; ++s) world.step(dt);
+            const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+            rates.push_back(double(steps) * double(world.totalNodeCount()) / seconds);
+        }
+        std::sort(rates.begin(), rates.end());
+        const double median = rates.size() % 2 ? rates[rates.size() / 2]
+                                               : 0.5 * (rates[rates.size() / 2 - 1] + rates[rates.size() / 2]);
+        const int threads = options->threads > 0 ? options->threads
+                                                 : static_cast<int>(std::thread::hardware_concurrency());
+        fmt::print("{:.4g} node-steps/s (median of {}; min {:.4g}, max {:.4g}; {} threads; {}: {} nodes, "
+                   "{} singularities, {} steps per repetition)\n",
+                   median, rates.size(), rates.front(), rates.back(), threads, name,
+                   world.totalNodeCount(), world.field().singularities.size(), steps);
+    });
+}
+
+}  // namespace anemone::cli

@@ -1,0 +1,39 @@
+// anemone check SCENE: validate a scene and print one summary line.
+#include <fmt/format.h>
+
+#include <array>
+
+#include "common.hpp"
+
+namespace anemone::cli {
+
+void addCheckCommand(CLI::App& app) {
+    auto* cmd = app.add_subcommand("check", "Validate a scene file: print a one-line summary and "
+                                            "exit 0, or print diagnostics and exit 2");
+    struct Options {
+        std::string scene;
+        bool allowUnknownKeys = false;
+    };
+    auto options = std::make_shared<Options>();
+    cmd->add_option("scene", options->scene, "Scene file (.toml)")->required();
+    cmd->add_flag("--allow-unknown-keys", options->allowUnknownKeys,
+                  "Report unknown keys as warnings only, instead of failing");
+    cmd->callback([options] {
+        const auto scene = loadSceneOrReport(options->scene, options->allowUnknownKeys);
+        if (!scene) {
+            exitCode() = kExitBadInput;
+            return;
+        }
+        std::size_t nodes = 0;
+        for (const FiberDesc& f : scene->world.fibers) nodes += f.restNodes.size();
+        std::array<int, 4> kinds{};
+        for (const Singularity& s : scene->world.field.singularities) ++kinds[static_cast<int>(s.kind)];
+        fmt::print("{}: ok: {} fibers, {} nodes, {} singularities ({} sources, {} holes, {} whirlwinds, "
+                   "{} directional), {} carriers, duration {:g} s\n",
+                   options->scene, scene->world.fibers.size(), nodes,
+                   scene->world.field.singularities.size(), kinds[0], kinds[1], kinds[2], kinds[3],
+                   scene->world.field.carriers.size(), scene->duration);
+    });
+}
+
+}  // namespace anemone::cli

@@ -1,0 +1,50 @@
+// What the subcommands of the `anemone` program share.
+#pragma once
+
+#include <anemone/scene.hpp>
+
+#include <CLI/CLI.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <string>
+
+namespace anemone::cli {
+
+/// Exit codes: 0 success, 1 internal failure, 2 bad input (scene, arguments, data).
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitBadInput = 2;
+
+/// The exit code a subcommand's callback leaves for main() to return.
+int& exitCode();
+
+/// Loads a scene, printing every diagnostic to stderr. Unknown keys fail unless allowed.
+[[nodiscard]] std::optional<Scene> loadSceneOrReport(const std::string& path, bool allowUnknownKeys);
+
+/// A file written in full or not at all: data goes to a temporary file beside the target, which
+/// replaces the target only on commit(). Nothing already on disk is lost or half-written.
+class AtomicOutputFile {
+public:
+    explicit AtomicOutputFile(std::filesystem::path target);
+    ~AtomicOutputFile();
+    AtomicOutputFile(const AtomicOutputFile&) = delete;
+    AtomicOutputFile& operator=(const AtomicOutputFile&) = delete;
+    [[nodiscard]] bool isOpen() const { return stream_.is_open(); }
+    [[nodiscard]] std::ofstream& stream() { return stream_; }
+    /// Flushes and renames onto the target; false (with the reason) on failure.
+    bool commit(std::string& error);
+
+private:
+    std::filesystem::path target_, temporary_;
+    std::ofstream stream_;
+    bool committed_ = false;
+};
+
+void addCheckCommand(CLI::App& app);
+void addFieldCommand(CLI::App& app);
+void addSimulateCommand(CLI::App& app);
+void addBenchCommand(CLI::App& app);
+
+}  // namespace anemone::cli

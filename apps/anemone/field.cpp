@@ -1,0 +1,78 @@
+// anemone field SCENE [--time T]: velocities at points read from standard input.
+#include <fmt/format.h>
+
+#include <charconv>
+#include <iostream>
+
+#include "common.hpp"
+
+namespace anemone::cli {
+namespace {
+
+// Parses "x y z" (spaces or tabs); false when the line is not exactly three numbers.
+bool parsePoint(const std::string& line, Vec3& out) {
+    const char* p = line.data();
+    const char* end = p + line.size();
+    for (int k = 0; k < 3; ++k) {
+        while (p < end && (*p == ' ' || *p == '\t' || *p == ',')) ++p;
+        double v = 0.0;
+        const auto [next, ec] = std::from_chars(p, end, v);
+        if (ec != std::errc() || next == p) return false;
+        out[k] = v;
+        p = next;
+    }
+    while (p < end && (*p == ' ' || *p == '\t' || *p == '\r')) ++p;
+    return p == end;
+}
+
+}  // namespace
+
+void addFieldCommand(CLI::App& app) {
+    auto* cmd = app.add_subcommand(
+        "field", "Read points 'x y z' (m), one per line, from standard input and print the fluid "
+                 "velocity 'vx vy vz' (m/s) at each, with 17 significant digits");
+    struct Options {
+        std::string scene;
+        double time = 0.0;
+        bool allowUnknownKeys = false;
+    };
+    auto options = std::make_shared<Options>();
+    cmd->add_option("scene", options->scene, "Scene file (.toml)")->required();
+    cmd->add_option("--time,-t", options->time, "Time at which to evaluate the field, s")
+        ->capture_default_str();
+    cmd->add_flag("--allow-unknown-keys", options->allowUnknownKeys,
+                  "Report unknown keys as warnings only, instead of failing");
+    cmd->callback([options] {
+        const auto scene = loadSceneOrReport(options->scene, options->allowUnknownKeys);
+        if (!scene) {
+            exitCode() = kExitBadInput;
+            return;
+        }
+        const FieldSnapshot snapshot = scene->world.field.snapshot(options->time);
+        std::string line;
+        std::string out;
+        std::size_t lineNumber = 0;
+        while (std::getline(std::cin, line)) {
+            ++lineNumber;
+            const auto first = line.find_first_not_of(" \t\r");
+            if (first == std::string::npos || line[first] == '#') continue;  // blank or comment
+            Vec3 p;
+            if (!parsePoint(line, p)) {
+                std::cout << out << std::flush;
+                std::cerr << fmt::format("<stdin>:{}: error: expected three numbers 'x y z', got '{}'\n",
+                                         lineNumber, line);
+                exitCode() = kExitBadInput;
+                return;
+            }
+            const Vec3 v = sampleVelocity(snapshot, p);
+            out += fmt::format("{:.17g} {:.17g} {:.17g}\n", v.x, v.y, v.z);
+            if (out.size() > (1u << 16)) {
+                std::cout << out;
+                out.clear();
+            }
+        }
+        std::cout << out << std::flush;
+    });
+}
+
+}  // namespace anemone::cli

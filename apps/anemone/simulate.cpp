@@ -1,0 +1,171 @@
+// anemone simulate SCENE --out FILE: run a scene and write node positions (CSV or binary; the
+// binary layout is in docs/simulate-format.md).
+#include <fmt/format.h>
+#include <glm/geometric.hpp>
+
+#include <bit>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <thread>
+
+#include "common.hpp"
+
+namespace anemone::cli {
+namespace {
+
+static_assert(std::endian::native == std::endian::little, "the binary output is little-endian");
+
+template <class T>
+void writeRaw(std::ofstream& out, const T& value) {
+    out.write(reinterpret_cast<const char*>(&value), sizeof(T));
+}
+
+struct FrameWriter {
+    bool csv = true;
+    std::vector<Vec3> buffer;
+
+    void header(std::ofstream& out, const World& world, std::uint32_t frames, double dt) {
+        if (csv) {
+            out << "step,time,fiber,node,x,y,z\n";
+            return;
+        }
+        out.write("ANEMSIM", 8);  // 7 characters and the terminating zero
+        writeRaw(out, std::uint32_t{1});
+        writeRaw(out, static_cast<std::uint32_t>(world.fiberCount()));
+        writeRaw(out, static_cast<std::uint64_t>(world.totalNodeCount()));
+        writeRaw(out, frames);
+        writeRaw(out, std::uint32_t{0});
+        writeRaw(out, dt);
+        for (FiberId f = 0; f < world.fiberCount(); ++f) {
+            writeRaw(out, static_cast<std::uint32_t>(world.nodeCount(f)));
+        }
+    }
+
+    void frame(std::ofstream& out, const World& world, std::uint64_t step) {
+        if (!csv) {
+            writeRaw(out, step);
+            writeRaw(out, world.time());
+        }
+        std::string text;
+        for (FiberId f = 0; f < world.fiberCount(); ++f) {
+            buffer.resize(static_cast<std::size_t>(world.nodeCount(f)));
+            world.copyNodePositions(f, buffer);
+            for (std::size_t i = 0; i < buffer.size(); ++i) {
+                const Vec3 p = buffer[i];
+                if (csv) {
+                    text += fmt::format("{},{:.17g},{},{},{:.17g},{:.17g},{:.17g}\n", step,
+                                        world.time(), f, i, p.x, p.y, p.z);
+                } else {
+                    writeRaw(out, p.x);
+                    writeRaw(out, p.y);
+                    writeRaw(out, p.z);
+                }
+            }
+            if (text.size() > (1u << 20)) {
+                out << text;
+                text.clear();
+            }
+        }
+        out << text;
+    }
+};
+
+}  // namespace
+
+void addSimulateCommand(CLI::App& app) {
+    auto* cmd = app.add_subcommand("simulate", "Run a scene and write node positions: CSV "
+                                               "(step,time,fiber,node,x,y,z) when --out ends in .csv, "
+                                               "the compact binary of docs/simulate-format.md otherwise");
+    struct Options {
+        std::string scene, out;
+        long long steps = -1;
+        double duration = -1.0, dt = 0.0;
+        int threads = 0;
+        long long every = 1;
+        bool allowUnknownKeys = false;
+    };
+    auto options = std::make_shared<Options>();
+    cmd->add_option("scene", options->scene, "Scene file (.toml)")->required();
+    auto* steps = cmd->add_option("--steps,-n", options->steps, "Number of solver steps")
+                      ->check(CLI::Range(0LL, 1LL << 40));
+    cmd->add_option("--duration,-d", options->duration,
+                    "Simulated time, s (default: the scene's duration)")
+        ->check(CLI::Range(0.0, 1e9))
+        ->excludes(steps);
+    cmd->add_option("--dt", options->dt, "Solver time step, s (default: the scene's, 0.05)")
+        ->check(CLI::Range(1e-9, 10.0));
+    cmd->add_option("--threads,-j", options->threads, "Worker threads (0 = all cores)")
+        ->check(CLI::Range(0, 1024));
+    cmd->add_option("--every", options->every, "Write every K-th step (the first and the last always)")
+        ->check(CLI::Range(1LL, 1LL << 40));
+    cmd->add_option("--out,-o", options->out, "Output file: .csv, or anything else for binary")->required();
+    cmd->add_flag("--allow-unknown-keys", options->allowUnknownKeys,
+                  "Report unknown keys as warnings only, instead of failing");
+    cmd->callback([options] {
+        auto scene = loadSceneOrReport(options->scene, options->allowUnknownKeys);
+        if (!scene) {
+            exitCode() = kExitBadInput;
+            return;
+        }
+        if (options->dt > 0.0) scene->world.settings.solver.timeStep = options->dt;
+        scene->world.settings.solver.threads = options->threads;
+        const double dt = scene->world.settings.solver.timeStep;
+        const double duration = options->duration >= 0.0 ? options->duration : scene->duration;
+        const auto stepCount = static_cast<std::uint64_t>(
+            options->steps >= 0 ? options->steps : std::llround(duration / dt));
+
+        AtomicOutputFile file(options->out);
+        if (!file.isOpen()) {
+            std::cerr << fmt::format("{}: error: cannot create the output file (does its folder exist?)\n",
+                                     options->out);
+            exitCode() = kExitBadInput;
+            return;
+        }
+        World world(scene->world);
+        FrameWriter writer;
+        writer.csv = options->out.size() >= 4 && options->out.substr(options->out.size() - 4) == ".csv";
+        const auto every = static_cast<std::uint64_t>(options->every);
+        const auto frames = static_cast<std::uint32_t>(stepCount / every + 1 + (stepCount % every != 0));
+        writer.header(file.stream(), world, frames, dt);
+        writer.frame(file.stream(), world, 0);
+
+        double worstLength = 0.0, worstRoot = 0.0, solverSeconds = 0.0;
+        FiberId worstRootFiber = 0;
+        std::uint64_t worstRootStep = 0;
+        for (std::uint64_t step = 1; step <= stepCount; ++step) {
+            const auto start = std::chrono::steady_clock::now();
+            world.step(dt);
+            solverSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            worstLength = std::max(worstLength, world.maxSegmentLengthError());
+            for (FiberId f = 0; f < world.fiberCount(); ++f) {
+                const double force = glm::length(world.rootForce(f));
+                if (force > worstRoot) {
+                    worstRoot = force;
+                    worstRootFiber = f;
+                    worstRootStep = step;
+                }
+            }
+            if (step % every == 0 || step == stepCount) writer.frame(file.stream(), world, step);
+        }
+        std::string error;
+        if (!file.commit(error)) {
+            std::cerr << fmt::format("{}: error: cannot write the output: {}\n", options->out, error);
+            exitCode() = kExitFailure;
+            return;
+        }
+        const double nodeSteps = double(stepCount) * double(world.totalNodeCount());
+        fmt::print("simulated {} steps of {:g} s ({:g} s), {} fibers, {} nodes: {:.3g} node-steps/s "
+                   "({} threads)\n",
+                   stepCount, dt, world.time(), world.fiberCount(), world.totalNodeCount(),
+                   solverSeconds > 0.0 ? nodeSteps / solverSeconds : 0.0,
+                   options->threads > 0 ? options->threads : int(std::thread::hardware_concurrency()));
+        fmt::print("largest segment-length error {:.3g} (relative); largest root force {:.6g} N "
+                   "(fiber {}, step {})\n",
+                   worstLength, worstRoot, worstRootFiber, worstRootStep);
+        fmt::print("wrote {} ({} frames)\n", options->out, frames);
+    });
+}
+
+}  // namespace anemone::cli

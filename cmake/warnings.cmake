@@ -1,0 +1,17 @@
+# Our own targets build with warnings as errors; third-party headers are included as SYSTEM.
+function(anemone_strict_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
+    -Wno-sign-conversion -Werror)
+endfunction()
+
+# Flags every target of ours shares: instruction set and sanitizers.
+add_library(anemone_build_flags INTERFACE)
+if(ANEMONE_NATIVE)
+  target_compile_options(anemone_build_flags INTERFACE -march=native)
+endif()
+if(ANEMONE_SANITIZE)
+  target_compile_options(anemone_build_flags INTERFACE -fsanitize=address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(anemone_build_flags INTERFACE -fsanitize=address,undefined)
+endif()
+install(TARGETS anemone_build_flags EXPORT anemoneTargets)

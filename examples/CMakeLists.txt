@@ -1,0 +1,3 @@
+add_executable(hello_anemone hello_anemone.cpp)
+target_link_libraries(hello_anemone PRIVATE anemone::anemone)
+anemone_strict_warnings(hello_anemone)

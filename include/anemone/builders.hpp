@@ -1,0 +1,25 @@
+// Scene builders shared by the CLI's bench, the Google Benchmark programs, tests and examples.
+#pragma once
+
+#include <anemone/world.hpp>
+
+namespace anemone::builders {
+
+/// A grid of nx x ny straight vertical fibers centred on `center`, all with the same profile.
+struct FiberGrid {
+    int countX = 10, countY = 10;
+    double spacingX = 1.0, spacingY = 1.0;  ///< m
+    Vec3 center{0, 0, 0};
+    int nodeCount = 10;
+    double segmentLength = 0.1;             ///< m
+    std::vector<double> radii;              ///< one per node, m
+    double stiffness = 1.0, exponent = 2.0;
+};
+void addFiberGrid(WorldDesc& desc, const FiberGrid& grid);
+
+/// The benchmark of the paper's performance scene: 36 x 41 straight fibers of 10 nodes
+/// (14,760 nodes), a current with a wave, and two fish swimming loops over them, one carrying a
+/// Source, one a Hole.
+[[nodiscard]] WorldDesc paperBenchmark();
+
+}  // namespace anemone::builders

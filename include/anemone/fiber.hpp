@@ -1,0 +1,40 @@
+// Fibers: articulated skeletons (paper section 3 and 4). A fiber is a chain of nodes N_0 (the root,
+// fixed) ... N_top with a radius per node; its segment lengths never change.
+#pragma once
+
+#include <anemone/track.hpp>
+
+#include <string>
+#include <vector>
+
+namespace anemone {
+
+/// The description of one fiber, in its rest shape. Node 0 is the root.
+struct FiberDesc {
+    /// Rest positions of the nodes, m, root first, at least 2. Consecutive nodes must differ: the
+    /// distances are the segment lengths L_i. A curved rest shape is allowed (SPEC 3.15).
+    std::vector<Vec3> restNodes;
+    /// Radius r_i at each node, m, > 0 (one per node).
+    std::vector<double> radii;
+    /// Material stiffness K in k_i = r_i^n K (eq. 11). Unit N/m^(n+1), so that k_i L_i is a force.
+    double stiffness = 1.0;
+    /// Exponent n of eq. 11: larger n bends more locally (figure 10).
+    double exponent = 2.0;
+};
+
+/// Radius profiles along a fiber of `nodeCount` nodes, root first.
+/// Geometric: r_i = base * ratio^i (the paper's figure 12 uses base 4, ratio 0.94).
+[[nodiscard]] std::vector<double> geometricRadii(int nodeCount, double base, double ratio);
+/// Linear from base (root) to tip.
+[[nodiscard]] std::vector<double> linearRadii(int nodeCount, double base, double tip);
+
+/// A straight fiber from `root` along `direction` (normalised), `nodeCount` nodes spaced
+/// `segmentLength`.
+[[nodiscard]] std::vector<Vec3> straightNodes(Vec3 root, Vec3 direction, int nodeCount,
+                                              double segmentLength);
+
+/// Empty string when the description is usable, else what is wrong with it (for API users; the
+/// scene loader gives file positions for the same rules).
+[[nodiscard]] std::string validate(const FiberDesc& fiber);
+
+}  // namespace anemone

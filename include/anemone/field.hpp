@@ -1,0 +1,152 @@
+// The fluid: a continuous velocity field V(p, t), the sum of Sources, Holes, Whirlwinds and
+// Directional fields (paper section 2, eq. 1-5). Singularities are key-framed, may ride on a
+// carrier (a fish), and may be driven by the host every frame.
+//
+// Conventions: SI units, z is up, a local singularity's intensity Phi is in m^3/s (the field is
+// about Phi/d^2 far away) and Phi_max in m/s (the speed at the centre).
+#pragma once
+
+#include <anemone/track.hpp>
+
+#include <glm/vec3.hpp>
+
+#include <span>
+#include <string>
+#include <vector>
+
+namespace anemone {
+
+enum class SingularityKind {
+    Source,       ///< eq. 2: radial, away from the centre for Phi > 0
+    Hole,         ///< eq. 3: the negated Source
+    Whirlwind,    ///< eq. 4: around the axis R
+    Directional,  ///< eq. 5: a global current Phi(p, t) * v
+};
+
+/// One travelling wave added to a Directional intensity:
+/// amplitude * cos(k . p - omega t + phase), k = 2 pi / wavelength * direction, omega = 2 pi / period.
+struct Wave {
+    double amplitude = 0.0;      ///< m/s
+    double wavelength = 0.0;     ///< m; 0 = the same at every point
+    double period = 0.0;         ///< s; 0 = still in time
+    Vec3 direction{1, 0, 0};     ///< direction of travel (normalised when used)
+    double phase = 0.0;          ///< rad
+};
+
+/// The Directional intensity grows with altitude: Phi is multiplied by
+/// max(0, 1 + gain * (z - reference)).
+struct AltitudeGrowth {
+    double reference = 0.0;  ///< m
+    double gain = 0.0;       ///< 1/m; 0 = no growth
+};
+
+/// The Directional direction is turned about `axis` by amplitude * sin(2 pi t / period + phase).
+struct DirectionSway {
+    Vec3 axis{0, 0, 1};
+    double amplitude = 0.0;  ///< rad
+    double period = 0.0;     ///< s; 0 = no sway
+    double phase = 0.0;      ///< rad
+};
+
+struct Singularity {
+    SingularityKind kind = SingularityKind::Source;
+    std::string name;
+    /// Centre C, m. In the carrier's frame (x forward, z up) when `carrier` >= 0, else in the world.
+    Track<Vec3> center{Vec3{0, 0, 0}};
+    /// Nominal intensity. Local kinds: m^3/s; Directional: m/s. Negative Phi reverses the field
+    /// (a Source keyed through zero becomes a Hole, figure 15).
+    Track<double> phi{1.0};
+    /// Maximum intensity (speed at the centre), m/s, > 0. Local kinds only.
+    Track<double> phiMax{1.0};
+    /// Whirlwind axis R, or the Directional unit direction v (normalised when used).
+    Track<Vec3> axis{Vec3{0, 0, 1}};
+    int carrier = -1;  ///< index into FlowField::carriers, or -1
+
+    // Directional only.
+    std::vector<Wave> waves;
+    AltitudeGrowth altitude;
+    DirectionSway sway;
+};
+
+/// Something that moves along a key-framed path and carries singularities: a fish. Its frame has
+/// x along its velocity (forward), z as close to `up` as possible.
+struct Carrier {
+    std::string name;
+    Track<Vec3> path{Vec3{0, 0, 0}};  ///< m
+    Vec3 up{0, 0, 1};
+};
+
+/// A carrier's pose at one time.
+struct CarrierPose {
+    Vec3 position{0, 0, 0};
+    Vec3 forward{1, 0, 0};
+    Vec3 left{0, 1, 0};
+    Vec3 up{0, 0, 1};
+    [[nodiscard]] Vec3 toWorld(Vec3 local) const {
+        return position + local.x * forward + local.y * left + local.z * up;
+    }
+};
+
+// The field equations, one function each, for points in the world. All are finite everywhere:
+// at a centre and on a Whirlwind's axis the direction is undefined and the velocity is zero.
+// With |Phi| in the denominator (SPEC 3.8) a negative Phi gives exactly the reversed field.
+
+/// eq. 2: Phi / (|Phi|/Phi_max + d^2) * Cp/|Cp|.
+[[nodiscard]] Vec3 sourceVelocity(Vec3 point, Vec3 center, double phi, double phiMax);
+/// eq. 3: -sourceVelocity.
+[[nodiscard]] Vec3 holeVelocity(Vec3 point, Vec3 center, double phi, double phiMax);
+/// eq. 4: Phi / (|Phi|/Phi_max + d^2) * (Cp x R)/|Cp x R|, d the distance to the centre. Phi > 0
+/// turns clockwise seen from the tip of R (the paper's "+" sign; R x Cp would be counter-clockwise).
+[[nodiscard]] Vec3 whirlwindVelocity(Vec3 point, Vec3 center, Vec3 axis, double phi,
+                                     double phiMax);
+
+/// Every singularity evaluated at one time, flattened for sampling many points: what a solver
+/// step reads. Built once per step by FlowField::snapshot.
+struct FieldSnapshot {
+    double time = 0.0;
+    // Sources and Holes, merged: a Hole is stored with its Phi negated (eq. 3). (nradial x 1)
+    std::vector<double> radialX, radialY, radialZ, radialPhi, radialCore;  // core = |Phi|/Phi_max
+    // Whirlwinds. (nwhirl x 1), axis normalised.
+    std::vector<double> whirlX, whirlY, whirlZ, whirlAxisX, whirlAxisY, whirlAxisZ, whirlPhi,
+        whirlCore;
+    // Directional fields: direction already swayed, waves flattened. (ndir x 1)
+    struct Directional {
+        Vec3 direction{1, 0, 0};
+        double phi = 0.0;
+        double altitudeReference = 0.0, altitudeGain = 0.0;
+        std::size_t firstWave = 0, waveCount = 0;
+    };
+    std::vector<Directional> directional;
+    struct FlatWave {
+        Vec3 wavevector{0, 0, 0};  ///< rad/m
+        double amplitude = 0.0, angularFrequency = 0.0, phase = 0.0;
+    };
+    std::vector<FlatWave> waves;
+
+    [[nodiscard]] bool empty() const { return radialX.empty() && whirlX.empty() && directional.empty(); }
+};
+
+/// V(p) from a snapshot (eq. 1). The scalar reference; solvers use the lane kernel, which computes
+/// the same terms.
+[[nodiscard]] Vec3 sampleVelocity(const FieldSnapshot& snapshot, Vec3 point);
+
+/// The field: singularities and the carriers they ride on.
+class FlowField {
+public:
+    std::vector<Singularity> singularities;
+    std::vector<Carrier> carriers;
+
+    [[nodiscard]] CarrierPose carrierPose(std::size_t carrier, double time) const;
+    /// World-space centre of singularity i at time t (its track, carried if it rides a carrier).
+    [[nodiscard]] Vec3 centerAt(std::size_t singularity, double time) const;
+    /// Evaluates every track and carrier at time t.
+    [[nodiscard]] FieldSnapshot snapshot(double time) const;
+    /// Fills an existing snapshot (keeps its capacity: no allocation once warmed up).
+    void snapshot(double time, FieldSnapshot& out) const;
+    /// V(p, t), eq. 1. Convenient; for many points take one snapshot and sample it.
+    [[nodiscard]] Vec3 velocityAt(Vec3 point, double time) const;
+    /// Largest end time of all tracks, s.
+    [[nodiscard]] double animationLength() const;
+};
+
+}  // namespace anemone

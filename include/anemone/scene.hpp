@@ -1,0 +1,53 @@
+// Scene files: a TOML description of fibers, singularities, carriers and settings, read into a
+// WorldDesc with diagnostics that name file:line:column, the key path, the bad value and what is
+// allowed. The format is documented in docs/scene-format.md.
+#pragma once
+
+#include <anemone/world.hpp>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace anemone {
+
+struct Diagnostic {
+    enum class Severity { Warning, Error };
+    Severity severity = Severity::Error;
+    std::string file;
+    int line = 0;    ///< 1-based; 0 when the problem is the whole file
+    int column = 0;  ///< 1-based
+    std::string keyPath;  ///< e.g. "fiber[2].radii[3]"
+    std::string message;
+    bool unknownKey = false;  ///< a key nobody reads (a typo?), reported as a warning
+
+    /// "file:line:column: error: key.path: message"
+    [[nodiscard]] std::string format() const;
+};
+
+struct Scene {
+    std::string name;
+    std::string description;
+    double duration = 10.0;  ///< s, how long `simulate` and renders run by default
+    WorldDesc world;
+};
+
+struct SceneLoadResult {
+    std::optional<Scene> scene;  ///< empty when there are errors
+    std::vector<Diagnostic> diagnostics;
+
+    [[nodiscard]] bool hasErrors() const;
+    [[nodiscard]] bool hasUnknownKeys() const;
+};
+
+/// Largest scene file accepted, bytes.
+inline constexpr std::size_t kMaxSceneFileBytes = 64u << 20;
+
+/// Reads and checks a scene file. Never throws for bad input: every problem is a diagnostic.
+[[nodiscard]] SceneLoadResult loadSceneFile(const std::filesystem::path& path);
+/// The same for text already in memory; `fileName` is used in the diagnostics.
+[[nodiscard]] SceneLoadResult parseScene(std::string_view text, std::string_view fileName);
+
+}  // namespace anemone

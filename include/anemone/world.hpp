@@ -1,0 +1,130 @@
+// The world: fibers, the flow field, and the solver that moves the fibers. This is the embeddable
+// entry point: build one in code (or from a scene file with anemone/scene.hpp), call step() every
+// frame, read node positions and frames, move singularities from the host.
+#pragma once
+
+#include <anemone/fiber.hpp>
+#include <anemone/field.hpp>
+
+#include <glm/mat3x3.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+namespace anemone {
+
+enum class DragModel {
+    Linear,     ///< eq. 9, the paper's choice: F = A V, A = 1/2 rho L r
+    Quadratic,  ///< eq. 6-8: F = 1/2 rho |V|^2 L 2r C_D(Re) V/|V|, Re = rho |V| 2r / mu
+};
+
+enum class SolverMode {
+    Paper,  ///< the paper's quasi-static algorithm (section 4), with relaxation (SPEC 3.13)
+};
+
+struct FluidSettings {
+    double density = 1025.0;     ///< rho, kg/m^3 (sea water; the paper used 1000)
+    double viscosity = 1.15e-3;  ///< mu, N s/m^2 (only the quadratic drag uses it)
+    DragModel drag = DragModel::Linear;
+};
+
+struct SolverSettings {
+    SolverMode mode = SolverMode::Paper;
+    double timeStep = 0.05;  ///< s, the paper's 50 ms; step() with no argument advances by this
+    /// Fraction of the way to the new equilibrium shape taken per 50 ms (SPEC 3.13). 1 is the
+    /// paper's literal update, which oscillates under strong forces; smaller is calmer. For steps
+    /// shorter than 50 ms the per-step fraction is reduced so that the response per second of
+    /// simulated time does not depend on the step.
+    double relaxation = 0.5;
+    int iterations = 1;  ///< force/bend/rebuild passes per step, >= 1
+    int threads = 0;     ///< worker threads; 0 = all cores
+};
+
+struct WorldSettings {
+    FluidSettings fluid;
+    SolverSettings solver;
+};
+
+/// Everything needed to build a world, with no file involved.
+struct WorldDesc {
+    WorldSettings settings;
+    std::vector<FiberDesc> fibers;
+    FlowField field;
+};
+
+using FiberId = std::uint32_t;
+
+/// What happened during a step (numerical trouble is reported here, never thrown).
+struct StepReport {
+    double time = 0.0;          ///< simulated time after the step, s
+    std::uint64_t nodeSteps = 0;
+};
+
+/// An orthonormal frame at a node: `tangent` along the segment that ends at the node (the root's
+/// rest direction for node 0); `normal` and `binormal` carried twist-free from the root (SPEC 3.14).
+struct NodeFrame {
+    Vec3 tangent{0, 0, 1};
+    Vec3 normal{1, 0, 0};
+    Vec3 binormal{0, 1, 0};
+};
+
+class World {
+public:
+    World();
+    explicit World(const WorldSettings& settings);
+    explicit World(const WorldDesc& desc);
+    ~World();
+    World(World&&) noexcept;
+    World& operator=(World&&) noexcept;
+    World(const World&) = delete;
+    World& operator=(const World&) = delete;
+
+    // ---- building -------------------------------------------------------------------------
+    /// Adds a fiber at rest. Throws std::invalid_argument (with the reason) for a bad description.
+    FiberId addFiber(const FiberDesc& fiber);
+    /// The field, to add or edit singularities and carriers at any time, between steps. A game
+    /// drives a singularity every frame with, e.g., field().singularities[i].center.set(p).
+    [[nodiscard]] FlowField& field();
+    [[nodiscard]] const FlowField& field() const;
+    [[nodiscard]] const WorldSettings& settings() const;
+    /// Changes the thread count (0 = all cores). Results do not depend on it.
+    void setThreadCount(int threads);
+
+    // ---- stepping -------------------------------------------------------------------------
+    /// Advances by the solver's time step.
+    StepReport step();
+    /// Advances simulated time by dt (s, > 0): the field is evaluated at the new time and the
+    /// fibers take one solver step (settings().solver.iterations passes) towards it.
+    StepReport step(double dt);
+    [[nodiscard]] double time() const;
+
+    /// An extra force on one node (N, world), added to the drag in eq. 13 until changed.
+    void setExternalForce(FiberId fiber, int node, Vec3 force);
+    void clearExternalForces();
+
+    // ---- reading --------------------------------------------------------------------------
+    [[nodiscard]] std::size_t fiberCount() const;
+    [[nodiscard]] int nodeCount(FiberId fiber) const;
+    [[nodiscard]] std::size_t totalNodeCount() const;
+    [[nodiscard]] Vec3 nodePosition(FiberId fiber, int node) const;
+    /// Writes nodeCount(fiber) positions into out.
+    void copyNodePositions(FiberId fiber, std::span<Vec3> out) const;
+    [[nodiscard]] NodeFrame nodeFrame(FiberId fiber, int node) const;
+    /// The force carried to the root (N): what the chain transmits plus the drag at the root
+    /// (SPEC 3.7). A breaking threshold would test this.
+    [[nodiscard]] Vec3 rootForce(FiberId fiber) const;
+    /// |M| = |F_T| L at each node (N m), eq. 12: the transmitted moment of figure 11.
+    [[nodiscard]] double transmittedMoment(FiberId fiber, int node) const;
+    /// Largest |(|N_i N_{i-1}| - L_i)| / L_i over every segment, now.
+    [[nodiscard]] double maxSegmentLengthError() const;
+    /// The fiber's description as added.
+    [[nodiscard]] const FiberDesc& fiberDesc(FiberId fiber) const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace anemone

@@ -1,0 +1,35 @@
+# The core library: field, fibers, solver. Depends on glm and oneTBB only; no I/O.
+add_library(anemone
+  field/track.cpp
+  field/field.cpp
+  fiber/fiber.cpp
+  fiber/paper_solver.cpp
+  world/world.cpp
+  world/builders.cpp
+)
+add_library(anemone::anemone ALIAS anemone)
+target_include_directories(anemone PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(anemone PUBLIC glm::glm anemone_build_flags PRIVATE TBB::tbb)
+target_compile_features(anemone PUBLIC cxx_std_20)
+anemone_strict_warnings(anemone)
+set_target_properties(anemone PROPERTIES EXPORT_NAME anemone POSITION_INDEPENDENT_CODE ON)
+
+# The scene layer: scene files (TOML) with diagnostics, on top of the core.
+add_library(anemone_scene
+  scene/diagnostics.cpp
+  scene/scene_reader.cpp
+  scene/scene_loader.cpp
+)
+add_library(anemone::scene ALIAS anemone_scene)
+target_include_directories(anemone_scene PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(anemone_scene PUBLIC anemone PRIVATE tomlplusplus::tomlplusplus fmt::fmt)
+anemone_strict_warnings(anemone_scene)
+set_target_properties(anemone_scene PROPERTIES EXPORT_NAME scene POSITION_INDEPENDENT_CODE ON)
+
+install(TARGETS anemone anemone_scene EXPORT anemoneTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -1,0 +1,185 @@
+// The flow field (paper section 2): evaluating tracks and carriers into a snapshot, and the
+// one-point velocity functions.
+#include <anemone/field.hpp>
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "field_kernels.hpp"
+
+namespace anemone {
+namespace {
+
+// |Phi| / Phi_max, the core term of eq. 2 and 4. A non-positive or non-finite Phi_max is treated
+// as the smallest positive one (the field is then nearly Phi/d^2 with a tiny, finite core).
+double coreTerm(double phi, double phiMax) {
+    const double safeMax = (phiMax > 0.0) ? phiMax : std::numeric_limits<double>::min();
+    return std::abs(phi) / safeMax;
+}
+
+Vec3 normalizedOr(Vec3 v, Vec3 fallback) {
+    const double n = glm::length(v);
+    return (n > 0.0 && std::isfinite(n)) ? v / n : fallback;
+}
+
+// Rodrigues: v turned by `angle` about the unit `axis`.
+Vec3 rotateAbout(Vec3 v, Vec3 axis, double angle) {
+    const double c = std::cos(angle), s = std::sin(angle);
+    return v * c + glm::cross(axis, v) * s + axis * (glm::dot(axis, v) * (1.0 - c));
+}
+
+}  // namespace
+
+Vec3 sourceVelocity(Vec3 point, Vec3 center, double phi, double phiMax) {
+    const Vec3 cp = point - center;
+    return cp * detail::radialScale(glm::dot(cp, cp), phi, coreTerm(phi, phiMax));
+}
+
+Vec3 holeVelocity(Vec3 point, Vec3 center, double phi, double phiMax) {
+    return -sourceVelocity(point, center, phi, phiMax);
+}
+
+Vec3 whirlwindVelocity(Vec3 point, Vec3 center, Vec3 axis, double phi, double phiMax) {
+    const Vec3 cp = point - center;
+    const Vec3 w = glm::cross(cp, axis);
+    return w * detail::whirlScale(glm::dot(cp, cp), glm::dot(w, w), phi, coreTerm(phi, phiMax));
+}
+
+Vec3 sampleVelocity(const FieldSnapshot& snapshot, Vec3 point) {
+    double vx = 0, vy = 0, vz = 0;
+    detail::sampleLanes<1>(snapshot, &point.x, &point.y, &point.z, &vx, &vy, &vz);
+    return {vx, vy, vz};
+}
+
+CarrierPose FlowField::carrierPose(std::size_t carrier, double time) const {
+    const Carrier& c = carriers.at(carrier);
+    CarrierPose pose;
+    pose.position = c.path.at(time);
+    // Heading when the carrier stands still: towards its first distinct key, else +x.
+    Vec3 heading{1, 0, 0};
+    const auto keys = c.path.keys();
+    for (std::size_t k = 1; k < keys.size(); ++k) {
+        if (keys[k].value != keys[0].value) {
+            heading = normalizedOr(keys[k].value - keys[0].value, heading);
+            break;
+        }
+    }
+    const Vec3 velocity = c.path.derivativeAt(time);
+    const double speed = glm::length(velocity);
+    pose.forward = (speed > 1e-12 && std::isfinite(speed)) ? velocity / speed : heading;
+    const Vec3 up = normalizedOr(c.up, Vec3{0, 0, 1});
+    Vec3 left = glm::cross(up, pose.forward);
+    if (glm::length(left) < 1e-9) left = glm::cross(Vec3{0, 1, 0}, pose.forward);  // nose up/down
+    if (glm::length(left) < 1e-9) left = glm::cross(Vec3{1, 0, 0}, pose.forward);
+    pose.left = glm::normalize(left);
+    pose.up = glm::cross(pose.forward, pose.left);
+    return pose;
+}
+
+Vec3 FlowField::centerAt(std::size_t singularity, double time) const {
+    const Singularity& s = singularities.at(singularity);
+    const Vec3 local = s.center.at(time);
+    if (s.carrier < 0) return local;
+    return carrierPose(static_cast<std::size_t>(s.carrier), time).toWorld(local);
+}
+
+FieldSnapshot FlowField::snapshot(double time) const {
+    FieldSnapshot out;
+    snapshot(time, out);
+    return out;
+}
+
+void FlowField::snapshot(double time, FieldSnapshot& out) const {
+    out.time = time;
+    for (auto* v : {&out.radialX, &out.radialY, &out.radialZ, &out.radialPhi, &out.radialCore,
+                    &out.whirlX, &out.whirlY, &out.whirlZ, &out.whirlAxisX, &out.whirlAxisY,
+                    &out.whirlAxisZ, &out.whirlPhi, &out.whirlCore}) {
+        v->clear();
+    }
+    out.directional.clear();
+    out.waves.clear();
+
+    for (const Singularity& s : singularities) {
+        const double phi = s.phi.at(time);
+        const bool carried = s.carrier >= 0 && static_cast<std::size_t>(s.carrier) < carriers.size();
+        CarrierPose pose;
+        if (carried) pose = carrierPose(static_cast<std::size_t>(s.carrier), time);
+        const auto toWorldDirection = [&](Vec3 v) {
+            return carried ? v.x * pose.forward + v.y * pose.left + v.z * pose.up : v;
+        };
+        switch (s.kind) {
+            case SingularityKind::Source:
+            case SingularityKind::Hole: {
+                const Vec3 c = carried ? pose.toWorld(s.center.at(time)) : s.center.at(time);
+                const double signedPhi = s.kind == SingularityKind::Hole ? -phi : phi;  // eq. 3
+                out.radialX.push_back(c.x);
+                out.radialY.push_back(c.y);
+                out.radialZ.push_back(c.z);
+                out.radialPhi.push_back(signedPhi);
+                out.radialCore.push_back(coreTerm(phi, s.phiMax.at(time)));
+                break;
+            }
+            case SingularityKind::Whirlwind: {
+                const Vec3 c = carried ? pose.toWorld(s.center.at(time)) : s.center.at(time);
+                const Vec3 r = normalizedOr(toWorldDirection(s.axis.at(time)), Vec3{0, 0, 0});
+                out.whirlX.push_back(c.x);
+                out.whirlY.push_back(c.y);
+                out.whirlZ.push_back(c.z);
+                out.whirlAxisX.push_back(r.x);
+                out.whirlAxisY.push_back(r.y);
+                out.whirlAxisZ.push_back(r.z);
+                out.whirlPhi.push_back(phi);
+                out.whirlCore.push_back(coreTerm(phi, s.phiMax.at(time)));
+                break;
+            }
+            case SingularityKind::Directional: {
+                FieldSnapshot::Directional d;
+                d.direction = normalizedOr(s.axis.at(time), Vec3{0, 0, 0});
+                if (s.sway.period > 0.0 && s.sway.amplitude != 0.0) {
+                    const double angle =
+                        s.sway.amplitude *
+                        std::sin(2.0 * std::numbers::pi * time / s.sway.period + s.sway.phase);
+                    d.direction = rotateAbout(d.direction,
+                                              normalizedOr(s.sway.axis, Vec3{0, 0, 1}), angle);
+                }
+                d.phi = phi;
+                d.altitudeReference = s.altitude.reference;
+                d.altitudeGain = s.altitude.gain;
+                d.firstWave = out.waves.size();
+                for (const Wave& w : s.waves) {
+                    FieldSnapshot::FlatWave flat;
+                    flat.amplitude = w.amplitude;
+                    flat.phase = w.phase;
+                    if (w.wavelength > 0.0) {
+                        flat.wavevector = (2.0 * std::numbers::pi / w.wavelength) *
+                                          normalizedOr(w.direction, Vec3{1, 0, 0});
+                    }
+                    if (w.period > 0.0) flat.angularFrequency = 2.0 * std::numbers::pi / w.period;
+                    out.waves.push_back(flat);
+                }
+                d.waveCount = s.waves.size();
+                out.directional.push_back(d);
+                break;
+            }
+        }
+    }
+}
+
+Vec3 FlowField::velocityAt(Vec3 point, double time) const {
+    return sampleVelocity(snapshot(time), point);
+}
+
+double FlowField::animationLength() const {
+    double length = 0.0;
+    for (const Singularity& s : singularities) {
+        length = std::max({length, s.center.endTime(), s.phi.endTime(), s.phiMax.endTime(),
+                           s.axis.endTime()});
+    }
+    for (const Carrier& c : carriers) length = std::max(length, c.path.endTime());
+    return length;
+}
+
+}  // namespace anemone

@@ -1,0 +1,84 @@
+// The field equations as branch-free scalar kernels, shared by the public one-point functions
+// and the lane loops of the solver, so each equation is written exactly once.
+#pragma once
+
+#include <anemone/field.hpp>
+
+#include <cmath>
+
+namespace anemone::detail {
+
+/// eq. 2 written as V = s * Cp: s = Phi / ((|Phi|/Phi_max + d^2) d), with core = |Phi|/Phi_max
+/// (SPEC 3.8). Zero at the centre, where the direction is undefined (SPEC 3.9).
+inline double radialScale(double d2, double phi, double core) {
+    const double denominator = (core + d2) * std::sqrt(d2);
+    return denominator > 0.0 ? phi / denominator : 0.0;
+}
+
+/// eq. 4 written as V = s * (Cp x R): the magnitude uses d = |Cp| (SPEC 3.10), the direction
+/// |Cp x R|. Zero on the axis.
+inline double whirlScale(double d2, double crossNorm2, double phi, double core) {
+    const double denominator = (core + d2) * std::sqrt(crossNorm2);
+    return denominator > 0.0 ? phi / denominator : 0.0;
+}
+
+/// eq. 5's intensity Phi(p, t) without the waves: the altitude factor max(0, 1 + g (z - z0)).
+inline double altitudeFactor(double z, double reference, double gain) {
+    const double f = 1.0 + gain * (z - reference);
+    return f > 0.0 ? f : 0.0;
+}
+
+/// V at `lanes` points (SoA), eq. 1: the sum over every singularity of the snapshot. The loops
+/// run over singularities outside and points inside so that the inner loop vectorises.
+template <int kLanes>
+inline void sampleLanes(const FieldSnapshot& s, const double* __restrict px,
+                        const double* __restrict py, const double* __restrict pz,
+                        double* __restrict vx, double* __restrict vy, double* __restrict vz) {
+    for (int l = 0; l < kLanes; ++l) vx[l] = vy[l] = vz[l] = 0.0;
+    const std::size_t nRadial = s.radialX.size();
+    for (std::size_t j = 0; j < nRadial; ++j) {
+        const double cx = s.radialX[j], cy = s.radialY[j], cz = s.radialZ[j];
+        const double phi = s.radialPhi[j], core = s.radialCore[j];
+        for (int l = 0; l < kLanes; ++l) {
+            const double dx = px[l] - cx, dy = py[l] - cy, dz = pz[l] - cz;
+            const double scale = radialScale(dx * dx + dy * dy + dz * dz, phi, core);
+            vx[l] += scale * dx;
+            vy[l] += scale * dy;
+            vz[l] += scale * dz;
+        }
+    }
+    const std::size_t nWhirl = s.whirlX.size();
+    for (std::size_t j = 0; j < nWhirl; ++j) {
+        const double cx = s.whirlX[j], cy = s.whirlY[j], cz = s.whirlZ[j];
+        const double rx = s.whirlAxisX[j], ry = s.whirlAxisY[j], rz = s.whirlAxisZ[j];
+        const double phi = s.whirlPhi[j], core = s.whirlCore[j];
+        for (int l = 0; l < kLanes; ++l) {
+            const double dx = px[l] - cx, dy = py[l] - cy, dz = pz[l] - cz;
+            // Cp x R
+            const double wx = dy * rz - dz * ry, wy = dz * rx - dx * rz, wz = dx * ry - dy * rx;
+            const double scale = whirlScale(dx * dx + dy * dy + dz * dz,
+                                            wx * wx + wy * wy + wz * wz, phi, core);
+            vx[l] += scale * wx;
+            vy[l] += scale * wy;
+            vz[l] += scale * wz;
+        }
+    }
+    for (const FieldSnapshot::Directional& d : s.directional) {
+        for (int l = 0; l < kLanes; ++l) {
+            double intensity = d.phi;
+            for (std::size_t w = d.firstWave; w < d.firstWave + d.waveCount; ++w) {
+                const FieldSnapshot::FlatWave& wave = s.waves[w];
+                const double arg = wave.wavevector.x * px[l] + wave.wavevector.y * py[l] +
+                                   wave.wavevector.z * pz[l] - wave.angularFrequency * s.time +
+                                   wave.phase;
+                intensity += wave.amplitude * std::cos(arg);
+            }
+            intensity *= altitudeFactor(pz[l], d.altitudeReference, d.altitudeGain);
+            vx[l] += intensity * d.direction.x;
+            vy[l] += intensity * d.direction.y;
+            vz[l] += intensity * d.direction.z;
+        }
+    }
+}
+
+}  // namespace anemone::detail

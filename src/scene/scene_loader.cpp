@@ -1,0 +1,603 @@
+// The scene file schema: what each table and key means, its default and its allowed values.
+// Every key here has a line in docs/scene-format.md.
+#include <anemone/builders.hpp>
+#include <anemone/scene.hpp>
+
+#include <fmt/format.h>
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+#include "diagnostics.hpp"
+#include "scene_reader.hpp"
+
+namespace anemone {
+namespace {
+
+using detail::NumberRule;
+using detail::TableReader;
+using detail::ValueReader;
+
+constexpr long long kMaxNodesPerFiber = 100000;
+constexpr std::size_t kMaxSceneNodes = 50'000'000;
+
+// ---- tracks --------------------------------------------------------------------------------
+
+template <class T>
+std::optional<T> readKeyValue(ValueReader& values, const toml::array& key, const std::string& path,
+                              const NumberRule& rule, bool nonZero);
+
+template <>
+std::optional<double> readKeyValue(ValueReader& values, const toml::array& key,
+                                   const std::string& path, const NumberRule& rule, bool) {
+    if (key.size() != 2) {
+        values.sink().error(key.source(), path,
+                            fmt::format("a key is [time, value], got an array of {}", key.size()));
+        return std::nullopt;
+    }
+    return values.number(*key.get(1), path + "[1]", rule);
+}
+
+template <>
+std::optional<Vec3> readKeyValue(ValueReader& values, const toml::array& key,
+                                 const std::string& path, const NumberRule& rule, bool nonZero) {
+    if (key.size() != 4) {
+        values.sink().error(key.source(), path,
+                            fmt::format("a key is [time, x, y, z], got an array of {}", key.size()));
+        return std::nullopt;
+    }
+    Vec3 v;
+    for (std::size_t k = 0; k < 3; ++k) {
+        const auto c = values.number(*key.get(k + 1), fmt::format("{}[{}]", path, k + 1), rule);
+        if (!c) return std::nullopt;
+        v[static_cast<glm::length_t>(k)] = *c;
+    }
+    if (nonZero && v == Vec3{0, 0, 0}) {
+        values.sink().error(key.source(), path, "must not be [0, 0, 0]: a direction needs a length");
+        return std::nullopt;
+    }
+    return v;
+}
+
+template <class T>
+std::optional<T> readConstant(ValueReader& values, const toml::node& node, const std::string& path,
+                              const NumberRule& rule, bool nonZero) {
+    if constexpr (std::is_same_v<T, double>) {
+        return values.number(node, path, rule);
+    } else {
+        return values.vec3(node, path, rule, nonZero);
+    }
+}
+
+/// A value that may be animated: a constant, or { keys = [[t, ...], ...], interpolation, ends }.
+template <class T>
+std::optional<Track<T>> readTrack(TableReader& table, std::string_view key, const NumberRule& rule,
+                                  bool nonZero = false) {
+    const toml::node* node = table.find(key);
+    if (node == nullptr) return std::nullopt;
+    ValueReader& values = table.values();
+    const std::string path = table.pathOf(key);
+    const auto* animated = node->as_table();
+    if (animated == nullptr) {
+        const auto constant = readConstant<T>(values, *node, path, rule, nonZero);
+        if (!constant) return std::nullopt;
+        return Track<T>(*constant);
+    }
+    TableReader trackTable(values, *animated, path);
+    const char* shape = std::is_same_v<T, double> ? "[[time, value], ...]" : "[[time, x, y, z], ...]";
+    const toml::node* keysNode = trackTable.require("keys", shape);
+    const auto interpolation =
+        trackTable.choice("interpolation", {"step", "linear", "smooth"}).value_or(1);
+    const auto ends = trackTable.choice("ends", {"clamp", "loop"}).value_or(0);
+    if (keysNode == nullptr) return std::nullopt;
+    const auto* array = keysNode->as_array();
+    if (array == nullptr || array->empty()) {
+        values.sink().error(keysNode->source(), trackTable.pathOf("keys"),
+                            fmt::format("expected a non-empty array of keys {}", shape));
+        return std::nullopt;
+    }
+    std::vector<Key<T>> keys;
+    bool ok = true;
+    for (std::size_t k = 0; k < array->size(); ++k) {
+        const std::string keyPath = fmt::format("{}.keys[{}]", path, k);
+        const auto* entry = array->get(k)->as_array();
+        if (entry == nullptr || entry->empty()) {
+            values.sink().error(array->get(k)->source(), keyPath,
+                                fmt::format("expected a key {}, got {}", shape,
+                                            detail::describeType(*array->get(k))));
+            ok = false;
+            continue;
+        }
+        const auto time = values.number(*entry->get(0), keyPath + "[0]", NumberRule::any("s"));
+        const auto value = readKeyValue<T>(values, *entry, keyPath, rule, nonZero);
+        if (!time || !value) {
+            ok = false;
+            continue;
+        }
+        if (!keys.empty() && !(*time > keys.back().time)) {
+            values.sink().error(entry->source(), keyPath + "[0]",
+                                fmt::format("key time {:g} s is not after the previous key's {:g} s; "
+                                            "keys must be in strictly increasing time order",
+                                            *time, keys.back().time));
+            ok = false;
+            continue;
+        }
+        keys.push_back({*time, *value});
+    }
+    if (!ok) return std::nullopt;
+    return Track<T>(std::move(keys), static_cast<Interpolation>(interpolation),
+                    static_cast<Extrapolation>(ends));
+}
+
+// ---- fibers --------------------------------------------------------------------------------
+
+/// `radii = [...]` (one per node) or `radius = r | { base, tip } | { base, ratio }`.
+std::optional<std::vector<double>> readRadii(TableReader& table, int nodeCount) {
+    ValueReader& values = table.values();
+    const toml::node* radiiNode = table.find("radii");
+    const toml::node* radiusNode = table.find("radius");
+    if (radiiNode && radiusNode) {
+        values.sink().error(radiusNode->source(), table.pathOf("radius"),
+                            "give either 'radius' or 'radii', not both");
+        return std::nullopt;
+    }
+    if (radiiNode) {
+        const auto* array = radiiNode->as_array();
+        if (array == nullptr || array->size() != static_cast<std::size_t>(nodeCount)) {
+            values.sink().error(radiiNode->source(), table.pathOf("radii"),
+                                fmt::format("expected an array of {} radii (one per node, m), got {}",
+                                            nodeCount,
+                                            array ? fmt::format("{} values", array->size())
+                                                  : detail::describeType(*radiiNode)));
+            return std::nullopt;
+        }
+        std::vector<double> radii;
+        for (std::size_t i = 0; i < array->size(); ++i) {
+            const auto r = values.number(*array->get(i), fmt::format("{}[{}]", table.pathOf("radii"), i),
+                                         NumberRule::positive("m"));
+            if (!r) return std::nullopt;
+            radii.push_back(*r);
+        }
+        return radii;
+    }
+    if (radiusNode == nullptr) {
+        values.sink().error(table.table().source(), table.pathOf("radius"),
+                            "missing required key 'radius' (m: a number, { base, tip } or { base, ratio }) "
+                            "or 'radii' (one per node)");
+        return std::nullopt;
+    }
+    if (const auto* profile = radiusNode->as_table()) {
+        TableReader p(values, *profile, table.pathOf("radius"));
+        const toml::node* baseNode = p.require("base", "radius at the root, m");
+        const auto base = baseNode ? values.number(*baseNode, p.pathOf("base"), NumberRule::positive("m"))
+                                   : std::nullopt;
+        const toml::node* tipNode = p.find("tip");
+        const toml::node* ratioNode = p.find("ratio");
+        if (tipNode && ratioNode) {
+            values.sink().error(ratioNode->source(), p.pathOf("ratio"),
+                                "give either 'tip' (linear profile) or 'ratio' (geometric), not both");
+            return std::nullopt;
+        }
+        if (!base) return std::nullopt;
+        if (ratioNode) {
+            const auto ratio = values.number(*ratioNode, p.pathOf("ratio"), NumberRule::positive(""));
+            if (!ratio) return std::nullopt;
+            return geometricRadii(nodeCount, *base, *ratio);
+        }
+        if (tipNode) {
+            const auto tip = values.number(*tipNode, p.pathOf("tip"), NumberRule::positive("m"));
+            if (!tip) return std::nullopt;
+            return linearRadii(nodeCount, *base, *tip);
+        }
+        return std::vector<double>(static_cast<std::size_t>(nodeCount), *base);
+    }
+    const auto r = values.number(*radiusNode, table.pathOf("radius"), NumberRule::positive("m"));
+    if (!r) return std::nullopt;
+    return std::vector<double>(static_cast<std::size_t>(nodeCount), *r);
+}
+
+void readMaterial(TableReader& table, FiberDesc& fiber) {
+    fiber.stiffness = table.number("stiffness", 1.0, NumberRule::positive("N/m^(n+1)"));
+    fiber.exponent = table.number("exponent", 2.0, NumberRule::between(0.0, 64.0, ""));
+}
+
+std::optional<FiberDesc> readFiber(TableReader& table) {
+    ValueReader& values = table.values();
+    const toml::node* nodesNode = table.require("nodes", "rest positions [[x, y, z], ...], m, root first");
+    FiberDesc fiber;
+    readMaterial(table, fiber);
+    if (nodesNode == nullptr) return std::nullopt;
+    const auto* array = nodesNode->as_array();
+    if (array == nullptr || array->size() < 2 ||
+        array->size() > static_cast<std::size_t>(kMaxNodesPerFiber)) {
+        values.sink().error(nodesNode->source(), table.pathOf("nodes"),
+                            fmt::format("expected an array of 2 to {} node positions [[x, y, z], ...], got {}",
+                                        kMaxNodesPerFiber,
+                                        array ? fmt::format("{} nodes", array->size())
+                                              : detail::describeType(*nodesNode)));
+        readRadii(table, 2);  // still check the rest of the table
+        return std::nullopt;
+    }
+    bool ok = true;
+    for (std::size_t i = 0; i < array->size(); ++i) {
+        const std::string path = fmt::format("{}[{}]", table.pathOf("nodes"), i);
+        const auto p = values.vec3(*array->get(i), path, NumberRule::any("m"));
+        if (!p) {
+            ok = false;
+            continue;
+        }
+        if (!fiber.restNodes.empty() && ok && glm::length(*p - fiber.restNodes.back()) <= 0.0) {
+            values.sink().error(array->get(i)->source(), path,
+                                fmt::format("the same point as nodes[{}]: segment {} would have zero "
+                                            "length; consecutive nodes must differ", i - 1, i));
+            ok = false;
+        }
+        fiber.restNodes.push_back(p.value_or(Vec3{}));
+    }
+    auto radii = readRadii(table, static_cast<int>(array->size()));
+    if (!ok || !radii) return std::nullopt;
+    fiber.radii = std::move(*radii);
+    return fiber;
+}
+
+bool readFiberGrid(TableReader& table, WorldDesc& world) {
+    ValueReader& values = table.values();
+    builders::FiberGrid grid;
+    bool ok = true;
+    if (const toml::node* count = table.require("count", "[nx, ny], fibers along x and y")) {
+        const auto* a = count->as_array();
+        if (a == nullptr || a->size() != 2) {
+            values.sink().error(count->source(), table.pathOf("count"),
+                                fmt::format("expected [nx, ny], got {}", detail::describeType(*count)));
+            ok = false;
+        } else {
+            const auto nx = values.integer(*a->get(0), table.pathOf("count") + "[0]", 1, 100000);
+            const auto ny = values.integer(*a->get(1), table.pathOf("count") + "[1]", 1, 100000);
+            ok = ok && nx && ny;
+            grid.countX = static_cast<int>(nx.value_or(1));
+            grid.countY = static_cast<int>(ny.value_or(1));
+        }
+    } else {
+        ok = false;
+    }
+    if (const toml::node* spacing = table.require("spacing", "[sx, sy], m")) {
+        const auto* a = spacing->as_array();
+        if (a == nullptr || a->size() != 2) {
+            values.sink().error(spacing->source(), table.pathOf("spacing"),
+                                fmt::format("expected [sx, sy] (m), got {}", detail::describeType(*spacing)));
+            ok = false;
+        } else {
+            const auto sx = values.number(*a->get(0), table.pathOf("spacing") + "[0]", NumberRule::positive("m"));
+            const auto sy = values.number(*a->get(1), table.pathOf("spacing") + "[1]", NumberRule::positive("m"));
+            ok = ok && sx && sy;
+            grid.spacingX = sx.value_or(1.0);
+            grid.spacingY = sy.value_or(1.0);
+        }
+    } else {
+        ok = false;
+    }
+    grid.center = table.vec3("center", NumberRule::any("m")).value_or(Vec3{0, 0, 0});
+    const auto nodeCount = table.integer("node_count", 10, 2, kMaxNodesPerFiber);
+    const toml::node* lengthNode = table.require("segment_length", "m");
+    const auto length = lengthNode ? values.number(*lengthNode, table.pathOf("segment_length"),
+                                                   NumberRule::positive("m"))
+                                   : std::nullopt;
+    FiberDesc material;
+    readMaterial(table, material);
+    auto radii = readRadii(table, static_cast<int>(nodeCount.value_or(2)));
+    if (!ok || !nodeCount || !length || !radii) return false;
+    const std::size_t total = static_cast<std::size_t>(grid.countX) * static_cast<std::size_t>(grid.countY) *
+                              static_cast<std::size_t>(*nodeCount);
+    if (total > kMaxSceneNodes) {
+        values.sink().error(table.table().source(), table.path(),
+                            fmt::format("{} nodes is more than the {} a scene may have", total, kMaxSceneNodes));
+        return false;
+    }
+    grid.nodeCount = static_cast<int>(*nodeCount);
+    grid.segmentLength = *length;
+    grid.radii = std::move(*radii);
+    grid.stiffness = material.stiffness;
+    grid.exponent = material.exponent;
+    builders::addFiberGrid(world, grid);
+    return true;
+}
+
+// ---- singularities and carriers -------------------------------------------------------------
+
+std::optional<Carrier> readCarrier(TableReader& table) {
+    Carrier c;
+    const auto name = table.require("name", "a name singularities refer to") ? table.string("name") : std::nullopt;
+    const bool hasPath = table.require("path", "{ keys = [[t, x, y, z], ...] }, m") != nullptr;
+    const auto path = readTrack<Vec3>(table, "path", NumberRule::any("m"));
+    c.up = table.vec3("up", NumberRule::any(""), true).value_or(Vec3{0, 0, 1});
+    if (!name || !hasPath || !path) return std::nullopt;
+    c.name = *name;
+    c.path = *path;
+    return c;
+}
+
+bool readWaves(TableReader& table, Singularity& s) {
+    const toml::node* node = table.find("waves");
+    if (node == nullptr) return true;
+    ValueReader& values = table.values();
+    const auto* array = node->as_array();
+    if (array == nullptr) {
+        values.sink().error(node->source(), table.pathOf("waves"),
+                            fmt::format("expected an array of wave tables [{{ amplitude = ..., wavelength = ..., "
+                                        "period = ... }}], got {}", detail::describeType(*node)));
+        return false;
+    }
+    bool ok = true;
+    for (std::size_t k = 0; k < array->size(); ++k) {
+        const std::string path = fmt::format("{}[{}]", table.pathOf("waves"), k);
+        const auto* waveTable = array->get(k)->as_table();
+        if (waveTable == nullptr) {
+            values.sink().error(array->get(k)->source(), path,
+                                fmt::format("expected a wave table, got {}", detail::describeType(*array->get(k))));
+            ok = false;
+            continue;
+        }
+        TableReader w(values, *waveTable, path);
+        Wave wave;
+        const toml::node* amp = w.require("amplitude", "m/s");
+        const auto amplitude = amp ? values.number(*amp, w.pathOf("amplitude"), NumberRule::any("m/s")) : std::nullopt;
+        wave.wavelength = w.number("wavelength", 0.0, NumberRule::nonNegative("m"));
+        wave.period = w.number("period", 0.0, NumberRule::nonNegative("s"));
+        wave.direction = w.vec3("direction", NumberRule::any(""), true).value_or(Vec3{1, 0, 0});
+        wave.phase = w.number("phase", 0.0, NumberRule::any("rad"));
+        if (!amplitude) {
+            ok = false;
+            continue;
+        }
+        wave.amplitude = *amplitude;
+        s.waves.push_back(wave);
+    }
+    return ok;
+}
+
+std::optional<Singularity> readSingularity(TableReader& table, const std::vector<Carrier>& carriers,
+                                           std::size_t index) {
+    ValueReader& values = table.values();
+    Singularity s;
+    const toml::node* kindNode = table.require("kind", "\"source\", \"hole\", \"whirlwind\" or \"directional\"");
+    const auto kind = kindNode ? values.choice(*kindNode, table.pathOf("kind"),
+                                               {"source", "hole", "whirlwind", "directional"})
+                               : std::nullopt;
+    if (!kind) return std::nullopt;
+    s.kind = static_cast<SingularityKind>(*kind);
+    static const char* kKindNames[] = {"source", "hole", "whirlwind", "directional"};
+    s.name = table.string("name").value_or(fmt::format("{}{}", kKindNames[*kind], index));
+    bool ok = true;
+
+    const bool directional = s.kind == SingularityKind::Directional;
+    if (const toml::node* carrierNode = table.find("carrier")) {
+        const auto name = values.string(*carrierNode, table.pathOf("carrier"));
+        if (name) {
+            std::vector<std::string> names;
+            for (const Carrier& c : carriers) names.push_back(c.name);
+            const auto it = std::find(names.begin(), names.end(), *name);
+            if (directional) {
+                values.sink().error(carrierNode->source(), table.pathOf("carrier"),
+                                    "a directional field is global and cannot ride on a carrier");
+                ok = false;
+            } else if (it == names.end()) {
+                const std::string guess = detail::closestName(*name, names);
+                values.sink().error(carrierNode->source(), table.pathOf("carrier"),
+                                    fmt::format("no carrier named \"{}\"{}; define it in a [[carrier]] table",
+                                                *name, guess.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", guess)));
+                ok = false;
+            } else {
+                s.carrier = static_cast<int>(it - names.begin());
+            }
+        } else {
+            ok = false;
+        }
+    }
+
+    const char* phiUnit = directional ? "m/s" : "m^3/s";
+    if (!table.require("phi", phiUnit)) ok = false;
+    auto phi = readTrack<double>(table, "phi", NumberRule::any(phiUnit));
+    if (!phi) ok = false;
+    else s.phi = *phi;
+
+    if (directional) {
+        if (!table.require("direction", "[x, y, z], the current's direction")) ok = false;
+        auto direction = readTrack<Vec3>(table, "direction", NumberRule::any(""), true);
+        if (!direction) ok = false;
+        else s.axis = *direction;
+        ok = readWaves(table, s) && ok;
+        if (const toml::node* altitude = table.find("altitude")) {
+            if (const auto* t = altitude->as_table()) {
+                TableReader a(values, *t, table.pathOf("altitude"));
+                s.altitude.reference = a.number("reference", 0.0, NumberRule::any("m"));
+                s.altitude.gain = a.number("gain", 0.0, NumberRule::any("1/m"));
+            } else {
+                values.sink().error(altitude->source(), table.pathOf("altitude"),
+                                    "expected a table { reference = z0, gain = g }");
+                ok = false;
+            }
+        }
+        if (const toml::node* sway = table.find("sway")) {
+            if (const auto* t = sway->as_table()) {
+                TableReader w(values, *t, table.pathOf("sway"));
+                s.sway.axis = w.vec3("axis", NumberRule::any(""), true).value_or(Vec3{0, 0, 1});
+                s.sway.amplitude = w.number("amplitude", 0.0, NumberRule::any("rad"));
+                s.sway.period = w.number("period", 0.0, NumberRule::nonNegative("s"));
+                s.sway.phase = w.number("phase", 0.0, NumberRule::any("rad"));
+            } else {
+                values.sink().error(sway->source(), table.pathOf("sway"),
+                                    "expected a table { axis, amplitude, period, phase }");
+                ok = false;
+            }
+        }
+        if (!ok) return std::nullopt;
+        return s;
+    }
+
+    // Local kinds.
+    if (s.carrier < 0 && !table.require("position", "[x, y, z] or a track, m")) ok = false;
+    if (table.find("position")) {
+        auto position = readTrack<Vec3>(table, "position", NumberRule::any("m"));
+        if (!position) ok = false;
+        else s.center = *position;
+    }
+    if (table.find("phi_max")) {
+        auto phiMax = readTrack<double>(table, "phi_max", NumberRule::positive("m/s"));
+        if (!phiMax) ok = false;
+        else s.phiMax = *phiMax;
+    }
+    if (s.kind == SingularityKind::Whirlwind && table.find("axis")) {
+        auto axis = readTrack<Vec3>(table, "axis", NumberRule::any(""), true);
+        if (!axis) ok = false;
+        else s.axis = *axis;
+    }
+    if (!ok) return std::nullopt;
+    return s;
+}
+
+// ---- the document -----------------------------------------------------------------------------
+
+/// Calls `read` for every table of an array of tables `[[key]]`.
+template <class Read>
+void forEachTable(TableReader& root, std::string_view key, Read&& read) {
+    const toml::node* node = root.find(key);
+    if (node == nullptr) return;
+    const auto* array = node->as_array();
+    if (array == nullptr || !array->is_array_of_tables()) {
+        root.values().sink().error(node->source(), std::string(key),
+                                   fmt::format("expected an array of tables: write each as [[{}]]", key));
+        return;
+    }
+    for (std::size_t i = 0; i < array->size(); ++i) {
+        TableReader table(root.values(), *array->get(i)->as_table(), fmt::format("{}[{}]", key, i));
+        read(table, i);
+    }
+}
+
+/// The optional single table `[key]`.
+template <class Read>
+void withTable(TableReader& root, std::string_view key, Read&& read) {
+    const toml::node* node = root.find(key);
+    if (node == nullptr) return;
+    const auto* table = node->as_table();
+    if (table == nullptr) {
+        root.values().sink().error(node->source(), std::string(key),
+                                   fmt::format("expected a table: write it as [{}]", key));
+        return;
+    }
+    TableReader reader(root.values(), *table, std::string(key));
+    read(reader);
+}
+
+Scene readScene(TableReader& root, std::string_view fileName) {
+    Scene scene;
+    scene.name = std::filesystem::path(fileName).stem().string();
+    ValueReader& values = root.values();
+    withTable(root, "scene", [&](TableReader& t) {
+        scene.name = t.string("name").value_or(scene.name);
+        scene.description = t.string("description").value_or("");
+        scene.duration = t.number("duration", 10.0, NumberRule::between(0.0, 1e6, "s"));
+    });
+    WorldSettings& settings = scene.world.settings;
+    withTable(root, "fluid", [&](TableReader& t) {
+        settings.fluid.density = t.number("density", settings.fluid.density, NumberRule::positive("kg/m^3"));
+        settings.fluid.viscosity = t.number("viscosity", settings.fluid.viscosity, NumberRule::positive("N s/m^2"));
+        settings.fluid.drag = static_cast<DragModel>(t.choice("drag", {"linear", "quadratic"}).value_or(0));
+    });
+    withTable(root, "solver", [&](TableReader& t) {
+        settings.solver.mode = static_cast<SolverMode>(t.choice("mode", {"paper"}).value_or(0));
+        settings.solver.timeStep = t.number("time_step", settings.solver.timeStep,
+                                            NumberRule::between(0.0, 10.0, "s", true));
+        settings.solver.relaxation = t.number("relaxation", settings.solver.relaxation,
+                                              NumberRule::between(0.0, 1.0, "", true));
+        settings.solver.iterations = static_cast<int>(t.integer("iterations", 1, 1, 1000).value_or(1));
+    });
+    forEachTable(root, "fiber", [&](TableReader& t, std::size_t) {
+        if (auto fiber = readFiber(t)) scene.world.fibers.push_back(std::move(*fiber));
+    });
+    forEachTable(root, "fiber_grid", [&](TableReader& t, std::size_t) { readFiberGrid(t, scene.world); });
+    forEachTable(root, "carrier", [&](TableReader& t, std::size_t) {
+        auto carrier = readCarrier(t);
+        if (!carrier) return;
+        for (const Carrier& other : scene.world.field.carriers) {
+            if (other.name == carrier->name) {
+                values.sink().error(t.table().source(), t.pathOf("name"),
+                                    fmt::format("a carrier named \"{}\" exists already; names must be unique",
+                                                carrier->name));
+                return;
+            }
+        }
+        scene.world.field.carriers.push_back(std::move(*carrier));
+    });
+    forEachTable(root, "singularity", [&](TableReader& t, std::size_t i) {
+        if (auto s = readSingularity(t, scene.world.field.carriers, i)) {
+            scene.world.field.singularities.push_back(std::move(*s));
+        }
+    });
+    std::size_t nodes = 0;
+    for (const FiberDesc& f : scene.world.fibers) nodes += f.restNodes.size();
+    if (nodes > kMaxSceneNodes) {
+        values.sink().error(root.table().source(), "",
+                            fmt::format("{} nodes is more than the {} a scene may have", nodes, kMaxSceneNodes));
+    }
+    return scene;
+}
+
+}  // namespace
+
+SceneLoadResult parseScene(std::string_view text, std::string_view fileName) {
+    SceneLoadResult result;
+    detail::DiagnosticSink sink{std::string(fileName), result.diagnostics};
+    if (text.size() > kMaxSceneFileBytes) {
+        sink.error({}, "", fmt::format("the file is {} bytes; a scene file may have at most {} bytes",
+                                       text.size(), kMaxSceneFileBytes));
+        return result;
+    }
+    toml::table document;
+    try {
+        document = toml::parse(text, fileName);
+    } catch (const toml::parse_error& e) {
+        sink.error(e.source(), "", fmt::format("not valid TOML: {}", e.description()));
+        return result;
+    }
+    ValueReader values(sink);
+    Scene scene;
+    {
+        TableReader root(values, document, "");
+        scene = readScene(root, fileName);
+    }
+    if (sink.errorCount() == 0) result.scene = std::move(scene);
+    return result;
+}
+
+SceneLoadResult loadSceneFile(const std::filesystem::path& path) {
+    SceneLoadResult result;
+    const std::string name = path.string();
+    auto fail = [&](std::string message) {
+        Diagnostic d;
+        d.file = name;
+        d.message = std::move(message);
+        result.diagnostics.push_back(std::move(d));
+        return result;
+    };
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+        return fail(std::filesystem::exists(path, ec) ? "not a regular file"
+                                                      : "no such file; check the path");
+    }
+    const auto size = std::filesystem::file_size(path, ec);
+    if (ec) return fail("cannot read the file size: " + ec.message());
+    if (size > kMaxSceneFileBytes) {
+        return fail(fmt::format("the file is {} bytes; a scene file may have at most {} bytes", size,
+                                kMaxSceneFileBytes));
+    }
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return fail("cannot open the file for reading");
+    std::ostringstream buffer;
+    buffer << in.rdbuf();
+    return parseScene(buffer.str(), name);
+}
+
+}  // namespace anemone

@@ -1,0 +1,325 @@
+// The world: owns the fiber descriptions (cold), the packed model and state (hot), the field, and
+// runs a step as a table of contents: evaluate the field, then every block in parallel.
+#include <anemone/world.hpp>
+
+#include <glm/geometric.hpp>
+#include <glm/gtc/quaternion.hpp>
+#define GLM_ENABLE_EXPERIMENTAL
+#include <glm/gtx/quaternion.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+#include "../core/parallel.hpp"
+#include "../fiber/fiber_blocks.hpp"
+
+namespace anemone {
+
+using detail::kLanes;
+
+struct World::Impl {
+    WorldSettings settings;
+    FlowField field;
+    std::vector<FiberDesc> fibers;
+
+    bool packed = false;
+    detail::FiberModel model;
+    detail::FiberState state;
+    struct Slot {
+        std::uint32_t block = 0;
+        int lane = 0;
+    };
+    std::vector<Slot> slots;  // per fiber
+
+    double time = 0.0;
+    FieldSnapshot snapshot;
+    std::unique_ptr<tbb::task_arena> arena;
+
+    explicit Impl(const WorldSettings& s) : settings(s) { configureArena(); }
+
+    void configureArena() {
+        const int threads = settings.solver.threads > 0 ? settings.solver.threads
+                                                        : tbb::this_task_arena::max_concurrency();
+        arena = std::make_unique<tbb::task_arena>(std::max(threads, 1));
+    }
+
+    std::size_t slot(FiberId fiber, int node) const {
+        const Slot& s = slots.at(fiber);
+        const detail::FiberBlock& b = model.blocks[s.block];
+        if (node < 0 || node >= b.nodeCount) throw std::out_of_range("node index out of range");
+        return b.base + static_cast<std::size_t>(node) * kLanes + static_cast<std::size_t>(s.lane);
+    }
+
+    void pack();
+    void ensurePacked() {
+        if (!packed) pack();
+    }
+};
+
+// Groups fibers by node count (ties by id, so the layout never depends on anything but the
+// fibers) and fills blocks of kLanes lanes.
+void World::Impl::pack() {
+    std::vector<FiberId> order(fibers.size());
+    std::iota(order.begin(), order.end(), FiberId{0});
+    std::stable_sort(order.begin(), order.end(), [&](FiberId a, FiberId b) {
+        return fibers[a].restNodes.size() < fibers[b].restNodes.size();
+    });
+
+    model = {};
+    slots.assign(fibers.size(), {});
+    std::size_t slotCount = 0;
+    for (std::size_t k = 0; k < order.size();) {
+        detail::FiberBlock block;
+        block.nodeCount = static_cast<int>(fibers[order[k]].restNodes.size());
+        block.base = slotCount;
+        block.laneBase = model.blocks.size() * kLanes;
+        while (k < order.size() && block.activeLanes < kLanes &&
+               static_cast<int>(fibers[order[k]].restNodes.size()) == block.nodeCount) {
+            slots[order[k]] = {static_cast<std::uint32_t>(model.blocks.size()), block.activeLanes};
+            block.fibers[static_cast<std::size_t>(block.activeLanes++)] = order[k++];
+        }
+        slotCount += static_cast<std::size_t>(block.nodeCount) * kLanes;
+        model.blocks.push_back(block);
+    }
+    const std::size_t laneCount = model.blocks.size() * kLanes;
+
+    for (auto* v : {&model.restX, &model.restY, &model.restZ, &model.length, &model.radius,
+                    &model.bendForce, &model.dragArea}) {
+        v->assign(slotCount, 0.0);
+    }
+    for (auto* v : {&model.rootX, &model.rootY, &model.rootZ, &model.rootQw, &model.rootQx,
+                    &model.rootQy, &model.rootQz, &model.rootAxisX, &model.rootAxisY,
+                    &model.rootAxisZ}) {
+        v->assign(laneCount, 0.0);
+    }
+    state = {};
+    for (auto* v : {&state.posX, &state.posY, &state.posZ, &state.localX, &state.localY,
+                    &state.localZ, &state.frameW, &state.frameX, &state.frameY, &state.frameZ,
+                    &state.externalX, &state.externalY, &state.externalZ, &state.velocityX,
+                    &state.velocityY, &state.velocityZ, &state.moment}) {
+        v->assign(slotCount, 0.0);
+    }
+    for (auto* v : {&state.rootForceX, &state.rootForceY, &state.rootForceZ}) {
+        v->assign(laneCount, 0.0);
+    }
+
+    const double density = settings.fluid.density;
+    for (const detail::FiberBlock& block : model.blocks) {
+        for (int lane = 0; lane < kLanes; ++lane) {
+            // Padding lanes repeat lane 0's fiber; their results are never read.
+            const FiberDesc& f = fibers[block.fibers[static_cast<std::size_t>(
+                lane < block.activeLanes ? lane : 0)]];
+            const std::size_t laneIndex = block.laneBase + static_cast<std::size_t>(lane);
+            model.rootX[laneIndex] = f.restNodes[0].x;
+            model.rootY[laneIndex] = f.restNodes[0].y;
+            model.rootZ[laneIndex] = f.restNodes[0].z;
+            model.rootQw[laneIndex] = 1.0;  // free-standing fiber: the root frame is the world's
+            for (int i = 0; i < block.nodeCount; ++i) {
+                const std::size_t o =
+                    block.base + static_cast<std::size_t>(i) * kLanes + static_cast<std::size_t>(lane);
+                const std::size_t segment = static_cast<std::size_t>(std::max(i, 1));
+                const Vec3 along = f.restNodes[segment] - f.restNodes[segment - 1];
+                const double length = glm::length(along);
+                const Vec3 rest = along / length;
+                const double radius = f.radii[static_cast<std::size_t>(i)];
+                model.restX[o] = rest.x;
+                model.restY[o] = rest.y;
+                model.restZ[o] = rest.z;
+                model.length[o] = length;
+                model.radius[o] = radius;
+                // eq. 11: k_i = r_i^n K, segment N_{i-1}N_i uses its upper node's radius (SPEC 3.6).
+                model.bendForce[o] = std::pow(radius, f.exponent) * f.stiffness * length;
+                model.dragArea[o] = 0.5 * density * length * radius;  // eq. 9
+                state.posX[o] = f.restNodes[static_cast<std::size_t>(i)].x;
+                state.posY[o] = f.restNodes[static_cast<std::size_t>(i)].y;
+                state.posZ[o] = f.restNodes[static_cast<std::size_t>(i)].z;
+                state.localX[o] = rest.x;  // at rest every joint sits in its rest direction
+                state.localY[o] = rest.y;
+                state.localZ[o] = rest.z;
+                state.frameW[o] = 1.0;
+                if (i == 0) {
+                    model.rootAxisX[laneIndex] = rest.x;
+                    model.rootAxisY[laneIndex] = rest.y;
+                    model.rootAxisZ[laneIndex] = rest.z;
+                }
+            }
+        }
+    }
+    packed = true;
+}
+
+World::World() : World(WorldSettings{}) {}
+World::World(const WorldSettings& settings) : impl_(std::make_unique<Impl>(settings)) {}
+World::World(const WorldDesc& desc) : World(desc.settings) {
+    impl_->field = desc.field;
+    impl_->fibers.reserve(desc.fibers.size());
+    for (const FiberDesc& f : desc.fibers) addFiber(f);
+}
+World::~World() = default;
+World::World(World&&) noexcept = default;
+World& World::operator=(World&&) noexcept = default;
+
+FiberId World::addFiber(const FiberDesc& fiber) {
+    if (impl_->packed) {
+        throw std::logic_error("anemone::World::addFiber: add every fiber before the first step");
+    }
+    if (std::string problem = validate(fiber); !problem.empty()) {
+        throw std::invalid_argument("anemone::World::addFiber: " + problem);
+    }
+    impl_->fibers.push_back(fiber);
+    return static_cast<FiberId>(impl_->fibers.size() - 1);
+}
+
+FlowField& World::field() { return impl_->field; }
+const FlowField& World::field() const { return impl_->field; }
+const WorldSettings& World::settings() const { return impl_->settings; }
+
+void World::setThreadCount(int threads) {
+    impl_->settings.solver.threads = threads;
+    impl_->configureArena();
+}
+
+StepReport World::step() { return step(impl_->settings.solver.timeStep); }
+
+StepReport World::step(double dt) {
+    Impl& w = *impl_;
+    w.ensurePacked();
+    if (!(dt > 0.0) || !std::isfinite(dt)) {
+        throw std::invalid_argument("anemone::World::step: dt must be finite and > 0");
+    }
+    w.time += dt;
+
+    // The relaxation is a fraction per 50 ms; a shorter step takes the fraction that gives the
+    // same response per second, a longer one never more than the fraction itself.
+    const SolverSettings& solver = w.settings.solver;
+    const double perReference = std::clamp(solver.relaxation, 0.0, 1.0);
+    const double adapted = 1.0 - std::pow(1.0 - perReference, dt / 0.05);
+    detail::SolverConstants constants;
+    constants.relaxation = std::min(perReference, adapted);
+    constants.drag = w.settings.fluid.drag;
+    constants.density = w.settings.fluid.density;
+    constants.viscosity = w.settings.fluid.viscosity;
+
+    // 1. Every track and carrier at the new time.
+    w.field.snapshot(w.time, w.snapshot);
+    // 2. Every block of fibers, in parallel.
+    for (int pass = 0; pass < std::max(solver.iterations, 1); ++pass) {
+        detail::parallelFor(*w.arena, w.model.blocks.size(), [&](std::size_t b) {
+            detail::paperStepBlock(w.model.blocks[b], w.model, w.state, w.snapshot, constants);
+        });
+    }
+    StepReport report;
+    report.time = w.time;
+    report.nodeSteps = totalNodeCount();
+    return report;
+}
+
+double World::time() const { return impl_->time; }
+
+void World::setExternalForce(FiberId fiber, int node, Vec3 force) {
+    impl_->ensurePacked();
+    const std::size_t o = impl_->slot(fiber, node);
+    impl_->state.externalX[o] = force.x;
+    impl_->state.externalY[o] = force.y;
+    impl_->state.externalZ[o] = force.z;
+}
+
+void World::clearExternalForces() {
+    impl_->ensurePacked();
+    for (auto* v : {&impl_->state.externalX, &impl_->state.externalY, &impl_->state.externalZ}) {
+        std::fill(v->begin(), v->end(), 0.0);
+    }
+}
+
+std::size_t World::fiberCount() const { return impl_->fibers.size(); }
+
+int World::nodeCount(FiberId fiber) const {
+    return static_cast<int>(impl_->fibers.at(fiber).restNodes.size());
+}
+
+std::size_t World::totalNodeCount() const {
+    std::size_t total = 0;
+    for (const FiberDesc& f : impl_->fibers) total += f.restNodes.size();
+    return total;
+}
+
+Vec3 World::nodePosition(FiberId fiber, int node) const {
+    impl_->ensurePacked();
+    const std::size_t o = impl_->slot(fiber, node);
+    return {impl_->state.posX[o], impl_->state.posY[o], impl_->state.posZ[o]};
+}
+
+void World::copyNodePositions(FiberId fiber, std::span<Vec3> out) const {
+    const int n = nodeCount(fiber);
+    if (out.size() < static_cast<std::size_t>(n)) {
+        throw std::invalid_argument("anemone::World::copyNodePositions: output span too small");
+    }
+    for (int i = 0; i < n; ++i) out[static_cast<std::size_t>(i)] = nodePosition(fiber, i);
+}
+
+NodeFrame World::nodeFrame(FiberId fiber, int node) const {
+    impl_->ensurePacked();
+    const FiberDesc& f = impl_->fibers.at(fiber);
+    // The rest frame at `node`, parallel-transported along the rest skeleton from the root, is
+    // turned by the node's frame quaternion G_i.
+    auto restDirection = [&](std::size_t i) {
+        const std::size_t s = std::max<std::size_t>(i, 1);
+        return glm::normalize(f.restNodes[s] - f.restNodes[s - 1]);
+    };
+    Vec3 tangent = restDirection(0);
+    Vec3 normal = glm::cross(tangent, std::abs(tangent.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0});
+    normal = glm::normalize(glm::cross(normal, tangent));
+    for (int i = 1; i <= node; ++i) {
+        const Vec3 next = restDirection(static_cast<std::size_t>(i));
+        const glm::dquat turn = glm::rotation(tangent, next);
+        normal = glm::normalize(turn * normal);
+        tangent = next;
+    }
+    const std::size_t o = impl_->slot(fiber, node);
+    const glm::dquat g(impl_->state.frameW[o], impl_->state.frameX[o], impl_->state.frameY[o],
+                       impl_->state.frameZ[o]);
+    NodeFrame frame;
+    frame.tangent = glm::normalize(g * tangent);
+    frame.normal = glm::normalize(g * normal);
+    frame.binormal = glm::cross(frame.tangent, frame.normal);
+    return frame;
+}
+
+Vec3 World::rootForce(FiberId fiber) const {
+    impl_->ensurePacked();
+    const Impl::Slot& s = impl_->slots.at(fiber);
+    const std::size_t lane = impl_->model.blocks[s.block].laneBase + static_cast<std::size_t>(s.lane);
+    return {impl_->state.rootForceX[lane], impl_->state.rootForceY[lane],
+            impl_->state.rootForceZ[lane]};
+}
+
+double World::transmittedMoment(FiberId fiber, int node) const {
+    impl_->ensurePacked();
+    return impl_->state.moment[impl_->slot(fiber, node)];
+}
+
+double World::maxSegmentLengthError() const {
+    impl_->ensurePacked();
+    const Impl& w = *impl_;
+    double worst = 0.0;
+    for (const detail::FiberBlock& b : w.model.blocks) {
+        for (int l = 0; l < b.activeLanes; ++l) {
+            for (int i = 1; i < b.nodeCount; ++i) {
+                const std::size_t o = b.base + static_cast<std::size_t>(i) * kLanes + static_cast<std::size_t>(l);
+                const std::size_t p = o - kLanes;
+                const double dx = w.state.posX[o] - w.state.posX[p];
+                const double dy = w.state.posY[o] - w.state.posY[p];
+                const double dz = w.state.posZ[o] - w.state.posZ[p];
+                const double length = std::sqrt(dx * dx + dy * dy + dz * dz);
+                worst = std::max(worst, std::abs(length - w.model.length[o]) / w.model.length[o]);
+            }
+        }
+    }
+    return worst;
+}
+
+const FiberDesc& World::fiberDesc(FiberId fiber) const { return impl_->fibers.at(fiber); }
+
+}  // namespace anemone

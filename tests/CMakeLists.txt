@@ -1,0 +1,24 @@
+include(GoogleTest)
+add_executable(anemone_tests
+  field_test.cpp
+  track_test.cpp
+  solver_test.cpp
+  world_test.cpp
+  scene_test.cpp
+  cli_test.cpp
+)
+target_link_libraries(anemone_tests PRIVATE anemone::anemone anemone::scene GTest::gtest_main fmt::fmt)
+target_compile_definitions(anemone_tests PRIVATE
+  ANEMONE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  ANEMONE_CLI="$<TARGET_FILE:anemone_cli>")
+add_dependencies(anemone_tests anemone_cli)
+anemone_strict_warnings(anemone_tests)
+gtest_discover_tests(anemone_tests DISCOVERY_TIMEOUT 60)
+
+# A tiny consumer built against an installed copy: find_package(anemone CONFIG) must work.
+add_test(NAME install_consumer
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}
+          -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
+          -DGENERATOR=${CMAKE_GENERATOR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 300)
