@@ -2,6 +2,11 @@
 function(anemone_strict_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
     -Wno-sign-conversion -Werror)
+  # GCC 12 reports std::optional<double> as maybe-uninitialised at -O3 where it is not (a known
+  # false positive); keep it visible as a warning, not an error.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -Wno-error=maybe-uninitialized)
+  endif()
 endfunction()
 
 # Flags every target of ours shares: instruction set and sanitizers.

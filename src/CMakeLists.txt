@@ -14,6 +14,9 @@ target_include_directories(anemone PUBLIC
 target_link_libraries(anemone PUBLIC glm::glm anemone_build_flags PRIVATE TBB::tbb)
 target_compile_features(anemone PUBLIC cxx_std_20)
 anemone_strict_warnings(anemone)
+# The hot loops vectorise only when sqrt need not set errno and a division guarded by a select
+# may be computed speculatively. Neither flag changes the result of any IEEE operation.
+target_compile_options(anemone PRIVATE -fno-math-errno -fno-trapping-math)
 set_target_properties(anemone PROPERTIES EXPORT_NAME anemone POSITION_INDEPENDENT_CODE ON)
 
 # The scene layer: scene files (TOML) with diagnostics, on top of the core.

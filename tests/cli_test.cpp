@@ -1,1 +1,176 @@
+// The `anemone` program: exit codes, summaries, and that bad input never creates or damages an
+// output file.
+#include <anemone/scene.hpp>
+
+#include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace anemone {
+namespace {
+
+const std::filesystem::path kSource = ANEMONE_SOURCE_DIR;
+
+struct CliRun {
+    int exitCode = -1;
+    std::string output;  // stdout and stderr together
+};
+
+CliRun run(const std::string& arguments, const std::string& input = "") {
+    std::string command = fmt::format("'{}' {} 2>&1", ANEMONE_CLI, arguments);
+    std::filesystem::path inputFile;
+    if (!input.empty()) {
+        inputFile = std::filesystem::temp_directory_path() / fmt::format("anemone-cli-in-{}", ::getpid());
+        std::ofstream(inputFile) << input;
+        command = fmt::format("'{}' {} < '{}' 2>&1", ANEMONE_CLI, arguments, inputFile.string());
+    }
+    CliRun result;
+    FILE* pipe = ::popen(command.c_str(), "r");
+    if (pipe == nullptr) return result;
+    std::array<char, 4096> buffer{};
+    std::size_t n = 0;
+    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
+    const int status = ::pclose(pipe);
+    result.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    if (!inputFile.empty()) std::filesystem::remove(inputFile);
+    return result;
+}
+
+std::string scene(const char* name) { return "'" + (kSource / "scenes" / name).string() + "'"; }
+std::string bad(const char* name) { return "'" + (kSource / "tests/data/bad" / name).string() + "'"; }
+
+std::filesystem::path scratch(const char* name) {
+    const auto dir = std::filesystem::temp_directory_path() / fmt::format("anemone-cli-{}", ::getpid());
+    std::filesystem::create_directories(dir);
+    return dir / name;
+}
+
+TEST(Cli, CheckPrintsOneSummaryLine) {
+    const CliRun r = run("check " + scene("fig12-group.toml"));
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("100 fibers, 2200 nodes, 3 singularities (1 sources, 1 holes, 1 whirlwinds, 0 directional)"),
+              std::string::npos)
+        << r.output;
+    EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1);
+}
+
+TEST(Cli, CheckRejectsBadScenesWithExitCode2) {
+    for (const char* file : {"syntax-error.toml", "unknown-key.toml", "wrong-type.toml",
+                             "negative-radius.toml", "zero-segment.toml", "nan.toml"}) {
+        const CliRun r = run("check " + bad(file));
+        EXPECT_EQ(r.exitCode, 2) << file << ": " << r.output;
+        EXPECT_NE(r.output.find(file), std::string::npos) << r.output;
+    }
+    const CliRun lenient = run("check --allow-unknown-keys " + bad("unknown-key.toml"));
+    EXPECT_EQ(lenient.exitCode, 0) << lenient.output;
+    EXPECT_NE(lenient.output.find("did you mean 'density'?"), std::string::npos);
+}
+
+TEST(Cli, EverySubcommandHasHelp) {
+    for (const char* sub : {"check", "field", "simulate", "bench"}) {
+        const CliRun r = run(std::string(sub) + " --help");
+        EXPECT_EQ(r.exitCode, 0) << sub;
+        EXPECT_NE(r.output.find("Usage"), std::string::npos) << r.output;
+    }
+    EXPECT_EQ(run("frobnicate").exitCode, 2);
+}
+
+TEST(Cli, FieldPrintsTheLibrarysVelocitiesWith17Digits) {
+    const CliRun r = run("field " + scene("fig12-source.toml"), "30 0 80\n# comment\n\n40 0 80\n-1e3 5 2.5\n");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    const SceneLoadResult s = loadSceneFile(kSource / "scenes/fig12-source.toml");
+    ASSERT_TRUE(s.scene);
+    std::istringstream lines(r.output);
+    for (const Vec3 p : {Vec3{30, 0, 80}, Vec3{40, 0, 80}, Vec3{-1e3, 5, 2.5}}) {
+        Vec3 v;
+        ASSERT_TRUE(lines >> v.x >> v.y >> v.z) << r.output;
+        const Vec3 expected = s.scene->world.field.velocityAt(p, 0.0);
+        EXPECT_EQ(v, expected);  // 17 significant digits round-trip a double exactly
+    }
+    // At the centre the field is finite (zero).
+    EXPECT_NE(r.output.find("0 0 0\n"), std::string::npos);
+    const CliRun badInput = run("field " + scene("fig12-source.toml"), "1 2 3\n1 2\n");
+    EXPECT_EQ(badInput.exitCode, 2);
+    EXPECT_NE(badInput.output.find("<stdin>:2: error: expected three numbers"), std::string::npos) << badInput.output;
+}
+
+TEST(Cli, SimulateWritesCsvAndReportsTheRun) {
+    const auto out = scratch("fig12.csv");
+    const CliRun r = run(fmt::format("simulate {} --steps 20 --threads 2 --out '{}'", scene("fig12-hole.toml"), out.string()));
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("simulated 20 steps"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("largest segment-length error"), std::string::npos);
+    EXPECT_NE(r.output.find("largest root force"), std::string::npos);
+    std::ifstream in(out);
+    std::string header;
+    std::getline(in, header);
+    EXPECT_EQ(header, "step,time,fiber,node,x,y,z");
+    std::size_t rows = 0;
+    for (std::string line; std::getline(in, line);) ++rows;
+    EXPECT_EQ(rows, 21u * 22u);  // frames 0..20, 22 nodes
+}
+
+TEST(Cli, SimulateWritesTheDocumentedBinary) {
+    const auto out = scratch("fig12.bin");
+    const CliRun r = run(fmt::format("simulate {} --duration 0.5 --out '{}'", scene("fig12-source.toml"), out.string()));
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    std::ifstream in(out, std::ios::binary);
+    char magic[8];
+    in.read(magic, 8);
+    EXPECT_EQ(std::string(magic), "ANEMSIM");
+    std::uint32_t version = 0, fibers = 0, frames = 0, reserved = 1;
+    std::uint64_t nodes = 0;
+    double dt = 0;
+    in.read(reinterpret_cast<char*>(&version), 4);
+    in.read(reinterpret_cast<char*>(&fibers), 4);
+    in.read(reinterpret_cast<char*>(&nodes), 8);
+    in.read(reinterpret_cast<char*>(&frames), 4);
+    in.read(reinterpret_cast<char*>(&reserved), 4);
+    in.read(reinterpret_cast<char*>(&dt), 8);
+    EXPECT_EQ(version, 1u);
+    EXPECT_EQ(fibers, 1u);
+    EXPECT_EQ(nodes, 22u);
+    EXPECT_EQ(frames, 11u);
+    EXPECT_EQ(reserved, 0u);
+    EXPECT_EQ(dt, 0.05);
+    const auto expectedSize = 40 + 4 * fibers + frames * (16 + 24 * nodes);
+    EXPECT_EQ(std::filesystem::file_size(out), expectedSize);
+}
+
+TEST(Cli, BadSceneCreatesNoOutputAndLeavesAnExistingOneIntact) {
+    const auto fresh = scratch("never.csv");
+    std::filesystem::remove(fresh);
+    CliRun r = run(fmt::format("simulate {} --steps 5 --out '{}'", bad("negative-radius.toml"), fresh.string()));
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_FALSE(std::filesystem::exists(fresh));
+
+    const auto existing = scratch("keep.csv");
+    { std::ofstream(existing) << "precious\n"; }
+    r = run(fmt::format("simulate {} --steps 5 --out '{}'", bad("nan.toml"), existing.string()));
+    EXPECT_EQ(r.exitCode, 2);
+    std::ifstream in(existing);
+    std::string content((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(content, "precious\n");
+    // No temporary file left behind.
+    for (const auto& entry : std::filesystem::directory_iterator(existing.parent_path())) {
+        EXPECT_EQ(entry.path().string().find(".tmp-"), std::string::npos) << entry.path();
+    }
+}
+
+TEST(Cli, BenchPrintsNodeStepsPerSecond) {
+    const CliRun r = run("bench --repetitions 3 --seconds 0.02");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    double rate = 0;
+    ASSERT_EQ(std::sscanf(r.output.c_str(), "%lf node-steps/s", &rate), 1) << r.output;
+    EXPECT_GT(rate, 0.0);
+    EXPECT_NE(r.output.find("14760 nodes"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace anemone

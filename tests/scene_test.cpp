@@ -1,1 +1,211 @@
+// Scene files: every shipped scene loads cleanly; every kind of bad file is rejected with a
+// message that names the place, the bad value and what is allowed.
+#include <anemone/scene.hpp>
+
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+namespace anemone {
+namespace {
+
+const std::filesystem::path kSource = ANEMONE_SOURCE_DIR;
+
+std::string allMessages(const SceneLoadResult& r) {
+    std::string out;
+    for (const Diagnostic& d : r.diagnostics) out += d.format() + "\n";
+    return out;
+}
+
+TEST(Scene, EveryShippedSceneLoadsWithoutDiagnostics) {
+    int count = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(kSource / "scenes")) {
+        if (entry.path().extension() != ".toml") continue;
+        ++count;
+        const SceneLoadResult r = loadSceneFile(entry.path());
+        EXPECT_TRUE(r.scene.has_value()) << allMessages(r);
+        EXPECT_TRUE(r.diagnostics.empty()) << allMessages(r);
+    }
+    EXPECT_GE(count, 6);
+}
+
+TEST(Scene, Figure12SceneHasThePapersFiber) {
+    const SceneLoadResult r = loadSceneFile(kSource / "scenes/fig12-source.toml");
+    ASSERT_TRUE(r.scene) << allMessages(r);
+    const FiberDesc& f = r.scene->world.fibers.at(0);
+    EXPECT_EQ(f.restNodes.size(), 22u);
+    EXPECT_DOUBLE_EQ(f.radii.front(), 4.0);
+    EXPECT_NEAR(f.radii.back(), 4.0 * std::pow(0.94, 21), 1e-12);  // about 1.09 (SPEC 3.17)
+    EXPECT_NEAR(f.radii.back(), 1.09, 1e-3);
+    EXPECT_EQ(r.scene->world.field.singularities.at(0).phi.at(0.0), 10000.0);
+    EXPECT_EQ(r.scene->world.settings.fluid.density, 1000.0);
+}
+
+TEST(Scene, ReadsEveryKindOfValue) {
+    const char* text = R"(
+[scene]
+name = "all"
+duration = 4.5
+[fluid]
+density = 1025
+viscosity = 1.2e-3
+drag = "quadratic"
+[solver]
+time_step = 0.02
+relaxation = 0.25
+iterations = 3
+[[fiber_grid]]
+count = [3, 2]
+spacing = [0.1, 0.2]
+center = [1, 2, 0]
+node_count = 5
+segment_length = 0.05
+radius = { base = 0.01, tip = 0.005 }
+stiffness = 3e5
+exponent = 2.5
+[[carrier]]
+name = "fish"
+path = { keys = [[0, 0, 0, 1], [2, 1, 0, 1], [4, 0, 0, 1]], interpolation = "smooth", ends = "loop" }
+up = [0, 0, 1]
+[[singularity]]
+kind = "whirlwind"
+carrier = "fish"
+position = [0.1, 0, 0]
+axis = [0, 0, 1]
+phi = { keys = [[0, 1], [1, -1]], interpolation = "step" }
+phi_max = 0.5
+[[singularity]]
+kind = "directional"
+direction = [1, 0, 0]
+phi = 0.2
+waves = [{ amplitude = 0.1, wavelength = 3, period = 5, direction = [1, 1, 0], phase = 0.5 }]
+altitude = { reference = 0.0, gain = 0.5 }
+sway = { axis = [0, 0, 1], amplitude = 0.2, period = 7 }
+)";
+    const SceneLoadResult r = parseScene(text, "all.toml");
+    ASSERT_TRUE(r.scene) << allMessages(r);
+    EXPECT_TRUE(r.diagnostics.empty()) << allMessages(r);
+    const Scene& s = *r.scene;
+    EXPECT_EQ(s.name, "all");
+    EXPECT_EQ(s.duration, 4.5);
+    EXPECT_EQ(s.world.settings.fluid.drag, DragModel::Quadratic);
+    EXPECT_EQ(s.world.settings.solver.iterations, 3);
+    EXPECT_EQ(s.world.fibers.size(), 6u);
+    EXPECT_DOUBLE_EQ(s.world.fibers[0].radii.back(), 0.005);
+    EXPECT_EQ(s.world.field.singularities[0].carrier, 0);
+    EXPECT_EQ(s.world.field.singularities[0].phi.at(0.5), 1.0);
+    EXPECT_EQ(s.world.field.singularities[1].waves.size(), 1u);
+    EXPECT_EQ(s.world.field.singularities[1].sway.period, 7.0);
+    EXPECT_EQ(s.world.field.carriers[0].path.extrapolation(), Extrapolation::Loop);
+}
+
+struct BadFile {
+    const char* file;
+    int line;
+    int column;
+    const char* keyPath;
+    const char* expected;  // a part of the message
+};
+
+void PrintTo(const BadFile& bad, std::ostream* os) { *os << bad.file; }
+
+class BadScene : public ::testing::TestWithParam<BadFile> {};
+
+TEST_P(BadScene, IsRejectedWithAClearMessage) {
+    const BadFile& bad = GetParam();
+    const SceneLoadResult r = loadSceneFile(kSource / "tests/data/bad" / bad.file);
+    const bool rejected = r.hasErrors() || r.hasUnknownKeys();
+    EXPECT_TRUE(rejected) << bad.file;
+    ASSERT_FALSE(r.diagnostics.empty()) << bad.file;
+    const Diagnostic& d = r.diagnostics.front();
+    const std::string text = d.format();
+    EXPECT_NE(text.find(bad.expected), std::string::npos) << text;
+    EXPECT_NE(d.file.find(bad.file), std::string::npos) << text;
+    EXPECT_EQ(d.line, bad.line) << text;
+    if (bad.column > 0) {
+        EXPECT_EQ(d.column, bad.column) << text;
+    }
+    EXPECT_EQ(d.keyPath, bad.keyPath) << text;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Corpus, BadScene,
+    ::testing::Values(
+        BadFile{"syntax-error.toml", 2, 0, "", "not valid TOML"},
+        BadFile{"unknown-key.toml", 2, 1, "fluid.densty", "did you mean 'density'?"},
+        BadFile{"wrong-type.toml", 3, 10, "fiber[0].radius", "expected a number > 0 (m), got the string \"thick\""},
+        BadFile{"negative-radius.toml", 3, 16, "fiber[0].radii[1]", "-0.005 is out of range; expected a number > 0 (m)"},
+        BadFile{"zero-segment.toml", 2, 32, "fiber[0].nodes[2]", "segment 2 would have zero length"},
+        BadFile{"nan.toml", 4, 7, "singularity[0].phi", "nan is not allowed"},
+        BadFile{"missing-required.toml", 1, 1, "singularity[0].phi", "missing required key 'phi'"},
+        BadFile{"unknown-carrier.toml", 7, 11, "singularity[0].carrier", "no carrier named \"tangg\" (did you mean \"tang\"?)"},
+        BadFile{"unknown-kind.toml", 2, 8, "singularity[0].kind", "\"sorce\" is not allowed; expected one of \"source\""},
+        BadFile{"keys-out-of-order.toml", 3, 46, "carrier[0].path.keys[2][0]", "keys must be in strictly increasing time order"},
+        BadFile{"table-not-array.toml", 1, 1, "fiber", "write each as [[fiber]]"},
+        BadFile{"binary-garbage.toml", 1, 0, "", "not valid TOML"},
+        BadFile{"huge-number.toml", 2, 0, "", "not valid TOML"},
+        BadFile{"zero-direction.toml", 3, 13, "singularity[0].direction", "must not be [0, 0, 0]"},
+        BadFile{"too-few-nodes.toml", 2, 9, "fiber[0].nodes", "expected an array of 2 to 100000 node positions"},
+        BadFile{"radius-count.toml", 3, 9, "fiber[0].radii", "expected an array of 3 radii (one per node, m), got 2 values"},
+        BadFile{"out-of-range-relaxation.toml", 2, 14, "solver.relaxation", "1.5 is out of range; expected a number > 0 and <= 1"},
+        BadFile{"deep-nesting.toml", 1, 0, "", "not valid TOML"}),
+    [](const ::testing::TestParamInfo<BadFile>& param) {
+        std::string name = param.param.file;
+        name = name.substr(0, name.find('.'));
+        for (char& c : name) {
+            if (c == '-') c = '_';
+        }
+        return name;
+    });
+
+TEST(Scene, AMissingFileAndATooLargeFileAreRejected) {
+    const SceneLoadResult missing = loadSceneFile("/nonexistent/scene.toml");
+    ASSERT_EQ(missing.diagnostics.size(), 1u);
+    EXPECT_NE(missing.diagnostics[0].format().find("no such file"), std::string::npos);
+
+    const auto big = std::filesystem::temp_directory_path() / "anemone-too-large.toml";
+    { std::ofstream(big) << "# big\n"; }
+    std::filesystem::resize_file(big, kMaxSceneFileBytes + 1);  // sparse: cheap
+    const SceneLoadResult large = loadSceneFile(big);
+    std::filesystem::remove(big);
+    ASSERT_EQ(large.diagnostics.size(), 1u);
+    EXPECT_NE(large.diagnostics[0].format().find("at most"), std::string::npos);
+}
+
+TEST(Scene, AFailedReferenceOrKindDoesNotCascadeIntoMoreMessages) {
+    // The carrier named does not exist: no second error about the missing position.
+    const SceneLoadResult carrier = loadSceneFile(kSource / "tests/data/bad/unknown-carrier.toml");
+    EXPECT_EQ(carrier.diagnostics.size(), 1u) << allMessages(carrier);
+    // The kind is misspelt: the keys of that kind are not reported as unknown.
+    const SceneLoadResult kind = loadSceneFile(kSource / "tests/data/bad/unknown-kind.toml");
+    EXPECT_EQ(kind.diagnostics.size(), 1u) << allMessages(kind);
+}
+
+TEST(Scene, AllErrorsOfAFileAreReportedAtOnce) {
+    const char* text = R"(
+[[fiber]]
+nodes = [[0, 0, 0], [0, 0, 1]]
+radius = -1
+stiffness = 0
+[solver]
+time_step = -0.05
+)";
+    const SceneLoadResult r = parseScene(text, "many.toml");
+    EXPECT_FALSE(r.scene.has_value());
+    EXPECT_EQ(r.diagnostics.size(), 3u) << allMessages(r);
+}
+
+TEST(Scene, UnknownKeysOnlyWarnButAreFlagged) {
+    const SceneLoadResult r = parseScene("[solver]\nrelaxtion = 0.5\n", "typo.toml");
+    EXPECT_TRUE(r.scene.has_value());
+    EXPECT_FALSE(r.hasErrors());
+    EXPECT_TRUE(r.hasUnknownKeys());
+    EXPECT_NE(allMessages(r).find("typo.toml:2:1: warning: solver.relaxtion: unknown key (ignored); did you mean 'relaxation'?"),
+              std::string::npos)
+        << allMessages(r);
+}
+
+}  // namespace
+}  // namespace anemone

@@ -36,32 +36,33 @@ inline void rotate(double qw, double qx, double qy, double qz, double vx, double
     oz = vz + qw * tz + (qx * ty - qy * tx);
 }
 
-// Drag at a node (eq. 9 linear, or eq. 6-8 quadratic), N.
+// Drag at a node (eq. 9 linear, or eq. 6-8 quadratic), N. The model is a template argument so
+// that the lane loops have no branch.
+template <DragModel kDrag>
 inline void dragForce(const SolverConstants& c, double area, double radius, double vx, double vy,
                       double vz, double& fx, double& fy, double& fz) {
-    if (c.drag == DragModel::Linear) {
+    if constexpr (kDrag == DragModel::Linear) {
         fx = area * vx;
         fy = area * vy;
         fz = area * vz;
-        return;
+    } else {
+        // 1/2 rho |V|^2 L 2r C_D V/|V| = 2 A C_D |V| V, Re = rho |V| 2r / mu (eq. 8, corrected).
+        const double speed = std::sqrt(vx * vx + vy * vy + vz * vz);
+        const double reynolds = c.density * speed * 2.0 * radius / c.viscosity;
+        const double dragCoefficient = reynolds < 5e5 ? 1.2 : 0.5;  // eq. 7
+        const double scale = 2.0 * area * dragCoefficient * speed;
+        fx = scale * vx;
+        fy = scale * vy;
+        fz = scale * vz;
     }
-    // 1/2 rho |V|^2 L 2r C_D V/|V| = 2 A C_D |V| V, with Re = rho |V| 2r / mu (eq. 8, corrected).
-    const double speed = std::sqrt(vx * vx + vy * vy + vz * vz);
-    const double reynolds = c.density * speed * 2.0 * radius / c.viscosity;
-    const double dragCoefficient = reynolds < 5e5 ? 1.2 : 0.5;  // eq. 7
-    const double scale = 2.0 * area * dragCoefficient * speed;
-    fx = scale * vx;
-    fy = scale * vy;
-    fz = scale * vz;
 }
 
 // tan a = ratio beyond which the joint is fully saturated: keeps cos/sin finite for any force.
 constexpr double kMaxTangent = 1e100;
 
-}  // namespace
-
-void paperStepBlock(const FiberBlock& block, const FiberModel& m, FiberState& s,
-                    const FieldSnapshot& field, const SolverConstants& c) {
+template <DragModel kDrag>
+void stepBlock(const FiberBlock& block, const FiberModel& m, FiberState& s,
+               const FieldSnapshot& field, const SolverConstants& c) {
     const std::size_t base = block.base;
     const int n = block.nodeCount;
     const std::size_t laneBase = block.laneBase;
@@ -80,13 +81,29 @@ void paperStepBlock(const FiberBlock& block, const FiberModel& m, FiberState& s,
     for (int i = n - 1; i >= 1; --i) {
         const std::size_t o = base + static_cast<std::size_t>(i) * W;
         const std::size_t op = o - W;  // node i-1
-        const bool parentIsRoot = i == 1;
-        const std::size_t opp = parentIsRoot ? op : op - W;  // node i-2
-        for (int l = 0; l < W; ++l) {
+        // Direction of segment i-1 and its length; the root's virtual segment is its rest axis,
+        // with L_1 stored at the root (SPEC 3.7).
+        double parentX[W], parentY[W], parentZ[W];
+        if (i == 1) {
+            _Pragma("GCC ivdep") for (int l = 0; l < W; ++l) {
+                parentX[l] = m.rootAxisX[laneBase + l];
+                parentY[l] = m.rootAxisY[laneBase + l];
+                parentZ[l] = m.rootAxisZ[laneBase + l];
+            }
+        } else {
+            const std::size_t opp = op - W;  // node i-2
+            _Pragma("GCC ivdep") for (int l = 0; l < W; ++l) {
+                const double invParent = 1.0 / m.length[op + l];
+                parentX[l] = (s.posX[op + l] - s.posX[opp + l]) * invParent;
+                parentY[l] = (s.posY[op + l] - s.posY[opp + l]) * invParent;
+                parentZ[l] = (s.posZ[op + l] - s.posZ[opp + l]) * invParent;
+            }
+        }
+        _Pragma("GCC ivdep") for (int l = 0; l < W; ++l) {
             const double length = m.length[o + l];
             // Net force (eq. 13).
             double fx, fy, fz;
-            dragForce(c, m.dragArea[o + l], m.radius[o + l], s.velocityX[o + l],
+            dragForce<kDrag>(c, m.dragArea[o + l], m.radius[o + l], s.velocityX[o + l],
                       s.velocityY[o + l], s.velocityZ[o + l], fx, fy, fz);
             fx += s.externalX[o + l] + carryLX[l] + carryMX[l];
             fy += s.externalY[o + l] + carryLY[l] + carryMY[l];
@@ -140,21 +157,9 @@ void paperStepBlock(const FiberBlock& block, const FiberModel& m, FiberState& s,
             const double mz = length * (dx * ty - dy * tx);
             const double momentNorm = length * transverse;
             s.moment[o + l] = momentNorm;
-            // Direction N_{i-1}N_{i-2} = -(direction of segment i-1); the root's virtual segment is
-            // its rest axis.
-            double px, py, pz, parentLength;
-            if (parentIsRoot) {
-                px = m.rootAxisX[laneBase + l];
-                py = m.rootAxisY[laneBase + l];
-                pz = m.rootAxisZ[laneBase + l];
-                parentLength = m.length[op + l];  // L_1 stored at the root (SPEC 3.7)
-            } else {
-                parentLength = m.length[op + l];
-                const double invParent = 1.0 / parentLength;
-                px = (s.posX[op + l] - s.posX[opp + l]) * invParent;
-                py = (s.posY[op + l] - s.posY[opp + l]) * invParent;
-                pz = (s.posZ[op + l] - s.posZ[opp + l]) * invParent;
-            }
+            // N_{i-1}N_{i-2} = -(direction of segment i-1).
+            const double px = parentX[l], py = parentY[l], pz = parentZ[l];
+            const double parentLength = m.length[op + l];
             // (-p) x M
             const double cx = -(py * mz - pz * my);
             const double cy = -(pz * mx - px * mz);
@@ -170,9 +175,9 @@ void paperStepBlock(const FiberBlock& block, const FiberModel& m, FiberState& s,
         }
     }
     // The root: what the chain carries plus the drag at the root itself (SPEC 3.7).
-    for (int l = 0; l < W; ++l) {
+    _Pragma("GCC ivdep") for (int l = 0; l < W; ++l) {
         double fx, fy, fz;
-        dragForce(c, m.dragArea[base + l], m.radius[base + l], s.velocityX[base + l],
+        dragForce<kDrag>(c, m.dragArea[base + l], m.radius[base + l], s.velocityX[base + l],
                   s.velocityY[base + l], s.velocityZ[base + l], fx, fy, fz);
         s.rootForceX[laneBase + l] = fx + s.externalX[base + l] + carryLX[l] + carryMX[l];
         s.rootForceY[laneBase + l] = fy + s.externalY[base + l] + carryLY[l] + carryMY[l];
@@ -182,7 +187,7 @@ void paperStepBlock(const FiberBlock& block, const FiberModel& m, FiberState& s,
 
     // 3. Rebuild root to top.
     double gw[W], gx[W], gy[W], gz[W], px[W], py[W], pz[W];
-    for (int l = 0; l < W; ++l) {
+    _Pragma("GCC ivdep") for (int l = 0; l < W; ++l) {
         gw[l] = m.rootQw[laneBase + l];
         gx[l] = m.rootQx[laneBase + l];
         gy[l] = m.rootQy[laneBase + l];
@@ -197,7 +202,7 @@ void paperStepBlock(const FiberBlock& block, const FiberModel& m, FiberState& s,
     }
     for (int i = 1; i < n; ++i) {
         const std::size_t o = base + static_cast<std::size_t>(i) * W;
-        for (int l = 0; l < W; ++l) {
+        _Pragma("GCC ivdep") for (int l = 0; l < W; ++l) {
             const double ex = s.localX[o + l], ey = s.localY[o + l], ez = s.localZ[o + l];
             double dx, dy, dz;
             rotate(gw[l], gx[l], gy[l], gz[l], ex, ey, ez, dx, dy, dz);
@@ -232,6 +237,17 @@ void paperStepBlock(const FiberBlock& block, const FiberModel& m, FiberState& s,
             s.frameY[o + l] = ny;
             s.frameZ[o + l] = nz;
         }
+    }
+}
+
+}  // namespace
+
+void paperStepBlock(const FiberBlock& block, const FiberModel& model, FiberState& state,
+                    const FieldSnapshot& field, const SolverConstants& constants) {
+    if (constants.drag == DragModel::Linear) {
+        stepBlock<DragModel::Linear>(block, model, state, field, constants);
+    } else {
+        stepBlock<DragModel::Quadratic>(block, model, state, field, constants);
     }
 }
 

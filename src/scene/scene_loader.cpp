@@ -215,7 +215,7 @@ std::optional<FiberDesc> readFiber(TableReader& table) {
         values.sink().error(nodesNode->source(), table.pathOf("nodes"),
                             fmt::format("expected an array of 2 to {} node positions [[x, y, z], ...], got {}",
                                         kMaxNodesPerFiber,
-                                        array ? fmt::format("{} nodes", array->size())
+                                        array ? fmt::format("an array of {}", array->size())
                                               : detail::describeType(*nodesNode)));
         readRadii(table, 2);  // still check the rest of the table
         return std::nullopt;
@@ -365,14 +365,18 @@ std::optional<Singularity> readSingularity(TableReader& table, const std::vector
     const auto kind = kindNode ? values.choice(*kindNode, table.pathOf("kind"),
                                                {"source", "hole", "whirlwind", "directional"})
                                : std::nullopt;
-    if (!kind) return std::nullopt;
+    if (!kind) {
+        table.acceptAllKeys();
+        return std::nullopt;
+    }
     s.kind = static_cast<SingularityKind>(*kind);
     static const char* kKindNames[] = {"source", "hole", "whirlwind", "directional"};
     s.name = table.string("name").value_or(fmt::format("{}{}", kKindNames[*kind], index));
     bool ok = true;
 
     const bool directional = s.kind == SingularityKind::Directional;
-    if (const toml::node* carrierNode = table.find("carrier")) {
+    const toml::node* carrierNode = table.find("carrier");
+    if (carrierNode) {
         const auto name = values.string(*carrierNode, table.pathOf("carrier"));
         if (name) {
             std::vector<std::string> names;
@@ -437,7 +441,8 @@ std::optional<Singularity> readSingularity(TableReader& table, const std::vector
     }
 
     // Local kinds.
-    if (s.carrier < 0 && !table.require("position", "[x, y, z] or a track, m")) ok = false;
+    // With a carrier (even a misnamed one) the position is an offset that defaults to its centre.
+    if (carrierNode == nullptr && !table.require("position", "[x, y, z] or a track, m")) ok = false;
     if (table.find("position")) {
         auto position = readTrack<Vec3>(table, "position", NumberRule::any("m"));
         if (!position) ok = false;

@@ -88,6 +88,10 @@ public:
     [[nodiscard]] const toml::table& table() const { return table_; }
     ValueReader& values() { return values_; }
 
+    /// Treats every key of the table as known: after an error that makes the rest of the table
+    /// unreadable (a misspelt kind), its keys are not reported again as unknown.
+    void acceptAllKeys() { finished_ = true; }
+
     /// Warns (once) about every key that was never asked for, with a "did you mean".
     void finish();
 
