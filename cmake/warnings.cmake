@@ -2,10 +2,11 @@
 function(anemone_strict_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
     -Wno-sign-conversion -Werror)
-  # GCC 12 reports std::optional<double> as maybe-uninitialised at -O3 where it is not (a known
-  # false positive); keep it visible as a warning, not an error.
+  # GCC 12 at -O3 reports std::optional<double> as maybe-uninitialised and std::string
+  # concatenation as overlapping memcpy where neither is true (known false positives, GCC bugs
+  # 105562 and 105329); keep them visible as warnings, not errors.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    target_compile_options(${target} PRIVATE -Wno-error=maybe-uninitialized)
+    target_compile_options(${target} PRIVATE -Wno-error=maybe-uninitialized -Wno-error=restrict)
   endif()
 endfunction()
 

@@ -42,8 +42,8 @@ CliRun run(const std::string& arguments, const std::string& input = "") {
     return result;
 }
 
-std::string scene(const char* name) { return "'" + (kSource / "scenes" / name).string() + "'"; }
-std::string bad(const char* name) { return "'" + (kSource / "tests/data/bad" / name).string() + "'"; }
+std::string scene(const char* name) { return fmt::format("'{}'", (kSource / "scenes" / name).string()); }
+std::string bad(const char* name) { return fmt::format("'{}'", (kSource / "tests/data/bad" / name).string()); }
 
 std::filesystem::path scratch(const char* name) {
     const auto dir = std::filesystem::temp_directory_path() / fmt::format("anemone-cli-{}", ::getpid());
