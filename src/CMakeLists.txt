@@ -3,7 +3,7 @@ add_library(anemone
   field/track.cpp
   field/field.cpp
   fiber/fiber.cpp
-  fiber/paper_solver.cpp
+  fiber/fiber_solver.cpp
   world/world.cpp
   world/builders.cpp
 )

@@ -3,6 +3,8 @@
 
 #include <anemone/world.hpp>
 
+#include <limits>
+
 namespace anemone::builders {
 
 /// A grid of nx x ny straight vertical fibers centred on `center`, all with the same profile.
@@ -14,6 +16,8 @@ struct FiberGrid {
     double segmentLength = 0.1;             ///< m
     std::vector<double> radii;              ///< one per node, m
     double stiffness = 1.0, exponent = 2.0;
+    double density = 0.0;  ///< kg/m^3, 0 = the fluid's
+    double breakingForce = std::numeric_limits<double>::infinity();  ///< N
 };
 void addFiberGrid(WorldDesc& desc, const FiberGrid& grid);
 

@@ -4,6 +4,7 @@
 
 #include <anemone/track.hpp>
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,12 @@ struct FiberDesc {
     double stiffness = 1.0;
     /// Exponent n of eq. 11: larger n bends more locally (figure 10).
     double exponent = 2.0;
+    /// Density of the fiber's material, kg/m^3; 0 = the fluid's (neutrally buoyant). Gravity and
+    /// buoyancy act on the difference; the dynamic mode also uses it for the nodes' mass.
+    double density = 0.0;
+    /// Breaking threshold on the force carried to a node, N (paper section 4.3): when the net
+    /// force at node i exceeds it, nodes i..top detach and drift with the flow. Infinity = never.
+    double breakingForce = std::numeric_limits<double>::infinity();
 };
 
 /// Radius profiles along a fiber of `nodeCount` nodes, root first.

@@ -21,13 +21,17 @@ enum class DragModel {
 };
 
 enum class SolverMode {
-    Paper,  ///< the paper's quasi-static algorithm (section 4), with relaxation (SPEC 3.13)
+    Paper,    ///< the paper's quasi-static algorithm (section 4), with relaxation (SPEC 3.13)
+    /// Inertia, implicit spring-dampers and drag damping: sways, overshoots and settles, and has
+    /// the same equilibrium as Paper (docs/dynamic-mode.md).
+    Dynamic,
 };
 
 struct FluidSettings {
     double density = 1025.0;     ///< rho, kg/m^3 (sea water; the paper used 1000)
     double viscosity = 1.15e-3;  ///< mu, N s/m^2 (only the quadratic drag uses it)
     DragModel drag = DragModel::Linear;
+    Vec3 gravity{0, 0, -9.81};   ///< m/s^2; acts on the difference of fiber and fluid density
 };
 
 struct SolverSettings {
@@ -38,7 +42,11 @@ struct SolverSettings {
     /// shorter than 50 ms the per-step fraction is reduced so that the response per second of
     /// simulated time does not depend on the step.
     double relaxation = 0.5;
-    int iterations = 1;  ///< force/bend/rebuild passes per step, >= 1
+    int iterations = 1;  ///< Paper: force/bend/rebuild passes per step, >= 1
+    int substeps = 10;   ///< Dynamic: fixed substeps per step (5 ms each for the 50 ms step)
+    /// Dynamic: damping ratio of each joint's spring besides the drag's own damping (tissue
+    /// losses), >= 0.
+    double structuralDamping = 0.1;
     int threads = 0;     ///< worker threads; 0 = all cores
 };
 
@@ -56,10 +64,28 @@ struct WorldDesc {
 
 using FiberId = std::uint32_t;
 
-/// What happened during a step (numerical trouble is reported here, never thrown).
+/// A fiber that broke (paper section 4.3): nodes `node`..top detached at `time`.
+struct FiberBreak {
+    FiberId fiber = 0;
+    int node = 0;
+    double time = 0.0;
+};
+
+/// What happened during a step. Numerical trouble is reported here, never thrown.
 struct StepReport {
-    double time = 0.0;          ///< simulated time after the step, s
+    enum Flag : unsigned {
+        kClampFired = 1u << 0,  ///< a joint's tan(a) or spring elongation hit its ceiling (1e100)
+        kNanGuarded = 1u << 1,  ///< a non-finite force or velocity was replaced by zero
+        kFiberBroke = 1u << 2,  ///< a fiber broke (see `breaks`)
+    };
+    double time = 0.0;  ///< simulated time after the step, s
     std::uint64_t nodeSteps = 0;
+    unsigned flags = 0;
+    std::uint64_t clampCount = 0;  ///< joint updates that hit a ceiling
+    std::uint64_t nanGuardCount = 0;
+    std::vector<FiberBreak> breaks;  ///< fibers that broke during this step
+
+    [[nodiscard]] bool ok() const { return flags == 0; }
 };
 
 /// An orthonormal frame at a node: `tangent` along the segment that ends at the node (the root's
@@ -91,6 +117,8 @@ public:
     [[nodiscard]] const WorldSettings& settings() const;
     /// Changes the thread count (0 = all cores). Results do not depend on it.
     void setThreadCount(int threads);
+    /// Changes the solver mode between steps; the fibers keep their current shape.
+    void setSolverMode(SolverMode mode);
 
     // ---- stepping -------------------------------------------------------------------------
     /// Advances by the solver's time step.
@@ -115,9 +143,11 @@ public:
     /// The force carried to the root (N): what the chain transmits plus the drag at the root
     /// (SPEC 3.7). A breaking threshold would test this.
     [[nodiscard]] Vec3 rootForce(FiberId fiber) const;
+    /// The first detached node of a broken fiber, or nodeCount(fiber) while it is whole.
+    [[nodiscard]] int brokenAt(FiberId fiber) const;
     /// |M| = |F_T| L at each node (N m), eq. 12: the transmitted moment of figure 11.
     [[nodiscard]] double transmittedMoment(FiberId fiber, int node) const;
-    /// Largest |(|N_i N_{i-1}| - L_i)| / L_i over every segment, now.
+    /// Largest |(|N_i N_{i-1}| - L_i)| / L_i over every segment still attached, now.
     [[nodiscard]] double maxSegmentLengthError() const;
     /// The fiber's description as added.
     [[nodiscard]] const FiberDesc& fiberDesc(FiberId fiber) const;

@@ -63,6 +63,10 @@ std::string validate(const FiberDesc& fiber) {
     if (!(fiber.exponent >= 0.0) || !std::isfinite(fiber.exponent)) {
         return "exponent n must be finite and >= 0";
     }
+    if (!(fiber.density >= 0.0) || !std::isfinite(fiber.density)) {
+        return "density must be finite and >= 0 (0 = the fluid's)";
+    }
+    if (!(fiber.breakingForce > 0.0)) return "breaking force must be > 0 (infinity = never)";
     return {};
 }
 

@@ -10,6 +10,8 @@
 #include <anemone/world.hpp>
 
 #include <array>
+#include <cstdint>
+#include <span>
 #include <cstddef>
 #include <vector>
 
@@ -36,10 +38,17 @@ struct FiberModel {
     std::vector<double> radius;        ///< r_i, m
     std::vector<double> bendForce;     ///< k_i L_i = r_i^n K L_i, N (eq. 10-11)
     std::vector<double> dragArea;      ///< A_i = 1/2 rho L_i r_i, kg/m (eq. 9); node 0 uses L_1
+    /// (rho_fiber - rho_fluid) pi r_i^2 L_i, kg: times gravity, the node's weight less buoyancy.
+    std::vector<double> buoyantMass;
+    /// (rho_fiber + rho_fluid) pi r_i^2 L_i, kg: the node's mass plus the added mass of the water
+    /// it drags along (a cylinder moving across its axis). Dynamic mode.
+    std::vector<double> nodeMass;
     // Root position (m) and orientation (unit quaternion w, x, y, z) per lane.
     std::vector<double> rootX, rootY, rootZ, rootQw, rootQx, rootQy, rootQz;
     // The root's axis in the world (root orientation applied to node 0's rest direction).
     std::vector<double> rootAxisX, rootAxisY, rootAxisZ;
+    std::vector<double> breakingForceSquared;  ///< per lane, N^2 (infinity = never breaks)
+    bool breakingEnabled = false;             ///< any finite threshold
 
     [[nodiscard]] std::size_t slotCount() const { return length.size(); }
 };
@@ -56,18 +65,33 @@ struct FiberState {
     std::vector<double> velocityX, velocityY, velocityZ;  ///< V(N_i) of the last step, m/s
     std::vector<double> moment;                           ///< |M(N_i)| = |F_T| L_i, N m
     std::vector<double> rootForceX, rootForceY, rootForceZ;  ///< per lane, N
+    /// Dynamic mode: the joint as the spring elongation over length T = tan(a) * bend direction
+    /// (u / L of eq. 10), in node i-1's frame, perpendicular to the rest direction, and its rate.
+    std::vector<double> tanX, tanY, tanZ, rateX, rateY, rateZ;
+    /// Per lane: the first detached node (nodeCount while whole), and the node that broke in the
+    /// last step (-1 if none).
+    std::vector<int> brokenAt, newBreak;
+    /// Per lane: how often a ceiling or a non-finite guard fired in the last step.
+    std::vector<std::uint32_t> clampHits, guardHits;
 };
 
 struct SolverConstants {
-    double relaxation = 0.5;  ///< per-step fraction (already adapted to dt)
+    SolverMode mode = SolverMode::Paper;
+    double relaxation = 0.5;  ///< Paper: per-pass fraction (already adapted to dt)
     DragModel drag = DragModel::Linear;
     double density = 1025.0;
     double viscosity = 1.15e-3;
+    Vec3 gravity{0, 0, -9.81};
+    double structuralDamping = 0.1;  ///< Dynamic: damping ratio
 };
 
-/// One step of the paper's algorithm (section 4) for one block: sample the field, the
-/// top-to-root force pass (eq. 9-13), then rebuild positions root to top.
-void paperStepBlock(const FiberBlock& block, const FiberModel& model, FiberState& state,
-                    const FieldSnapshot& field, const SolverConstants& constants);
+/// One step of a block: for each field snapshot in turn, `repeatEach` passes of: sample the
+/// field, the top-to-root force pass (eq. 9-13), the joint update, the rebuild root to top.
+/// Paper: one snapshot at the step's time, repeated `iterations` times; Dynamic: one snapshot per
+/// substep at its own time. `passDuration` is the time one pass covers (s): the Dynamic substep,
+/// and the drift of detached pieces.
+void stepBlock(const FiberBlock& block, const FiberModel& model, FiberState& state,
+               std::span<const FieldSnapshot> snapshots, int repeatEach, double passDuration,
+               const SolverConstants& constants);
 
 }  // namespace anemone::detail

@@ -201,6 +201,8 @@ std::optional<std::vector<double>> readRadii(TableReader& table, int nodeCount) 
 void readMaterial(TableReader& table, FiberDesc& fiber) {
     fiber.stiffness = table.number("stiffness", 1.0, NumberRule::positive("N/m^(n+1)"));
     fiber.exponent = table.number("exponent", 2.0, NumberRule::between(0.0, 64.0, ""));
+    fiber.density = table.number("density", 0.0, NumberRule::nonNegative("kg/m^3"));
+    fiber.breakingForce = table.number("breaking_force", fiber.breakingForce, NumberRule::positive("N"));
 }
 
 std::optional<FiberDesc> readFiber(TableReader& table) {
@@ -300,6 +302,8 @@ bool readFiberGrid(TableReader& table, WorldDesc& world) {
     grid.radii = std::move(*radii);
     grid.stiffness = material.stiffness;
     grid.exponent = material.exponent;
+    grid.density = material.density;
+    grid.breakingForce = material.breakingForce;
     builders::addFiberGrid(world, grid);
     return true;
 }
@@ -510,14 +514,18 @@ Scene readScene(TableReader& root, std::string_view fileName) {
         settings.fluid.density = t.number("density", settings.fluid.density, NumberRule::positive("kg/m^3"));
         settings.fluid.viscosity = t.number("viscosity", settings.fluid.viscosity, NumberRule::positive("N s/m^2"));
         settings.fluid.drag = static_cast<DragModel>(t.choice("drag", {"linear", "quadratic"}).value_or(0));
+        settings.fluid.gravity = t.vec3("gravity", NumberRule::any("m/s^2")).value_or(settings.fluid.gravity);
     });
     withTable(root, "solver", [&](TableReader& t) {
-        settings.solver.mode = static_cast<SolverMode>(t.choice("mode", {"paper"}).value_or(0));
+        settings.solver.mode = static_cast<SolverMode>(t.choice("mode", {"paper", "dynamic"}).value_or(0));
         settings.solver.timeStep = t.number("time_step", settings.solver.timeStep,
                                             NumberRule::between(0.0, 10.0, "s", true));
         settings.solver.relaxation = t.number("relaxation", settings.solver.relaxation,
                                               NumberRule::between(0.0, 1.0, "", true));
         settings.solver.iterations = static_cast<int>(t.integer("iterations", 1, 1, 1000).value_or(1));
+        settings.solver.substeps = static_cast<int>(t.integer("substeps", 10, 1, 10000).value_or(10));
+        settings.solver.structuralDamping = t.number("structural_damping", settings.solver.structuralDamping,
+                                                     NumberRule::between(0.0, 100.0, ""));
     });
     forEachTable(root, "fiber", [&](TableReader& t, std::size_t) {
         if (auto fiber = readFiber(t)) scene.world.fibers.push_back(std::move(*fiber));

@@ -16,6 +16,8 @@ void addFiberGrid(WorldDesc& desc, const FiberGrid& grid) {
             f.radii = grid.radii;
             f.stiffness = grid.stiffness;
             f.exponent = grid.exponent;
+            f.density = grid.density;
+            f.breakingForce = grid.breakingForce;
             desc.fibers.push_back(std::move(f));
         }
     }

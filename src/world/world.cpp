@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <numeric>
 #include <stdexcept>
 
@@ -34,7 +35,8 @@ struct World::Impl {
     std::vector<Slot> slots;  // per fiber
 
     double time = 0.0;
-    FieldSnapshot snapshot;
+    std::vector<FieldSnapshot> snapshots;  // one per substep (Dynamic) or one (Paper); reused
+    SolverMode jointsHeldFor = SolverMode::Paper;  // which mode the joint state is current for
     std::unique_ptr<tbb::task_arena> arena;
 
     explicit Impl(const WorldSettings& s) : settings(s) { configureArena(); }
@@ -53,6 +55,8 @@ struct World::Impl {
     }
 
     void pack();
+    /// Dynamic mode keeps each joint as T = local / (local . rest) - rest, at rest rate.
+    void jointsToSpringElongations();
     void ensurePacked() {
         if (!packed) pack();
     }
@@ -86,24 +90,30 @@ void World::Impl::pack() {
     const std::size_t laneCount = model.blocks.size() * kLanes;
 
     for (auto* v : {&model.restX, &model.restY, &model.restZ, &model.length, &model.radius,
-                    &model.bendForce, &model.dragArea}) {
+                    &model.bendForce, &model.dragArea, &model.buoyantMass, &model.nodeMass}) {
         v->assign(slotCount, 0.0);
     }
     for (auto* v : {&model.rootX, &model.rootY, &model.rootZ, &model.rootQw, &model.rootQx,
                     &model.rootQy, &model.rootQz, &model.rootAxisX, &model.rootAxisY,
-                    &model.rootAxisZ}) {
+                    &model.rootAxisZ, &model.breakingForceSquared}) {
         v->assign(laneCount, 0.0);
     }
     state = {};
     for (auto* v : {&state.posX, &state.posY, &state.posZ, &state.localX, &state.localY,
                     &state.localZ, &state.frameW, &state.frameX, &state.frameY, &state.frameZ,
                     &state.externalX, &state.externalY, &state.externalZ, &state.velocityX,
-                    &state.velocityY, &state.velocityZ, &state.moment}) {
+                    &state.velocityY, &state.velocityZ, &state.moment, &state.tanX, &state.tanY,
+                    &state.tanZ, &state.rateX, &state.rateY, &state.rateZ}) {
         v->assign(slotCount, 0.0);
     }
     for (auto* v : {&state.rootForceX, &state.rootForceY, &state.rootForceZ}) {
         v->assign(laneCount, 0.0);
     }
+    state.brokenAt.assign(laneCount, 0);
+    state.newBreak.assign(laneCount, -1);
+    state.clampHits.assign(laneCount, 0);
+    state.guardHits.assign(laneCount, 0);
+    jointsHeldFor = SolverMode::Paper;  // at rest: local = rest, T = 0, consistent for both
 
     const double density = settings.fluid.density;
     for (const detail::FiberBlock& block : model.blocks) {
@@ -116,6 +126,10 @@ void World::Impl::pack() {
             model.rootY[laneIndex] = f.restNodes[0].y;
             model.rootZ[laneIndex] = f.restNodes[0].z;
             model.rootQw[laneIndex] = 1.0;  // free-standing fiber: the root frame is the world's
+            model.breakingForceSquared[laneIndex] = f.breakingForce * f.breakingForce;
+            if (lane < block.activeLanes && std::isfinite(f.breakingForce)) model.breakingEnabled = true;
+            state.brokenAt[laneIndex] = block.nodeCount;
+            const double fiberDensity = f.density > 0.0 ? f.density : density;
             for (int i = 0; i < block.nodeCount; ++i) {
                 const std::size_t o =
                     block.base + static_cast<std::size_t>(i) * kLanes + static_cast<std::size_t>(lane);
@@ -132,6 +146,9 @@ void World::Impl::pack() {
                 // eq. 11: k_i = r_i^n K, segment N_{i-1}N_i uses its upper node's radius (SPEC 3.6).
                 model.bendForce[o] = std::pow(radius, f.exponent) * f.stiffness * length;
                 model.dragArea[o] = 0.5 * density * length * radius;  // eq. 9
+                const double volume = std::numbers::pi * radius * radius * length;
+                model.buoyantMass[o] = (fiberDensity - density) * volume;
+                model.nodeMass[o] = (fiberDensity + density) * volume;  // with the added mass
                 state.posX[o] = f.restNodes[static_cast<std::size_t>(i)].x;
                 state.posY[o] = f.restNodes[static_cast<std::size_t>(i)].y;
                 state.posZ[o] = f.restNodes[static_cast<std::size_t>(i)].z;
@@ -148,6 +165,18 @@ void World::Impl::pack() {
         }
     }
     packed = true;
+}
+
+void World::Impl::jointsToSpringElongations() {
+    for (std::size_t o = 0; o < model.slotCount(); ++o) {
+        const double along = state.localX[o] * model.restX[o] + state.localY[o] * model.restY[o] +
+                             state.localZ[o] * model.restZ[o];
+        const double inv = 1.0 / std::max(along, 1e-100);
+        state.tanX[o] = state.localX[o] * inv - model.restX[o];
+        state.tanY[o] = state.localY[o] * inv - model.restY[o];
+        state.tanZ[o] = state.localZ[o] * inv - model.restZ[o];
+        state.rateX[o] = state.rateY[o] = state.rateZ[o] = 0.0;
+    }
 }
 
 World::World() : World(WorldSettings{}) {}
@@ -181,6 +210,14 @@ void World::setThreadCount(int threads) {
     impl_->configureArena();
 }
 
+void World::setSolverMode(SolverMode mode) { impl_->settings.solver.mode = mode; }
+
+int World::brokenAt(FiberId fiber) const {
+    impl_->ensurePacked();
+    const Impl::Slot& s = impl_->slots.at(fiber);
+    return impl_->state.brokenAt[impl_->model.blocks[s.block].laneBase + static_cast<std::size_t>(s.lane)];
+}
+
 StepReport World::step() { return step(impl_->settings.solver.timeStep); }
 
 StepReport World::step(double dt) {
@@ -189,30 +226,69 @@ StepReport World::step(double dt) {
     if (!(dt > 0.0) || !std::isfinite(dt)) {
         throw std::invalid_argument("anemone::World::step: dt must be finite and > 0");
     }
-    w.time += dt;
-
-    // The relaxation is a fraction per 50 ms; a shorter step takes the fraction that gives the
-    // same response per second, a longer one never more than the fraction itself.
     const SolverSettings& solver = w.settings.solver;
-    const double perReference = std::clamp(solver.relaxation, 0.0, 1.0);
-    const double adapted = 1.0 - std::pow(1.0 - perReference, dt / 0.05);
     detail::SolverConstants constants;
-    constants.relaxation = std::min(perReference, adapted);
+    constants.mode = solver.mode;
     constants.drag = w.settings.fluid.drag;
     constants.density = w.settings.fluid.density;
     constants.viscosity = w.settings.fluid.viscosity;
-
-    // 1. Every track and carrier at the new time.
-    w.field.snapshot(w.time, w.snapshot);
-    // 2. Every block of fibers, in parallel.
-    for (int pass = 0; pass < std::max(solver.iterations, 1); ++pass) {
-        detail::parallelFor(*w.arena, w.model.blocks.size(), [&](std::size_t b) {
-            detail::paperStepBlock(w.model.blocks[b], w.model, w.state, w.snapshot, constants);
-        });
+    constants.gravity = w.settings.fluid.gravity;
+    constants.structuralDamping = std::max(solver.structuralDamping, 0.0);
+    if (solver.mode == SolverMode::Dynamic && w.jointsHeldFor != SolverMode::Dynamic) {
+        w.jointsToSpringElongations();
     }
+    w.jointsHeldFor = solver.mode;
+
+    // 1. Every track and carrier at the new time (Dynamic: at the end of every substep).
+    const double start = w.time;
+    w.time += dt;
+    int repeatEach = 1;
+    double passDuration = dt;
+    if (solver.mode == SolverMode::Paper) {
+        // The relaxation is a fraction per 50 ms; a shorter step takes the fraction that gives
+        // the same response per second, a longer one never more than the fraction itself.
+        const double perReference = std::clamp(solver.relaxation, 0.0, 1.0);
+        const double adapted = 1.0 - std::pow(1.0 - perReference, dt / 0.05);
+        constants.relaxation = std::min(perReference, adapted);
+        repeatEach = std::max(solver.iterations, 1);
+        passDuration = dt / repeatEach;
+        w.snapshots.resize(1);
+        w.field.snapshot(w.time, w.snapshots[0]);
+    } else {
+        const int substeps = std::max(solver.substeps, 1);
+        passDuration = dt / substeps;
+        w.snapshots.resize(static_cast<std::size_t>(substeps));
+        for (int k = 0; k < substeps; ++k) {
+            const double t = k + 1 == substeps ? w.time : start + passDuration * (k + 1);
+            w.field.snapshot(t, w.snapshots[static_cast<std::size_t>(k)]);
+        }
+    }
+    // 2. Every block of fibers, in parallel.
+    detail::parallelFor(*w.arena, w.model.blocks.size(), [&](std::size_t b) {
+        detail::stepBlock(w.model.blocks[b], w.model, w.state, w.snapshots, repeatEach,
+                          passDuration, constants);
+    });
+    // 3. The report: counters and breaks of every lane in use.
     StepReport report;
     report.time = w.time;
     report.nodeSteps = totalNodeCount();
+    for (const detail::FiberBlock& block : w.model.blocks) {
+        for (int l = 0; l < block.activeLanes; ++l) {
+            const std::size_t lane = block.laneBase + static_cast<std::size_t>(l);
+            report.clampCount += w.state.clampHits[lane];
+            report.nanGuardCount += w.state.guardHits[lane];
+            if (w.state.newBreak[lane] >= 0) {
+                report.breaks.push_back({block.fibers[static_cast<std::size_t>(l)], w.state.newBreak[lane], w.time});
+            }
+        }
+    }
+    if (report.clampCount) report.flags |= StepReport::kClampFired;
+    if (report.nanGuardCount) report.flags |= StepReport::kNanGuarded;
+    if (!report.breaks.empty()) {
+        report.flags |= StepReport::kFiberBroke;
+        std::sort(report.breaks.begin(), report.breaks.end(),
+                  [](const FiberBreak& a, const FiberBreak& b) { return a.fiber < b.fiber; });
+    }
     return report;
 }
 
@@ -306,7 +382,9 @@ double World::maxSegmentLengthError() const {
     double worst = 0.0;
     for (const detail::FiberBlock& b : w.model.blocks) {
         for (int l = 0; l < b.activeLanes; ++l) {
+            const int broken = w.state.brokenAt[b.laneBase + static_cast<std::size_t>(l)];
             for (int i = 1; i < b.nodeCount; ++i) {
+                if (i == broken) continue;  // no longer a segment: the piece above drifts away
                 const std::size_t o = b.base + static_cast<std::size_t>(i) * kLanes + static_cast<std::size_t>(l);
                 const std::size_t p = o - kLanes;
                 const double dx = w.state.posX[o] - w.state.posX[p];

@@ -1,0 +1,374 @@
+// The fiber solver: the paper's algorithm (Aliaga & Larboulette 2009, section 4) read as SPEC
+// section 3 says, in two modes that share the force pass and differ in how a joint moves.
+//
+//   for each node from the top down to the root (eq. 13):
+//       F(N_i)   = A_i V(N_i) + W_i + E_i + F_L(N_{i+1}) + F_M(N_i)   net force (W weight less
+//                                                                      buoyancy, E host force)
+//       F_L, F_T = parts of F along / across the segment N_{i-1}N_i
+//       tan a_i  = |F_T| / (k_i L_i),  k_i = r_i^n K                   bending angle (eq. 10-11)
+//       M(N_i)   = L_i (d_i x F_T),   |M| = |F_T| L_i                  moment (SPEC 3.4)
+//       F_M(N_{i-1}) = |M| / L_{i-1} * unit(N_{i-1}N_{i-2} x M)        transmitted force (eq. 12)
+//   then positions are rebuilt from the fixed root to the top (SPEC 3.2).
+//
+// A joint's state is the direction `local` of segment i in the frame of node i-1. The target of
+// eq. 10 is the rest direction r turned by a_i towards F_T taken into that frame (SPEC 3.1, 3.3):
+// with T = tan(a_i) * (unit part of F_T across r), target = normalize(r + T).
+//   Paper:   local <- normalize((1 - w) local + w target), a relaxed fixed-point step (SPEC 3.13).
+//   Dynamic: the joint's spring elongation T (u / L in eq. 10's F = k u) has inertia and damping:
+//            m_eff T'' = k (T_target - T) - c_eff T' - 2 zeta sqrt(k m_eff) T', with m_eff and
+//            c_eff the mass and drag coefficient of everything above the joint (the nodes whose
+//            forces the joint carries), integrated by backward Euler, which is unconditionally
+//            stable for any step (docs/dynamic-mode.md). At rest T = T_target: the same
+//            equilibrium as Paper.
+// Positions are N_i = N_{i-1} + L_i G_{i-1} local_i, so every segment keeps its length and the
+// root never moves; G_i = G_{i-1} * minimalRotation(rest_i -> local_i) carries frames without
+// twist. Nodes above a break drift with the flow at the break node's velocity.
+#include <algorithm>
+#include <cmath>
+
+#include "../field/field_kernels.hpp"
+#include "fiber_blocks.hpp"
+
+namespace anemone::detail {
+namespace {
+
+constexpr int W = kLanes;
+
+// The lane loops: 8 fibers at the same node, independent of each other.
+#define ANEMONE_LANES _Pragma("GCC ivdep") for (int l = 0; l < W; ++l)
+
+// v rotated by the unit quaternion (w, x, y, z): v + 2w (u x v) + 2 u x (u x v).
+inline void rotate(double qw, double qx, double qy, double qz, double vx, double vy, double vz,
+                   double& ox, double& oy, double& oz) {
+    const double tx = 2.0 * (qy * vz - qz * vy);
+    const double ty = 2.0 * (qz * vx - qx * vz);
+    const double tz = 2.0 * (qx * vy - qy * vx);
+    ox = vx + qw * tx + (qy * tz - qz * ty);
+    oy = vy + qw * ty + (qz * tx - qx * tz);
+    oz = vz + qw * tz + (qx * ty - qy * tx);
+}
+
+// Drag at a node (eq. 9 linear, or eq. 6-8 quadratic), N, and its slope dF/dv across the flow
+// (kg/s), the damping the drag gives a node moving through still water.
+template <DragModel kDrag>
+inline void dragForce(const SolverConstants& c, double area, double radius, double vx, double vy,
+                      double vz, double& fx, double& fy, double& fz, double& slope) {
+    if constexpr (kDrag == DragModel::Linear) {
+        fx = area * vx;
+        fy = area * vy;
+        fz = area * vz;
+        slope = area;
+    } else {
+        // 1/2 rho |V|^2 L 2r C_D V/|V| = 2 A C_D |V| V, Re = rho |V| 2r / mu (eq. 8, corrected).
+        const double speed = std::sqrt(vx * vx + vy * vy + vz * vz);
+        const double reynolds = c.density * speed * 2.0 * radius / c.viscosity;
+        const double dragCoefficient = reynolds < 5e5 ? 1.2 : 0.5;  // eq. 7
+        const double scale = 2.0 * area * dragCoefficient * speed;
+        fx = scale * vx;
+        fy = scale * vy;
+        fz = scale * vz;
+        slope = scale;
+    }
+}
+
+// Ceiling of tan(a) and of the spring elongation T: keeps every cosine, sine and product finite
+// for any force; a joint there is bent 90 degrees to within 1e-100 rad.
+constexpr double kMaxTangent = 1e100;
+
+// x - x is 0 for a finite x and NaN otherwise: a finiteness test that vectorises.
+inline bool finite3(double x, double y, double z) {
+    return (x - x) == 0.0 && (y - y) == 0.0 && (z - z) == 0.0;
+}
+
+template <DragModel kDrag, SolverMode kMode>
+void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
+             const FieldSnapshot& field, double h, const SolverConstants& c) {
+    const std::size_t base = block.base;
+    const int n = block.nodeCount;
+    const std::size_t lb = block.laneBase;
+    const double w = c.relaxation;
+    const int* brokenAt = &s.brokenAt[lb];
+
+    // 1. The field at every node (eq. 1).
+    for (int i = 0; i < n; ++i) {
+        const std::size_t o = base + static_cast<std::size_t>(i) * W;
+        sampleLanes<W>(field, &s.posX[o], &s.posY[o], &s.posZ[o], &s.velocityX[o],
+                       &s.velocityY[o], &s.velocityZ[o]);
+    }
+
+    // 2. Top-to-root force pass. carryL = F_L(N_{i+1}), carryM = F_M(N_i); the sums are the mass
+    // and drag slope of the attached nodes above (Dynamic).
+    double carryLX[W] = {}, carryLY[W] = {}, carryLZ[W] = {};
+    double carryMX[W] = {}, carryMY[W] = {}, carryMZ[W] = {};
+    double massAbove[W] = {}, slopeAbove[W] = {};
+    int breakCandidate[W];
+    unsigned clamps[W] = {}, guards[W] = {};
+    ANEMONE_LANES breakCandidate[l] = brokenAt[l];
+    for (int i = n - 1; i >= 1; --i) {
+        const std::size_t o = base + static_cast<std::size_t>(i) * W;
+        const std::size_t op = o - W;  // node i-1
+        // Direction of segment i-1, N_{i-2}N_{i-1} / L_{i-1}; the root's virtual segment is its
+        // rest axis, with L_1 stored at the root (SPEC 3.7).
+        double parentX[W], parentY[W], parentZ[W];
+        if (i == 1) {
+            ANEMONE_LANES {
+                parentX[l] = m.rootAxisX[lb + l];
+                parentY[l] = m.rootAxisY[lb + l];
+                parentZ[l] = m.rootAxisZ[lb + l];
+            }
+        } else {
+            const std::size_t opp = op - W;  // node i-2
+            ANEMONE_LANES {
+                const double invParent = 1.0 / m.length[op + l];
+                parentX[l] = (s.posX[op + l] - s.posX[opp + l]) * invParent;
+                parentY[l] = (s.posY[op + l] - s.posY[opp + l]) * invParent;
+                parentZ[l] = (s.posZ[op + l] - s.posZ[opp + l]) * invParent;
+            }
+        }
+        ANEMONE_LANES {
+            const double attached = i < brokenAt[l] ? 1.0 : 0.0;
+            const double length = m.length[o + l];
+            // Net force (eq. 13).
+            double fx, fy, fz, slope;
+            dragForce<kDrag>(c, m.dragArea[o + l], m.radius[o + l], s.velocityX[o + l],
+                             s.velocityY[o + l], s.velocityZ[o + l], fx, fy, fz, slope);
+            const double weight = m.buoyantMass[o + l];
+            fx = attached * (fx + weight * c.gravity.x + s.externalX[o + l]) + carryLX[l] + carryMX[l];
+            fy = attached * (fy + weight * c.gravity.y + s.externalY[o + l]) + carryLY[l] + carryMY[l];
+            fz = attached * (fz + weight * c.gravity.z + s.externalZ[o + l]) + carryLZ[l] + carryMZ[l];
+            const bool finite = finite3(fx, fy, fz);
+            guards[l] += finite ? 0u : 1u;
+            fx = finite ? fx : 0.0;
+            fy = finite ? fy : 0.0;
+            fz = finite ? fz : 0.0;
+            // The force carried to the node breaks the fiber above a threshold (section 4.3);
+            // going down, the lowest node over the threshold wins.
+            const double force2 = fx * fx + fy * fy + fz * fz;
+            breakCandidate[l] = (attached > 0.0 && force2 > m.breakingForceSquared[lb + l])
+                                    ? i : breakCandidate[l];
+
+            // Current segment direction d = N_{i-1}N_i / L_i.
+            const double invLength = 1.0 / length;
+            const double dx = (s.posX[o + l] - s.posX[op + l]) * invLength;
+            const double dy = (s.posY[o + l] - s.posY[op + l]) * invLength;
+            const double dz = (s.posZ[o + l] - s.posZ[op + l]) * invLength;
+
+            // F = F_L + F_T.
+            const double along = fx * dx + fy * dy + fz * dz;
+            const double lx = along * dx, ly = along * dy, lz = along * dz;
+            const double tx = fx - lx, ty = fy - ly, tz = fz - lz;
+            const double transverse = std::sqrt(tx * tx + ty * ty + tz * tz);
+
+            // Bending, eq. 10: tan a = |F_T| / (k L).
+            const double rawTangent = transverse / m.bendForce[o + l];
+            clamps[l] += rawTangent > kMaxTangent ? 1u : 0u;
+            const double tangent = std::min(rawTangent, kMaxTangent);
+
+            // F_T in the parent's frame (inverse rotation by G_{i-1}), then its unit part across
+            // the rest direction r: T_target = tan a * that (SPEC 3.3).
+            double gx, gy, gz;
+            rotate(s.frameW[op + l], -s.frameX[op + l], -s.frameY[op + l], -s.frameZ[op + l], tx,
+                   ty, tz, gx, gy, gz);
+            const double rx = m.restX[o + l], ry = m.restY[o + l], rz = m.restZ[o + l];
+            const double gr = gx * rx + gy * ry + gz * rz;
+            const double bx = gx - gr * rx, by = gy - gr * ry, bz = gz - gr * rz;
+            const double bNorm = std::sqrt(bx * bx + by * by + bz * bz);
+            const double toward = bNorm > 0.0 ? tangent / bNorm : 0.0;
+            const double targetX = toward * bx, targetY = toward * by, targetZ = toward * bz;
+
+            double ex, ey, ez;
+            if constexpr (kMode == SolverMode::Paper) {
+                // Relaxed update of the joint (SPEC 3.13) between unit directions; both lie within
+                // 90 degrees of r, so the blend never vanishes.
+                // cos(a) (r + T) is the unit target; with no direction to bend in, r itself.
+                const double unit = bNorm > 0.0 ? 1.0 / std::sqrt(1.0 + tangent * tangent) : 1.0;
+                ex = (1.0 - w) * s.localX[o + l] + w * unit * (rx + targetX);
+                ey = (1.0 - w) * s.localY[o + l] + w * unit * (ry + targetY);
+                ez = (1.0 - w) * s.localZ[o + l] + w * unit * (rz + targetZ);
+            } else {
+                // Backward Euler on m T'' = k (T_t - T) - c T': with w2 = k / m and
+                // g = c / m, T'_new = (T' + h w2 (T_t - T)) / (1 + h g + h^2 w2).
+                massAbove[l] += attached * m.nodeMass[o + l];
+                slopeAbove[l] += attached * slope;
+                const double w2 = m.bendForce[o + l] / (length * massAbove[l]);
+                const double gamma = slopeAbove[l] / massAbove[l] + 2.0 * c.structuralDamping * std::sqrt(w2);
+                const double denominator = 1.0 + h * gamma + h * h * w2;
+                double jx = s.tanX[o + l], jy = s.tanY[o + l], jz = s.tanZ[o + l];
+                double vx = (s.rateX[o + l] + h * w2 * (targetX - jx)) / denominator;
+                double vy = (s.rateY[o + l] + h * w2 * (targetY - jy)) / denominator;
+                double vz = (s.rateZ[o + l] + h * w2 * (targetZ - jz)) / denominator;
+                jx += h * vx;
+                jy += h * vy;
+                jz += h * vz;
+                // Keep T across r, and under the ceiling.
+                const double jr = jx * rx + jy * ry + jz * rz;
+                jx -= jr * rx;
+                jy -= jr * ry;
+                jz -= jr * rz;
+                const double jNorm = std::sqrt(jx * jx + jy * jy + jz * jz);
+                clamps[l] += jNorm > kMaxTangent ? 1u : 0u;
+                const double shrink = jNorm > kMaxTangent ? kMaxTangent / jNorm : 1.0;
+                jx *= shrink;
+                jy *= shrink;
+                jz *= shrink;
+                // A detached joint keeps its state.
+                s.tanX[o + l] = attached > 0.0 ? jx : s.tanX[o + l];
+                s.tanY[o + l] = attached > 0.0 ? jy : s.tanY[o + l];
+                s.tanZ[o + l] = attached > 0.0 ? jz : s.tanZ[o + l];
+                s.rateX[o + l] = attached > 0.0 ? vx : s.rateX[o + l];
+                s.rateY[o + l] = attached > 0.0 ? vy : s.rateY[o + l];
+                s.rateZ[o + l] = attached > 0.0 ? vz : s.rateZ[o + l];
+                ex = rx + jx;
+                ey = ry + jy;
+                ez = rz + jz;
+            }
+            const double invE = 1.0 / std::sqrt(ex * ex + ey * ey + ez * ez);
+            s.localX[o + l] = attached > 0.0 ? ex * invE : s.localX[o + l];
+            s.localY[o + l] = attached > 0.0 ? ey * invE : s.localY[o + l];
+            s.localZ[o + l] = attached > 0.0 ? ez * invE : s.localZ[o + l];
+
+            // Moment M = L (d x F_T) (SPEC 3.4) and the force it transmits, eq. 12:
+            // |M| / L_{i-1} * unit(N_{i-1}N_{i-2} x M), N_{i-1}N_{i-2} = -parent.
+            const double mx = length * (dy * tz - dz * ty);
+            const double my = length * (dz * tx - dx * tz);
+            const double mz = length * (dx * ty - dy * tx);
+            const double momentNorm = length * transverse;
+            s.moment[o + l] = momentNorm;
+            const double px = parentX[l], py = parentY[l], pz = parentZ[l];
+            const double cx = -(py * mz - pz * my);
+            const double cy = -(pz * mx - px * mz);
+            const double cz = -(px * my - py * mx);
+            const double cNorm = std::sqrt(cx * cx + cy * cy + cz * cz);
+            const double scaleM = cNorm > 0.0 ? (momentNorm / m.length[op + l]) / cNorm : 0.0;
+            carryMX[l] = scaleM * cx;
+            carryMY[l] = scaleM * cy;
+            carryMZ[l] = scaleM * cz;
+            carryLX[l] = lx;  // F_L passed down as the same world vector (SPEC 3.5)
+            carryLY[l] = ly;
+            carryLZ[l] = lz;
+        }
+    }
+    // The root: what the chain carries plus the drag and weight at the root itself (SPEC 3.7).
+    ANEMONE_LANES {
+        double fx, fy, fz, slope;
+        dragForce<kDrag>(c, m.dragArea[base + l], m.radius[base + l], s.velocityX[base + l],
+                         s.velocityY[base + l], s.velocityZ[base + l], fx, fy, fz, slope);
+        const double weight = m.buoyantMass[base + l];
+        fx += weight * c.gravity.x + s.externalX[base + l] + carryLX[l] + carryMX[l];
+        fy += weight * c.gravity.y + s.externalY[base + l] + carryLY[l] + carryMY[l];
+        fz += weight * c.gravity.z + s.externalZ[base + l] + carryLZ[l] + carryMZ[l];
+        const bool finite = finite3(fx, fy, fz);
+        guards[l] += finite ? 0u : 1u;
+        s.rootForceX[lb + l] = finite ? fx : 0.0;
+        s.rootForceY[lb + l] = finite ? fy : 0.0;
+        s.rootForceZ[lb + l] = finite ? fz : 0.0;
+        s.moment[base + l] = 0.0;
+        const double force2 = finite ? fx * fx + fy * fy + fz * fz : 0.0;
+        // Over the threshold at the root: everything above it detaches.
+        breakCandidate[l] = (brokenAt[l] > 1 && force2 > m.breakingForceSquared[lb + l]) ? 1 : breakCandidate[l];
+    }
+    for (int l = 0; l < W; ++l) {
+        s.clampHits[lb + l] += clamps[l];
+        s.guardHits[lb + l] += guards[l];
+        if (breakCandidate[l] < s.brokenAt[lb + l]) {
+            s.brokenAt[lb + l] = breakCandidate[l];
+            s.newBreak[lb + l] = breakCandidate[l];
+        }
+    }
+
+    // 3. Rebuild root to top. Detached nodes drift with the flow at the break node's velocity.
+    double gw[W], gx[W], gy[W], gz[W], px[W], py[W], pz[W], driftX[W], driftY[W], driftZ[W];
+    for (int l = 0; l < W; ++l) {
+        const std::size_t b = base + static_cast<std::size_t>(std::min(brokenAt[l], n - 1)) * W + l;
+        const bool finite = finite3(s.velocityX[b], s.velocityY[b], s.velocityZ[b]);
+        driftX[l] = finite ? h * s.velocityX[b] : 0.0;
+        driftY[l] = finite ? h * s.velocityY[b] : 0.0;
+        driftZ[l] = finite ? h * s.velocityZ[b] : 0.0;
+    }
+    ANEMONE_LANES {
+        gw[l] = m.rootQw[lb + l];
+        gx[l] = m.rootQx[lb + l];
+        gy[l] = m.rootQy[lb + l];
+        gz[l] = m.rootQz[lb + l];
+        px[l] = s.posX[base + l] = m.rootX[lb + l];
+        py[l] = s.posY[base + l] = m.rootY[lb + l];
+        pz[l] = s.posZ[base + l] = m.rootZ[lb + l];
+        s.frameW[base + l] = gw[l];
+        s.frameX[base + l] = gx[l];
+        s.frameY[base + l] = gy[l];
+        s.frameZ[base + l] = gz[l];
+    }
+    for (int i = 1; i < n; ++i) {
+        const std::size_t o = base + static_cast<std::size_t>(i) * W;
+        ANEMONE_LANES {
+            const bool attached = i < brokenAt[l];
+            const double ex = s.localX[o + l], ey = s.localY[o + l], ez = s.localZ[o + l];
+            double dx, dy, dz;
+            rotate(gw[l], gx[l], gy[l], gz[l], ex, ey, ez, dx, dy, dz);
+            const double length = m.length[o + l];
+            px[l] += length * dx;
+            py[l] += length * dy;
+            pz[l] += length * dz;
+            s.posX[o + l] = attached ? px[l] : s.posX[o + l] + driftX[l];
+            s.posY[o + l] = attached ? py[l] : s.posY[o + l] + driftY[l];
+            s.posZ[o + l] = attached ? pz[l] : s.posZ[o + l] + driftZ[l];
+            // Minimal rotation rest -> local: q = (1 + r.e, r x e) / |.|. r.e > 0 always here.
+            const double rx = m.restX[o + l], ry = m.restY[o + l], rz = m.restZ[o + l];
+            double qw = 1.0 + rx * ex + ry * ey + rz * ez;
+            double qx = ry * ez - rz * ey, qy = rz * ex - rx * ez, qz = rx * ey - ry * ex;
+            qw = std::max(qw, 1e-300);
+            const double invQ = 1.0 / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
+            qw *= invQ;
+            qx *= invQ;
+            qy *= invQ;
+            qz *= invQ;
+            // G_i = G_{i-1} * q
+            const double nw = gw[l] * qw - gx[l] * qx - gy[l] * qy - gz[l] * qz;
+            const double nx = gw[l] * qx + gx[l] * qw + gy[l] * qz - gz[l] * qy;
+            const double ny = gw[l] * qy - gx[l] * qz + gy[l] * qw + gz[l] * qx;
+            const double nz = gw[l] * qz + gx[l] * qy - gy[l] * qx + gz[l] * qw;
+            gw[l] = nw;
+            gx[l] = nx;
+            gy[l] = ny;
+            gz[l] = nz;
+            // A detached piece translates: its frames stay as they were.
+            s.frameW[o + l] = attached ? nw : s.frameW[o + l];
+            s.frameX[o + l] = attached ? nx : s.frameX[o + l];
+            s.frameY[o + l] = attached ? ny : s.frameY[o + l];
+            s.frameZ[o + l] = attached ? nz : s.frameZ[o + l];
+        }
+    }
+}
+
+template <DragModel kDrag, SolverMode kMode>
+void runPasses(const FiberBlock& block, const FiberModel& model, FiberState& state,
+               std::span<const FieldSnapshot> snapshots, int repeatEach, double passDuration,
+               const SolverConstants& constants) {
+    for (const FieldSnapshot& field : snapshots) {
+        for (int k = 0; k < repeatEach; ++k) {
+            runPass<kDrag, kMode>(block, model, state, field, passDuration, constants);
+        }
+    }
+}
+
+}  // namespace
+
+void stepBlock(const FiberBlock& block, const FiberModel& model, FiberState& state,
+               std::span<const FieldSnapshot> snapshots, int repeatEach, double passDuration,
+               const SolverConstants& constants) {
+    for (int l = 0; l < W; ++l) {
+        state.newBreak[block.laneBase + l] = -1;
+        state.clampHits[block.laneBase + l] = 0;
+        state.guardHits[block.laneBase + l] = 0;
+    }
+    const bool linear = constants.drag == DragModel::Linear;
+    if (constants.mode == SolverMode::Paper) {
+        linear ? runPasses<DragModel::Linear, SolverMode::Paper>(block, model, state, snapshots, repeatEach, passDuration, constants)
+               : runPasses<DragModel::Quadratic, SolverMode::Paper>(block, model, state, snapshots, repeatEach, passDuration, constants);
+    } else {
+        linear ? runPasses<DragModel::Linear, SolverMode::Dynamic>(block, model, state, snapshots, repeatEach, passDuration, constants)
+               : runPasses<DragModel::Quadratic, SolverMode::Dynamic>(block, model, state, snapshots, repeatEach, passDuration, constants);
+    }
+}
+
+}  // namespace anemone::detail
