@@ -6,6 +6,7 @@ add_executable(anemone_tests
   world_test.cpp
   scene_test.cpp
   cli_test.cpp
+  robustness_test.cpp
 )
 target_link_libraries(anemone_tests PRIVATE anemone::anemone anemone::scene GTest::gtest_main fmt::fmt)
 target_compile_definitions(anemone_tests PRIVATE

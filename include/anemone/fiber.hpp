@@ -25,7 +25,8 @@ struct FiberDesc {
     /// buoyancy act on the difference; the dynamic mode also uses it for the nodes' mass.
     double density = 0.0;
     /// Breaking threshold on the force carried to a node, N (paper section 4.3): when the net
-    /// force at node i exceeds it, nodes i..top detach and drift with the flow. Infinity = never.
+    /// force at node i exceeds it, nodes i..top detach and drift with the flow. A fiber breaks
+    /// once; the stump stays. Infinity = never.
     double breakingForce = std::numeric_limits<double>::infinity();
 };
 

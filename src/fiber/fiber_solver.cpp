@@ -141,10 +141,11 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
             fx = finite ? fx : 0.0;
             fy = finite ? fy : 0.0;
             fz = finite ? fz : 0.0;
-            // The force carried to the node breaks the fiber above a threshold (section 4.3);
-            // going down, the lowest node over the threshold wins.
+            // The force carried to the node breaks a whole fiber above a threshold (section 4.3);
+            // going down, the lowest node over the threshold wins. A fiber breaks once: the
+            // stump stays.
             const double force2 = fx * fx + fy * fy + fz * fz;
-            breakCandidate[l] = (attached > 0.0 && force2 > m.breakingForceSquared[lb + l])
+            breakCandidate[l] = (brokenAt[l] == n && force2 > m.breakingForceSquared[lb + l])
                                     ? i : breakCandidate[l];
 
             // Current segment direction d = N_{i-1}N_i / L_i.
@@ -265,7 +266,7 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
         s.moment[base + l] = 0.0;
         const double force2 = finite ? fx * fx + fy * fy + fz * fz : 0.0;
         // Over the threshold at the root: everything above it detaches.
-        breakCandidate[l] = (brokenAt[l] > 1 && force2 > m.breakingForceSquared[lb + l]) ? 1 : breakCandidate[l];
+        breakCandidate[l] = (brokenAt[l] == n && force2 > m.breakingForceSquared[lb + l]) ? 1 : breakCandidate[l];
     }
     for (int l = 0; l < W; ++l) {
         s.clampHits[lb + l] += clamps[l];

@@ -383,8 +383,9 @@ double World::maxSegmentLengthError() const {
     for (const detail::FiberBlock& b : w.model.blocks) {
         for (int l = 0; l < b.activeLanes; ++l) {
             const int broken = w.state.brokenAt[b.laneBase + static_cast<std::size_t>(l)];
-            for (int i = 1; i < b.nodeCount; ++i) {
-                if (i == broken) continue;  // no longer a segment: the piece above drifts away
+            // Segments still attached to the root; a broken-off piece drifts rigidly in world
+            // coordinates, where its lengths are only as exact as its distance allows.
+            for (int i = 1; i < std::min(b.nodeCount, broken); ++i) {
                 const std::size_t o = b.base + static_cast<std::size_t>(i) * kLanes + static_cast<std::size_t>(l);
                 const std::size_t p = o - kLanes;
                 const double dx = w.state.posX[o] - w.state.posX[p];
