@@ -8,12 +8,22 @@ function(anemone_strict_warnings target)
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     target_compile_options(${target} PRIVATE -Wno-error=maybe-uninitialized -Wno-error=restrict)
   endif()
+  # Clang reports a lane loop it did not vectorise (sanitizer instrumentation prevents it); that is
+  # a performance note, not an error.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    target_compile_options(${target} PRIVATE -Wno-pass-failed)
+  endif()
 endfunction()
 
 # Flags every target of ours shares: instruction set and sanitizers.
 add_library(anemone_build_flags INTERFACE)
 if(ANEMONE_NATIVE)
   target_compile_options(anemone_build_flags INTERFACE -march=native)
+endif()
+if(ANEMONE_BUILD_FUZZERS)
+  # The libraries are instrumented for coverage; the fuzzer target adds the libFuzzer driver.
+  target_compile_options(anemone_build_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined)
+  target_link_options(anemone_build_flags INTERFACE -fsanitize=address,undefined)
 endif()
 if(ANEMONE_SANITIZE)
   target_compile_options(anemone_build_flags INTERFACE -fsanitize=address,undefined

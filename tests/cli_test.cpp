@@ -163,6 +163,24 @@ TEST(Cli, BadSceneCreatesNoOutputAndLeavesAnExistingOneIntact) {
     }
 }
 
+TEST(Cli, StrictTurnsStepTroubleIntoExitCode3) {
+    const auto dir = scratch("strict");
+    const auto sceneFile = dir.parent_path() / "floppy.toml";
+    {
+        std::ofstream(sceneFile) << "[[fiber]]\nnodes = [[0, 0, 0], [0, 0, 1]]\nradius = 0.01\nstiffness = 1e-300\n"
+                                    "[[singularity]]\nkind = \"directional\"\ndirection = [1, 0, 0]\nphi = 1.0\n";
+    }
+    const auto out = dir.parent_path() / "strict.bin";
+    CliRun r = run(fmt::format("simulate '{}' --steps 3 --out '{}'", sceneFile.string(), out.string()));
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("step report: 3 steps with flags; 3 clamps"), std::string::npos) << r.output;
+    r = run(fmt::format("simulate '{}' --steps 3 --strict --out '{}'", sceneFile.string(), out.string()));
+    EXPECT_EQ(r.exitCode, 3) << r.output;
+    r = run(fmt::format("simulate {} --steps 3 --strict --mode dynamic --out '{}'", scene("fig12-source.toml"), out.string()));
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("0 fibers broke"), std::string::npos) << r.output;
+}
+
 TEST(Cli, BenchPrintsNodeStepsPerSecond) {
     const CliRun r = run("bench --repetitions 3 --seconds 0.02");
     ASSERT_EQ(r.exitCode, 0) << r.output;

@@ -20,6 +20,7 @@ void addBenchCommand(CLI::App& app) {
         std::string scene;
         int repetitions = 5, threads = 0;
         double seconds = 0.5;
+        std::string mode;
         bool allowUnknownKeys = false;
     };
     auto options = std::make_shared<Options>();
@@ -30,6 +31,8 @@ void addBenchCommand(CLI::App& app) {
         ->check(CLI::Range(0.001, 600.0))->capture_default_str();
     cmd->add_option("--threads,-j", options->threads, "Worker threads (0 = all cores)")
         ->check(CLI::Range(0, 1024));
+    cmd->add_option("--mode", options->mode, "Solver mode, overriding the scene's")
+        ->check(CLI::IsMember({"paper", "dynamic"}));
     cmd->add_flag("--allow-unknown-keys", options->allowUnknownKeys,
                   "Report unknown keys as warnings only, instead of failing");
     cmd->callback([options] {
@@ -47,6 +50,9 @@ void addBenchCommand(CLI::App& app) {
             desc = builders::paperBenchmark();
         }
         desc.settings.solver.threads = options->threads;
+        if (!options->mode.empty()) {
+            desc.settings.solver.mode = options->mode == "dynamic" ? SolverMode::Dynamic : SolverMode::Paper;
+        }
         World world(desc);
         const double dt = world.settings().solver.timeStep;
         using Clock = std::chrono::steady_clock;
@@ -71,9 +77,10 @@ void addBenchCommand(CLI::App& app) {
                                                : 0.5 * (rates[rates.size() / 2 - 1] + rates[rates.size() / 2]);
         const int threads = options->threads > 0 ? options->threads
                                                  : static_cast<int>(std::thread::hardware_concurrency());
-        fmt::print("{:.4g} node-steps/s (median of {}; min {:.4g}, max {:.4g}; {} threads; {}: {} nodes, "
+        fmt::print("{:.4g} node-steps/s (median of {}; min {:.4g}, max {:.4g}; {} threads; {} mode; {}: {} nodes, "
                    "{} singularities, {} steps per repetition)\n",
-                   median, rates.size(), rates.front(), rates.back(), threads, name,
+                   median, rates.size(), rates.front(), rates.back(), threads,
+                   desc.settings.solver.mode == SolverMode::Dynamic ? "dynamic" : "paper", name,
                    world.totalNodeCount(), world.field().singularities.size(), steps);
     });
 }

@@ -12,10 +12,12 @@
 
 namespace anemone::cli {
 
-/// Exit codes: 0 success, 1 internal failure, 2 bad input (scene, arguments, data).
+/// Exit codes: 0 success, 1 internal failure, 2 bad input (scene, arguments, data), 3 numerical
+/// trouble reported by a step under --strict.
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitNumericalTrouble = 3;
 
 /// The exit code a subcommand's callback leaves for main() to return.
 int& exitCode();

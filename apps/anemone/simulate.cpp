@@ -84,6 +84,8 @@ void addSimulateCommand(CLI::App& app) {
         double duration = -1.0, dt = 0.0;
         int threads = 0;
         long long every = 1;
+        std::string mode;
+        bool strict = false;
         bool allowUnknownKeys = false;
     };
     auto options = std::make_shared<Options>();
@@ -101,6 +103,11 @@ void addSimulateCommand(CLI::App& app) {
     cmd->add_option("--every", options->every, "Write every K-th step (the first and the last always)")
         ->check(CLI::Range(1LL, 1LL << 40));
     cmd->add_option("--out,-o", options->out, "Output file: .csv, or anything else for binary")->required();
+    cmd->add_option("--mode", options->mode, "Solver mode, overriding the scene's")
+        ->check(CLI::IsMember({"paper", "dynamic"}));
+    cmd->add_flag("--strict", options->strict,
+                  "Exit with code 3 if any step reported trouble (a clamp, a guarded NaN, a break); "
+                  "the output is still written");
     cmd->add_flag("--allow-unknown-keys", options->allowUnknownKeys,
                   "Report unknown keys as warnings only, instead of failing");
     cmd->callback([options] {
@@ -110,6 +117,9 @@ void addSimulateCommand(CLI::App& app) {
             return;
         }
         if (options->dt > 0.0) scene->world.settings.solver.timeStep = options->dt;
+        if (!options->mode.empty()) {
+            scene->world.settings.solver.mode = options->mode == "dynamic" ? SolverMode::Dynamic : SolverMode::Paper;
+        }
         scene->world.settings.solver.threads = options->threads;
         const double dt = scene->world.settings.solver.timeStep;
         const double duration = options->duration >= 0.0 ? options->duration : scene->duration;
@@ -133,11 +143,16 @@ void addSimulateCommand(CLI::App& app) {
 
         double worstLength = 0.0, worstRoot = 0.0, solverSeconds = 0.0;
         FiberId worstRootFiber = 0;
-        std::uint64_t worstRootStep = 0;
+        std::uint64_t worstRootStep = 0, clamps = 0, guards = 0, troubledSteps = 0;
+        std::vector<FiberBreak> breaks;
         for (std::uint64_t step = 1; step <= stepCount; ++step) {
             const auto start = std::chrono::steady_clock::now();
-            world.step(dt);
+            const StepReport report = world.step(dt);
             solverSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            clamps += report.clampCount;
+            guards += report.nanGuardCount;
+            troubledSteps += report.ok() ? 0 : 1;
+            breaks.insert(breaks.end(), report.breaks.begin(), report.breaks.end());
             worstLength = std::max(worstLength, world.maxSegmentLengthError());
             for (FiberId f = 0; f < world.fiberCount(); ++f) {
                 const double force = glm::length(world.rootForce(f));
@@ -164,7 +179,17 @@ void addSimulateCommand(CLI::App& app) {
         fmt::print("largest segment-length error {:.3g} (relative); largest root force {:.6g} N "
                    "(fiber {}, step {})\n",
                    worstLength, worstRoot, worstRootFiber, worstRootStep);
+        fmt::print("step report: {} steps with flags; {} clamps, {} NaN guards, {} fibers broke\n",
+                   troubledSteps, clamps, guards, breaks.size());
+        for (std::size_t k = 0; k < std::min<std::size_t>(breaks.size(), 20); ++k) {
+            fmt::print("  fiber {} broke at node {}, t = {:g} s\n", breaks[k].fiber, breaks[k].node, breaks[k].time);
+        }
+        if (breaks.size() > 20) fmt::print("  ... and {} more\n", breaks.size() - 20);
         fmt::print("wrote {} ({} frames)\n", options->out, frames);
+        if (options->strict && troubledSteps > 0) {
+            std::cerr << fmt::format("{}: error: --strict: {} steps reported trouble\n", options->scene, troubledSteps);
+            exitCode() = kExitNumericalTrouble;
+        }
     });
 }
 

@@ -26,6 +26,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "../core/vectorize.hpp"
 #include "../field/field_kernels.hpp"
 #include "fiber_blocks.hpp"
 
@@ -35,7 +36,7 @@ namespace {
 constexpr int W = kLanes;
 
 // The lane loops: 8 fibers at the same node, independent of each other.
-#define ANEMONE_LANES _Pragma("GCC ivdep") for (int l = 0; l < W; ++l)
+#define ANEMONE_LANES ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < W; ++l)
 
 // v rotated by the unit quaternion (w, x, y, z): v + 2w (u x v) + 2 u x (u x v).
 inline void rotate(double qw, double qx, double qy, double qz, double vx, double vy, double vz,

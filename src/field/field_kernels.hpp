@@ -6,6 +6,8 @@
 
 #include <cmath>
 
+#include "../core/vectorize.hpp"
+
 namespace anemone::detail {
 
 /// eq. 2 written as V = s * Cp: s = Phi / ((|Phi|/Phi_max + d^2) d), with core = |Phi|/Phi_max
@@ -34,12 +36,12 @@ template <int kLanes>
 inline void sampleLanes(const FieldSnapshot& s, const double* __restrict px,
                         const double* __restrict py, const double* __restrict pz,
                         double* __restrict vx, double* __restrict vy, double* __restrict vz) {
-    _Pragma("GCC ivdep") for (int l = 0; l < kLanes; ++l) vx[l] = vy[l] = vz[l] = 0.0;
+    ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) vx[l] = vy[l] = vz[l] = 0.0;
     const std::size_t nRadial = s.radialX.size();
     for (std::size_t j = 0; j < nRadial; ++j) {
         const double cx = s.radialX[j], cy = s.radialY[j], cz = s.radialZ[j];
         const double phi = s.radialPhi[j], core = s.radialCore[j];
-        _Pragma("GCC ivdep") for (int l = 0; l < kLanes; ++l) {
+        ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
             const double dx = px[l] - cx, dy = py[l] - cy, dz = pz[l] - cz;
             const double scale = radialScale(dx * dx + dy * dy + dz * dz, phi, core);
             vx[l] += scale * dx;
@@ -52,7 +54,7 @@ inline void sampleLanes(const FieldSnapshot& s, const double* __restrict px,
         const double cx = s.whirlX[j], cy = s.whirlY[j], cz = s.whirlZ[j];
         const double rx = s.whirlAxisX[j], ry = s.whirlAxisY[j], rz = s.whirlAxisZ[j];
         const double phi = s.whirlPhi[j], core = s.whirlCore[j];
-        _Pragma("GCC ivdep") for (int l = 0; l < kLanes; ++l) {
+        ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
             const double dx = px[l] - cx, dy = py[l] - cy, dz = pz[l] - cz;
             // Cp x R
             const double wx = dy * rz - dz * ry, wy = dz * rx - dx * rz, wz = dx * ry - dy * rx;
@@ -64,7 +66,7 @@ inline void sampleLanes(const FieldSnapshot& s, const double* __restrict px,
         }
     }
     for (const FieldSnapshot::Directional& d : s.directional) {
-        _Pragma("GCC ivdep") for (int l = 0; l < kLanes; ++l) {
+        ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
             double intensity = d.phi;
             for (std::size_t w = d.firstWave; w < d.firstWave + d.waveCount; ++w) {
                 const FieldSnapshot::FlatWave& wave = s.waves[w];
