@@ -146,8 +146,8 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
             // going down, the lowest node over the threshold wins. A fiber breaks once: the
             // stump stays.
             const double force2 = fx * fx + fy * fy + fz * fz;
-            breakCandidate[l] = (brokenAt[l] == n && force2 > m.breakingForceSquared[lb + l])
-                                    ? i : breakCandidate[l];
+            const double threshold2 = m.breakingForceSquared[lb + l];
+            breakCandidate[l] = ((brokenAt[l] == n) & (force2 > threshold2)) ? i : breakCandidate[l];
 
             // Current segment direction d = N_{i-1}N_i / L_i.
             const double invLength = 1.0 / length;
@@ -267,7 +267,8 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
         s.moment[base + l] = 0.0;
         const double force2 = finite ? fx * fx + fy * fy + fz * fz : 0.0;
         // Over the threshold at the root: everything above it detaches.
-        breakCandidate[l] = (brokenAt[l] == n && force2 > m.breakingForceSquared[lb + l]) ? 1 : breakCandidate[l];
+        const double threshold2 = m.breakingForceSquared[lb + l];
+        breakCandidate[l] = ((brokenAt[l] == n) & (force2 > threshold2)) ? 1 : breakCandidate[l];
     }
     for (int l = 0; l < W; ++l) {
         s.clampHits[lb + l] += clamps[l];
