@@ -134,6 +134,7 @@ INSTANTIATE_TEST_SUITE_P(
     Corpus, BadScene,
     ::testing::Values(
         BadFile{"syntax-error.toml", 2, 0, "", "not valid TOML"},
+        BadFile{"truncated.toml", 18, 0, "", "not valid TOML: Error while parsing key-value pair: encountered end-of-file"},
         BadFile{"unknown-key.toml", 2, 1, "fluid.densty", "did you mean 'density'?"},
         BadFile{"wrong-type.toml", 3, 10, "fiber[0].radius", "expected a number > 0 (m), got the string \"thick\""},
         BadFile{"negative-radius.toml", 3, 16, "fiber[0].radii[1]", "-0.005 is out of range; expected a number > 0 (m)"},
