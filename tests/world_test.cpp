@@ -156,3 +156,59 @@ TEST(World, TimeAdvancesByTheStepAndTheDefaultIsFiftyMilliseconds) {
 
 }  // namespace
 }  // namespace anemone
+
+namespace anemone {
+namespace {
+
+TEST(World, AnchoredRootsRideOnTheirParentNodeWhileItBends) {
+    // SPEC 3.16: a wide foot and three tentacles rooted on its top; a current bends the foot.
+    WorldDesc desc;
+    FiberDesc foot;
+    foot.restNodes = straightNodes({0, 0, 0}, {0, 0, 1}, 6, 0.02);
+    foot.radii.assign(6, 0.03);
+    foot.stiffness = 2e4;
+    desc.fibers.push_back(foot);
+    const std::vector<Vec3> offsets = {{0.02, 0, 0}, {-0.01, 0.015, 0}, {0, -0.02, 0}};
+    for (const Vec3& offset : offsets) {
+        FiberDesc tentacle;
+        tentacle.restNodes = straightNodes(foot.restNodes.back() + offset, {0, 0, 1}, 8, 0.005);
+        tentacle.radii = linearRadii(8, 0.003, 0.001);
+        tentacle.stiffness = 5e5;
+        tentacle.anchorFiber = 0;  // on the top node
+        desc.fibers.push_back(tentacle);
+    }
+    desc.field.singularities.push_back(test::current({1, 0, 0}, 0.3));
+    World world(desc);
+    for (int k = 0; k < 100; ++k) world.step();
+    const Vec3 top = world.nodePosition(0, 5);
+    EXPECT_GT(top.x, 0.01);  // the foot bent
+    const NodeFrame frame = world.nodeFrame(0, 5);
+    // The foot's frame at rest is (normal, binormal, tangent) = (x, y, z) for a vertical fiber.
+    for (std::size_t k = 0; k < offsets.size(); ++k) {
+        const Vec3 expected = top + offsets[k].x * frame.normal + offsets[k].y * frame.binormal + offsets[k].z * frame.tangent;
+        const Vec3 root = world.nodePosition(static_cast<FiberId>(k + 1), 0);
+        EXPECT_NEAR(glm::length(root - expected), 0.0, 1e-12) << "tentacle " << k;
+    }
+    EXPECT_LT(world.maxSegmentLengthError(), 1e-12);
+    // A tentacle's own bend is relative to the foot's top: with the foot tilted, a tentacle at rest
+    // in its root frame points along the foot's top tangent.
+    World still(desc);
+    still.field().singularities.clear();
+    still.setExternalForce(0, 5, {0.1, 0, 0});  // tilt the foot only
+    for (int k = 0; k < 50; ++k) still.step();
+    const Vec3 footTangent = still.nodeFrame(0, 5).tangent;
+    const Vec3 tentacle = glm::normalize(still.nodePosition(1, 7) - still.nodePosition(1, 0));
+    EXPECT_GT(glm::dot(footTangent, Vec3{0, 0, 1}), 0.0);
+    EXPECT_LT(glm::dot(footTangent, Vec3{0, 0, 1}), 0.999);
+    EXPECT_NEAR(glm::length(tentacle - footTangent), 0.0, 1e-9);
+}
+
+TEST(World, AnAnchorMustBeAddedFirst) {
+    World world;
+    FiberDesc f = test::figure12Fiber();
+    f.anchorFiber = 3;
+    EXPECT_THROW(world.addFiber(f), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace anemone

@@ -28,6 +28,12 @@ struct FiberDesc {
     /// force at node i exceeds it, nodes i..top detach and drift with the flow. A fiber breaks
     /// once; the stump stays. Infinity = never.
     double breakingForce = std::numeric_limits<double>::infinity();
+    /// Anchors the root on a node of another fiber, as a tentacle on the top of its anemone's
+    /// foot (SPEC 3.16): the root then rides on that node and turns with its frame, keeping its
+    /// rest offset from it. -1: the root is fixed in the world. The anchor must be added first.
+    int anchorFiber = -1;
+    /// The node of `anchorFiber` the root rides on; -1 = its top node.
+    int anchorNode = -1;
 };
 
 /// Radius profiles along a fiber of `nodeCount` nodes, root first.

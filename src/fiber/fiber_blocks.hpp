@@ -22,6 +22,9 @@ inline constexpr int kLanes = 8;  // 8 doubles: one AVX-512 register, two AVX2 r
 struct FiberBlock {
     std::size_t base = 0;      ///< first slot of node 0
     std::size_t laneBase = 0;  ///< first entry of the per-lane arrays (block index * kLanes)
+    /// 0 for fibers rooted in the world; 1 + the parent's level for fibers anchored on another
+    /// fiber's node. Levels are stepped in order, so a parent has always moved first.
+    int level = 0;
     int nodeCount = 0;
     int activeLanes = 0;
     std::array<FiberId, kLanes> fibers{};  ///< fibers[l] for l < activeLanes
@@ -43,10 +46,10 @@ struct FiberModel {
     /// (rho_fiber + rho_fluid) pi r_i^2 L_i, kg: the node's mass plus the added mass of the water
     /// it drags along (a cylinder moving across its axis). Dynamic mode.
     std::vector<double> nodeMass;
-    // Root position (m) and orientation (unit quaternion w, x, y, z) per lane.
-    std::vector<double> rootX, rootY, rootZ, rootQw, rootQx, rootQy, rootQz;
-    // The root's axis in the world (root orientation applied to node 0's rest direction).
-    std::vector<double> rootAxisX, rootAxisY, rootAxisZ;
+    // Anchoring (SPEC 3.16), per lane: the slot of the node the root rides on (-1: fixed in the
+    // world), and the root's offset from it in that node's rest frame, m.
+    std::vector<std::int64_t> anchorSlot;
+    std::vector<double> anchorOffsetX, anchorOffsetY, anchorOffsetZ;
     std::vector<double> breakingForceSquared;  ///< per lane, N^2 (infinity = never breaks)
     bool breakingEnabled = false;             ///< any finite threshold
 
@@ -55,6 +58,11 @@ struct FiberModel {
 
 /// What changes every step. Per-slot arrays unless marked per lane.
 struct FiberState {
+    // Per lane: root position (m) and orientation (unit quaternion w, x, y, z), and the root's axis
+    // in the world (the orientation applied to node 0's rest direction). Constant for a root fixed
+    // in the world; carried by the parent node for an anchored one.
+    std::vector<double> rootX, rootY, rootZ, rootQw, rootQx, rootQy, rootQz;
+    std::vector<double> rootAxisX, rootAxisY, rootAxisZ;
     std::vector<double> posX, posY, posZ;     ///< node positions, world, m
     /// Direction of segment i in the frame of node i-1 (unit): the joint's state (SPEC 3.2).
     std::vector<double> localX, localY, localZ;
@@ -85,13 +93,12 @@ struct SolverConstants {
     double structuralDamping = 0.1;  ///< Dynamic: damping ratio
 };
 
-/// One step of a block: for each field snapshot in turn, `repeatEach` passes of: sample the
-/// field, the top-to-root force pass (eq. 9-13), the joint update, the rebuild root to top.
-/// Paper: one snapshot at the step's time, repeated `iterations` times; Dynamic: one snapshot per
-/// substep at its own time. `passDuration` is the time one pass covers (s): the Dynamic substep,
-/// and the drift of detached pieces.
+/// One pass over a block: move anchored roots with their parent nodes, sample the field, the
+/// top-to-root force pass (eq. 9-13), the joint update, the rebuild root to top. A step is one
+/// pass per snapshot (Paper: `iterations` passes at the step's time; Dynamic: one per substep).
+/// `passDuration` is the time the pass covers (s): the Dynamic substep, and the drift of detached
+/// pieces. Counters and breaks accumulate in the state until the world collects them.
 void stepBlock(const FiberBlock& block, const FiberModel& model, FiberState& state,
-               std::span<const FieldSnapshot> snapshots, int repeatEach, double passDuration,
-               const SolverConstants& constants);
+               const FieldSnapshot& snapshot, double passDuration, const SolverConstants& constants);
 
 }  // namespace anemone::detail

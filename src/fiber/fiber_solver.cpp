@@ -90,6 +90,27 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
     const double w = c.relaxation;
     const int* brokenAt = &s.brokenAt[lb];
 
+    // 0. Anchored roots ride on their parent node, turned by its frame (SPEC 3.16).
+    for (int l = 0; l < W; ++l) {
+        const std::int64_t parent = m.anchorSlot[lb + l];
+        if (parent < 0) continue;
+        const auto p = static_cast<std::size_t>(parent);
+        const double qw = s.frameW[p], qx = s.frameX[p], qy = s.frameY[p], qz = s.frameZ[p];
+        double ox, oy, oz, ax, ay, az;
+        rotate(qw, qx, qy, qz, m.anchorOffsetX[lb + l], m.anchorOffsetY[lb + l], m.anchorOffsetZ[lb + l], ox, oy, oz);
+        rotate(qw, qx, qy, qz, m.restX[base + l], m.restY[base + l], m.restZ[base + l], ax, ay, az);
+        s.rootX[lb + l] = s.posX[p] + ox;
+        s.rootY[lb + l] = s.posY[p] + oy;
+        s.rootZ[lb + l] = s.posZ[p] + oz;
+        s.rootQw[lb + l] = qw;
+        s.rootQx[lb + l] = qx;
+        s.rootQy[lb + l] = qy;
+        s.rootQz[lb + l] = qz;
+        s.rootAxisX[lb + l] = ax;
+        s.rootAxisY[lb + l] = ay;
+        s.rootAxisZ[lb + l] = az;
+    }
+
     // 1. The field at every node (eq. 1).
     for (int i = 0; i < n; ++i) {
         const std::size_t o = base + static_cast<std::size_t>(i) * W;
@@ -113,9 +134,9 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
         double parentX[W], parentY[W], parentZ[W];
         if (i == 1) {
             ANEMONE_LANES {
-                parentX[l] = m.rootAxisX[lb + l];
-                parentY[l] = m.rootAxisY[lb + l];
-                parentZ[l] = m.rootAxisZ[lb + l];
+                parentX[l] = s.rootAxisX[lb + l];
+                parentY[l] = s.rootAxisY[lb + l];
+                parentZ[l] = s.rootAxisZ[lb + l];
             }
         } else {
             const std::size_t opp = op - W;  // node i-2
@@ -289,13 +310,13 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
         driftZ[l] = finite ? h * s.velocityZ[b] : 0.0;
     }
     ANEMONE_LANES {
-        gw[l] = m.rootQw[lb + l];
-        gx[l] = m.rootQx[lb + l];
-        gy[l] = m.rootQy[lb + l];
-        gz[l] = m.rootQz[lb + l];
-        px[l] = s.posX[base + l] = m.rootX[lb + l];
-        py[l] = s.posY[base + l] = m.rootY[lb + l];
-        pz[l] = s.posZ[base + l] = m.rootZ[lb + l];
+        gw[l] = s.rootQw[lb + l];
+        gx[l] = s.rootQx[lb + l];
+        gy[l] = s.rootQy[lb + l];
+        gz[l] = s.rootQz[lb + l];
+        px[l] = s.posX[base + l] = s.rootX[lb + l];
+        py[l] = s.posY[base + l] = s.rootY[lb + l];
+        pz[l] = s.posZ[base + l] = s.rootZ[lb + l];
         s.frameW[base + l] = gw[l];
         s.frameX[base + l] = gx[l];
         s.frameY[base + l] = gy[l];
@@ -343,34 +364,17 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
     }
 }
 
-template <DragModel kDrag, SolverMode kMode>
-void runPasses(const FiberBlock& block, const FiberModel& model, FiberState& state,
-               std::span<const FieldSnapshot> snapshots, int repeatEach, double passDuration,
-               const SolverConstants& constants) {
-    for (const FieldSnapshot& field : snapshots) {
-        for (int k = 0; k < repeatEach; ++k) {
-            runPass<kDrag, kMode>(block, model, state, field, passDuration, constants);
-        }
-    }
-}
-
 }  // namespace
 
 void stepBlock(const FiberBlock& block, const FiberModel& model, FiberState& state,
-               std::span<const FieldSnapshot> snapshots, int repeatEach, double passDuration,
-               const SolverConstants& constants) {
-    for (int l = 0; l < W; ++l) {
-        state.newBreak[block.laneBase + l] = -1;
-        state.clampHits[block.laneBase + l] = 0;
-        state.guardHits[block.laneBase + l] = 0;
-    }
+               const FieldSnapshot& snapshot, double passDuration, const SolverConstants& constants) {
     const bool linear = constants.drag == DragModel::Linear;
     if (constants.mode == SolverMode::Paper) {
-        linear ? runPasses<DragModel::Linear, SolverMode::Paper>(block, model, state, snapshots, repeatEach, passDuration, constants)
-               : runPasses<DragModel::Quadratic, SolverMode::Paper>(block, model, state, snapshots, repeatEach, passDuration, constants);
+        linear ? runPass<DragModel::Linear, SolverMode::Paper>(block, model, state, snapshot, passDuration, constants)
+               : runPass<DragModel::Quadratic, SolverMode::Paper>(block, model, state, snapshot, passDuration, constants);
     } else {
-        linear ? runPasses<DragModel::Linear, SolverMode::Dynamic>(block, model, state, snapshots, repeatEach, passDuration, constants)
-               : runPasses<DragModel::Quadratic, SolverMode::Dynamic>(block, model, state, snapshots, repeatEach, passDuration, constants);
+        linear ? runPass<DragModel::Linear, SolverMode::Dynamic>(block, model, state, snapshot, passDuration, constants)
+               : runPass<DragModel::Quadratic, SolverMode::Dynamic>(block, model, state, snapshot, passDuration, constants);
     }
 }
 

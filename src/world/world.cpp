@@ -33,6 +33,7 @@ struct World::Impl {
         int lane = 0;
     };
     std::vector<Slot> slots;  // per fiber
+    int maxLevel = 0;         // deepest anchoring level of any block
 
     double time = 0.0;
     std::vector<FieldSnapshot> snapshots;  // one per substep (Dynamic) or one (Paper); reused
@@ -65,9 +66,16 @@ struct World::Impl {
 // Groups fibers by node count (ties by id, so the layout never depends on anything but the
 // fibers) and fills blocks of kLanes lanes.
 void World::Impl::pack() {
+    // Level: 0 for a root fixed in the world, 1 + the anchor's level otherwise (anchors are added
+    // before the fibers that ride on them, so one pass in id order is enough).
+    std::vector<int> level(fibers.size(), 0);
+    for (std::size_t f = 0; f < fibers.size(); ++f) {
+        if (fibers[f].anchorFiber >= 0) level[f] = level[static_cast<std::size_t>(fibers[f].anchorFiber)] + 1;
+    }
     std::vector<FiberId> order(fibers.size());
     std::iota(order.begin(), order.end(), FiberId{0});
     std::stable_sort(order.begin(), order.end(), [&](FiberId a, FiberId b) {
+        if (level[a] != level[b]) return level[a] < level[b];
         return fibers[a].restNodes.size() < fibers[b].restNodes.size();
     });
 
@@ -77,9 +85,10 @@ void World::Impl::pack() {
     for (std::size_t k = 0; k < order.size();) {
         detail::FiberBlock block;
         block.nodeCount = static_cast<int>(fibers[order[k]].restNodes.size());
+        block.level = level[order[k]];
         block.base = slotCount;
         block.laneBase = model.blocks.size() * kLanes;
-        while (k < order.size() && block.activeLanes < kLanes &&
+        while (k < order.size() && block.activeLanes < kLanes && level[order[k]] == block.level &&
                static_cast<int>(fibers[order[k]].restNodes.size()) == block.nodeCount) {
             slots[order[k]] = {static_cast<std::uint32_t>(model.blocks.size()), block.activeLanes};
             block.fibers[static_cast<std::size_t>(block.activeLanes++)] = order[k++];
@@ -93,11 +102,13 @@ void World::Impl::pack() {
                     &model.bendForce, &model.dragArea, &model.buoyantMass, &model.nodeMass}) {
         v->assign(slotCount, 0.0);
     }
-    for (auto* v : {&model.rootX, &model.rootY, &model.rootZ, &model.rootQw, &model.rootQx,
-                    &model.rootQy, &model.rootQz, &model.rootAxisX, &model.rootAxisY,
-                    &model.rootAxisZ, &model.breakingForceSquared}) {
+    for (auto* v : {&model.anchorOffsetX, &model.anchorOffsetY, &model.anchorOffsetZ,
+                    &model.breakingForceSquared}) {
         v->assign(laneCount, 0.0);
     }
+    model.anchorSlot.assign(laneCount, -1);
+    maxLevel = 0;
+    for (const detail::FiberBlock& block : model.blocks) maxLevel = std::max(maxLevel, block.level);
     state = {};
     for (auto* v : {&state.posX, &state.posY, &state.posZ, &state.localX, &state.localY,
                     &state.localZ, &state.frameW, &state.frameX, &state.frameY, &state.frameZ,
@@ -106,7 +117,9 @@ void World::Impl::pack() {
                     &state.tanZ, &state.rateX, &state.rateY, &state.rateZ}) {
         v->assign(slotCount, 0.0);
     }
-    for (auto* v : {&state.rootForceX, &state.rootForceY, &state.rootForceZ}) {
+    for (auto* v : {&state.rootForceX, &state.rootForceY, &state.rootForceZ, &state.rootX,
+                    &state.rootY, &state.rootZ, &state.rootQw, &state.rootQx, &state.rootQy,
+                    &state.rootQz, &state.rootAxisX, &state.rootAxisY, &state.rootAxisZ}) {
         v->assign(laneCount, 0.0);
     }
     state.brokenAt.assign(laneCount, 0);
@@ -122,10 +135,19 @@ void World::Impl::pack() {
             const FiberDesc& f = fibers[block.fibers[static_cast<std::size_t>(
                 lane < block.activeLanes ? lane : 0)]];
             const std::size_t laneIndex = block.laneBase + static_cast<std::size_t>(lane);
-            model.rootX[laneIndex] = f.restNodes[0].x;
-            model.rootY[laneIndex] = f.restNodes[0].y;
-            model.rootZ[laneIndex] = f.restNodes[0].z;
-            model.rootQw[laneIndex] = 1.0;  // free-standing fiber: the root frame is the world's
+            state.rootX[laneIndex] = f.restNodes[0].x;
+            state.rootY[laneIndex] = f.restNodes[0].y;
+            state.rootZ[laneIndex] = f.restNodes[0].z;
+            state.rootQw[laneIndex] = 1.0;  // at rest every frame is the world's
+            if (f.anchorFiber >= 0) {
+                const FiberDesc& parent = fibers[static_cast<std::size_t>(f.anchorFiber)];
+                const int node = f.anchorNode >= 0 ? f.anchorNode : static_cast<int>(parent.restNodes.size()) - 1;
+                const Vec3 offset = f.restNodes[0] - parent.restNodes[static_cast<std::size_t>(node)];
+                model.anchorSlot[laneIndex] = static_cast<std::int64_t>(slot(static_cast<FiberId>(f.anchorFiber), node));
+                model.anchorOffsetX[laneIndex] = offset.x;
+                model.anchorOffsetY[laneIndex] = offset.y;
+                model.anchorOffsetZ[laneIndex] = offset.z;
+            }
             model.breakingForceSquared[laneIndex] = f.breakingForce * f.breakingForce;
             if (lane < block.activeLanes && std::isfinite(f.breakingForce)) model.breakingEnabled = true;
             state.brokenAt[laneIndex] = block.nodeCount;
@@ -157,9 +179,9 @@ void World::Impl::pack() {
                 state.localZ[o] = rest.z;
                 state.frameW[o] = 1.0;
                 if (i == 0) {
-                    model.rootAxisX[laneIndex] = rest.x;
-                    model.rootAxisY[laneIndex] = rest.y;
-                    model.rootAxisZ[laneIndex] = rest.z;
+                    state.rootAxisX[laneIndex] = rest.x;
+                    state.rootAxisY[laneIndex] = rest.y;
+                    state.rootAxisZ[laneIndex] = rest.z;
                 }
             }
         }
@@ -196,6 +218,18 @@ FiberId World::addFiber(const FiberDesc& fiber) {
     }
     if (std::string problem = validate(fiber); !problem.empty()) {
         throw std::invalid_argument("anemone::World::addFiber: " + problem);
+    }
+    if (fiber.anchorFiber >= 0) {
+        if (static_cast<std::size_t>(fiber.anchorFiber) >= impl_->fibers.size()) {
+            throw std::invalid_argument("anemone::World::addFiber: the anchor fiber " +
+                                        std::to_string(fiber.anchorFiber) + " must be added first");
+        }
+        const int nodes = static_cast<int>(impl_->fibers[static_cast<std::size_t>(fiber.anchorFiber)].restNodes.size());
+        if (fiber.anchorNode >= nodes) {
+            throw std::invalid_argument("anemone::World::addFiber: anchor node " +
+                                        std::to_string(fiber.anchorNode) + " is past the anchor's " +
+                                        std::to_string(nodes) + " nodes");
+        }
     }
     impl_->fibers.push_back(fiber);
     return static_cast<FiberId>(impl_->fibers.size() - 1);
@@ -242,7 +276,7 @@ StepReport World::step(double dt) {
     // 1. Every track and carrier at the new time (Dynamic: at the end of every substep).
     const double start = w.time;
     w.time += dt;
-    int repeatEach = 1;
+    int passes = 1;
     double passDuration = dt;
     if (solver.mode == SolverMode::Paper) {
         // The relaxation is a fraction per 50 ms; a shorter step takes the fraction that gives
@@ -250,24 +284,36 @@ StepReport World::step(double dt) {
         const double perReference = std::clamp(solver.relaxation, 0.0, 1.0);
         const double adapted = 1.0 - std::pow(1.0 - perReference, dt / 0.05);
         constants.relaxation = std::min(perReference, adapted);
-        repeatEach = std::max(solver.iterations, 1);
-        passDuration = dt / repeatEach;
+        passes = std::max(solver.iterations, 1);
+        passDuration = dt / passes;
         w.snapshots.resize(1);
         w.field.snapshot(w.time, w.snapshots[0]);
     } else {
-        const int substeps = std::max(solver.substeps, 1);
-        passDuration = dt / substeps;
-        w.snapshots.resize(static_cast<std::size_t>(substeps));
-        for (int k = 0; k < substeps; ++k) {
-            const double t = k + 1 == substeps ? w.time : start + passDuration * (k + 1);
+        passes = std::max(solver.substeps, 1);
+        passDuration = dt / passes;
+        w.snapshots.resize(static_cast<std::size_t>(passes));
+        for (int k = 0; k < passes; ++k) {
+            const double t = k + 1 == passes ? w.time : start + passDuration * (k + 1);
             w.field.snapshot(t, w.snapshots[static_cast<std::size_t>(k)]);
         }
     }
-    // 2. Every block of fibers, in parallel.
-    detail::parallelFor(*w.arena, w.model.blocks.size(), [&](std::size_t b) {
-        detail::stepBlock(w.model.blocks[b], w.model, w.state, w.snapshots, repeatEach,
-                          passDuration, constants);
-    });
+    std::fill(w.state.newBreak.begin(), w.state.newBreak.end(), -1);
+    std::fill(w.state.clampHits.begin(), w.state.clampHits.end(), 0u);
+    std::fill(w.state.guardHits.begin(), w.state.guardHits.end(), 0u);
+    // 2. Every block of fibers, in parallel; anchored fibers after the fibers they ride on.
+    // Blocks are sorted by level, so each level is a contiguous range.
+    for (int pass = 0; pass < passes; ++pass) {
+        const FieldSnapshot& snapshot = w.snapshots[std::min<std::size_t>(pass, w.snapshots.size() - 1)];
+        std::size_t first = 0;
+        for (int level = 0; level <= w.maxLevel; ++level) {
+            std::size_t last = first;
+            while (last < w.model.blocks.size() && w.model.blocks[last].level == level) ++last;
+            detail::parallelFor(*w.arena, last - first, [&](std::size_t b) {
+                detail::stepBlock(w.model.blocks[first + b], w.model, w.state, snapshot, passDuration, constants);
+            });
+            first = last;
+        }
+    }
     // 3. The report: counters and breaks of every lane in use.
     StepReport report;
     report.time = w.time;
