@@ -6,6 +6,10 @@ add_library(anemone
   fiber/fiber_solver.cpp
   world/world.cpp
   world/builders.cpp
+  model/phyllotaxis.cpp
+  model/species.cpp
+  model/anemone.cpp
+  model/seagrass.cpp
 )
 add_library(anemone::anemone ALIAS anemone)
 target_include_directories(anemone PUBLIC

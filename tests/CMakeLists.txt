@@ -7,6 +7,7 @@ add_executable(anemone_tests
   scene_test.cpp
   cli_test.cpp
   robustness_test.cpp
+  model_test.cpp
 )
 target_link_libraries(anemone_tests PRIVATE anemone::anemone anemone::scene GTest::gtest_main fmt::fmt)
 target_compile_definitions(anemone_tests PRIVATE

@@ -4,5 +4,6 @@
 #include <anemone/builders.hpp>
 #include <anemone/fiber.hpp>
 #include <anemone/field.hpp>
+#include <anemone/model.hpp>
 #include <anemone/track.hpp>
 #include <anemone/world.hpp>

@@ -1,0 +1,128 @@
+// Modelling: anemones (a foot and tentacles placed by collision-based spiral phyllotaxis), the
+// species presets, seagrass. Everything here only builds FiberDescs into a WorldDesc; the solver
+// animates them like any fiber.
+#pragma once
+
+#include <anemone/world.hpp>
+
+#include <glm/vec2.hpp>
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace anemone::model {
+
+using Vec2 = glm::dvec2;
+using Colour = std::array<float, 3>;  ///< linear RGB, 0..1
+
+// ---- phyllotaxis ------------------------------------------------------------------------------
+
+/// Where the tentacle bases go on the oral disc.
+struct PhyllotaxisParams {
+    double mouthRadius = 0.01;   ///< m: no base inside it
+    double discRadius = 0.05;    ///< m: every base lies inside it (the foot's radius)
+    double baseRadiusAtMouth = 0.002;  ///< m: a base's radius next to the mouth...
+    double baseRadiusAtRim = 0.003;    ///< ...and at the rim, linear in between
+    int count = 0;               ///< bases wanted; 0 = fill the disc
+    double divergence = 2.399963229728653;  ///< rad between consecutive bases (the golden angle)
+};
+
+struct DiscLayout {
+    std::vector<Vec2> centers;  ///< m, in the disc's plane, placement order (from the mouth out)
+    std::vector<double> radii;  ///< m
+    /// Area of the bases over the area of the annulus between mouth and rim.
+    [[nodiscard]] double packingDensity(const PhyllotaxisParams& params) const;
+};
+
+/// Collision-based spiral phyllotaxis (Fowler, Prusinkiewicz and Battjes 1992): bases are placed
+/// one by one, each turned by the divergence angle from the previous, at the smallest distance
+/// from the centre where it touches no base placed before, until `count` are placed or no base
+/// fits inside the rim any more. Deterministic: the same parameters give the same layout.
+[[nodiscard]] DiscLayout spiralPhyllotaxis(const PhyllotaxisParams& params);
+
+// ---- species ---------------------------------------------------------------------------------
+
+/// Settings shared by every anemone of a species (sizes in metres, for an adult).
+struct AnemoneSpecies {
+    std::string name;        ///< the key used in scene files, e.g. "actinia-fragacea"
+    std::string scientificName, commonName;
+    // The foot (column): one wide fiber from the ground to the oral disc.
+    double footRadius = 0.04, footHeight = 0.05;
+    int footNodes = 10;
+    double footStiffness = 2e6, footExponent = 2.0;
+    // The oral disc and the tentacles on it.
+    double mouthRadius = 0.008;
+    double tentacleBaseRadiusAtMouth = 0.002, tentacleBaseRadiusAtRim = 0.0025;
+    int tentacleCount = 0;  ///< 0 = fill the disc
+    double tentacleLengthAtMouth = 0.02, tentacleLengthAtRim = 0.025;
+    int tentacleNodes = 10;
+    double tentacleTaper = 0.4;         ///< tip radius over base radius
+    double tentacleStiffness = 5e5, tentacleExponent = 2.0;
+    double tentacleDensity = 1040.0;    ///< kg/m^3 (sea water is 1025)
+    double outwardTilt = 0.5;           ///< rad: rim tentacles lean out this much; mouth ones stand
+    double curl = 0.4;                  ///< rad: extra outward turn from base to tip
+    // Look (for renderers and exports).
+    Colour columnColour{0.6f, 0.05f, 0.05f}, columnSpotColour{0.2f, 0.6f, 0.2f};
+    Colour discColour{0.5f, 0.05f, 0.08f};
+    Colour tentacleBaseColour{0.6f, 0.05f, 0.08f}, tentacleTipColour{0.8f, 0.2f, 0.25f};
+    int tentacleStripes = 0;            ///< bands along a tentacle, 0 = a plain gradient
+    Colour stripeColour{1.0f, 1.0f, 1.0f};
+};
+
+/// The presets: the paper's four species, modelled on the real animals (docs/species.md).
+[[nodiscard]] std::span<const AnemoneSpecies> anemoneSpecies();
+/// A preset by name, or nullptr.
+[[nodiscard]] const AnemoneSpecies* findAnemoneSpecies(std::string_view name);
+
+/// Where the fibers of one anemone are in a WorldDesc.
+struct AnemoneFibers {
+    FiberId foot = 0;
+    FiberId firstTentacle = 0;
+    int tentacleCount = 0;
+    DiscLayout layout;
+};
+
+struct AnemonePlacement {
+    Vec3 position{0, 0, 0};  ///< m, where the foot stands
+    double scale = 1.0;      ///< size relative to the species' adult
+    double yaw = 0.0;        ///< rad about z
+    std::uint64_t seed = 1;  ///< varies tentacle lengths a little (+-5 %) and the spiral's phase
+    int tentacleCount = -1;  ///< overrides the species' count when >= 0 (0 = fill)
+};
+
+/// Adds an anemone: the foot, then its tentacles anchored on the foot's top node.
+AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
+                         const AnemonePlacement& placement);
+
+// ---- seagrass ---------------------------------------------------------------------------------
+
+/// Seagrass modelled on Zostera marina (eelgrass): shoots of a few long, thin, flat blades.
+struct SeagrassParams {
+    double bladeLength = 0.5;      ///< m (Zostera: 0.2 to 1.2)
+    double bladeLengthJitter = 0.3;///< relative spread
+    double bladeWidth = 0.006;     ///< m (Zostera: 2 to 12 mm); drag and stiffness use half of it
+    int bladeNodes = 12;
+    int bladesPerShoot = 4;        ///< (Zostera: 3 to 7)
+    double stiffness = 1.5e6;
+    double exponent = 2.0;
+    double density = 950.0;        ///< kg/m^3: air lacunae make the blades float upright
+    double spread = 0.25;          ///< rad: how far the blades of a shoot fan out
+    Colour baseColour{0.18f, 0.35f, 0.1f}, tipColour{0.45f, 0.6f, 0.2f};
+};
+
+/// A rectangular meadow: shoots on a jittered grid with `shootsPerSquareMetre`, from `seed`.
+struct MeadowParams {
+    Vec3 center{0, 0, 0};
+    double sizeX = 1.0, sizeY = 1.0;  ///< m
+    double shootsPerSquareMetre = 100.0;
+    std::uint64_t seed = 1;
+};
+
+/// Adds the meadow's blades (each a free fiber) and returns how many.
+std::size_t addSeagrassMeadow(WorldDesc& world, const SeagrassParams& grass, const MeadowParams& meadow);
+
+}  // namespace anemone::model

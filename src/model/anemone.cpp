@@ -1,0 +1,73 @@
+// An anemone (paper section 3.1): the foot as one wide fiber, the tentacles on its oral disc by
+// spiral phyllotaxis, each tentacle anchored on the foot's top node (SPEC 3.16).
+#include <anemone/model.hpp>
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+#include "random.hpp"
+
+namespace anemone::model {
+
+AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
+                         const AnemonePlacement& placement) {
+    const double s = placement.scale;
+    detail::Random random(placement.seed);
+    AnemoneFibers out;
+
+    // The foot: a column from the ground to the oral disc, a little wider at its base.
+    FiberDesc foot;
+    foot.restNodes = straightNodes(placement.position, {0, 0, 1}, species.footNodes, species.footHeight * s / (species.footNodes - 1));
+    foot.radii = linearRadii(species.footNodes, species.footRadius * s * 1.1, species.footRadius * s);
+    foot.stiffness = species.footStiffness;
+    foot.exponent = species.footExponent;
+    out.foot = static_cast<FiberId>(world.fibers.size());
+    world.fibers.push_back(std::move(foot));
+    const Vec3 top = world.fibers.back().restNodes.back();
+
+    // The tentacle bases.
+    PhyllotaxisParams disc;
+    disc.mouthRadius = species.mouthRadius * s;
+    disc.discRadius = species.footRadius * s;
+    disc.baseRadiusAtMouth = species.tentacleBaseRadiusAtMouth * s;
+    disc.baseRadiusAtRim = species.tentacleBaseRadiusAtRim * s;
+    disc.count = placement.tentacleCount >= 0 ? placement.tentacleCount : species.tentacleCount;
+    out.layout = spiralPhyllotaxis(disc);
+
+    const double yaw = placement.yaw + random.uniform(0.0, 2.0 * 3.141592653589793);
+    const double cy = std::cos(yaw), sy = std::sin(yaw);
+    out.firstTentacle = static_cast<FiberId>(world.fibers.size());
+    out.tentacleCount = static_cast<int>(out.layout.centers.size());
+    const int n = species.tentacleNodes;
+    for (std::size_t k = 0; k < out.layout.centers.size(); ++k) {
+        const Vec2 c = out.layout.centers[k];
+        const Vec3 offset{cy * c.x - sy * c.y, sy * c.x + cy * c.y, 0.0};
+        const double rho = glm::length(c);
+        const double t = std::clamp((rho - disc.mouthRadius) / std::max(disc.discRadius - disc.mouthRadius, 1e-12), 0.0, 1.0);
+        const double length = (species.tentacleLengthAtMouth + (species.tentacleLengthAtRim - species.tentacleLengthAtMouth) * t) *
+                              s * random.uniform(0.95, 1.05);
+        const Vec3 outward = rho > 0.0 ? offset / rho : Vec3{1, 0, 0};
+        FiberDesc tentacle;
+        // A gentle outward curve: the direction turns from the base's tilt by `curl` to the tip.
+        Vec3 p = top + offset;
+        const double segment = length / (n - 1);
+        for (int i = 0; i < n; ++i) {
+            tentacle.restNodes.push_back(p);
+            const double angle = species.outwardTilt * t + species.curl * (double(i) + 0.5) / (n - 1);
+            p += segment * (std::cos(angle) * Vec3{0, 0, 1} + std::sin(angle) * outward);
+        }
+        const double base = out.layout.radii[k];
+        tentacle.radii = linearRadii(n, base, base * species.tentacleTaper);
+        tentacle.stiffness = species.tentacleStiffness;
+        tentacle.exponent = species.tentacleExponent;
+        tentacle.density = species.tentacleDensity;
+        tentacle.anchorFiber = static_cast<int>(out.foot);
+        tentacle.anchorNode = -1;
+        world.fibers.push_back(std::move(tentacle));
+    }
+    return out;
+}
+
+}  // namespace anemone::model

@@ -1,0 +1,166 @@
+// Modelling: collision-based phyllotaxis, species presets, anemones and seagrass.
+#include <anemone/model.hpp>
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+namespace anemone::model {
+namespace {
+
+void expectNoOverlapInsideTheAnnulus(const DiscLayout& layout, const PhyllotaxisParams& p) {
+    for (std::size_t i = 0; i < layout.centers.size(); ++i) {
+        const double r = glm::length(layout.centers[i]);
+        EXPECT_GE(r - layout.radii[i], p.mouthRadius - 1e-12) << i;
+        EXPECT_LE(r + layout.radii[i], p.discRadius + 1e-12) << i;
+        for (std::size_t j = 0; j < i; ++j) {
+            EXPECT_GE(glm::length(layout.centers[i] - layout.centers[j]),
+                      (layout.radii[i] + layout.radii[j]) * (1 - 1e-9))
+                << i << " and " << j;
+        }
+    }
+}
+
+TEST(Phyllotaxis, FilledDiscHasNoOverlapAndAStatedPackingDensity) {
+    PhyllotaxisParams p;
+    p.mouthRadius = 0.01;
+    p.discRadius = 0.05;
+    p.baseRadiusAtMouth = 0.002;
+    p.baseRadiusAtRim = 0.003;
+    const DiscLayout layout = spiralPhyllotaxis(p);
+    expectNoOverlapInsideTheAnnulus(layout, p);
+    // docs/species.md states it: a filled disc covers about half its annulus.
+    EXPECT_GT(layout.packingDensity(p), 0.45) << layout.centers.size() << " bases";
+    EXPECT_LT(layout.packingDensity(p), 0.9069);  // the densest packing of equal circles
+    EXPECT_GT(layout.centers.size(), 50u);
+}
+
+TEST(Phyllotaxis, CountsMatchTheParameters) {
+    PhyllotaxisParams p;
+    for (int count : {1, 10, 40, 96}) {
+        p.count = count;
+        const DiscLayout layout = spiralPhyllotaxis(p);
+        EXPECT_EQ(layout.centers.size(), static_cast<std::size_t>(count));
+        expectNoOverlapInsideTheAnnulus(layout, p);
+    }
+    // More than fit: as many as fit, still without overlap.
+    p.count = 100000;
+    const DiscLayout full = spiralPhyllotaxis(p);
+    p.count = 0;
+    EXPECT_EQ(full.centers.size(), spiralPhyllotaxis(p).centers.size());
+}
+
+TEST(Phyllotaxis, TheSameParametersGiveTheSameLayout) {
+    PhyllotaxisParams p;
+    p.count = 60;
+    const DiscLayout a = spiralPhyllotaxis(p), b = spiralPhyllotaxis(p);
+    EXPECT_EQ(a.centers, b.centers);
+    EXPECT_EQ(a.radii, b.radii);
+}
+
+TEST(Phyllotaxis, BasesGrowFromTheMouthOutwards) {
+    PhyllotaxisParams p;
+    p.baseRadiusAtMouth = 0.0015;
+    p.baseRadiusAtRim = 0.004;
+    const DiscLayout layout = spiralPhyllotaxis(p);
+    expectNoOverlapInsideTheAnnulus(layout, p);
+    double inner = 1e9, outer = 0;
+    for (double r : layout.radii) {
+        inner = std::min(inner, r);
+        outer = std::max(outer, r);
+    }
+    EXPECT_LT(inner, 0.0022);
+    EXPECT_GT(outer, 0.0035);
+}
+
+TEST(Species, FourPresetsBuildAnemonesWithTheirRealSizes) {
+    ASSERT_EQ(anemoneSpecies().size(), 4u);
+    for (const AnemoneSpecies& species : anemoneSpecies()) {
+        WorldDesc world;
+        const AnemoneFibers a = addAnemone(world, species, {});
+        EXPECT_GT(a.tentacleCount, 10) << species.name;
+        if (species.tentacleCount > 0) {
+            EXPECT_EQ(a.tentacleCount, species.tentacleCount) << species.name;
+        }
+        EXPECT_EQ(world.fibers.size(), 1u + static_cast<std::size_t>(a.tentacleCount));
+        // The foot is as tall and as wide as the species says.
+        const FiberDesc& foot = world.fibers[a.foot];
+        EXPECT_NEAR(foot.restNodes.back().z, species.footHeight, 1e-12) << species.name;
+        EXPECT_NEAR(foot.radii.back(), species.footRadius, 1e-12);
+        for (int k = 0; k < a.tentacleCount; ++k) {
+            const FiberDesc& t = world.fibers[a.firstTentacle + static_cast<FiberId>(k)];
+            EXPECT_EQ(t.anchorFiber, static_cast<int>(a.foot));
+            EXPECT_NEAR(t.restNodes[0].z, species.footHeight, 1e-12);  // on the oral disc
+            EXPECT_TRUE(validate(t).empty()) << validate(t);
+        }
+        EXPECT_NE(findAnemoneSpecies(species.name), nullptr);
+        World built(world);  // every preset is a valid world
+        built.step();
+        EXPECT_LT(built.maxSegmentLengthError(), 1e-12);
+    }
+    EXPECT_EQ(findAnemoneSpecies("no-such-anemone"), nullptr);
+}
+
+TEST(Species, TheSameSeedGivesTheSameAnemone) {
+    const AnemoneSpecies& s = *findAnemoneSpecies("stomphia-coccinea");
+    WorldDesc a, b, c;
+    addAnemone(a, s, {{0, 0, 0}, 1.0, 0.0, 7});
+    addAnemone(b, s, {{0, 0, 0}, 1.0, 0.0, 7});
+    addAnemone(c, s, {{0, 0, 0}, 1.0, 0.0, 8});
+    ASSERT_EQ(a.fibers.size(), b.fibers.size());
+    for (std::size_t i = 0; i < a.fibers.size(); ++i) EXPECT_EQ(a.fibers[i].restNodes, b.fibers[i].restNodes);
+    EXPECT_NE(a.fibers[1].restNodes, c.fibers[1].restNodes);
+}
+
+TEST(Species, TentacleRootsStayOnTheFootTopWhileTheFootBends) {
+    WorldDesc desc;
+    const AnemoneFibers a = addAnemone(desc, *findAnemoneSpecies("actinia-fragacea"), {{0, 0, 0}, 1.0, 0.0, 3, 40});
+    Singularity current;
+    current.kind = SingularityKind::Directional;
+    current.axis = Vec3{1, 0, 0};
+    current.phi = 0.15;
+    desc.field.singularities.push_back(current);
+    World world(desc);
+    std::vector<double> restDistance;
+    for (int k = 0; k < a.tentacleCount; ++k) {
+        restDistance.push_back(glm::length(desc.fibers[a.firstTentacle + static_cast<FiberId>(k)].restNodes[0] -
+                                           desc.fibers[a.foot].restNodes.back()));
+    }
+    for (int step = 0; step < 60; ++step) world.step();
+    const int top = world.nodeCount(a.foot) - 1;
+    const Vec3 footTop = world.nodePosition(a.foot, top);
+    EXPECT_GT(footTop.x, 1e-3);  // the foot leans with the current
+    const NodeFrame frame = world.nodeFrame(a.foot, top);
+    for (int k = 0; k < a.tentacleCount; ++k) {
+        const Vec3 root = world.nodePosition(a.firstTentacle + static_cast<FiberId>(k), 0);
+        EXPECT_NEAR(glm::length(root - footTop), restDistance[static_cast<std::size_t>(k)], 1e-12);
+        EXPECT_NEAR(glm::dot(root - footTop, frame.tangent), 0.0, 1e-12);  // in the disc's plane
+    }
+}
+
+TEST(Seagrass, AMeadowHasTheShootsItsDensityAsksFor) {
+    WorldDesc world;
+    SeagrassParams grass;
+    MeadowParams meadow;
+    meadow.sizeX = 2.0;
+    meadow.sizeY = 1.0;
+    meadow.shootsPerSquareMetre = 50.0;
+    const std::size_t blades = addSeagrassMeadow(world, grass, meadow);
+    // A jittered grid fits the density to within a row: 2 m^2 at 50 per m^2 is 100 +- 5 shoots.
+    EXPECT_EQ(blades % static_cast<std::size_t>(grass.bladesPerShoot), 0u);
+    EXPECT_NEAR(static_cast<double>(blades / static_cast<std::size_t>(grass.bladesPerShoot)), 100.0, 5.0);
+    EXPECT_EQ(world.fibers.size(), blades);
+    for (const FiberDesc& f : world.fibers) {
+        EXPECT_LE(std::abs(f.restNodes[0].x), 1.0);
+        EXPECT_LE(std::abs(f.restNodes[0].y), 0.5);
+        const double length = glm::length(f.restNodes.back() - f.restNodes.front());
+        EXPECT_NEAR(length, grass.bladeLength, grass.bladeLength * grass.bladeLengthJitter + 1e-12);
+        EXPECT_LT(f.density, 1025.0);  // floats upright
+    }
+    // Buoyant blades stand up in still water and stay within their rest shape.
+    World w(world);
+    for (int k = 0; k < 20; ++k) w.step();
+    EXPECT_LT(w.maxSegmentLengthError(), 1e-12);
+}
+
+}  // namespace
+}  // namespace anemone::model
