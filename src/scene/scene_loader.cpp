@@ -1,12 +1,14 @@
 // The scene file schema: what each table and key means, its default and its allowed values.
 // Every key here has a line in docs/scene-format.md.
 #include <anemone/builders.hpp>
+#include <anemone/model.hpp>
 #include <anemone/scene.hpp>
 
 #include <fmt/format.h>
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <array>
 #include <fstream>
 #include <sstream>
 
@@ -308,6 +310,113 @@ bool readFiberGrid(TableReader& table, WorldDesc& world) {
     return true;
 }
 
+// ---- anemones and seagrass ------------------------------------------------------------------
+
+/// `[x, y]` of two numbers with a rule.
+std::optional<std::array<double, 2>> readPair(TableReader& table, std::string_view key, const NumberRule& rule,
+                                             const char* what) {
+    const toml::node* node = table.find(key);
+    if (node == nullptr) return std::nullopt;
+    const auto* a = node->as_array();
+    if (a == nullptr || a->size() != 2) {
+        table.values().sink().error(node->source(), table.pathOf(key),
+                                    fmt::format("expected {}, got {}", what, detail::describeType(*node)));
+        return std::nullopt;
+    }
+    const auto x = table.values().number(*a->get(0), table.pathOf(key) + "[0]", rule);
+    const auto y = table.values().number(*a->get(1), table.pathOf(key) + "[1]", rule);
+    if (!x || !y) return std::nullopt;
+    return std::array<double, 2>{*x, *y};
+}
+
+bool readAnemone(TableReader& table, WorldDesc& world) {
+    ValueReader& values = table.values();
+    const toml::node* speciesNode = table.require("species", "a species preset");
+    std::vector<std::string> names;
+    for (const model::AnemoneSpecies& s : model::anemoneSpecies()) names.push_back(s.name);
+    const auto index = speciesNode ? values.choice(*speciesNode, table.pathOf("species"), names) : std::nullopt;
+    model::AnemonePlacement placement;
+    placement.scale = table.number("scale", 1.0, NumberRule::between(0.0, 100.0, "", true));
+    placement.yaw = table.number("yaw", 0.0, NumberRule::any("rad"));
+    placement.seed = static_cast<std::uint64_t>(table.integer("seed", 1, 0, 1LL << 62).value_or(1));
+    placement.tentacleCount = static_cast<int>(table.integer("tentacle_count", -1, -1, 100000).value_or(-1));
+    const auto position = table.vec3("position", NumberRule::any("m"));
+    std::vector<Vec3> positions;
+    if (const toml::node* gridNode = table.find("grid")) {
+        if (position) {
+            values.sink().error(gridNode->source(), table.pathOf("grid"), "give either 'position' or 'grid', not both");
+            return false;
+        }
+        const auto* gridTable = gridNode->as_table();
+        if (gridTable == nullptr) {
+            values.sink().error(gridNode->source(), table.pathOf("grid"),
+                                "expected a table { count = [nx, ny], spacing = [sx, sy], center = [x, y, z] }");
+            return false;
+        }
+        TableReader grid(values, *gridTable, table.pathOf("grid"));
+        const bool hasCount = grid.require("count", "[nx, ny]") != nullptr;
+        const bool hasSpacing = grid.require("spacing", "[sx, sy], m") != nullptr;
+        const auto count = readPair(grid, "count", NumberRule::between(1, 1000, ""), "[nx, ny]");
+        const auto spacing = readPair(grid, "spacing", NumberRule::positive("m"), "[sx, sy] (m)");
+        const Vec3 center = grid.vec3("center", NumberRule::any("m")).value_or(Vec3{0, 0, 0});
+        if (!hasCount || !hasSpacing || !count || !spacing) return false;
+        const int nx = static_cast<int>((*count)[0]), ny = static_cast<int>((*count)[1]);
+        for (int ix = 0; ix < nx; ++ix) {
+            for (int iy = 0; iy < ny; ++iy) {
+                positions.push_back(center + Vec3{(ix - 0.5 * (nx - 1)) * (*spacing)[0], (iy - 0.5 * (ny - 1)) * (*spacing)[1], 0.0});
+            }
+        }
+    } else if (position) {
+        positions.push_back(*position);
+    } else {
+        values.sink().error(table.table().source(), table.pathOf("position"),
+                            "missing required key 'position' ([x, y, z], m) or 'grid'");
+        return false;
+    }
+    if (!index) return false;
+    model::AnemoneSpecies species = model::anemoneSpecies()[*index];
+    species.tentacleStiffness = table.number("tentacle_stiffness", species.tentacleStiffness, NumberRule::positive("N/m^(n+1)"));
+    species.footStiffness = table.number("foot_stiffness", species.footStiffness, NumberRule::positive("N/m^(n+1)"));
+    for (std::size_t k = 0; k < positions.size(); ++k) {
+        model::AnemonePlacement p = placement;
+        p.position = positions[k];
+        p.seed = placement.seed + k;
+        model::addAnemone(world, species, p);
+    }
+    return true;
+}
+
+bool readSeagrass(TableReader& table, WorldDesc& world) {
+    model::SeagrassParams grass;
+    model::MeadowParams meadow;
+    meadow.center = table.vec3("center", NumberRule::any("m")).value_or(meadow.center);
+    const bool hasSize = table.require("size", "[x, y], m") != nullptr;
+    const auto size = readPair(table, "size", NumberRule::positive("m"), "[x, y] (m)");
+    meadow.shootsPerSquareMetre = table.number("shoot_density", meadow.shootsPerSquareMetre, NumberRule::between(0.0, 1e5, "1/m^2", true));
+    meadow.seed = static_cast<std::uint64_t>(table.integer("seed", 1, 0, 1LL << 62).value_or(1));
+    grass.bladeLength = table.number("blade_length", grass.bladeLength, NumberRule::positive("m"));
+    grass.bladeLengthJitter = table.number("blade_length_jitter", grass.bladeLengthJitter, NumberRule::between(0.0, 0.9, ""));
+    grass.bladeWidth = table.number("blade_width", grass.bladeWidth, NumberRule::positive("m"));
+    grass.bladeNodes = static_cast<int>(table.integer("blade_nodes", grass.bladeNodes, 2, 1000).value_or(grass.bladeNodes));
+    grass.bladesPerShoot = static_cast<int>(table.integer("blades_per_shoot", grass.bladesPerShoot, 1, 64).value_or(grass.bladesPerShoot));
+    grass.stiffness = table.number("stiffness", grass.stiffness, NumberRule::positive("N/m^(n+1)"));
+    grass.exponent = table.number("exponent", grass.exponent, NumberRule::between(0.0, 64.0, ""));
+    grass.density = table.number("material_density", grass.density, NumberRule::positive("kg/m^3"));
+    grass.spread = table.number("spread", grass.spread, NumberRule::between(0.0, 1.5, "rad"));
+    if (!hasSize || !size) return false;
+    meadow.sizeX = (*size)[0];
+    meadow.sizeY = (*size)[1];
+    const double shoots = meadow.sizeX * meadow.sizeY * meadow.shootsPerSquareMetre;
+    if (shoots * grass.bladesPerShoot * grass.bladeNodes > static_cast<double>(kMaxSceneNodes)) {
+        table.values().sink().error(table.table().source(), table.path(),
+                                    fmt::format("about {:.3g} nodes is more than the {} a scene may have",
+                                                shoots * grass.bladesPerShoot * grass.bladeNodes, kMaxSceneNodes));
+        return false;
+    }
+    model::addSeagrassMeadow(world, grass, meadow);
+    return true;
+}
+
 // ---- singularities and carriers -------------------------------------------------------------
 
 std::optional<Carrier> readCarrier(TableReader& table) {
@@ -531,6 +640,8 @@ Scene readScene(TableReader& root, std::string_view fileName) {
         if (auto fiber = readFiber(t)) scene.world.fibers.push_back(std::move(*fiber));
     });
     forEachTable(root, "fiber_grid", [&](TableReader& t, std::size_t) { readFiberGrid(t, scene.world); });
+    forEachTable(root, "anemone", [&](TableReader& t, std::size_t) { readAnemone(t, scene.world); });
+    forEachTable(root, "seagrass", [&](TableReader& t, std::size_t) { readSeagrass(t, scene.world); });
     forEachTable(root, "carrier", [&](TableReader& t, std::size_t) {
         auto carrier = readCarrier(t);
         if (!carrier) return;
