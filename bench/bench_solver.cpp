@@ -1,7 +1,7 @@
 // Google Benchmark: solver steps on the shared scene builders. Items are node-steps, so
 // items_per_second is node-steps per second.
 //   build/release/bench/anemone_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
-#include <anemone/builders.hpp>
+#include <anemone/anemone.hpp>
 
 #include <benchmark/benchmark.h>
 
@@ -19,6 +19,32 @@ void paperScene(benchmark::State& state) {
     state.counters["nodes"] = static_cast<double>(world.totalNodeCount());
 }
 BENCHMARK(paperScene)->Arg(1)->Arg(2)->ArgName("threads")->UseRealTime()->Unit(benchmark::kMicrosecond);
+
+// Rebuilding the paper scene's skin (tentacles 126,720 vertices, feet as columns) every frame.
+void paperSceneSkin(benchmark::State& state) {
+    anemone::WorldDesc desc;
+    const anemone::model::AnemoneSpecies& species = *anemone::model::findAnemoneSpecies("actinia-fragacea");
+    for (int i = 0; i < 36; ++i) {
+        anemone::model::AnemonePlacement p;
+        p.position = {0.25 * (i % 6), 0.25 * (i / 6), 0.0};
+        p.tentacleCount = 40;
+        p.seed = static_cast<std::uint64_t>(i + 1);
+        anemone::model::addAnemone(desc, species, p);
+    }
+    anemone::World world(desc);
+    world.step();
+    anemone::skin::SkinSettings settings;
+    settings.threads = static_cast<int>(state.range(0));
+    anemone::skin::SkinBuilder builder(world, settings);
+    anemone::skin::Mesh mesh = builder.build(world);
+    for (auto _ : state) {
+        builder.update(world, mesh);
+        benchmark::DoNotOptimize(mesh.positions.data());
+    }
+    state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(mesh.positions.size()));
+    state.counters["vertices"] = static_cast<double>(mesh.positions.size());
+}
+BENCHMARK(paperSceneSkin)->Arg(1)->Arg(2)->ArgName("threads")->UseRealTime()->Unit(benchmark::kMicrosecond);
 
 void fieldSnapshot(benchmark::State& state) {
     const anemone::WorldDesc desc = anemone::builders::paperBenchmark();

@@ -10,6 +10,7 @@ add_library(anemone
   model/species.cpp
   model/anemone.cpp
   model/seagrass.cpp
+  skin/skin.cpp
 )
 add_library(anemone::anemone ALIAS anemone)
 target_include_directories(anemone PUBLIC

@@ -151,7 +151,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadFile{"too-few-nodes.toml", 2, 9, "fiber[0].nodes", "expected an array of 2 to 100000 node positions"},
         BadFile{"radius-count.toml", 3, 9, "fiber[0].radii", "expected an array of 3 radii (one per node, m), got 2 values"},
         BadFile{"out-of-range-relaxation.toml", 2, 14, "solver.relaxation", "1.5 is out of range; expected a number > 0 and <= 1"},
-        BadFile{"deep-nesting.toml", 1, 0, "", "not valid TOML"}),
+        BadFile{"deep-nesting.toml", 1, 0, "", "not valid TOML"},
+        BadFile{"unknown-species.toml", 2, 11, "anemone[0].species", "\"actinia-fragaria\" is not allowed; expected one of \"actinia-fragacea\""}),
     [](const ::testing::TestParamInfo<BadFile>& param) {
         std::string name = param.param.file;
         name = name.substr(0, name.find('.'));

@@ -1,4 +1,6 @@
 // anemone check SCENE: validate a scene and print one summary line.
+#include <anemone/skin.hpp>
+
 #include <fmt/format.h>
 
 #include <array>
@@ -24,15 +26,20 @@ void addCheckCommand(CLI::App& app) {
             exitCode() = kExitBadInput;
             return;
         }
-        std::size_t nodes = 0;
-        for (const FiberDesc& f : scene->world.fibers) nodes += f.restNodes.size();
+        std::size_t nodes = 0, vertices = 0, triangles = 0;
+        for (const FiberDesc& f : scene->world.fibers) {
+            nodes += f.restNodes.size();
+            const skin::SkinCounts c = skin::skinCounts(f.look.skin, static_cast<int>(f.restNodes.size()), 8);
+            vertices += c.vertices;
+            triangles += c.triangles;
+        }
         std::array<int, 4> kinds{};
         for (const Singularity& s : scene->world.field.singularities) ++kinds[static_cast<int>(s.kind)];
         fmt::print("{}: ok: {} fibers, {} nodes, {} singularities ({} sources, {} holes, {} whirlwinds, "
-                   "{} directional), {} carriers, duration {:g} s\n",
+                   "{} directional), {} carriers, duration {:g} s; skin {} vertices, {} triangles\n",
                    options->scene, scene->world.fibers.size(), nodes,
                    scene->world.field.singularities.size(), kinds[0], kinds[1], kinds[2], kinds[3],
-                   scene->world.field.carriers.size(), scene->duration);
+                   scene->world.field.carriers.size(), scene->duration, vertices, triangles);
     });
 }
 

@@ -5,5 +5,6 @@
 #include <anemone/fiber.hpp>
 #include <anemone/field.hpp>
 #include <anemone/model.hpp>
+#include <anemone/skin.hpp>
 #include <anemone/track.hpp>
 #include <anemone/world.hpp>

@@ -4,11 +4,28 @@
 
 #include <anemone/track.hpp>
 
+#include <array>
 #include <limits>
 #include <string>
 #include <vector>
 
 namespace anemone {
+
+using Colour = std::array<float, 3>;  ///< linear RGB, 0..1
+
+/// How a fiber looks: read by the skin and the renderers, never by the solver.
+struct FiberLook {
+    enum class Skin {
+        Tube,    ///< a generalised cylinder, the tip closed by a dome (tentacles)
+        Column,  ///< a generalised cylinder closed at the top by a flat disc (an anemone's foot)
+        Ribbon,  ///< a flat strip as wide as twice the radius (seagrass blades)
+    };
+    Skin skin = Skin::Tube;
+    Colour baseColour{0.6f, 0.1f, 0.1f}, tipColour{0.9f, 0.4f, 0.4f};
+    int stripes = 0;  ///< bands along the fiber, 0 = a plain gradient from base to tip
+    Colour stripeColour{1.0f, 1.0f, 1.0f};
+    Colour discColour{0.5f, 0.1f, 0.1f};  ///< Column: the top disc
+};
 
 /// The description of one fiber, in its rest shape. Node 0 is the root.
 struct FiberDesc {
@@ -34,6 +51,7 @@ struct FiberDesc {
     int anchorFiber = -1;
     /// The node of `anchorFiber` the root rides on; -1 = its top node.
     int anchorNode = -1;
+    FiberLook look;
 };
 
 /// Radius profiles along a fiber of `nodeCount` nodes, root first.

@@ -17,7 +17,7 @@
 namespace anemone::model {
 
 using Vec2 = glm::dvec2;
-using Colour = std::array<float, 3>;  ///< linear RGB, 0..1
+using anemone::Colour;
 
 // ---- phyllotaxis ------------------------------------------------------------------------------
 

@@ -23,6 +23,11 @@ AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
     foot.radii = linearRadii(species.footNodes, species.footRadius * s * 1.1, species.footRadius * s);
     foot.stiffness = species.footStiffness;
     foot.exponent = species.footExponent;
+    foot.look.skin = FiberLook::Skin::Column;
+    foot.look.baseColour = species.columnColour;
+    foot.look.tipColour = species.columnColour;
+    foot.look.stripeColour = species.columnSpotColour;
+    foot.look.discColour = species.discColour;
     out.foot = static_cast<FiberId>(world.fibers.size());
     world.fibers.push_back(std::move(foot));
     const Vec3 top = world.fibers.back().restNodes.back();
@@ -65,6 +70,10 @@ AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
         tentacle.density = species.tentacleDensity;
         tentacle.anchorFiber = static_cast<int>(out.foot);
         tentacle.anchorNode = -1;
+        tentacle.look.baseColour = species.tentacleBaseColour;
+        tentacle.look.tipColour = species.tentacleTipColour;
+        tentacle.look.stripes = species.tentacleStripes;
+        tentacle.look.stripeColour = species.stripeColour;
         world.fibers.push_back(std::move(tentacle));
     }
     return out;

@@ -32,6 +32,9 @@ std::size_t addSeagrassMeadow(WorldDesc& world, const SeagrassParams& grass, con
                 blade.stiffness = grass.stiffness;
                 blade.exponent = grass.exponent;
                 blade.density = grass.density;
+                blade.look.skin = FiberLook::Skin::Ribbon;
+                blade.look.baseColour = grass.baseColour;
+                blade.look.tipColour = grass.tipColour;
                 world.fibers.push_back(std::move(blade));
                 ++blades;
             }

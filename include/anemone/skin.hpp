@@ -1,0 +1,66 @@
+// The skin (paper section 3.2): a mesh around every fiber, rebuilt from the skeleton every frame.
+// Tubes are generalised cylinders, a ring of vertices per node orthogonal to the segment ending
+// there, with frames carried twist-free along the fiber (parallel transport, SPEC 3.14), smooth
+// normals, UVs along and around, and a domed tip; an anemone's foot is closed by its oral disc;
+// seagrass blades are flat ribbons. Renderers only upload what this builds.
+#pragma once
+
+#include <anemone/world.hpp>
+
+#include <glm/vec2.hpp>
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace anemone::skin {
+
+struct SkinSettings {
+    int ringVertices = 8;  ///< vertices around a tube (the paper's 8), 3 or more
+    int threads = 0;       ///< 0 = all cores
+};
+
+/// One mesh for every fiber of a world, float32 for upload. Vertex ranges per fiber are fixed
+/// once built; update() rewrites positions and normals in place.
+struct Mesh {
+    std::vector<glm::vec3> positions;  ///< m
+    std::vector<glm::vec3> normals;    ///< unit
+    std::vector<glm::vec2> uvs;        ///< u around (0..1), v along (0 at the root, 1 at the tip)
+    std::vector<std::uint32_t> indices;  ///< triangles, counter-clockwise seen from outside
+    struct Range {
+        std::uint32_t firstVertex = 0, vertexCount = 0, firstIndex = 0, indexCount = 0;
+    };
+    std::vector<Range> fibers;  ///< per fiber
+};
+
+/// Vertex and triangle counts of one fiber's skin, as documented:
+/// - Tube: (nodes + 1) rings of R vertices (a ring per node and one closing the domed tip);
+///   2 R triangles per band between rings (nodes bands), R - 2 for the cap.
+/// - Column: nodes rings of R, plus the disc's centre; 2 R (nodes - 1) + R triangles.
+/// - Ribbon: 2 vertices per node; 2 (nodes - 1) triangles.
+struct SkinCounts {
+    std::uint32_t vertices = 0, triangles = 0;
+};
+[[nodiscard]] SkinCounts skinCounts(FiberLook::Skin skin, int nodes, int ringVertices);
+
+/// Builds and updates the skin of a world's fibers, in parallel across fibers.
+class SkinBuilder {
+public:
+    SkinBuilder(const World& world, const SkinSettings& settings = {});
+    ~SkinBuilder();
+    SkinBuilder(SkinBuilder&&) noexcept;
+    SkinBuilder& operator=(SkinBuilder&&) noexcept;
+
+    /// The topology (indices, UVs, ranges) and the current shape.
+    [[nodiscard]] Mesh build(const World& world);
+    /// Rewrites positions and normals of a mesh made by build() for the world's current shape.
+    void update(const World& world, Mesh& mesh);
+    [[nodiscard]] const SkinSettings& settings() const;
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace anemone::skin

@@ -1,0 +1,224 @@
+// Skinning fibers (paper section 3.2). Frames are carried along the current skeleton by
+// parallel transport: the normal of segment i is the normal of segment i-1 turned by the minimal
+// rotation between the two tangents, starting from the root's frame, so tubes never twist or flip
+// however the fiber bends (SPEC 3.14). Ring i lies in the plane orthogonal to segment i (the
+// segment N_{i-1}N_i; ring 0 uses segment 1), radius r_i, as the paper's figure 5.
+#include <anemone/skin.hpp>
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include "../core/parallel.hpp"
+
+namespace anemone::skin {
+namespace {
+
+using Skin = FiberLook::Skin;
+
+// The tip's dome: the closing ring sits on a hemisphere of radius r_top around the top node, at
+// this polar angle from the tangent.
+constexpr double kDomeAngle = std::numbers::pi / 3.0;
+
+// v turned by the minimal rotation taking unit a to unit b (Rodrigues with k = a x b).
+Vec3 minimalRotation(Vec3 a, Vec3 b, Vec3 v) {
+    const Vec3 k = glm::cross(a, b);
+    const double c = glm::dot(a, b);
+    if (c <= -1.0 + 1e-12) return v - 2.0 * glm::dot(v, a) * a;  // opposite: mirror (never twists)
+    return v * c + glm::cross(k, v) + k * (glm::dot(k, v) / (1.0 + c));
+}
+
+struct FiberInfo {
+    Skin skin = Skin::Tube;
+    int nodes = 0;
+    std::vector<double> radii;
+};
+
+}  // namespace
+
+SkinCounts skinCounts(Skin skin, int nodes, int ringVertices) {
+    const auto n = static_cast<std::uint32_t>(nodes), r = static_cast<std::uint32_t>(ringVertices);
+    switch (skin) {
+        case Skin::Tube: return {(n + 1) * r, 2 * r * n + (r - 2)};
+        case Skin::Column: return {n * r + 1, 2 * r * (n - 1) + r};
+        case Skin::Ribbon: return {2 * n, 2 * (n - 1)};
+    }
+    return {};
+}
+
+struct SkinBuilder::Impl {
+    SkinSettings settings;
+    std::vector<FiberInfo> fibers;
+    std::vector<double> ringCos, ringSin;  // (ringVertices x 1): the ring's directions, once
+    std::unique_ptr<tbb::task_arena> arena;
+
+    // Positions and normals of fiber f into the mesh, from the world's current skeleton.
+    void shape(const World& world, FiberId f, Mesh& mesh, std::vector<Vec3>& nodes) const;
+};
+
+SkinBuilder::SkinBuilder(const World& world, const SkinSettings& settings)
+    : impl_(std::make_unique<Impl>()) {
+    if (settings.ringVertices < 3) throw std::invalid_argument("anemone::skin: ringVertices must be >= 3");
+    impl_->settings = settings;
+    for (int k = 0; k < settings.ringVertices; ++k) {
+        const double angle = 2.0 * std::numbers::pi * k / settings.ringVertices;
+        impl_->ringCos.push_back(std::cos(angle));
+        impl_->ringSin.push_back(std::sin(angle));
+    }
+    const int threads = settings.threads > 0 ? settings.threads : tbb::this_task_arena::max_concurrency();
+    impl_->arena = std::make_unique<tbb::task_arena>(std::max(threads, 1));
+    for (FiberId f = 0; f < world.fiberCount(); ++f) {
+        const FiberDesc& d = world.fiberDesc(f);
+        impl_->fibers.push_back({d.look.skin, static_cast<int>(d.restNodes.size()), d.radii});
+    }
+}
+
+SkinBuilder::~SkinBuilder() = default;
+SkinBuilder::SkinBuilder(SkinBuilder&&) noexcept = default;
+SkinBuilder& SkinBuilder::operator=(SkinBuilder&&) noexcept = default;
+const SkinSettings& SkinBuilder::settings() const { return impl_->settings; }
+
+Mesh SkinBuilder::build(const World& world) {
+    const int R = impl_->settings.ringVertices;
+    Mesh mesh;
+    std::uint32_t vertices = 0, indices = 0;
+    for (const FiberInfo& info : impl_->fibers) {
+        const SkinCounts c = skinCounts(info.skin, info.nodes, R);
+        mesh.fibers.push_back({vertices, c.vertices, indices, 3 * c.triangles});
+        vertices += c.vertices;
+        indices += 3 * c.triangles;
+    }
+    mesh.positions.resize(vertices);
+    mesh.normals.resize(vertices);
+    mesh.uvs.resize(vertices);
+    mesh.indices.resize(indices);
+
+    // Topology and UVs, once.
+    for (std::size_t f = 0; f < impl_->fibers.size(); ++f) {
+        const FiberInfo& info = impl_->fibers[f];
+        const Mesh::Range& range = mesh.fibers[f];
+        const std::uint32_t v0 = range.firstVertex;
+        std::uint32_t* out = mesh.indices.data() + range.firstIndex;
+        const auto r = static_cast<std::uint32_t>(R);
+        auto quad = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d) {
+            // a-b on one ring, c-d the next, counter-clockwise from outside.
+            *out++ = a; *out++ = b; *out++ = d;
+            *out++ = a; *out++ = d; *out++ = c;
+        };
+        const int n = info.nodes;
+        if (info.skin == Skin::Ribbon) {
+            for (int i = 0; i + 1 < n; ++i) {
+                const std::uint32_t a = v0 + 2 * static_cast<std::uint32_t>(i);
+                quad(a, a + 1, a + 2, a + 3);
+            }
+            for (int i = 0; i < n; ++i) {
+                const float v = static_cast<float>(i) / static_cast<float>(n - 1);
+                mesh.uvs[v0 + 2 * static_cast<std::uint32_t>(i)] = {0.0f, v};
+                mesh.uvs[v0 + 2 * static_cast<std::uint32_t>(i) + 1] = {1.0f, v};
+            }
+            continue;
+        }
+        const int rings = info.skin == Skin::Tube ? n + 1 : n;
+        for (int ring = 0; ring + 1 < rings; ++ring) {
+            for (std::uint32_t k = 0; k < r; ++k) {
+                const std::uint32_t a = v0 + static_cast<std::uint32_t>(ring) * r + k;
+                const std::uint32_t b = v0 + static_cast<std::uint32_t>(ring) * r + (k + 1) % r;
+                quad(a, b, a + r, b + r);
+            }
+        }
+        const std::uint32_t last = v0 + static_cast<std::uint32_t>(rings - 1) * r;
+        if (info.skin == Skin::Tube) {
+            for (std::uint32_t k = 1; k + 1 < r; ++k) {  // a fan over the closing ring
+                *out++ = last; *out++ = last + k; *out++ = last + k + 1;
+            }
+        } else {
+            const std::uint32_t centre = v0 + static_cast<std::uint32_t>(rings) * r;
+            for (std::uint32_t k = 0; k < r; ++k) {
+                *out++ = centre; *out++ = last + k; *out++ = last + (k + 1) % r;
+            }
+            mesh.uvs[centre] = {0.5f, 1.0f};
+        }
+        for (int ring = 0; ring < rings; ++ring) {
+            const float v = std::min(1.0f, static_cast<float>(ring) / static_cast<float>(n - 1));
+            for (std::uint32_t k = 0; k < r; ++k) {
+                mesh.uvs[v0 + static_cast<std::uint32_t>(ring) * r + k] = {static_cast<float>(k) / static_cast<float>(r), v};
+            }
+        }
+    }
+    update(world, mesh);
+    return mesh;
+}
+
+void SkinBuilder::Impl::shape(const World& world, FiberId f, Mesh& mesh, std::vector<Vec3>& nodes) const {
+    const FiberInfo& info = fibers[f];
+    const int n = info.nodes;
+    const int R = settings.ringVertices;
+    nodes.resize(static_cast<std::size_t>(n));
+    world.copyNodePositions(f, nodes);
+    const std::uint32_t v0 = mesh.fibers[f].firstVertex;
+    // Root frame: its normal, from the world (it turns with an anchored root's parent).
+    const NodeFrame root = world.nodeFrame(f, 0);
+    Vec3 tangent = glm::normalize(nodes[1] - nodes[0]);
+    Vec3 normal = minimalRotation(root.tangent, tangent, root.normal);
+    normal = glm::normalize(normal - glm::dot(normal, tangent) * tangent);
+
+    for (int i = 0; i < n; ++i) {
+        // Tangent of segment i (ring 0 takes segment 1's), the normal carried to it.
+        const std::size_t s = static_cast<std::size_t>(std::max(i, 1));
+        const Vec3 next = glm::normalize(nodes[s] - nodes[s - 1]);
+        normal = glm::normalize(minimalRotation(tangent, next, normal));
+        tangent = next;
+        const Vec3 binormal = glm::cross(tangent, normal);
+        const double radius = info.radii[static_cast<std::size_t>(i)];
+        const Vec3 p = nodes[static_cast<std::size_t>(i)];
+        if (info.skin == Skin::Ribbon) {
+            const std::uint32_t a = v0 + 2 * static_cast<std::uint32_t>(i);
+            mesh.positions[a] = glm::vec3(p - radius * normal);
+            mesh.positions[a + 1] = glm::vec3(p + radius * normal);
+            mesh.normals[a] = mesh.normals[a + 1] = glm::vec3(binormal);
+            continue;
+        }
+        // A tapering tube's surface leans by the slope of its radius.
+        const double slope = i + 1 < n ? (info.radii[static_cast<std::size_t>(i + 1)] - radius) /
+                                             glm::length(nodes[static_cast<std::size_t>(i + 1)] - p)
+                                       : 0.0;
+        for (int k = 0; k < R; ++k) {
+            const Vec3 radial = ringCos[static_cast<std::size_t>(k)] * normal + ringSin[static_cast<std::size_t>(k)] * binormal;
+            const std::uint32_t v = v0 + static_cast<std::uint32_t>(i * R + k);
+            mesh.positions[v] = glm::vec3(p + radius * radial);
+            mesh.normals[v] = glm::vec3(glm::normalize(radial - slope * tangent));
+        }
+    }
+    const Vec3 top = nodes.back();
+    const double topRadius = info.radii.back();
+    const Vec3 binormal = glm::cross(tangent, normal);
+    if (info.skin == Skin::Tube) {
+        // The closing ring on the tip's dome.
+        for (int k = 0; k < R; ++k) {
+            const Vec3 radial = ringCos[static_cast<std::size_t>(k)] * normal + ringSin[static_cast<std::size_t>(k)] * binormal;
+            const Vec3 direction = std::cos(kDomeAngle) * tangent + std::sin(kDomeAngle) * radial;
+            const std::uint32_t v = v0 + static_cast<std::uint32_t>(n * R + k);
+            mesh.positions[v] = glm::vec3(top + topRadius * direction);
+            mesh.normals[v] = glm::vec3(direction);
+        }
+    } else if (info.skin == Skin::Column) {
+        const std::uint32_t centre = v0 + static_cast<std::uint32_t>(n * R);
+        mesh.positions[centre] = glm::vec3(top);
+        mesh.normals[centre] = glm::vec3(tangent);
+    }
+}
+
+void SkinBuilder::update(const World& world, Mesh& mesh) {
+    if (mesh.fibers.size() != impl_->fibers.size()) {
+        throw std::invalid_argument("anemone::skin::SkinBuilder::update: the mesh is not this world's");
+    }
+    detail::parallelFor(*impl_->arena, impl_->fibers.size(), [&](std::size_t f) {
+        thread_local std::vector<Vec3> nodes;
+        impl_->shape(world, static_cast<FiberId>(f), mesh, nodes);
+    });
+}
+
+}  // namespace anemone::skin
