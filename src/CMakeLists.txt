@@ -11,6 +11,7 @@ add_library(anemone
   model/anemone.cpp
   model/seagrass.cpp
   skin/skin.cpp
+  collision/obstacles.cpp
 )
 add_library(anemone::anemone ALIAS anemone)
 target_include_directories(anemone PUBLIC

@@ -5,6 +5,7 @@
 
 #include <anemone/fiber.hpp>
 #include <anemone/field.hpp>
+#include <anemone/obstacles.hpp>
 
 #include <glm/mat3x3.hpp>
 
@@ -60,6 +61,7 @@ struct WorldDesc {
     WorldSettings settings;
     std::vector<FiberDesc> fibers;
     FlowField field;
+    Obstacles obstacles;  ///< terrain and rocks the fiber nodes are kept out of
 };
 
 using FiberId = std::uint32_t;
@@ -115,6 +117,7 @@ public:
     [[nodiscard]] FlowField& field();
     [[nodiscard]] const FlowField& field() const;
     [[nodiscard]] const WorldSettings& settings() const;
+    [[nodiscard]] const Obstacles& obstacles() const;
     /// Changes the thread count (0 = all cores). Results do not depend on it.
     void setThreadCount(int threads);
     /// Changes the solver mode between steps; the fibers keep their current shape.

@@ -91,6 +91,7 @@ struct SolverConstants {
     double viscosity = 1.15e-3;
     Vec3 gravity{0, 0, -9.81};
     double structuralDamping = 0.1;  ///< Dynamic: damping ratio
+    const Obstacles* obstacles = nullptr;  ///< terrain and rocks, or none
 };
 
 /// One pass over a block: move anchored roots with their parent nodes, sample the field, the

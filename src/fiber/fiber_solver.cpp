@@ -23,6 +23,8 @@
 // Positions are N_i = N_{i-1} + L_i G_{i-1} local_i, so every segment keeps its length and the
 // root never moves; G_i = G_{i-1} * minimalRotation(rest_i -> local_i) carries frames without
 // twist. Nodes above a break drift with the flow at the break node's velocity.
+#include <glm/geometric.hpp>
+
 #include <algorithm>
 #include <cmath>
 
@@ -79,6 +81,104 @@ constexpr double kMaxTangent = 1e100;
 // x - x is 0 for a finite x and NaN otherwise: a finiteness test that vectorises.
 inline bool finite3(double x, double y, double z) {
     return (x - x) == 0.0 && (y - y) == 0.0 && (z - z) == 0.0;
+}
+
+// Keeps every attached node outside the obstacles (the paper's future work on rocks), without
+// changing a segment's length: from the first node found inside, the chain is rebuilt with each
+// node that would be inside pushed out along the obstacle's outward direction and its segment
+// turned to reach it; the joint's state is set to the turned direction (an inelastic contact: the
+// dynamic mode's joint rate is cleared). Scalar, and only for the lanes that touch something.
+template <SolverMode kMode>
+void resolveContacts(const FiberBlock& block, const FiberModel& m, FiberState& s, const Obstacles& obstacles) {
+    const std::size_t base = block.base, lb = block.laneBase;
+    const int n = block.nodeCount;
+    for (int l = 0; l < W; ++l) {
+        const int end = std::min(n, s.brokenAt[lb + l]);
+        auto slot = [&](int i) { return base + static_cast<std::size_t>(i) * W + static_cast<std::size_t>(l); };
+        Vec3 outward;
+        int first = -1;
+        for (int i = 1; i < end && first < 0; ++i) {
+            const std::size_t o = slot(i);
+            if (obstacles.signedDistance({s.posX[o], s.posY[o], s.posZ[o]}, outward) < 0.0) first = i;
+        }
+        if (first < 0) continue;
+        const std::size_t start = slot(first - 1);
+        Vec3 p{s.posX[start], s.posY[start], s.posZ[start]};
+        double gw = s.frameW[start], gx = s.frameX[start], gy = s.frameY[start], gz = s.frameZ[start];
+        for (int i = first; i < end; ++i) {
+            const std::size_t o = slot(i);
+            const Vec3 r{m.restX[o], m.restY[o], m.restZ[o]};
+            const double length = m.length[o];
+            Vec3 e{s.localX[o], s.localY[o], s.localZ[o]}, d;
+            rotate(gw, gx, gy, gz, e.x, e.y, e.z, d.x, d.y, d.z);
+            Vec3 q = p + length * d;
+            bool moved = false;
+            if (obstacles.signedDistance(q, outward) < 0.0) {
+                // Turn the segment, on the sphere of radius L around the node below (outside
+                // already), from its direction towards the obstacle's outward direction there,
+                // by bisection to the first direction that is outside (1e-6 of the segment past
+                // the surface).
+                Vec3 away;
+                (void)obstacles.signedDistance(p, away);
+                const double clearance = 1e-6 * length;
+                auto direction = [&](double t) {
+                    const Vec3 blend = (1.0 - t) * d + t * away;
+                    const double norm = glm::length(blend);
+                    return norm > 1e-12 ? blend / norm : away;
+                };
+                double lo = 0.0, hi = 1.0;
+                if (obstacles.signedDistance(p + length * away, outward) >= clearance) {
+                    for (int k = 0; k < 30; ++k) {  // 2^-30 of the turn
+                        const double mid = 0.5 * (lo + hi);
+                        (obstacles.signedDistance(p + length * direction(mid), outward) < clearance ? lo : hi) = mid;
+                    }
+                }
+                d = direction(hi);
+                q = p + length * d;
+                moved = true;
+            }
+            if (moved) {
+                rotate(gw, -gx, -gy, -gz, d.x, d.y, d.z, e.x, e.y, e.z);
+                // A joint cannot turn 90 degrees or more from its rest direction.
+                const double along = glm::dot(e, r);
+                if (along < 0.05) e = glm::normalize(e + (0.05 - along) * r);
+                s.localX[o] = e.x;
+                s.localY[o] = e.y;
+                s.localZ[o] = e.z;
+                rotate(gw, gx, gy, gz, e.x, e.y, e.z, d.x, d.y, d.z);
+                q = p + length * d;
+                if constexpr (kMode == SolverMode::Dynamic) {
+                    const double inv = 1.0 / glm::dot(e, r);
+                    s.tanX[o] = e.x * inv - r.x;
+                    s.tanY[o] = e.y * inv - r.y;
+                    s.tanZ[o] = e.z * inv - r.z;
+                    s.rateX[o] = s.rateY[o] = s.rateZ[o] = 0.0;
+                }
+            }
+            s.posX[o] = q.x;
+            s.posY[o] = q.y;
+            s.posZ[o] = q.z;
+            // G_i = G_{i-1} * minimalRotation(r -> e)
+            double qw = std::max(1.0 + glm::dot(r, e), 1e-300);
+            const Vec3 axis = glm::cross(r, e);
+            const double invQ = 1.0 / std::sqrt(qw * qw + glm::dot(axis, axis));
+            qw *= invQ;
+            const double qx = axis.x * invQ, qy = axis.y * invQ, qz = axis.z * invQ;
+            const double nw = gw * qw - gx * qx - gy * qy - gz * qz;
+            const double nx = gw * qx + gx * qw + gy * qz - gz * qy;
+            const double ny = gw * qy - gx * qz + gy * qw + gz * qx;
+            const double nz = gw * qz + gx * qy - gy * qx + gz * qw;
+            gw = nw;
+            gx = nx;
+            gy = ny;
+            gz = nz;
+            s.frameW[o] = gw;
+            s.frameX[o] = gx;
+            s.frameY[o] = gy;
+            s.frameZ[o] = gz;
+            p = q;
+        }
+    }
 }
 
 template <DragModel kDrag, SolverMode kMode>
@@ -362,6 +462,7 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
             s.frameZ[o + l] = attached ? nz : s.frameZ[o + l];
         }
     }
+    if (c.obstacles != nullptr && !c.obstacles->empty()) resolveContacts<kMode>(block, m, s, *c.obstacles);
 }
 
 }  // namespace

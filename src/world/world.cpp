@@ -23,6 +23,7 @@ using detail::kLanes;
 struct World::Impl {
     WorldSettings settings;
     FlowField field;
+    Obstacles obstacles;
     std::vector<FiberDesc> fibers;
 
     bool packed = false;
@@ -205,6 +206,7 @@ World::World() : World(WorldSettings{}) {}
 World::World(const WorldSettings& settings) : impl_(std::make_unique<Impl>(settings)) {}
 World::World(const WorldDesc& desc) : World(desc.settings) {
     impl_->field = desc.field;
+    impl_->obstacles = desc.obstacles;
     impl_->fibers.reserve(desc.fibers.size());
     for (const FiberDesc& f : desc.fibers) addFiber(f);
 }
@@ -238,6 +240,7 @@ FiberId World::addFiber(const FiberDesc& fiber) {
 FlowField& World::field() { return impl_->field; }
 const FlowField& World::field() const { return impl_->field; }
 const WorldSettings& World::settings() const { return impl_->settings; }
+const Obstacles& World::obstacles() const { return impl_->obstacles; }
 
 void World::setThreadCount(int threads) {
     impl_->settings.solver.threads = threads;
@@ -268,6 +271,7 @@ StepReport World::step(double dt) {
     constants.viscosity = w.settings.fluid.viscosity;
     constants.gravity = w.settings.fluid.gravity;
     constants.structuralDamping = std::max(solver.structuralDamping, 0.0);
+    constants.obstacles = &w.obstacles;
     if (solver.mode == SolverMode::Dynamic && w.jointsHeldFor != SolverMode::Dynamic) {
         w.jointsToSpringElongations();
     }
