@@ -116,7 +116,8 @@ struct SeagrassParams {
 
 /// A rectangular meadow: shoots on a jittered grid with `shootsPerSquareMetre`, from `seed`.
 struct MeadowParams {
-    Vec3 center{0, 0, 0};
+    Vec3 center{0, 0, 0};  ///< with `ground`, z is the height above it
+    const Obstacles* ground = nullptr;  ///< shoots stand on its terrain and never inside its rocks
     double sizeX = 1.0, sizeY = 1.0;  ///< m
     double shootsPerSquareMetre = 100.0;
     std::uint64_t seed = 1;

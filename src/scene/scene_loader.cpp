@@ -329,6 +329,47 @@ std::optional<std::array<double, 2>> readPair(TableReader& table, std::string_vi
     return std::array<double, 2>{*x, *y};
 }
 
+/// Height of the ground at (x, y): the terrain's, or 0 without one.
+double groundAt(const WorldDesc& world, double x, double y) {
+    return world.obstacles.terrain ? world.obstacles.terrain->heightAt(x, y) : 0.0;
+}
+
+void readTerrain(TableReader& t, WorldDesc& world) {
+    TerrainParams p;
+    if (const auto size = readPair(t, "size", NumberRule::positive("m"), "[x, y] (m)")) {
+        p.sizeX = (*size)[0];
+        p.sizeY = (*size)[1];
+    }
+    if (const auto center = readPair(t, "center", NumberRule::any("m"), "[x, y] (m)")) p.center = {(*center)[0], (*center)[1]};
+    p.cellSize = t.number("cell_size", p.cellSize, NumberRule::positive("m"));
+    p.amplitude = t.number("amplitude", p.amplitude, NumberRule::nonNegative("m"));
+    p.wavelength = t.number("wavelength", p.wavelength, NumberRule::positive("m"));
+    p.octaves = static_cast<int>(t.integer("octaves", p.octaves, 1, 12).value_or(p.octaves));
+    p.persistence = t.number("persistence", p.persistence, NumberRule::between(0.0, 1.0, ""));
+    p.baseHeight = t.number("base_height", p.baseHeight, NumberRule::any("m"));
+    p.seed = static_cast<std::uint32_t>(t.integer("seed", 1, 0, 0xffffffffLL).value_or(1));
+    const double samples = (p.sizeX / p.cellSize + 1) * (p.sizeY / p.cellSize + 1);
+    if (samples > 1e8) {
+        t.values().sink().error(t.table().source(), t.pathOf("cell_size"),
+                                fmt::format("{:.3g} height samples is more than the 1e8 allowed; use a larger cell_size", samples));
+        return;
+    }
+    world.obstacles.terrain = makePerlinTerrain(p);
+}
+
+void readRock(TableReader& t, WorldDesc& world) {
+    Rock rock;
+    const bool hasPosition = t.require("position", "[x, y, z], m; z above the ground") != nullptr;
+    const auto position = t.vec3("position", NumberRule::any("m"));
+    rock.radius = t.number("radius", rock.radius, NumberRule::positive("m"));
+    rock.roughness = t.number("roughness", rock.roughness, NumberRule::between(0.0, 0.9, ""));
+    rock.frequency = t.number("frequency", rock.frequency, NumberRule::positive(""));
+    rock.seed = static_cast<std::uint32_t>(t.integer("seed", 1, 0, 0xffffffffLL).value_or(1));
+    if (!hasPosition || !position) return;
+    rock.center = *position + Vec3{0, 0, groundAt(world, position->x, position->y)};
+    world.obstacles.rocks.push_back(rock);
+}
+
 bool readAnemone(TableReader& table, WorldDesc& world) {
     ValueReader& values = table.values();
     const toml::node* speciesNode = table.require("species", "a species preset");
@@ -379,7 +420,7 @@ bool readAnemone(TableReader& table, WorldDesc& world) {
     species.footStiffness = table.number("foot_stiffness", species.footStiffness, NumberRule::positive("N/m^(n+1)"));
     for (std::size_t k = 0; k < positions.size(); ++k) {
         model::AnemonePlacement p = placement;
-        p.position = positions[k];
+        p.position = positions[k] + Vec3{0, 0, groundAt(world, positions[k].x, positions[k].y)};
         p.seed = placement.seed + k;
         model::addAnemone(world, species, p);
     }
@@ -404,6 +445,7 @@ bool readSeagrass(TableReader& table, WorldDesc& world) {
     grass.density = table.number("material_density", grass.density, NumberRule::positive("kg/m^3"));
     grass.spread = table.number("spread", grass.spread, NumberRule::between(0.0, 1.5, "rad"));
     if (!hasSize || !size) return false;
+    meadow.ground = &world.obstacles;
     meadow.sizeX = (*size)[0];
     meadow.sizeY = (*size)[1];
     const double shoots = meadow.sizeX * meadow.sizeY * meadow.shootsPerSquareMetre;
@@ -636,6 +678,9 @@ Scene readScene(TableReader& root, std::string_view fileName) {
         settings.solver.structuralDamping = t.number("structural_damping", settings.solver.structuralDamping,
                                                      NumberRule::between(0.0, 100.0, ""));
     });
+    // The ground first: anemones, meadows and rocks stand on it.
+    withTable(root, "terrain", [&](TableReader& t) { readTerrain(t, scene.world); });
+    forEachTable(root, "rock", [&](TableReader& t, std::size_t) { readRock(t, scene.world); });
     forEachTable(root, "fiber", [&](TableReader& t, std::size_t) {
         if (auto fiber = readFiber(t)) scene.world.fibers.push_back(std::move(*fiber));
     });
