@@ -27,6 +27,8 @@ find_package(glm CONFIG REQUIRED)
 find_package(TBB 2021 CONFIG REQUIRED)
 find_package(tomlplusplus CONFIG REQUIRED)
 find_package(fmt 9 CONFIG REQUIRED)
+find_package(tinyobjloader CONFIG REQUIRED)
+find_package(TinyGLTF 2.7 CONFIG REQUIRED)
 
 add_subdirectory(src)
 if(ANEMONE_BUILD_APPS)

@@ -30,12 +30,14 @@ add_library(anemone_scene
   scene/diagnostics.cpp
   scene/scene_reader.cpp
   scene/scene_loader.cpp
+  scene/skeleton_import.cpp
 )
 add_library(anemone::scene ALIAS anemone_scene)
 target_include_directories(anemone_scene PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(anemone_scene PUBLIC anemone PRIVATE tomlplusplus::tomlplusplus fmt::fmt)
+target_link_libraries(anemone_scene PUBLIC anemone
+  PRIVATE tomlplusplus::tomlplusplus fmt::fmt tinyobjloader::tinyobjloader_double TinyGLTF::TinyGLTF)
 anemone_strict_warnings(anemone_scene)
 set_target_properties(anemone_scene PROPERTIES EXPORT_NAME scene POSITION_INDEPENDENT_CODE ON)
 

@@ -2,6 +2,7 @@
 // message that names the place, the bad value and what is allowed.
 #include <anemone/scene.hpp>
 
+#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -207,6 +208,48 @@ TEST(Scene, UnknownKeysOnlyWarnButAreFlagged) {
     EXPECT_NE(allMessages(r).find("typo.toml:2:1: warning: solver.relaxtion: unknown key (ignored); did you mean 'relaxation'?"),
               std::string::npos)
         << allMessages(r);
+}
+
+}  // namespace
+}  // namespace anemone
+
+namespace anemone {
+namespace {
+
+TEST(Import, ObjPolylinesAndAGltfSkinBecomeFibers) {
+    const SceneLoadResult r = loadSceneFile(kSource / "tests/data/import/bush.toml");
+    ASSERT_TRUE(r.scene) << allMessages(r);
+    EXPECT_TRUE(r.diagnostics.empty()) << allMessages(r);
+    const auto& fibers = r.scene->world.fibers;
+    ASSERT_EQ(fibers.size(), 3u + 2u);  // three OBJ polylines; the armature's trunk and one branch
+    EXPECT_EQ(fibers[0].restNodes.size(), 5u);
+    EXPECT_EQ(fibers[1].restNodes.size(), 3u);
+    EXPECT_EQ(fibers[2].restNodes.size(), 2u);
+    EXPECT_EQ(fibers[0].restNodes[4], Vec3(0.03, 0, 0.19));
+    EXPECT_DOUBLE_EQ(fibers[0].radii.front(), 0.004);  // the scene's profile
+    EXPECT_DOUBLE_EQ(fibers[0].radii.back(), 0.0015);
+    // glTF: world transforms of the joints (the armature sits at x = 0.5), radii from extras.
+    const FiberDesc& trunk = fibers[3];
+    ASSERT_EQ(trunk.restNodes.size(), 4u);  // root, stem, fork, left
+    EXPECT_NEAR(glm::length(trunk.restNodes[0] - Vec3(0.5, 0.2, 0.0)), 0.0, 1e-12);
+    EXPECT_NEAR(glm::length(trunk.restNodes[3] - Vec3(0.55, 0.2, 0.28)), 0.0, 1e-12);
+    EXPECT_EQ(trunk.radii, (std::vector<double>{0.01, 0.008, 0.006, 0.004}));
+    const FiberDesc& branch = fibers[4];
+    ASSERT_EQ(branch.restNodes.size(), 2u);  // fork, right
+    EXPECT_EQ(branch.anchorFiber, 3);         // rides on the trunk's fork
+    EXPECT_EQ(branch.anchorNode, 2);
+    EXPECT_NEAR(glm::length(branch.restNodes[1] - Vec3(0.45, 0.2, 0.28)), 0.0, 1e-12);
+    World world(r.scene->world);
+    world.step();
+    EXPECT_LT(world.maxSegmentLengthError(), 1e-12);
+}
+
+TEST(Import, AMissingOrUnknownFileIsAnError) {
+    SceneLoadResult r = parseScene("[[import]]\nfile = \"nope.obj\"\nradius = 0.01\n", "/tmp/scene.toml");
+    ASSERT_TRUE(r.hasErrors());
+    EXPECT_NE(allMessages(r).find("\"nope.obj\" does not exist (looked for /tmp/nope.obj)"), std::string::npos) << allMessages(r);
+    r = parseScene("[[import]]\nfile = \"plant.fbx\"\nradius = 0.01\n", "/tmp/scene.toml");
+    EXPECT_NE(allMessages(r).find("unknown kind of file; expected .obj, .gltf or .glb"), std::string::npos) << allMessages(r);
 }
 
 }  // namespace

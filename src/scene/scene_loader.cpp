@@ -14,6 +14,7 @@
 
 #include "diagnostics.hpp"
 #include "scene_reader.hpp"
+#include "skeleton_import.hpp"
 
 namespace anemone {
 namespace {
@@ -135,7 +136,56 @@ std::optional<Track<T>> readTrack(TableReader& table, std::string_view key, cons
 
 // ---- fibers --------------------------------------------------------------------------------
 
-/// `radii = [...]` (one per node) or `radius = r | { base, tip } | { base, ratio }`.
+/// `radius = r | { base, tip } | { base, ratio }`: a profile that fits any node count.
+struct RadiusProfile {
+    enum class Kind { Constant, Linear, Geometric } kind = Kind::Constant;
+    double base = 0.0, tip = 0.0, ratio = 1.0;
+    [[nodiscard]] std::vector<double> radii(int nodeCount) const {
+        switch (kind) {
+            case Kind::Linear: return linearRadii(nodeCount, base, tip);
+            case Kind::Geometric: return geometricRadii(nodeCount, base, ratio);
+            case Kind::Constant: break;
+        }
+        return std::vector<double>(static_cast<std::size_t>(nodeCount), base);
+    }
+};
+
+std::optional<RadiusProfile> readRadiusProfile(TableReader& table, const toml::node& radiusNode) {
+    ValueReader& values = table.values();
+    RadiusProfile profile;
+    if (const auto* t = radiusNode.as_table()) {
+        TableReader p(values, *t, table.pathOf("radius"));
+        const toml::node* baseNode = p.require("base", "radius at the root, m");
+        const auto base = baseNode ? values.number(*baseNode, p.pathOf("base"), NumberRule::positive("m")) : std::nullopt;
+        const toml::node* tipNode = p.find("tip");
+        const toml::node* ratioNode = p.find("ratio");
+        if (tipNode && ratioNode) {
+            values.sink().error(ratioNode->source(), p.pathOf("ratio"),
+                                "give either 'tip' (linear profile) or 'ratio' (geometric), not both");
+            return std::nullopt;
+        }
+        if (!base) return std::nullopt;
+        profile.base = *base;
+        if (ratioNode) {
+            const auto ratio = values.number(*ratioNode, p.pathOf("ratio"), NumberRule::positive(""));
+            if (!ratio) return std::nullopt;
+            profile.kind = RadiusProfile::Kind::Geometric;
+            profile.ratio = *ratio;
+        } else if (tipNode) {
+            const auto tip = values.number(*tipNode, p.pathOf("tip"), NumberRule::positive("m"));
+            if (!tip) return std::nullopt;
+            profile.kind = RadiusProfile::Kind::Linear;
+            profile.tip = *tip;
+        }
+        return profile;
+    }
+    const auto r = values.number(radiusNode, table.pathOf("radius"), NumberRule::positive("m"));
+    if (!r) return std::nullopt;
+    profile.base = *r;
+    return profile;
+}
+
+/// `radii = [...]` (one per node) or a `radius` profile.
 std::optional<std::vector<double>> readRadii(TableReader& table, int nodeCount) {
     ValueReader& values = table.values();
     const toml::node* radiiNode = table.find("radii");
@@ -170,34 +220,9 @@ std::optional<std::vector<double>> readRadii(TableReader& table, int nodeCount) 
                             "or 'radii' (one per node)");
         return std::nullopt;
     }
-    if (const auto* profile = radiusNode->as_table()) {
-        TableReader p(values, *profile, table.pathOf("radius"));
-        const toml::node* baseNode = p.require("base", "radius at the root, m");
-        const auto base = baseNode ? values.number(*baseNode, p.pathOf("base"), NumberRule::positive("m"))
-                                   : std::nullopt;
-        const toml::node* tipNode = p.find("tip");
-        const toml::node* ratioNode = p.find("ratio");
-        if (tipNode && ratioNode) {
-            values.sink().error(ratioNode->source(), p.pathOf("ratio"),
-                                "give either 'tip' (linear profile) or 'ratio' (geometric), not both");
-            return std::nullopt;
-        }
-        if (!base) return std::nullopt;
-        if (ratioNode) {
-            const auto ratio = values.number(*ratioNode, p.pathOf("ratio"), NumberRule::positive(""));
-            if (!ratio) return std::nullopt;
-            return geometricRadii(nodeCount, *base, *ratio);
-        }
-        if (tipNode) {
-            const auto tip = values.number(*tipNode, p.pathOf("tip"), NumberRule::positive("m"));
-            if (!tip) return std::nullopt;
-            return linearRadii(nodeCount, *base, *tip);
-        }
-        return std::vector<double>(static_cast<std::size_t>(nodeCount), *base);
-    }
-    const auto r = values.number(*radiusNode, table.pathOf("radius"), NumberRule::positive("m"));
-    if (!r) return std::nullopt;
-    return std::vector<double>(static_cast<std::size_t>(nodeCount), *r);
+    const auto profile = readRadiusProfile(table, *radiusNode);
+    if (!profile) return std::nullopt;
+    return profile->radii(nodeCount);
 }
 
 void readMaterial(TableReader& table, FiberDesc& fiber) {
@@ -459,6 +484,68 @@ bool readSeagrass(TableReader& table, WorldDesc& world) {
     return true;
 }
 
+/// `[[import]]`: hand-modelled skeletons from an OBJ (polylines) or glTF (a skin's joints) file,
+/// a path relative to the scene file.
+void readImport(TableReader& table, WorldDesc& world, const std::filesystem::path& sceneFolder) {
+    ValueReader& values = table.values();
+    const toml::node* fileNode = table.require("file", "an .obj or .gltf/.glb file, relative to the scene");
+    const auto file = fileNode ? values.string(*fileNode, table.pathOf("file")) : std::nullopt;
+    const toml::node* radiusNode = table.find("radius");
+    const auto profile = radiusNode ? readRadiusProfile(table, *radiusNode) : std::nullopt;
+    FiberDesc material;
+    readMaterial(table, material);
+    const Vec3 offset = table.vec3("offset", NumberRule::any("m")).value_or(Vec3{0, 0, 0});
+    const double scale = table.number("scale", 1.0, NumberRule::positive(""));
+    if (!file || (radiusNode && !profile)) return;
+    const std::filesystem::path path = sceneFolder / *file;
+    const std::string extension = path.extension().string();
+    if (extension != ".obj" && extension != ".gltf" && extension != ".glb") {
+        values.sink().error(fileNode->source(), table.pathOf("file"),
+                            fmt::format("\"{}\": unknown kind of file; expected .obj, .gltf or .glb", *file));
+        return;
+    }
+    if (!std::filesystem::exists(path)) {
+        values.sink().error(fileNode->source(), table.pathOf("file"),
+                            fmt::format("\"{}\" does not exist (looked for {})", *file, path.string()));
+        return;
+    }
+    std::string error;
+    const std::optional<std::vector<detail::ImportedChain>> chains =
+        extension == ".obj" ? detail::importObjPolylines(path, error) : detail::importGltfSkin(path, error);
+    if (!chains) {
+        values.sink().error(fileNode->source(), table.pathOf("file"), fmt::format("{}: {}", path.string(), error));
+        return;
+    }
+    const FiberId first = static_cast<FiberId>(world.fibers.size());
+    std::vector<int> fiberOfChain(chains->size(), -1);
+    for (std::size_t c = 0; c < chains->size(); ++c) {
+        const detail::ImportedChain& chain = (*chains)[c];
+        if (chain.nodes.size() < 2) continue;
+        FiberDesc fiber = material;
+        for (const Vec3& p : chain.nodes) fiber.restNodes.push_back(offset + scale * p);
+        if (!chain.radii.empty() && !profile) {
+            for (double r : chain.radii) fiber.radii.push_back(scale * r);
+        } else if (profile) {
+            fiber.radii = profile->radii(static_cast<int>(chain.nodes.size()));
+        } else {
+            values.sink().error(table.table().source(), table.pathOf("radius"),
+                                fmt::format("{} gives no radii for chain {}: add a 'radius' profile", *file, c));
+            return;
+        }
+        if (chain.parentChain >= 0 && fiberOfChain[static_cast<std::size_t>(chain.parentChain)] >= 0) {
+            fiber.anchorFiber = fiberOfChain[static_cast<std::size_t>(chain.parentChain)];
+            fiber.anchorNode = chain.parentNode;
+        }
+        if (const std::string problem = validate(fiber); !problem.empty()) {
+            values.sink().error(fileNode->source(), table.pathOf("file"), fmt::format("{}: chain {}: {}", *file, c, problem));
+            world.fibers.resize(first);
+            return;
+        }
+        fiberOfChain[c] = static_cast<int>(world.fibers.size());
+        world.fibers.push_back(std::move(fiber));
+    }
+}
+
 // ---- singularities and carriers -------------------------------------------------------------
 
 std::optional<Carrier> readCarrier(TableReader& table) {
@@ -652,6 +739,7 @@ void withTable(TableReader& root, std::string_view key, Read&& read) {
 }
 
 Scene readScene(TableReader& root, std::string_view fileName) {
+    const std::filesystem::path sceneFolder = std::filesystem::path(fileName).parent_path();
     Scene scene;
     scene.name = std::filesystem::path(fileName).stem().string();
     ValueReader& values = root.values();
@@ -687,6 +775,7 @@ Scene readScene(TableReader& root, std::string_view fileName) {
     forEachTable(root, "fiber_grid", [&](TableReader& t, std::size_t) { readFiberGrid(t, scene.world); });
     forEachTable(root, "anemone", [&](TableReader& t, std::size_t) { readAnemone(t, scene.world); });
     forEachTable(root, "seagrass", [&](TableReader& t, std::size_t) { readSeagrass(t, scene.world); });
+    forEachTable(root, "import", [&](TableReader& t, std::size_t) { readImport(t, scene.world, sceneFolder); });
     forEachTable(root, "carrier", [&](TableReader& t, std::size_t) {
         auto carrier = readCarrier(t);
         if (!carrier) return;

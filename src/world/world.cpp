@@ -8,6 +8,8 @@
 #include <glm/gtx/quaternion.hpp>
 
 #include <algorithm>
+#include <atomic>
+#include <mutex>
 #include <cmath>
 #include <numbers>
 #include <numeric>
@@ -26,7 +28,10 @@ struct World::Impl {
     Obstacles obstacles;
     std::vector<FiberDesc> fibers;
 
-    bool packed = false;
+    // Packing happens once, on the first step or read; readers may come from several threads
+    // (the skin builder), so the first one packs under the lock and the others wait.
+    std::atomic<bool> packed{false};
+    std::mutex packMutex;
     detail::FiberModel model;
     detail::FiberState state;
     struct Slot {
@@ -60,7 +65,9 @@ struct World::Impl {
     /// Dynamic mode keeps each joint as T = local / (local . rest) - rest, at rest rate.
     void jointsToSpringElongations();
     void ensurePacked() {
-        if (!packed) pack();
+        if (packed.load(std::memory_order_acquire)) return;
+        const std::lock_guard<std::mutex> lock(packMutex);
+        if (!packed.load(std::memory_order_relaxed)) pack();
     }
 };
 
@@ -187,7 +194,7 @@ void World::Impl::pack() {
             }
         }
     }
-    packed = true;
+    packed.store(true, std::memory_order_release);
 }
 
 void World::Impl::jointsToSpringElongations() {
