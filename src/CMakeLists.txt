@@ -10,6 +10,7 @@ add_library(anemone
   model/species.cpp
   model/anemone.cpp
   model/seagrass.cpp
+  model/guided_plant.cpp
   skin/skin.cpp
   collision/obstacles.cpp
 )

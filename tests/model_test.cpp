@@ -164,3 +164,73 @@ TEST(Seagrass, AMeadowHasTheShootsItsDensityAsksFor) {
 
 }  // namespace
 }  // namespace anemone::model
+
+namespace anemone::model {
+namespace {
+
+TEST(GuidedPlant, AFiberWithOneGuideBendsExactlyLikeIt) {
+    WorldDesc desc;
+    FiberDesc guide;
+    guide.restNodes = straightNodes({0, 0, 0}, {0, 0, 1}, 10, 0.05);
+    guide.radii.assign(10, 0.003);
+    guide.stiffness = 4e6;
+    desc.fibers.push_back(guide);
+    FiberDesc twin = guide;
+    for (Vec3& p : twin.restNodes) p += Vec3{0.1, 0, 0};
+    twin.guides = {0};
+    twin.guideWeights = {2.0};  // normalised
+    desc.fibers.push_back(twin);
+    FiberDesc other = guide;
+    for (Vec3& p : other.restNodes) p += Vec3{0, 0.3, 0};
+    desc.fibers.push_back(other);
+    FiberDesc between = guide;
+    for (Vec3& p : between.restNodes) p += Vec3{0, 0.15, 0};
+    between.guides = {0, 2};
+    between.guideWeights = {1.0, 1.0};
+    desc.fibers.push_back(between);
+    Singularity flow;
+    flow.kind = SingularityKind::Directional;
+    flow.axis = Vec3{1, 0, 0};
+    flow.phi = 0.2;
+    desc.field.singularities.push_back(flow);
+    World world(desc);
+    world.setExternalForce(2, 9, {0, -0.05, 0});  // the second guide also bends sideways
+    for (int k = 0; k < 40; ++k) world.step();
+    EXPECT_GT(world.nodePosition(0, 9).x, 0.02);  // the guide bent
+    for (int i = 0; i < 10; ++i) {
+        EXPECT_NEAR(glm::length(world.nodePosition(1, i) - world.nodePosition(0, i) - Vec3{0.1, 0, 0}), 0.0, 1e-12);
+    }
+    // Halfway: the average bend of the two guides.
+    const Vec3 a = world.nodePosition(0, 9) - world.nodePosition(0, 0);
+    const Vec3 b = world.nodePosition(2, 9) - world.nodePosition(2, 0);
+    const Vec3 m = world.nodePosition(3, 9) - world.nodePosition(3, 0);
+    EXPECT_LT(b.y, -0.01);
+    EXPECT_GT(m.y, b.y);
+    EXPECT_LT(m.y, a.y);
+    EXPECT_LT(world.maxSegmentLengthError(), 1e-12);
+}
+
+TEST(GuidedPlant, Figure18PlantHasItsGuidesAndInterpolatedFibers) {
+    WorldDesc desc;
+    GuidedPlantParams p;
+    const GuidedPlantFibers plant = addGuidedPlant(desc, p);
+    EXPECT_EQ(plant.guides, 50);
+    EXPECT_EQ(plant.interpolated, 200);
+    ASSERT_EQ(desc.fibers.size(), 250u);
+    for (int k = 0; k < plant.interpolated; ++k) {
+        const FiberDesc& f = desc.fibers[plant.firstInterpolated + static_cast<FiberId>(k)];
+        EXPECT_EQ(f.guides.size(), 3u);
+        EXPECT_EQ(f.radii, std::vector<double>(10, 0.003));
+    }
+    World world(desc);
+    for (int k = 0; k < 60; ++k) world.step();
+    // Heavier than water: guides and interpolated stems droop alike.
+    double guideTip = 0, interpolatedTip = 0;
+    for (int k = 0; k < 50; ++k) guideTip += world.nodePosition(plant.firstGuide + static_cast<FiberId>(k), 9).z / 50;
+    for (int k = 0; k < 200; ++k) interpolatedTip += world.nodePosition(plant.firstInterpolated + static_cast<FiberId>(k), 9).z / 200;
+    EXPECT_LT(guideTip, 0.44);  // below the 0.45 m of a stem standing up
+    EXPECT_NEAR(interpolatedTip, guideTip, 0.05);
+}
+
+}  // namespace
+}  // namespace anemone::model

@@ -4,6 +4,8 @@
 
 #include <anemone/track.hpp>
 
+#include <cstdint>
+
 #include <array>
 #include <limits>
 #include <string>
@@ -12,6 +14,7 @@
 namespace anemone {
 
 using Colour = std::array<float, 3>;  ///< linear RGB, 0..1
+using FiberId = std::uint32_t;
 
 /// How a fiber looks: read by the skin and the renderers, never by the solver.
 struct FiberLook {
@@ -51,6 +54,11 @@ struct FiberDesc {
     int anchorFiber = -1;
     /// The node of `anchorFiber` the root rides on; -1 = its top node.
     int anchorNode = -1;
+    /// Interpolated instead of simulated (the paper's figure 18): the fiber bends as the blend of
+    /// these guide fibers' bends, weighted by `guideWeights` (normalised). Guides must be added
+    /// first, have the same node count, and not be interpolated themselves. Empty: simulated.
+    std::vector<FiberId> guides;
+    std::vector<double> guideWeights;
     FiberLook look;
 };
 

@@ -126,4 +126,31 @@ struct MeadowParams {
 /// Adds the meadow's blades (each a free fiber) and returns how many.
 std::size_t addSeagrassMeadow(WorldDesc& world, const SeagrassParams& grass, const MeadowParams& meadow);
 
+// ---- plants from guide fibers (figure 18) ----------------------------------------------------
+
+/// A plant of a few simulated guide fibers and many more interpolated from them (the paper's
+/// figure 18: about 50 guides of constant radius 3, 10 nodes spaced 5; here in mm and cm).
+struct GuidedPlantParams {
+    Vec3 center{0, 0, 0};
+    double radius = 0.15;         ///< m: roots lie on a disc this wide
+    int guides = 50;
+    int interpolated = 200;       ///< fibers interpolated from the three nearest guides
+    int nodeCount = 10;
+    double segmentLength = 0.05;  ///< m
+    double fiberRadius = 0.003;   ///< m
+    double stiffness = 4e6;
+    double exponent = 2.0;
+    double density = 1100.0;      ///< kg/m^3: heavier than water, the stems droop under gravity
+    double lean = 0.5;            ///< rad: stems lean outward by up to this much
+    std::uint64_t seed = 1;
+    Colour baseColour{0.25f, 0.3f, 0.1f}, tipColour{0.55f, 0.65f, 0.25f};
+};
+
+struct GuidedPlantFibers {
+    FiberId firstGuide = 0, firstInterpolated = 0;
+    int guides = 0, interpolated = 0;
+};
+
+GuidedPlantFibers addGuidedPlant(WorldDesc& world, const GuidedPlantParams& params);
+
 }  // namespace anemone::model

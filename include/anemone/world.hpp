@@ -64,7 +64,6 @@ struct WorldDesc {
     Obstacles obstacles;  ///< terrain and rocks the fiber nodes are kept out of
 };
 
-using FiberId = std::uint32_t;
 
 /// A fiber that broke (paper section 4.3): nodes `node`..top detached at `time`.
 struct FiberBreak {

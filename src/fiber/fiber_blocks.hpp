@@ -25,6 +25,8 @@ struct FiberBlock {
     /// 0 for fibers rooted in the world; 1 + the parent's level for fibers anchored on another
     /// fiber's node. Levels are stepped in order, so a parent has always moved first.
     int level = 0;
+    /// Interpolated fibers (figure 18): not simulated, bent as the blend of their guides.
+    bool interpolated = false;
     int nodeCount = 0;
     int activeLanes = 0;
     std::array<FiberId, kLanes> fibers{};  ///< fibers[l] for l < activeLanes
@@ -51,6 +53,11 @@ struct FiberModel {
     std::vector<std::int64_t> anchorSlot;
     std::vector<double> anchorOffsetX, anchorOffsetY, anchorOffsetZ;
     std::vector<double> breakingForceSquared;  ///< per lane, N^2 (infinity = never breaks)
+    /// Interpolated lanes: the slots of node 0 of up to kGuides guides and their weights
+    /// (nlane * kGuides); a weight of 0 marks an unused guide.
+    static constexpr int kGuides = 4;
+    std::vector<std::int64_t> guideSlot;
+    std::vector<double> guideWeight;
     bool breakingEnabled = false;             ///< any finite threshold
 
     [[nodiscard]] std::size_t slotCount() const { return length.size(); }
@@ -101,5 +108,10 @@ struct SolverConstants {
 /// pieces. Counters and breaks accumulate in the state until the world collects them.
 void stepBlock(const FiberBlock& block, const FiberModel& model, FiberState& state,
                const FieldSnapshot& snapshot, double passDuration, const SolverConstants& constants);
+
+/// Bends an interpolated block as the weighted blend of its guides' bends: each joint's spring
+/// elongation T = local / (local . rest) - rest is blended, then the fiber is rebuilt from its root
+/// with its own rest directions and lengths (so its lengths stay exact too).
+void interpolateBlock(const FiberBlock& block, const FiberModel& model, FiberState& state);
 
 }  // namespace anemone::detail

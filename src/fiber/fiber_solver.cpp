@@ -479,4 +479,58 @@ void stepBlock(const FiberBlock& block, const FiberModel& model, FiberState& sta
     }
 }
 
+void interpolateBlock(const FiberBlock& block, const FiberModel& m, FiberState& s) {
+    const std::size_t base = block.base, lb = block.laneBase;
+    for (int l = 0; l < block.activeLanes; ++l) {
+        const std::size_t lane = lb + static_cast<std::size_t>(l);
+        double gw = s.rootQw[lane], gx = s.rootQx[lane], gy = s.rootQy[lane], gz = s.rootQz[lane];
+        const std::size_t root = base + static_cast<std::size_t>(l);
+        Vec3 p{s.rootX[lane], s.rootY[lane], s.rootZ[lane]};
+        s.posX[root] = p.x;
+        s.posY[root] = p.y;
+        s.posZ[root] = p.z;
+        for (int i = 1; i < block.nodeCount; ++i) {
+            const std::size_t o = base + static_cast<std::size_t>(i) * W + static_cast<std::size_t>(l);
+            Vec3 bend{0, 0, 0};
+            for (int k = 0; k < FiberModel::kGuides; ++k) {
+                const double weight = m.guideWeight[lane * FiberModel::kGuides + static_cast<std::size_t>(k)];
+                if (weight == 0.0) continue;
+                const auto g = static_cast<std::size_t>(m.guideSlot[lane * FiberModel::kGuides + static_cast<std::size_t>(k)]) +
+                               static_cast<std::size_t>(i) * W;
+                const Vec3 e{s.localX[g], s.localY[g], s.localZ[g]}, r{m.restX[g], m.restY[g], m.restZ[g]};
+                bend += weight * (e / std::max(glm::dot(e, r), 1e-100) - r);
+            }
+            const Vec3 r{m.restX[o], m.restY[o], m.restZ[o]};
+            bend -= glm::dot(bend, r) * r;  // across this fiber's own rest direction
+            const Vec3 e = glm::normalize(r + bend);
+            s.localX[o] = e.x;
+            s.localY[o] = e.y;
+            s.localZ[o] = e.z;
+            Vec3 d;
+            rotate(gw, gx, gy, gz, e.x, e.y, e.z, d.x, d.y, d.z);
+            p += m.length[o] * d;
+            s.posX[o] = p.x;
+            s.posY[o] = p.y;
+            s.posZ[o] = p.z;
+            double qw = std::max(1.0 + glm::dot(r, e), 1e-300);
+            const Vec3 axis = glm::cross(r, e);
+            const double invQ = 1.0 / std::sqrt(qw * qw + glm::dot(axis, axis));
+            qw *= invQ;
+            const double qx = axis.x * invQ, qy = axis.y * invQ, qz = axis.z * invQ;
+            const double nw = gw * qw - gx * qx - gy * qy - gz * qz;
+            const double nx = gw * qx + gx * qw + gy * qz - gz * qy;
+            const double ny = gw * qy - gx * qz + gy * qw + gz * qx;
+            const double nz = gw * qz + gx * qy - gy * qx + gz * qw;
+            gw = nw;
+            gx = nx;
+            gy = ny;
+            gz = nz;
+            s.frameW[o] = gw;
+            s.frameX[o] = gx;
+            s.frameY[o] = gy;
+            s.frameZ[o] = gz;
+        }
+    }
+}
+
 }  // namespace anemone::detail

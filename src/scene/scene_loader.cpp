@@ -484,6 +484,28 @@ bool readSeagrass(TableReader& table, WorldDesc& world) {
     return true;
 }
 
+void readGuidedPlant(TableReader& t, WorldDesc& world) {
+    model::GuidedPlantParams p;
+    p.center = t.vec3("center", NumberRule::any("m")).value_or(p.center);
+    p.center.z += groundAt(world, p.center.x, p.center.y);
+    p.radius = t.number("radius", p.radius, NumberRule::positive("m"));
+    p.guides = static_cast<int>(t.integer("guides", p.guides, 1, 100000).value_or(p.guides));
+    p.interpolated = static_cast<int>(t.integer("interpolated", p.interpolated, 0, 1000000).value_or(p.interpolated));
+    p.nodeCount = static_cast<int>(t.integer("node_count", p.nodeCount, 2, 1000).value_or(p.nodeCount));
+    p.segmentLength = t.number("segment_length", p.segmentLength, NumberRule::positive("m"));
+    p.fiberRadius = t.number("fiber_radius", p.fiberRadius, NumberRule::positive("m"));
+    p.stiffness = t.number("stiffness", p.stiffness, NumberRule::positive("N/m^(n+1)"));
+    p.exponent = t.number("exponent", p.exponent, NumberRule::between(0.0, 64.0, ""));
+    p.density = t.number("material_density", p.density, NumberRule::positive("kg/m^3"));
+    p.lean = t.number("lean", p.lean, NumberRule::between(0.0, 1.5, "rad"));
+    p.seed = static_cast<std::uint64_t>(t.integer("seed", 1, 0, 1LL << 62).value_or(1));
+    if (static_cast<double>(p.guides + p.interpolated) * p.nodeCount > static_cast<double>(kMaxSceneNodes)) {
+        t.values().sink().error(t.table().source(), t.path(), "too many nodes for one scene");
+        return;
+    }
+    model::addGuidedPlant(world, p);
+}
+
 /// `[[import]]`: hand-modelled skeletons from an OBJ (polylines) or glTF (a skin's joints) file,
 /// a path relative to the scene file.
 void readImport(TableReader& table, WorldDesc& world, const std::filesystem::path& sceneFolder) {
@@ -776,6 +798,7 @@ Scene readScene(TableReader& root, std::string_view fileName) {
     forEachTable(root, "anemone", [&](TableReader& t, std::size_t) { readAnemone(t, scene.world); });
     forEachTable(root, "seagrass", [&](TableReader& t, std::size_t) { readSeagrass(t, scene.world); });
     forEachTable(root, "import", [&](TableReader& t, std::size_t) { readImport(t, scene.world, sceneFolder); });
+    forEachTable(root, "guided_plant", [&](TableReader& t, std::size_t) { readGuidedPlant(t, scene.world); });
     forEachTable(root, "carrier", [&](TableReader& t, std::size_t) {
         auto carrier = readCarrier(t);
         if (!carrier) return;

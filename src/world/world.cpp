@@ -79,11 +79,13 @@ void World::Impl::pack() {
     std::vector<int> level(fibers.size(), 0);
     for (std::size_t f = 0; f < fibers.size(); ++f) {
         if (fibers[f].anchorFiber >= 0) level[f] = level[static_cast<std::size_t>(fibers[f].anchorFiber)] + 1;
+        for (FiberId g : fibers[f].guides) level[f] = std::max(level[f], level[g] + 1);
     }
     std::vector<FiberId> order(fibers.size());
     std::iota(order.begin(), order.end(), FiberId{0});
     std::stable_sort(order.begin(), order.end(), [&](FiberId a, FiberId b) {
         if (level[a] != level[b]) return level[a] < level[b];
+        if (fibers[a].guides.empty() != fibers[b].guides.empty()) return fibers[a].guides.empty();
         return fibers[a].restNodes.size() < fibers[b].restNodes.size();
     });
 
@@ -94,9 +96,11 @@ void World::Impl::pack() {
         detail::FiberBlock block;
         block.nodeCount = static_cast<int>(fibers[order[k]].restNodes.size());
         block.level = level[order[k]];
+        block.interpolated = !fibers[order[k]].guides.empty();
         block.base = slotCount;
         block.laneBase = model.blocks.size() * kLanes;
         while (k < order.size() && block.activeLanes < kLanes && level[order[k]] == block.level &&
+               fibers[order[k]].guides.empty() != block.interpolated &&
                static_cast<int>(fibers[order[k]].restNodes.size()) == block.nodeCount) {
             slots[order[k]] = {static_cast<std::uint32_t>(model.blocks.size()), block.activeLanes};
             block.fibers[static_cast<std::size_t>(block.activeLanes++)] = order[k++];
@@ -115,6 +119,8 @@ void World::Impl::pack() {
         v->assign(laneCount, 0.0);
     }
     model.anchorSlot.assign(laneCount, -1);
+    model.guideSlot.assign(laneCount * detail::FiberModel::kGuides, 0);
+    model.guideWeight.assign(laneCount * detail::FiberModel::kGuides, 0.0);
     maxLevel = 0;
     for (const detail::FiberBlock& block : model.blocks) maxLevel = std::max(maxLevel, block.level);
     state = {};
@@ -147,6 +153,13 @@ void World::Impl::pack() {
             state.rootY[laneIndex] = f.restNodes[0].y;
             state.rootZ[laneIndex] = f.restNodes[0].z;
             state.rootQw[laneIndex] = 1.0;  // at rest every frame is the world's
+            double weightSum = 0.0;
+            for (double wgt : f.guideWeights) weightSum += wgt;
+            for (std::size_t k = 0; k < f.guides.size() && lane < block.activeLanes; ++k) {
+                const std::size_t at = laneIndex * detail::FiberModel::kGuides + k;
+                model.guideSlot[at] = static_cast<std::int64_t>(slot(f.guides[k], 0));
+                model.guideWeight[at] = f.guideWeights[k] / weightSum;
+            }
             if (f.anchorFiber >= 0) {
                 const FiberDesc& parent = fibers[static_cast<std::size_t>(f.anchorFiber)];
                 const int node = f.anchorNode >= 0 ? f.anchorNode : static_cast<int>(parent.restNodes.size()) - 1;
@@ -227,6 +240,24 @@ FiberId World::addFiber(const FiberDesc& fiber) {
     }
     if (std::string problem = validate(fiber); !problem.empty()) {
         throw std::invalid_argument("anemone::World::addFiber: " + problem);
+    }
+    if (fiber.guides.size() != fiber.guideWeights.size() ||
+        fiber.guides.size() > static_cast<std::size_t>(detail::FiberModel::kGuides)) {
+        throw std::invalid_argument("anemone::World::addFiber: an interpolated fiber needs one weight per guide, and at most " +
+                                    std::to_string(detail::FiberModel::kGuides) + " guides");
+    }
+    double weights = 0.0;
+    for (std::size_t k = 0; k < fiber.guides.size(); ++k) {
+        const FiberId g = fiber.guides[k];
+        if (g >= impl_->fibers.size() || !impl_->fibers[g].guides.empty() ||
+            impl_->fibers[g].restNodes.size() != fiber.restNodes.size() || !(fiber.guideWeights[k] >= 0.0)) {
+            throw std::invalid_argument("anemone::World::addFiber: guide " + std::to_string(g) +
+                                        " must be added first, simulated, with as many nodes, and a weight >= 0");
+        }
+        weights += fiber.guideWeights[k];
+    }
+    if (!fiber.guides.empty() && !(weights > 0.0)) {
+        throw std::invalid_argument("anemone::World::addFiber: the guide weights must not all be 0");
     }
     if (fiber.anchorFiber >= 0) {
         if (static_cast<std::size_t>(fiber.anchorFiber) >= impl_->fibers.size()) {
@@ -320,7 +351,12 @@ StepReport World::step(double dt) {
             std::size_t last = first;
             while (last < w.model.blocks.size() && w.model.blocks[last].level == level) ++last;
             detail::parallelFor(*w.arena, last - first, [&](std::size_t b) {
-                detail::stepBlock(w.model.blocks[first + b], w.model, w.state, snapshot, passDuration, constants);
+                const detail::FiberBlock& block = w.model.blocks[first + b];
+                if (block.interpolated) {
+                    detail::interpolateBlock(block, w.model, w.state);
+                } else {
+                    detail::stepBlock(block, w.model, w.state, snapshot, passDuration, constants);
+                }
             });
             first = last;
         }
