@@ -234,3 +234,36 @@ TEST(GuidedPlant, Figure18PlantHasItsGuidesAndInterpolatedFibers) {
 
 }  // namespace
 }  // namespace anemone::model
+
+namespace anemone::model {
+namespace {
+
+TEST(Scatter, PointsKeepTheirSpacingStandOnTheGroundAndAvoidRocks) {
+    Obstacles ground;
+    TerrainParams tp;
+    tp.sizeX = tp.sizeY = 2.0;
+    ground.terrain = makePerlinTerrain(tp);
+    ground.rocks.push_back(Rock{{0, 0, 0}, 0.3, 0.2, 1.5, 1});
+    ScatterParams p;
+    p.sizeX = p.sizeY = 1.5;
+    p.count = 30;
+    p.spacing = 0.12;
+    p.clearance = 0.05;
+    p.ground = &ground;
+    const std::vector<Vec3> points = scatterOnGround(p);
+    EXPECT_EQ(points.size(), 30u);
+    Vec3 outward;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+        EXPECT_NEAR(points[i].z, ground.terrain->heightAt(points[i].x, points[i].y), 1e-12);
+        Obstacles rockOnly;
+        rockOnly.rocks = ground.rocks;
+        EXPECT_GE(rockOnly.signedDistance(points[i], outward), 0.05);
+        for (std::size_t j = 0; j < i; ++j) {
+            EXPECT_GE(glm::length(glm::dvec2(points[i]) - glm::dvec2(points[j])), 0.12);
+        }
+    }
+    EXPECT_EQ(scatterOnGround(p), points);  // same seed, same places
+}
+
+}  // namespace
+}  // namespace anemone::model

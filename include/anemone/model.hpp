@@ -98,6 +98,20 @@ struct AnemonePlacement {
 AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
                          const AnemonePlacement& placement);
 
+/// Up to `count` points in a rectangle, at least `spacing` apart, none within `clearance` of a
+/// rock, standing on the terrain (z = ground + center.z): dart throwing from `seed`. Fewer are
+/// returned when they do not fit.
+struct ScatterParams {
+    Vec3 center{0, 0, 0};
+    double sizeX = 1.0, sizeY = 1.0;  ///< m
+    int count = 10;
+    double spacing = 0.1;             ///< m
+    double clearance = 0.0;           ///< m from rocks
+    std::uint64_t seed = 1;
+    const Obstacles* ground = nullptr;
+};
+[[nodiscard]] std::vector<Vec3> scatterOnGround(const ScatterParams& params);
+
 // ---- seagrass ---------------------------------------------------------------------------------
 
 /// Seagrass modelled on Zostera marina (eelgrass): shoots of a few long, thin, flat blades.

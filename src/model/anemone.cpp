@@ -79,4 +79,29 @@ AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
     return out;
 }
 
+std::vector<Vec3> scatterOnGround(const ScatterParams& p) {
+    detail::Random random(p.seed);
+    std::vector<Vec3> points;
+    const int attempts = 200 * std::max(p.count, 1);
+    for (int a = 0; a < attempts && static_cast<int>(points.size()) < p.count; ++a) {
+        Vec3 q = p.center + Vec3{random.uniform(-0.5, 0.5) * p.sizeX, random.uniform(-0.5, 0.5) * p.sizeY, 0.0};
+        bool ok = true;
+        for (const Vec3& other : points) {
+            if (glm::length(Vec3{q.x - other.x, q.y - other.y, 0.0}) < p.spacing) ok = false;
+        }
+        if (!ok) continue;
+        if (p.ground != nullptr) {
+            if (p.ground->terrain) q.z += p.ground->terrain->heightAt(q.x, q.y);
+            Vec3 outward;
+            for (const Rock& rock : p.ground->rocks) {
+                Obstacles one;
+                one.rocks.push_back(rock);
+                if (one.signedDistance(q, outward) < p.clearance) ok = false;
+            }
+        }
+        if (ok) points.push_back(q);
+    }
+    return points;
+}
+
 }  // namespace anemone::model

@@ -408,7 +408,36 @@ bool readAnemone(TableReader& table, WorldDesc& world) {
     placement.tentacleCount = static_cast<int>(table.integer("tentacle_count", -1, -1, 100000).value_or(-1));
     const auto position = table.vec3("position", NumberRule::any("m"));
     std::vector<Vec3> positions;
-    if (const toml::node* gridNode = table.find("grid")) {
+    bool onGround = false;  // scattered positions already stand on the ground
+    const toml::node* scatterNode = table.find("scatter");
+    if (scatterNode && (position || table.find("grid"))) {
+        values.sink().error(scatterNode->source(), table.pathOf("scatter"), "give one of 'position', 'grid' and 'scatter'");
+        return false;
+    }
+    if (scatterNode) {
+        const auto* scatterTable = scatterNode->as_table();
+        if (scatterTable == nullptr) {
+            values.sink().error(scatterNode->source(), table.pathOf("scatter"),
+                                "expected a table { count, size = [x, y], center = [x, y, z], spacing, seed }");
+            return false;
+        }
+        TableReader sc(values, *scatterTable, table.pathOf("scatter"));
+        model::ScatterParams params;
+        const bool hasCount = sc.require("count", "how many anemones") != nullptr;
+        params.count = static_cast<int>(sc.integer("count", 1, 1, 100000).value_or(1));
+        const bool hasSize = sc.require("size", "[x, y], m") != nullptr;
+        const auto size = readPair(sc, "size", NumberRule::positive("m"), "[x, y] (m)");
+        params.center = sc.vec3("center", NumberRule::any("m")).value_or(params.center);
+        params.spacing = sc.number("spacing", params.spacing, NumberRule::nonNegative("m"));
+        params.seed = static_cast<std::uint64_t>(sc.integer("seed", 1, 0, 1LL << 62).value_or(1));
+        if (!hasCount || !hasSize || !size) return false;
+        params.sizeX = (*size)[0];
+        params.sizeY = (*size)[1];
+        params.ground = &world.obstacles;
+        if (index) params.clearance = model::anemoneSpecies()[*index].footRadius * placement.scale;
+        positions = model::scatterOnGround(params);
+        onGround = true;
+    } else if (const toml::node* gridNode = table.find("grid")) {
         if (position) {
             values.sink().error(gridNode->source(), table.pathOf("grid"), "give either 'position' or 'grid', not both");
             return false;
@@ -445,7 +474,7 @@ bool readAnemone(TableReader& table, WorldDesc& world) {
     species.footStiffness = table.number("foot_stiffness", species.footStiffness, NumberRule::positive("N/m^(n+1)"));
     for (std::size_t k = 0; k < positions.size(); ++k) {
         model::AnemonePlacement p = placement;
-        p.position = positions[k] + Vec3{0, 0, groundAt(world, positions[k].x, positions[k].y)};
+        p.position = positions[k] + Vec3{0, 0, onGround ? 0.0 : groundAt(world, positions[k].x, positions[k].y)};
         p.seed = placement.seed + k;
         model::addAnemone(world, species, p);
     }
