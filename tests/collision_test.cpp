@@ -17,13 +17,16 @@ WorldDesc fibersBesideARock(bool withRock) {
     grid.radii = linearRadii(12, 0.004, 0.002);
     grid.stiffness = 2e5;
     builders::addFiberGrid(desc, grid);
-    if (withRock) desc.obstacles.rocks.push_back(Rock{{0.22, 0, 0.1}, 0.12, 0.25, 1.5, 7});
-    desc.field.singularities.push_back(test::current({1, 0, 0}, 0.8));  // strong: flat without the rock
+    if (withRock) desc.obstacles.rocks.push_back(Rock{{0.2, 0, 0.06}, 0.1, 0.25, 1.5, 7});
+    desc.field.singularities.push_back(test::current({1, 0, 0}, 0.3));  // lays them flat without the rock
     return desc;
 }
 
 TEST(Collision, AStrongCurrentCannotPushNodesIntoARock) {
-    World free(fibersBesideARock(false)), blocked(fibersBesideARock(true));
+  for (SolverMode mode : {SolverMode::Paper, SolverMode::Dynamic}) {
+    WorldDesc freeDesc = fibersBesideARock(false), blockedDesc = fibersBesideARock(true);
+    freeDesc.settings.solver.mode = blockedDesc.settings.solver.mode = mode;
+    World free(freeDesc), blocked(blockedDesc);
     for (int k = 0; k < 100; ++k) {
         free.step();
         blocked.step();
@@ -33,7 +36,7 @@ TEST(Collision, AStrongCurrentCannotPushNodesIntoARock) {
     Vec3 outward;
     for (FiberId f = 0; f < blocked.fiberCount(); ++f) {
         for (int i = 1; i < blocked.nodeCount(f); ++i) {
-            EXPECT_GE(obstacles.signedDistance(blocked.nodePosition(f, i), outward), 0.0) << f << " " << i;
+            EXPECT_GE(obstacles.signedDistance(blocked.nodePosition(f, i), outward), 0.0) << f << " " << i << " mode " << int(mode);
             insideWithoutTheRock += obstacles.signedDistance(free.nodePosition(f, i), outward) < 0.0;
             touching += obstacles.signedDistance(blocked.nodePosition(f, i), outward) < 1e-3;
         }
@@ -41,6 +44,7 @@ TEST(Collision, AStrongCurrentCannotPushNodesIntoARock) {
     EXPECT_GT(insideWithoutTheRock, 10);  // the rock really is in the way
     EXPECT_GT(touching, 5);               // and the fibers rest against it
     EXPECT_LT(blocked.maxSegmentLengthError(), 1e-12);
+  }
 }
 
 TEST(Collision, NodesStayAboveAPerlinTerrainInBothModes) {

@@ -27,7 +27,8 @@ FiberDesc chain(std::vector<double> lengths, std::vector<double> radii, double K
 
 WorldDesc uniformField(double speed, double relaxation = 1.0) {
     WorldDesc desc = test::paperDensity();
-    desc.settings.solver.relaxation = relaxation;  // 1: the paper's literal update
+    desc.settings.solver.relaxation = relaxation;  // 1 with no turn limit: the paper's literal update
+    if (relaxation == 1.0) desc.settings.solver.maxJointTurn = std::numbers::pi;
     desc.field.singularities.push_back(current({1, 0, 0}, speed));
     return desc;
 }
@@ -243,6 +244,7 @@ TEST(PaperSolver, AnExternalForceBendsLikeADragForce) {
     const double L = 1.0, r = 0.05, K = 10.0, force = 0.2;
     WorldDesc desc = test::paperDensity();
     desc.settings.solver.relaxation = 1.0;
+    desc.settings.solver.maxJointTurn = std::numbers::pi;
     desc.fibers.push_back(chain({L}, {r, r}, K, 1.0));
     World world(desc);
     world.setExternalForce(0, 1, {0, force, 0});

@@ -44,6 +44,9 @@ struct SolverSettings {
     /// simulated time does not depend on the step.
     double relaxation = 0.5;
     int iterations = 1;  ///< Paper: force/bend/rebuild passes per step, >= 1
+    /// Paper: the largest turn of a joint in one pass, rad (pi = no limit, the literal update).
+    /// Under saturating loads it keeps the chain from curling into a folded fixed point.
+    double maxJointTurn = 0.15;
     int substeps = 10;   ///< Dynamic: fixed substeps per step (5 ms each for the 50 ms step)
     /// Dynamic: damping ratio of each joint's spring besides the drag's own damping (tissue
     /// losses), >= 0.

@@ -93,6 +93,7 @@ struct FiberState {
 struct SolverConstants {
     SolverMode mode = SolverMode::Paper;
     double relaxation = 0.5;  ///< Paper: per-pass fraction (already adapted to dt)
+    double maxTurnChord = 2.0;  ///< Paper: the chord 2 sin(maxTurn / 2) of the largest turn per pass
     DragModel drag = DragModel::Linear;
     double density = 1025.0;
     double viscosity = 1.15e-3;

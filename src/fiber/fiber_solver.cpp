@@ -121,6 +121,14 @@ void resolveContacts(const FiberBlock& block, const FiberModel& m, FiberState& s
                 Vec3 away;
                 (void)obstacles.signedDistance(p, away);
                 const double clearance = 1e-6 * length;
+                // The outward direction of a rough rock can point into a bump: then try leaning
+                // it up, then straight up.
+                for (const Vec3 candidate : {away, glm::normalize(away + Vec3{0, 0, 1}), Vec3{0, 0, 1}, -d}) {
+                    if (obstacles.signedDistance(p + length * candidate, outward) >= clearance) {
+                        away = candidate;
+                        break;
+                    }
+                }
                 auto direction = [&](double t) {
                     const Vec3 blend = (1.0 - t) * d + t * away;
                     const double norm = glm::length(blend);
@@ -139,19 +147,27 @@ void resolveContacts(const FiberBlock& block, const FiberModel& m, FiberState& s
             }
             if (moved) {
                 rotate(gw, -gx, -gy, -gz, d.x, d.y, d.z, e.x, e.y, e.z);
-                // A joint cannot turn 90 degrees or more from its rest direction.
+                // A contact may turn a joint past 90 degrees from its rest direction (a fiber
+                // wrapping over a rock), up to 170 (the minimal rotation from the rest direction
+                // is defined short of 180).
                 const double along = glm::dot(e, r);
-                if (along < 0.05) e = glm::normalize(e + (0.05 - along) * r);
+                if (along < -0.985) e = glm::normalize(e + (-0.985 - along) * r);
                 s.localX[o] = e.x;
                 s.localY[o] = e.y;
                 s.localZ[o] = e.z;
                 rotate(gw, gx, gy, gz, e.x, e.y, e.z, d.x, d.y, d.z);
                 q = p + length * d;
                 if constexpr (kMode == SolverMode::Dynamic) {
-                    const double inv = 1.0 / glm::dot(e, r);
-                    s.tanX[o] = e.x * inv - r.x;
-                    s.tanY[o] = e.y * inv - r.y;
-                    s.tanZ[o] = e.z * inv - r.z;
+                    // The spring elongation T can only say 90 degrees: past it, the joint is held
+                    // saturated in the contact's direction, and the next pass's contacts turn it on.
+                    const double cosine = glm::dot(e, r);
+                    const Vec3 across = e - cosine * r;
+                    const double acrossNorm = glm::length(across);
+                    const Vec3 t = cosine > 1e-6 ? e / cosine - r
+                                                 : (acrossNorm > 0.0 ? across * (1e6 / acrossNorm) : Vec3{0, 0, 0});
+                    s.tanX[o] = t.x;
+                    s.tanY[o] = t.y;
+                    s.tanZ[o] = t.z;
                     s.rateX[o] = s.rateY[o] = s.rateZ[o] = 0.0;
                 }
             }
@@ -305,9 +321,24 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
                 // 90 degrees of r, so the blend never vanishes.
                 // cos(a) (r + T) is the unit target; with no direction to bend in, r itself.
                 const double unit = bNorm > 0.0 ? 1.0 / std::sqrt(1.0 + tangent * tangent) : 1.0;
-                ex = (1.0 - w) * s.localX[o + l] + w * unit * (rx + targetX);
-                ey = (1.0 - w) * s.localY[o + l] + w * unit * (ry + targetY);
-                ez = (1.0 - w) * s.localZ[o + l] + w * unit * (rz + targetZ);
+                const double oldX = s.localX[o + l], oldY = s.localY[o + l], oldZ = s.localZ[o + l];
+                double stepX = w * (unit * (rx + targetX) - oldX);
+                double stepY = w * (unit * (ry + targetY) - oldY);
+                double stepZ = w * (unit * (rz + targetZ) - oldZ);
+                // A joint turns at most maxTurn per pass (the chord of that angle): under a
+                // saturating load every joint would otherwise jump towards 90 degrees at once and
+                // the chain curl up into a folded fixed point.
+                const double chord = std::sqrt(stepX * stepX + stepY * stepY + stepZ * stepZ);
+                const double limit = chord > c.maxTurnChord ? c.maxTurnChord / chord : 1.0;
+                ex = oldX + limit * stepX;
+                ey = oldY + limit * stepY;
+                ez = oldZ + limit * stepZ;
+                // A joint a contact turned past 90 degrees comes back through a blend that could
+                // vanish; it then restarts from the target.
+                const double blend2 = ex * ex + ey * ey + ez * ez;
+                ex = blend2 > 1e-12 ? ex : rx + targetX;
+                ey = blend2 > 1e-12 ? ey : ry + targetY;
+                ez = blend2 > 1e-12 ? ez : rz + targetZ;
             } else {
                 // Backward Euler on m T'' = k (T_t - T) - c T': with w2 = k / m and
                 // g = c / m, T'_new = (T' + h w2 (T_t - T)) / (1 + h g + h^2 w2).

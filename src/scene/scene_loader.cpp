@@ -813,6 +813,8 @@ Scene readScene(TableReader& root, std::string_view fileName) {
         settings.solver.relaxation = t.number("relaxation", settings.solver.relaxation,
                                               NumberRule::between(0.0, 1.0, "", true));
         settings.solver.iterations = static_cast<int>(t.integer("iterations", 1, 1, 1000).value_or(1));
+        settings.solver.maxJointTurn = t.number("max_joint_turn", settings.solver.maxJointTurn,
+                                                NumberRule::between(0.0, 3.141592653589793, "rad", true));
         settings.solver.substeps = static_cast<int>(t.integer("substeps", 10, 1, 10000).value_or(10));
         settings.solver.structuralDamping = t.number("structural_damping", settings.solver.structuralDamping,
                                                      NumberRule::between(0.0, 100.0, ""));

@@ -326,6 +326,7 @@ StepReport World::step(double dt) {
         const double perReference = std::clamp(solver.relaxation, 0.0, 1.0);
         const double adapted = 1.0 - std::pow(1.0 - perReference, dt / 0.05);
         constants.relaxation = std::min(perReference, adapted);
+        constants.maxTurnChord = 2.0 * std::sin(0.5 * std::clamp(solver.maxJointTurn, 0.0, std::numbers::pi));
         passes = std::max(solver.iterations, 1);
         passDuration = dt / passes;
         w.snapshots.resize(1);
