@@ -51,6 +51,24 @@ inline void rotate(double qw, double qx, double qy, double qz, double vx, double
     oz = vz + qw * tz + (qx * ty - qy * tx);
 }
 
+struct Rotation {
+    double w, x, y, z;
+};
+
+// G * minimalRotation(r -> e): the frame of node i from the frame G of node i-1, turned by the
+// joint (r the rest direction, e the joint's direction, r.e > -1), twist-free.
+inline Rotation advanceFrame(Rotation g, double rx, double ry, double rz, double ex, double ey, double ez) {
+    double qw = std::max(1.0 + rx * ex + ry * ey + rz * ez, 1e-300);
+    double qx = ry * ez - rz * ey, qy = rz * ex - rx * ez, qz = rx * ey - ry * ex;
+    const double invQ = 1.0 / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
+    qw *= invQ;
+    qx *= invQ;
+    qy *= invQ;
+    qz *= invQ;
+    return {g.w * qw - g.x * qx - g.y * qy - g.z * qz, g.w * qx + g.x * qw + g.y * qz - g.z * qy,
+            g.w * qy - g.x * qz + g.y * qw + g.z * qx, g.w * qz + g.x * qy - g.y * qx + g.z * qw};
+}
+
 // Drag at a node (eq. 9 linear, or eq. 6-8 quadratic), N, and its slope dF/dv across the flow
 // (kg/s), the damping the drag gives a node moving through still water.
 template <DragModel kDrag>
@@ -174,20 +192,11 @@ void resolveContacts(const FiberBlock& block, const FiberModel& m, FiberState& s
             s.posX[o] = q.x;
             s.posY[o] = q.y;
             s.posZ[o] = q.z;
-            // G_i = G_{i-1} * minimalRotation(r -> e)
-            double qw = std::max(1.0 + glm::dot(r, e), 1e-300);
-            const Vec3 axis = glm::cross(r, e);
-            const double invQ = 1.0 / std::sqrt(qw * qw + glm::dot(axis, axis));
-            qw *= invQ;
-            const double qx = axis.x * invQ, qy = axis.y * invQ, qz = axis.z * invQ;
-            const double nw = gw * qw - gx * qx - gy * qy - gz * qz;
-            const double nx = gw * qx + gx * qw + gy * qz - gz * qy;
-            const double ny = gw * qy - gx * qz + gy * qw + gz * qx;
-            const double nz = gw * qz + gx * qy - gy * qx + gz * qw;
-            gw = nw;
-            gx = nx;
-            gy = ny;
-            gz = nz;
+            const Rotation g = advanceFrame({gw, gx, gy, gz}, r.x, r.y, r.z, e.x, e.y, e.z);
+            gw = g.w;
+            gx = g.x;
+            gy = g.y;
+            gz = g.z;
             s.frameW[o] = gw;
             s.frameX[o] = gx;
             s.frameY[o] = gy;
@@ -467,30 +476,16 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
             s.posX[o + l] = attached ? px[l] : s.posX[o + l] + driftX[l];
             s.posY[o + l] = attached ? py[l] : s.posY[o + l] + driftY[l];
             s.posZ[o + l] = attached ? pz[l] : s.posZ[o + l] + driftZ[l];
-            // Minimal rotation rest -> local: q = (1 + r.e, r x e) / |.|. r.e > 0 always here.
-            const double rx = m.restX[o + l], ry = m.restY[o + l], rz = m.restZ[o + l];
-            double qw = 1.0 + rx * ex + ry * ey + rz * ez;
-            double qx = ry * ez - rz * ey, qy = rz * ex - rx * ez, qz = rx * ey - ry * ex;
-            qw = std::max(qw, 1e-300);
-            const double invQ = 1.0 / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
-            qw *= invQ;
-            qx *= invQ;
-            qy *= invQ;
-            qz *= invQ;
-            // G_i = G_{i-1} * q
-            const double nw = gw[l] * qw - gx[l] * qx - gy[l] * qy - gz[l] * qz;
-            const double nx = gw[l] * qx + gx[l] * qw + gy[l] * qz - gz[l] * qy;
-            const double ny = gw[l] * qy - gx[l] * qz + gy[l] * qw + gz[l] * qx;
-            const double nz = gw[l] * qz + gx[l] * qy - gy[l] * qx + gz[l] * qw;
-            gw[l] = nw;
-            gx[l] = nx;
-            gy[l] = ny;
-            gz[l] = nz;
+            const Rotation g = advanceFrame({gw[l], gx[l], gy[l], gz[l]}, m.restX[o + l], m.restY[o + l], m.restZ[o + l], ex, ey, ez);
+            gw[l] = g.w;
+            gx[l] = g.x;
+            gy[l] = g.y;
+            gz[l] = g.z;
             // A detached piece translates: its frames stay as they were.
-            s.frameW[o + l] = attached ? nw : s.frameW[o + l];
-            s.frameX[o + l] = attached ? nx : s.frameX[o + l];
-            s.frameY[o + l] = attached ? ny : s.frameY[o + l];
-            s.frameZ[o + l] = attached ? nz : s.frameZ[o + l];
+            s.frameW[o + l] = attached ? gw[l] : s.frameW[o + l];
+            s.frameX[o + l] = attached ? gx[l] : s.frameX[o + l];
+            s.frameY[o + l] = attached ? gy[l] : s.frameY[o + l];
+            s.frameZ[o + l] = attached ? gz[l] : s.frameZ[o + l];
         }
     }
     if (c.obstacles != nullptr && !c.obstacles->empty()) resolveContacts<kMode>(block, m, s, *c.obstacles);
@@ -543,19 +538,11 @@ void interpolateBlock(const FiberBlock& block, const FiberModel& m, FiberState& 
             s.posX[o] = p.x;
             s.posY[o] = p.y;
             s.posZ[o] = p.z;
-            double qw = std::max(1.0 + glm::dot(r, e), 1e-300);
-            const Vec3 axis = glm::cross(r, e);
-            const double invQ = 1.0 / std::sqrt(qw * qw + glm::dot(axis, axis));
-            qw *= invQ;
-            const double qx = axis.x * invQ, qy = axis.y * invQ, qz = axis.z * invQ;
-            const double nw = gw * qw - gx * qx - gy * qy - gz * qz;
-            const double nx = gw * qx + gx * qw + gy * qz - gz * qy;
-            const double ny = gw * qy - gx * qz + gy * qw + gz * qx;
-            const double nz = gw * qz + gx * qy - gy * qx + gz * qw;
-            gw = nw;
-            gx = nx;
-            gy = ny;
-            gz = nz;
+            const Rotation g = advanceFrame({gw, gx, gy, gz}, r.x, r.y, r.z, e.x, e.y, e.z);
+            gw = g.w;
+            gx = g.x;
+            gy = g.y;
+            gz = g.z;
             s.frameW[o] = gw;
             s.frameX[o] = gx;
             s.frameY[o] = gy;
