@@ -203,6 +203,16 @@ WorldDesc extremeScene(Sweep& s, double& dt) {
         if (s.chance(0.2)) fiber.breakingForce = s.logUniform(1e-9, 1e6);
         desc.fibers.push_back(std::move(fiber));
     }
+    if (s.chance(0.25)) {  // a sea floor and a rock in the way
+        TerrainParams tp;
+        tp.sizeX = tp.sizeY = 4.0 * scale;
+        tp.cellSize = scale / 10.0;
+        tp.amplitude = 0.2 * scale;
+        tp.wavelength = 2.0 * scale;
+        tp.baseHeight = -0.3 * scale;
+        desc.obstacles.terrain = makePerlinTerrain(tp);
+        desc.obstacles.rocks.push_back(Rock{s.point(scale), s.logUniform(0.05, 0.5) * scale, 0.3, 1.5, 1});
+    }
     if (s.chance(0.3)) {
         Carrier fish;
         std::vector<Key<Vec3>> keys;
@@ -260,6 +270,17 @@ std::string checkRun(std::uint64_t seed) {
         }
         const Vec3 root = world.rootForce(f);
         if (!std::isfinite(root.x + root.y + root.z)) return "non-finite root force";
+        // A node that starts inside an obstacle (a root in a rock) is excused; one that ends inside
+        // from outside is not.
+        Vec3 outward;
+        const Obstacles& obstacles = world.obstacles();
+        if (!obstacles.empty() && obstacles.signedDistance(desc.fibers[f].restNodes[0], outward) > 0.0) {
+            for (int i = 1; i < std::min(world.nodeCount(f), world.brokenAt(f)); ++i) {
+                if (obstacles.signedDistance(world.nodePosition(f, i), outward) < -1e-9 * (1.0 + glm::length(world.nodePosition(f, i)))) {
+                    return "node " + std::to_string(i) + " of fiber " + std::to_string(f) + " inside an obstacle";
+                }
+            }
+        }
     }
     const double error = world.maxSegmentLengthError();
     if (!(error < 1e-9)) {
