@@ -1,6 +1,7 @@
 // Google Benchmark: solver steps on the shared scene builders. Items are node-steps, so
 // items_per_second is node-steps per second.
-//   build/release/bench/anemone_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//   build/release/bench/anemone_bench --benchmark_repetitions=5
+//   --benchmark_report_aggregates_only=true
 #include <anemone/anemone.hpp>
 
 #include <benchmark/benchmark.h>
@@ -18,12 +19,18 @@ void paperScene(benchmark::State& state) {
     state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(world.totalNodeCount()));
     state.counters["nodes"] = static_cast<double>(world.totalNodeCount());
 }
-BENCHMARK(paperScene)->Arg(1)->Arg(2)->ArgName("threads")->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(paperScene)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
 
 // Rebuilding the paper scene's skin (tentacles 126,720 vertices, feet as columns) every frame.
 void paperSceneSkin(benchmark::State& state) {
     anemone::WorldDesc desc;
-    const anemone::model::AnemoneSpecies& species = *anemone::model::findAnemoneSpecies("actinia-fragacea");
+    const anemone::model::AnemoneSpecies& species =
+        *anemone::model::findAnemoneSpecies("actinia-fragacea");
     for (int i = 0; i < 36; ++i) {
         anemone::model::AnemonePlacement p;
         p.position = {0.25 * (i % 6), 0.25 * (i / 6), 0.0};
@@ -44,7 +51,12 @@ void paperSceneSkin(benchmark::State& state) {
     state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(mesh.positions.size()));
     state.counters["vertices"] = static_cast<double>(mesh.positions.size());
 }
-BENCHMARK(paperSceneSkin)->Arg(1)->Arg(2)->ArgName("threads")->UseRealTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(paperSceneSkin)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgName("threads")
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
 
 void fieldSnapshot(benchmark::State& state) {
     const anemone::WorldDesc desc = anemone::builders::paperBenchmark();

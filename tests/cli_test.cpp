@@ -26,7 +26,8 @@ CliRun run(const std::string& arguments, const std::string& input = "") {
     std::string command = fmt::format("'{}' {} 2>&1", ANEMONE_CLI, arguments);
     std::filesystem::path inputFile;
     if (!input.empty()) {
-        inputFile = std::filesystem::temp_directory_path() / fmt::format("anemone-cli-in-{}", ::getpid());
+        inputFile =
+            std::filesystem::temp_directory_path() / fmt::format("anemone-cli-in-{}", ::getpid());
         std::ofstream(inputFile) << input;
         command = fmt::format("'{}' {} < '{}' 2>&1", ANEMONE_CLI, arguments, inputFile.string());
     }
@@ -35,18 +36,24 @@ CliRun run(const std::string& arguments, const std::string& input = "") {
     if (pipe == nullptr) return result;
     std::array<char, 4096> buffer{};
     std::size_t n = 0;
-    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) result.output.append(buffer.data(), n);
+    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+        result.output.append(buffer.data(), n);
     const int status = ::pclose(pipe);
     result.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     if (!inputFile.empty()) std::filesystem::remove(inputFile);
     return result;
 }
 
-std::string scene(const char* name) { return fmt::format("'{}'", (kSource / "scenes" / name).string()); }
-std::string bad(const char* name) { return fmt::format("'{}'", (kSource / "tests/data/bad" / name).string()); }
+std::string scene(const char* name) {
+    return fmt::format("'{}'", (kSource / "scenes" / name).string());
+}
+std::string bad(const char* name) {
+    return fmt::format("'{}'", (kSource / "tests/data/bad" / name).string());
+}
 
 std::filesystem::path scratch(const char* name) {
-    const auto dir = std::filesystem::temp_directory_path() / fmt::format("anemone-cli-{}", ::getpid());
+    const auto dir =
+        std::filesystem::temp_directory_path() / fmt::format("anemone-cli-{}", ::getpid());
     std::filesystem::create_directories(dir);
     return dir / name;
 }
@@ -54,7 +61,8 @@ std::filesystem::path scratch(const char* name) {
 TEST(Cli, CheckPrintsOneSummaryLine) {
     const CliRun r = run("check " + scene("fig12-group.toml"));
     EXPECT_EQ(r.exitCode, 0) << r.output;
-    EXPECT_NE(r.output.find("100 fibers, 2200 nodes, 3 singularities (1 sources, 1 holes, 1 whirlwinds, 0 directional)"),
+    EXPECT_NE(r.output.find("100 fibers, 2200 nodes, 3 singularities (1 sources, 1 holes, 1 "
+                            "whirlwinds, 0 directional)"),
               std::string::npos)
         << r.output;
     EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1);
@@ -82,7 +90,8 @@ TEST(Cli, EverySubcommandHasHelp) {
 }
 
 TEST(Cli, FieldPrintsTheLibrarysVelocitiesWith17Digits) {
-    const CliRun r = run("field " + scene("fig12-source.toml"), "30 0 80\n# comment\n\n40 0 80\n-1e3 5 2.5\n");
+    const CliRun r =
+        run("field " + scene("fig12-source.toml"), "30 0 80\n# comment\n\n40 0 80\n-1e3 5 2.5\n");
     ASSERT_EQ(r.exitCode, 0) << r.output;
     const SceneLoadResult s = loadSceneFile(kSource / "scenes/fig12-source.toml");
     ASSERT_TRUE(s.scene);
@@ -97,12 +106,14 @@ TEST(Cli, FieldPrintsTheLibrarysVelocitiesWith17Digits) {
     EXPECT_NE(r.output.find("0 0 0\n"), std::string::npos);
     const CliRun badInput = run("field " + scene("fig12-source.toml"), "1 2 3\n1 2\n");
     EXPECT_EQ(badInput.exitCode, 2);
-    EXPECT_NE(badInput.output.find("<stdin>:2: error: expected three numbers"), std::string::npos) << badInput.output;
+    EXPECT_NE(badInput.output.find("<stdin>:2: error: expected three numbers"), std::string::npos)
+        << badInput.output;
 }
 
 TEST(Cli, SimulateWritesCsvAndReportsTheRun) {
     const auto out = scratch("fig12.csv");
-    const CliRun r = run(fmt::format("simulate {} --steps 20 --threads 2 --out '{}'", scene("fig12-hole.toml"), out.string()));
+    const CliRun r = run(fmt::format("simulate {} --steps 20 --threads 2 --out '{}'",
+                                     scene("fig12-hole.toml"), out.string()));
     ASSERT_EQ(r.exitCode, 0) << r.output;
     EXPECT_NE(r.output.find("simulated 20 steps"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find("largest segment-length error"), std::string::npos);
@@ -118,7 +129,8 @@ TEST(Cli, SimulateWritesCsvAndReportsTheRun) {
 
 TEST(Cli, SimulateWritesTheDocumentedBinary) {
     const auto out = scratch("fig12.bin");
-    const CliRun r = run(fmt::format("simulate {} --duration 0.5 --out '{}'", scene("fig12-source.toml"), out.string()));
+    const CliRun r = run(fmt::format("simulate {} --duration 0.5 --out '{}'",
+                                     scene("fig12-source.toml"), out.string()));
     ASSERT_EQ(r.exitCode, 0) << r.output;
     std::ifstream in(out, std::ios::binary);
     char magic[8];
@@ -146,7 +158,8 @@ TEST(Cli, SimulateWritesTheDocumentedBinary) {
 TEST(Cli, BadSceneCreatesNoOutputAndLeavesAnExistingOneIntact) {
     const auto fresh = scratch("never.csv");
     std::filesystem::remove(fresh);
-    CliRun r = run(fmt::format("simulate {} --steps 5 --out '{}'", bad("negative-radius.toml"), fresh.string()));
+    CliRun r = run(fmt::format("simulate {} --steps 5 --out '{}'", bad("negative-radius.toml"),
+                               fresh.string()));
     EXPECT_EQ(r.exitCode, 2);
     EXPECT_FALSE(std::filesystem::exists(fresh));
 
@@ -167,16 +180,21 @@ TEST(Cli, StrictTurnsStepTroubleIntoExitCode3) {
     const auto dir = scratch("strict");
     const auto sceneFile = dir.parent_path() / "floppy.toml";
     {
-        std::ofstream(sceneFile) << "[[fiber]]\nnodes = [[0, 0, 0], [0, 0, 1]]\nradius = 0.01\nstiffness = 1e-300\n"
-                                    "[[singularity]]\nkind = \"directional\"\ndirection = [1, 0, 0]\nphi = 1.0\n";
+        std::ofstream(sceneFile)
+            << "[[fiber]]\nnodes = [[0, 0, 0], [0, 0, 1]]\nradius = 0.01\nstiffness = 1e-300\n"
+               "[[singularity]]\nkind = \"directional\"\ndirection = [1, 0, 0]\nphi = 1.0\n";
     }
     const auto out = dir.parent_path() / "strict.bin";
-    CliRun r = run(fmt::format("simulate '{}' --steps 3 --out '{}'", sceneFile.string(), out.string()));
+    CliRun r =
+        run(fmt::format("simulate '{}' --steps 3 --out '{}'", sceneFile.string(), out.string()));
     EXPECT_EQ(r.exitCode, 0) << r.output;
-    EXPECT_NE(r.output.find("step report: 3 steps with flags; 3 clamps"), std::string::npos) << r.output;
-    r = run(fmt::format("simulate '{}' --steps 3 --strict --out '{}'", sceneFile.string(), out.string()));
+    EXPECT_NE(r.output.find("step report: 3 steps with flags; 3 clamps"), std::string::npos)
+        << r.output;
+    r = run(fmt::format("simulate '{}' --steps 3 --strict --out '{}'", sceneFile.string(),
+                        out.string()));
     EXPECT_EQ(r.exitCode, 3) << r.output;
-    r = run(fmt::format("simulate {} --steps 3 --strict --mode dynamic --out '{}'", scene("fig12-source.toml"), out.string()));
+    r = run(fmt::format("simulate {} --steps 3 --strict --mode dynamic --out '{}'",
+                        scene("fig12-source.toml"), out.string()));
     EXPECT_EQ(r.exitCode, 0) << r.output;
     EXPECT_NE(r.output.find("0 fibers broke"), std::string::npos) << r.output;
 }

@@ -18,33 +18,36 @@ WorldDesc fibersBesideARock(bool withRock) {
     grid.stiffness = 2e5;
     builders::addFiberGrid(desc, grid);
     if (withRock) desc.obstacles.rocks.push_back(Rock{{0.2, 0, 0.06}, 0.1, 0.25, 1.5, 7});
-    desc.field.singularities.push_back(test::current({1, 0, 0}, 0.3));  // lays them flat without the rock
+    desc.field.singularities.push_back(
+        test::current({1, 0, 0}, 0.3));  // lays them flat without the rock
     return desc;
 }
 
 TEST(Collision, AStrongCurrentCannotPushNodesIntoARock) {
-  for (SolverMode mode : {SolverMode::Paper, SolverMode::Dynamic}) {
-    WorldDesc freeDesc = fibersBesideARock(false), blockedDesc = fibersBesideARock(true);
-    freeDesc.settings.solver.mode = blockedDesc.settings.solver.mode = mode;
-    World free(freeDesc), blocked(blockedDesc);
-    for (int k = 0; k < 100; ++k) {
-        free.step();
-        blocked.step();
-    }
-    const Obstacles& obstacles = blocked.obstacles();
-    int insideWithoutTheRock = 0, touching = 0;
-    Vec3 outward;
-    for (FiberId f = 0; f < blocked.fiberCount(); ++f) {
-        for (int i = 1; i < blocked.nodeCount(f); ++i) {
-            EXPECT_GE(obstacles.signedDistance(blocked.nodePosition(f, i), outward), 0.0) << f << " " << i << " mode " << int(mode);
-            insideWithoutTheRock += obstacles.signedDistance(free.nodePosition(f, i), outward) < 0.0;
-            touching += obstacles.signedDistance(blocked.nodePosition(f, i), outward) < 1e-3;
+    for (SolverMode mode : {SolverMode::Paper, SolverMode::Dynamic}) {
+        WorldDesc freeDesc = fibersBesideARock(false), blockedDesc = fibersBesideARock(true);
+        freeDesc.settings.solver.mode = blockedDesc.settings.solver.mode = mode;
+        World free(freeDesc), blocked(blockedDesc);
+        for (int k = 0; k < 100; ++k) {
+            free.step();
+            blocked.step();
         }
+        const Obstacles& obstacles = blocked.obstacles();
+        int insideWithoutTheRock = 0, touching = 0;
+        Vec3 outward;
+        for (FiberId f = 0; f < blocked.fiberCount(); ++f) {
+            for (int i = 1; i < blocked.nodeCount(f); ++i) {
+                EXPECT_GE(obstacles.signedDistance(blocked.nodePosition(f, i), outward), 0.0)
+                    << f << " " << i << " mode " << int(mode);
+                insideWithoutTheRock +=
+                    obstacles.signedDistance(free.nodePosition(f, i), outward) < 0.0;
+                touching += obstacles.signedDistance(blocked.nodePosition(f, i), outward) < 1e-3;
+            }
+        }
+        EXPECT_GT(insideWithoutTheRock, 10);  // the rock really is in the way
+        EXPECT_GT(touching, 5);               // and the fibers rest against it
+        EXPECT_LT(blocked.maxSegmentLengthError(), 1e-12);
     }
-    EXPECT_GT(insideWithoutTheRock, 10);  // the rock really is in the way
-    EXPECT_GT(touching, 5);               // and the fibers rest against it
-    EXPECT_LT(blocked.maxSegmentLengthError(), 1e-12);
-  }
 }
 
 TEST(Collision, NodesStayAboveAPerlinTerrainInBothModes) {
@@ -59,12 +62,14 @@ TEST(Collision, NodesStayAboveAPerlinTerrainInBothModes) {
         for (int k = 0; k < 20; ++k) {
             const double x = -0.4 + 0.04 * k, y = 0.02 * (k % 5);
             FiberDesc f;
-            f.restNodes = straightNodes({x, y, desc.obstacles.terrain->heightAt(x, y)}, {0, 0, 1}, 10, 0.02);
+            f.restNodes =
+                straightNodes({x, y, desc.obstacles.terrain->heightAt(x, y)}, {0, 0, 1}, 10, 0.02);
             f.radii = linearRadii(10, 0.003, 0.0015);
             f.stiffness = 1e5;
             desc.fibers.push_back(f);
         }
-        desc.field.singularities.push_back(test::current({1, 0.3, -1.0}, 0.6));  // pushes down and along
+        desc.field.singularities.push_back(
+            test::current({1, 0.3, -1.0}, 0.6));  // pushes down and along
         World world(desc);
         for (int k = 0; k < 80; ++k) world.step();
         const Terrain& terrain = *world.obstacles().terrain;
@@ -94,7 +99,8 @@ TEST(Collision, PerlinTerrainAndRocksAreDeterministicAndVaried) {
     double smallest = 10, largest = 0;
     for (int k = 0; k < 200; ++k) {
         const double t = 0.1 * k, u = 0.37 * k;
-        const Vec3 d = glm::normalize(Vec3{std::cos(t) * std::sin(u), std::sin(t) * std::sin(u), std::cos(u)});
+        const Vec3 d =
+            glm::normalize(Vec3{std::cos(t) * std::sin(u), std::sin(t) * std::sin(u), std::cos(u)});
         const double r = rock.surfaceRadius(d);
         smallest = std::min(smallest, r);
         largest = std::max(largest, r);

@@ -2,8 +2,8 @@
 // and finiteness everywhere.
 #include <anemone/field.hpp>
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
 #include <cmath>
 #include <numbers>

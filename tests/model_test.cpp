@@ -1,8 +1,8 @@
 // Modelling: collision-based phyllotaxis, species presets, anemones and seagrass.
 #include <anemone/model.hpp>
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
 namespace anemone::model {
 namespace {
@@ -107,13 +107,15 @@ TEST(Species, TheSameSeedGivesTheSameAnemone) {
     addAnemone(b, s, {{0, 0, 0}, 1.0, 0.0, 7});
     addAnemone(c, s, {{0, 0, 0}, 1.0, 0.0, 8});
     ASSERT_EQ(a.fibers.size(), b.fibers.size());
-    for (std::size_t i = 0; i < a.fibers.size(); ++i) EXPECT_EQ(a.fibers[i].restNodes, b.fibers[i].restNodes);
+    for (std::size_t i = 0; i < a.fibers.size(); ++i)
+        EXPECT_EQ(a.fibers[i].restNodes, b.fibers[i].restNodes);
     EXPECT_NE(a.fibers[1].restNodes, c.fibers[1].restNodes);
 }
 
 TEST(Species, TentacleRootsStayOnTheFootTopWhileTheFootBends) {
     WorldDesc desc;
-    const AnemoneFibers a = addAnemone(desc, *findAnemoneSpecies("actinia-fragacea"), {{0, 0, 0}, 1.0, 0.0, 3, 40});
+    const AnemoneFibers a =
+        addAnemone(desc, *findAnemoneSpecies("actinia-fragacea"), {{0, 0, 0}, 1.0, 0.0, 3, 40});
     Singularity current;
     current.kind = SingularityKind::Directional;
     current.axis = Vec3{1, 0, 0};
@@ -122,8 +124,9 @@ TEST(Species, TentacleRootsStayOnTheFootTopWhileTheFootBends) {
     World world(desc);
     std::vector<double> restDistance;
     for (int k = 0; k < a.tentacleCount; ++k) {
-        restDistance.push_back(glm::length(desc.fibers[a.firstTentacle + static_cast<FiberId>(k)].restNodes[0] -
-                                           desc.fibers[a.foot].restNodes.back()));
+        restDistance.push_back(
+            glm::length(desc.fibers[a.firstTentacle + static_cast<FiberId>(k)].restNodes[0] -
+                        desc.fibers[a.foot].restNodes.back()));
     }
     for (int step = 0; step < 60; ++step) world.step();
     const int top = world.nodeCount(a.foot) - 1;
@@ -147,7 +150,8 @@ TEST(Seagrass, AMeadowHasTheShootsItsDensityAsksFor) {
     const std::size_t blades = addSeagrassMeadow(world, grass, meadow);
     // A jittered grid fits the density to within a row: 2 m^2 at 50 per m^2 is 100 +- 5 shoots.
     EXPECT_EQ(blades % static_cast<std::size_t>(grass.bladesPerShoot), 0u);
-    EXPECT_NEAR(static_cast<double>(blades / static_cast<std::size_t>(grass.bladesPerShoot)), 100.0, 5.0);
+    EXPECT_NEAR(static_cast<double>(blades / static_cast<std::size_t>(grass.bladesPerShoot)), 100.0,
+                5.0);
     EXPECT_EQ(world.fibers.size(), blades);
     for (const FiberDesc& f : world.fibers) {
         EXPECT_LE(std::abs(f.restNodes[0].x), 1.0);
@@ -198,7 +202,9 @@ TEST(GuidedPlant, AFiberWithOneGuideBendsExactlyLikeIt) {
     for (int k = 0; k < 40; ++k) world.step();
     EXPECT_GT(world.nodePosition(0, 9).x, 0.02);  // the guide bent
     for (int i = 0; i < 10; ++i) {
-        EXPECT_NEAR(glm::length(world.nodePosition(1, i) - world.nodePosition(0, i) - Vec3{0.1, 0, 0}), 0.0, 1e-12);
+        EXPECT_NEAR(
+            glm::length(world.nodePosition(1, i) - world.nodePosition(0, i) - Vec3{0.1, 0, 0}), 0.0,
+            1e-12);
     }
     // Halfway: the average bend of the two guides.
     const Vec3 a = world.nodePosition(0, 9) - world.nodePosition(0, 0);
@@ -226,8 +232,11 @@ TEST(GuidedPlant, Figure18PlantHasItsGuidesAndInterpolatedFibers) {
     for (int k = 0; k < 60; ++k) world.step();
     // Heavier than water: guides and interpolated stems droop alike.
     double guideTip = 0, interpolatedTip = 0;
-    for (int k = 0; k < 50; ++k) guideTip += world.nodePosition(plant.firstGuide + static_cast<FiberId>(k), 9).z / 50;
-    for (int k = 0; k < 200; ++k) interpolatedTip += world.nodePosition(plant.firstInterpolated + static_cast<FiberId>(k), 9).z / 200;
+    for (int k = 0; k < 50; ++k)
+        guideTip += world.nodePosition(plant.firstGuide + static_cast<FiberId>(k), 9).z / 50;
+    for (int k = 0; k < 200; ++k)
+        interpolatedTip +=
+            world.nodePosition(plant.firstInterpolated + static_cast<FiberId>(k), 9).z / 200;
     EXPECT_LT(guideTip, 0.44);  // below the 0.45 m of a stem standing up
     EXPECT_NEAR(interpolatedTip, guideTip, 0.05);
 }

@@ -48,8 +48,8 @@ TEST(DynamicMode, ReachesTheSameEquilibriumAsThePaperMode) {
         worst = std::max(worst, glm::length(a[i] - b[i]));
         bend = std::max(bend, std::abs(a[i].x - (i < 12 ? 0.0 : 0.3)));
     }
-    EXPECT_GT(bend, 0.05);           // the current really bends the blades
-    EXPECT_LT(worst, 1e-6 * 0.55);   // equal to 1e-6 of the blade's length
+    EXPECT_GT(bend, 0.05);          // the current really bends the blades
+    EXPECT_LT(worst, 1e-6 * 0.55);  // equal to 1e-6 of the blade's length
 }
 
 TEST(DynamicMode, OvershootsThenSettlesWhereThePaperModeDoesNot) {
@@ -78,7 +78,8 @@ TEST(DynamicMode, SwitchingModesKeepsTheShape) {
     world.setSolverMode(SolverMode::Dynamic);
     world.step();
     const auto after = test::allPositions(world);
-    for (std::size_t i = 0; i < settled.size(); ++i) EXPECT_NEAR(glm::length(settled[i] - after[i]), 0.0, 1e-6);
+    for (std::size_t i = 0; i < settled.size(); ++i)
+        EXPECT_NEAR(glm::length(settled[i] - after[i]), 0.0, 1e-6);
 }
 
 TEST(DynamicMode, SameBitsWithOneAndTwoThreads) {
@@ -163,7 +164,8 @@ TEST(StepReport, FlagsANonFiniteForceAndAClampedJoint) {
     EXPECT_LT(world.maxSegmentLengthError(), 1e-12);
 }
 
-// ---- the sweep -----------------------------------------------------------------------------------
+// ---- the sweep
+// -----------------------------------------------------------------------------------
 
 struct Sweep {
     std::mt19937_64 rng;
@@ -172,7 +174,9 @@ struct Sweep {
     double logUniform(double a, double b) { return std::exp(uniform(std::log(a), std::log(b))); }
     int integer(int a, int b) { return std::uniform_int_distribution<int>(a, b)(rng); }
     bool chance(double p) { return uniform(0, 1) < p; }
-    Vec3 point(double scale) { return {uniform(-scale, scale), uniform(-scale, scale), uniform(0, 2 * scale)}; }
+    Vec3 point(double scale) {
+        return {uniform(-scale, scale), uniform(-scale, scale), uniform(0, 2 * scale)};
+    }
 };
 
 // A random scene at the edges of what we expose.
@@ -189,7 +193,8 @@ WorldDesc extremeScene(Sweep& s, double& dt) {
     const int fibers = s.chance(0.05) ? 0 : s.integer(1, 3);
     for (int f = 0; f < fibers; ++f) {
         FiberDesc fiber;
-        const int nodes = s.chance(0.1) ? s.integer(500, 1000) : static_cast<int>(s.logUniform(2, 60));
+        const int nodes =
+            s.chance(0.1) ? s.integer(500, 1000) : static_cast<int>(s.logUniform(2, 60));
         Vec3 p = s.point(scale);
         for (int i = 0; i < nodes; ++i) {
             fiber.restNodes.push_back(p);
@@ -211,7 +216,8 @@ WorldDesc extremeScene(Sweep& s, double& dt) {
         tp.wavelength = 2.0 * scale;
         tp.baseHeight = -0.3 * scale;
         desc.obstacles.terrain = makePerlinTerrain(tp);
-        desc.obstacles.rocks.push_back(Rock{s.point(scale), s.logUniform(0.05, 0.5) * scale, 0.3, 1.5, 1});
+        desc.obstacles.rocks.push_back(
+            Rock{s.point(scale), s.logUniform(0.05, 0.5) * scale, 0.3, 1.5, 1});
     }
     if (s.chance(0.3)) {
         Carrier fish;
@@ -229,23 +235,30 @@ WorldDesc extremeScene(Sweep& s, double& dt) {
         Singularity sing;
         sing.kind = static_cast<SingularityKind>(s.integer(0, 3));
         const double phi = s.logUniform(1e-12, 1e12) * (s.chance(0.3) ? -1.0 : 1.0);
-        sing.phi = s.chance(0.2) ? Track<double>({{1.0, phi}, {0.0, -phi}, {1.0, phi * 0.5}}, Interpolation::Smooth)
+        sing.phi = s.chance(0.2) ? Track<double>({{1.0, phi}, {0.0, -phi}, {1.0, phi * 0.5}},
+                                                 Interpolation::Smooth)
                                  : Track<double>(phi);
         sing.phiMax = s.logUniform(1e-12, 1e12);
         // A centre exactly on a node, sometimes.
         if (!desc.fibers.empty() && s.chance(0.3)) {
             const FiberDesc& f = desc.fibers[0];
-            sing.center = f.restNodes[static_cast<std::size_t>(s.integer(0, int(f.restNodes.size()) - 1))];
+            sing.center =
+                f.restNodes[static_cast<std::size_t>(s.integer(0, int(f.restNodes.size()) - 1))];
         } else {
             sing.center = s.point(scale);
         }
         sing.axis = Vec3{s.uniform(-1, 1), s.uniform(-1, 1), s.uniform(-1, 1)};
-        if (!desc.field.carriers.empty() && sing.kind != SingularityKind::Directional && s.chance(0.5)) {
+        if (!desc.field.carriers.empty() && sing.kind != SingularityKind::Directional &&
+            s.chance(0.5)) {
             sing.carrier = 0;
         }
         if (sing.kind == SingularityKind::Directional) {
             sing.phi = Track<double>(s.logUniform(1e-6, 1e6));
-            sing.waves.push_back(Wave{s.logUniform(1e-6, 1e6), s.logUniform(1e-3, 1e3), s.logUniform(1e-3, 1e3), {1, 0, 0}, 0});
+            sing.waves.push_back(Wave{s.logUniform(1e-6, 1e6),
+                                      s.logUniform(1e-3, 1e3),
+                                      s.logUniform(1e-3, 1e3),
+                                      {1, 0, 0},
+                                      0});
             sing.altitude = AltitudeGrowth{0.0, s.uniform(-1, 1)};
             sing.sway = DirectionSway{{0, 0, 1}, s.uniform(-3, 3), s.logUniform(1e-2, 1e2), 0};
         }
@@ -274,10 +287,13 @@ std::string checkRun(std::uint64_t seed) {
         // from outside is not.
         Vec3 outward;
         const Obstacles& obstacles = world.obstacles();
-        if (!obstacles.empty() && obstacles.signedDistance(desc.fibers[f].restNodes[0], outward) > 0.0) {
+        if (!obstacles.empty() &&
+            obstacles.signedDistance(desc.fibers[f].restNodes[0], outward) > 0.0) {
             for (int i = 1; i < std::min(world.nodeCount(f), world.brokenAt(f)); ++i) {
-                if (obstacles.signedDistance(world.nodePosition(f, i), outward) < -1e-9 * (1.0 + glm::length(world.nodePosition(f, i)))) {
-                    return "node " + std::to_string(i) + " of fiber " + std::to_string(f) + " inside an obstacle";
+                if (obstacles.signedDistance(world.nodePosition(f, i), outward) <
+                    -1e-9 * (1.0 + glm::length(world.nodePosition(f, i)))) {
+                    return "node " + std::to_string(i) + " of fiber " + std::to_string(f) +
+                           " inside an obstacle";
                 }
             }
         }
@@ -285,9 +301,11 @@ std::string checkRun(std::uint64_t seed) {
     const double error = world.maxSegmentLengthError();
     if (!(error < 1e-9)) {
         bool broken = false;
-        for (FiberId f = 0; f < world.fiberCount(); ++f) broken = broken || world.brokenAt(f) < world.nodeCount(f);
+        for (FiberId f = 0; f < world.fiberCount(); ++f)
+            broken = broken || world.brokenAt(f) < world.nodeCount(f);
         return "segment length error " + std::to_string(error) + (broken ? " (broken)" : "") +
-               " mode " + std::to_string(int(desc.settings.solver.mode)) + " dt " + std::to_string(dt);
+               " mode " + std::to_string(int(desc.settings.solver.mode)) + " dt " +
+               std::to_string(dt);
     }
     return {};
 }
@@ -307,7 +325,8 @@ TEST(Sweep, RandomExtremeScenesStayFiniteAndKeepTheirLengths) {
     RecordProperty("cases", cases);
 }
 
-// ---- long run --------------------------------------------------------------------------------------
+// ---- long run
+// --------------------------------------------------------------------------------------
 
 long residentKiB() {
     std::ifstream statm("/proc/self/statm");

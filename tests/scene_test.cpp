@@ -2,8 +2,8 @@
 // message that names the place, the bad value and what is allowed.
 #include <anemone/scene.hpp>
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
 #include <cmath>
 #include <filesystem>
@@ -110,7 +110,9 @@ struct BadFile {
     const char* expected;  // a part of the message
 };
 
-void PrintTo(const BadFile& bad, std::ostream* os) { *os << bad.file; }
+void PrintTo(const BadFile& bad, std::ostream* os) {
+    *os << bad.file;
+}
 
 class BadScene : public ::testing::TestWithParam<BadFile> {};
 
@@ -135,25 +137,36 @@ INSTANTIATE_TEST_SUITE_P(
     Corpus, BadScene,
     ::testing::Values(
         BadFile{"syntax-error.toml", 2, 0, "", "not valid TOML"},
-        BadFile{"truncated.toml", 18, 0, "", "not valid TOML: Error while parsing key-value pair: encountered end-of-file"},
+        BadFile{"truncated.toml", 18, 0, "",
+                "not valid TOML: Error while parsing key-value pair: encountered end-of-file"},
         BadFile{"unknown-key.toml", 2, 1, "fluid.densty", "did you mean 'density'?"},
-        BadFile{"wrong-type.toml", 3, 10, "fiber[0].radius", "expected a number > 0 (m), got the string \"thick\""},
-        BadFile{"negative-radius.toml", 3, 16, "fiber[0].radii[1]", "-0.005 is out of range; expected a number > 0 (m)"},
-        BadFile{"zero-segment.toml", 2, 32, "fiber[0].nodes[2]", "segment 2 would have zero length"},
+        BadFile{"wrong-type.toml", 3, 10, "fiber[0].radius",
+                "expected a number > 0 (m), got the string \"thick\""},
+        BadFile{"negative-radius.toml", 3, 16, "fiber[0].radii[1]",
+                "-0.005 is out of range; expected a number > 0 (m)"},
+        BadFile{"zero-segment.toml", 2, 32, "fiber[0].nodes[2]",
+                "segment 2 would have zero length"},
         BadFile{"nan.toml", 4, 7, "singularity[0].phi", "nan is not allowed"},
         BadFile{"missing-required.toml", 1, 1, "singularity[0].phi", "missing required key 'phi'"},
-        BadFile{"unknown-carrier.toml", 7, 11, "singularity[0].carrier", "no carrier named \"tangg\" (did you mean \"tang\"?)"},
-        BadFile{"unknown-kind.toml", 2, 8, "singularity[0].kind", "\"sorce\" is not allowed; expected one of \"source\""},
-        BadFile{"keys-out-of-order.toml", 3, 46, "carrier[0].path.keys[2][0]", "keys must be in strictly increasing time order"},
+        BadFile{"unknown-carrier.toml", 7, 11, "singularity[0].carrier",
+                "no carrier named \"tangg\" (did you mean \"tang\"?)"},
+        BadFile{"unknown-kind.toml", 2, 8, "singularity[0].kind",
+                "\"sorce\" is not allowed; expected one of \"source\""},
+        BadFile{"keys-out-of-order.toml", 3, 46, "carrier[0].path.keys[2][0]",
+                "keys must be in strictly increasing time order"},
         BadFile{"table-not-array.toml", 1, 1, "fiber", "write each as [[fiber]]"},
         BadFile{"binary-garbage.toml", 1, 0, "", "not valid TOML"},
         BadFile{"huge-number.toml", 2, 0, "", "not valid TOML"},
         BadFile{"zero-direction.toml", 3, 13, "singularity[0].direction", "must not be [0, 0, 0]"},
-        BadFile{"too-few-nodes.toml", 2, 9, "fiber[0].nodes", "expected an array of 2 to 100000 node positions"},
-        BadFile{"radius-count.toml", 3, 9, "fiber[0].radii", "expected an array of 3 radii (one per node, m), got 2 values"},
-        BadFile{"out-of-range-relaxation.toml", 2, 14, "solver.relaxation", "1.5 is out of range; expected a number > 0 and <= 1"},
+        BadFile{"too-few-nodes.toml", 2, 9, "fiber[0].nodes",
+                "expected an array of 2 to 100000 node positions"},
+        BadFile{"radius-count.toml", 3, 9, "fiber[0].radii",
+                "expected an array of 3 radii (one per node, m), got 2 values"},
+        BadFile{"out-of-range-relaxation.toml", 2, 14, "solver.relaxation",
+                "1.5 is out of range; expected a number > 0 and <= 1"},
         BadFile{"deep-nesting.toml", 1, 0, "", "not valid TOML"},
-        BadFile{"unknown-species.toml", 2, 11, "anemone[0].species", "\"actinia-fragaria\" is not allowed; expected one of \"actinia-fragacea\""}),
+        BadFile{"unknown-species.toml", 2, 11, "anemone[0].species",
+                "\"actinia-fragaria\" is not allowed; expected one of \"actinia-fragacea\""}),
     [](const ::testing::TestParamInfo<BadFile>& param) {
         std::string name = param.param.file;
         name = name.substr(0, name.find('.'));
@@ -205,7 +218,8 @@ TEST(Scene, UnknownKeysOnlyWarnButAreFlagged) {
     EXPECT_TRUE(r.scene.has_value());
     EXPECT_FALSE(r.hasErrors());
     EXPECT_TRUE(r.hasUnknownKeys());
-    EXPECT_NE(allMessages(r).find("typo.toml:2:1: warning: solver.relaxtion: unknown key (ignored); did you mean 'relaxation'?"),
+    EXPECT_NE(allMessages(r).find("typo.toml:2:1: warning: solver.relaxtion: unknown key "
+                                  "(ignored); did you mean 'relaxation'?"),
               std::string::npos)
         << allMessages(r);
 }
@@ -236,7 +250,7 @@ TEST(Import, ObjPolylinesAndAGltfSkinBecomeFibers) {
     EXPECT_EQ(trunk.radii, (std::vector<double>{0.01, 0.008, 0.006, 0.004}));
     const FiberDesc& branch = fibers[4];
     ASSERT_EQ(branch.restNodes.size(), 2u);  // fork, right
-    EXPECT_EQ(branch.anchorFiber, 3);         // rides on the trunk's fork
+    EXPECT_EQ(branch.anchorFiber, 3);        // rides on the trunk's fork
     EXPECT_EQ(branch.anchorNode, 2);
     EXPECT_NEAR(glm::length(branch.restNodes[1] - Vec3(0.45, 0.2, 0.28)), 0.0, 1e-12);
     World world(r.scene->world);
@@ -245,11 +259,16 @@ TEST(Import, ObjPolylinesAndAGltfSkinBecomeFibers) {
 }
 
 TEST(Import, AMissingOrUnknownFileIsAnError) {
-    SceneLoadResult r = parseScene("[[import]]\nfile = \"nope.obj\"\nradius = 0.01\n", "/tmp/scene.toml");
+    SceneLoadResult r =
+        parseScene("[[import]]\nfile = \"nope.obj\"\nradius = 0.01\n", "/tmp/scene.toml");
     ASSERT_TRUE(r.hasErrors());
-    EXPECT_NE(allMessages(r).find("\"nope.obj\" does not exist (looked for /tmp/nope.obj)"), std::string::npos) << allMessages(r);
+    EXPECT_NE(allMessages(r).find("\"nope.obj\" does not exist (looked for /tmp/nope.obj)"),
+              std::string::npos)
+        << allMessages(r);
     r = parseScene("[[import]]\nfile = \"plant.fbx\"\nradius = 0.01\n", "/tmp/scene.toml");
-    EXPECT_NE(allMessages(r).find("unknown kind of file; expected .obj, .gltf or .glb"), std::string::npos) << allMessages(r);
+    EXPECT_NE(allMessages(r).find("unknown kind of file; expected .obj, .gltf or .glb"),
+              std::string::npos)
+        << allMessages(r);
 }
 
 }  // namespace

@@ -3,8 +3,8 @@
 #include <anemone/anemone.hpp>
 #include <anemone/scene.hpp>
 
-#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
 #include <map>
 
@@ -34,9 +34,11 @@ TEST(Skin, RingsAreOrthogonalToTheirSegmentsWithTheNodesRadius) {
     double turning = 0.0;
     for (int i = 0; i < n; ++i) {
         const std::size_t s = static_cast<std::size_t>(std::max(i, 1));
-        const Vec3 t = glm::normalize(world.nodePosition(0, static_cast<int>(s)) - world.nodePosition(0, static_cast<int>(s) - 1));
+        const Vec3 t = glm::normalize(world.nodePosition(0, static_cast<int>(s)) -
+                                      world.nodePosition(0, static_cast<int>(s) - 1));
         if (i >= 2) {
-            const Vec3 previous = glm::normalize(world.nodePosition(0, i - 1) - world.nodePosition(0, i - 2));
+            const Vec3 previous =
+                glm::normalize(world.nodePosition(0, i - 1) - world.nodePosition(0, i - 2));
             turning += std::acos(std::clamp(glm::dot(t, previous), -1.0, 1.0));
         }
         const Vec3 p = world.nodePosition(0, i);
@@ -105,13 +107,15 @@ TEST(Skin, RibbonsAreAsWideAsTwiceTheRadius) {
     for (int i = 0; i < 22; ++i) {
         const Vec3 a = Vec3(mesh.positions[2 * static_cast<std::size_t>(i)]);
         const Vec3 b = Vec3(mesh.positions[2 * static_cast<std::size_t>(i) + 1]);
-        EXPECT_NEAR(glm::length(b - a), 2.0 * world.fiberDesc(0).radii[static_cast<std::size_t>(i)], 1e-4);
+        EXPECT_NEAR(glm::length(b - a), 2.0 * world.fiberDesc(0).radii[static_cast<std::size_t>(i)],
+                    1e-4);
         EXPECT_NEAR(glm::length(0.5 * (a + b) - world.nodePosition(0, i)), 0.0, 1e-4);
     }
 }
 
 TEST(Skin, ThePaperScenesTentaclesHave126720Vertices) {
-    const SceneLoadResult r = loadSceneFile(std::string(ANEMONE_SOURCE_DIR) + "/scenes/paper-performance.toml");
+    const SceneLoadResult r =
+        loadSceneFile(std::string(ANEMONE_SOURCE_DIR) + "/scenes/paper-performance.toml");
     ASSERT_TRUE(r.scene);
     World world(r.scene->world);
     const Mesh mesh = SkinBuilder(world).build(world);

@@ -27,7 +27,8 @@ FiberDesc chain(std::vector<double> lengths, std::vector<double> radii, double K
 
 WorldDesc uniformField(double speed, double relaxation = 1.0) {
     WorldDesc desc = test::paperDensity();
-    desc.settings.solver.relaxation = relaxation;  // 1 with no turn limit: the paper's literal update
+    desc.settings.solver.relaxation =
+        relaxation;  // 1 with no turn limit: the paper's literal update
     if (relaxation == 1.0) desc.settings.solver.maxJointTurn = std::numbers::pi;
     desc.field.singularities.push_back(current({1, 0, 0}, speed));
     return desc;
@@ -161,13 +162,15 @@ TEST(PaperSolver, LargerExponentBendsMoreLocally) {
         for (int k = 0; k < 100; ++k) world.step();
         shares.push_back(topQuarterShareOfBending(world));
     }
-    for (std::size_t k = 1; k < shares.size(); ++k) EXPECT_GT(shares[k], shares[k - 1]) << "n index " << k;
+    for (std::size_t k = 1; k < shares.size(); ++k)
+        EXPECT_GT(shares[k], shares[k - 1]) << "n index " << k;
     EXPECT_GT(shares.back(), 0.9);
 }
 
 TEST(PaperSolver, SegmentLengthsArePreservedOverTenThousandStepsInStrongFields) {
     WorldDesc desc = test::paperDensity();
-    desc.fibers.push_back(figure12Fiber({0, 0, 0}, 1.0));  // the paper's K = 1: every joint saturates
+    desc.fibers.push_back(
+        figure12Fiber({0, 0, 0}, 1.0));  // the paper's K = 1: every joint saturates
     desc.fibers.push_back(figure12Fiber({10, 5, 0}, 1e4, 3.0));
     Singularity whirl = local(SingularityKind::Whirlwind, {20, 0, 60}, 1e6, 100.0);
     whirl.axis = Vec3{0.3, 0.2, 1.0};
@@ -236,7 +239,9 @@ TEST(PaperSolver, AFiberReturnsToItsCurvedRestShapeWhenTheFlowStops) {
     EXPECT_GT(glm::length(world.nodePosition(0, 4) - curved.restNodes[4]), 0.1);  // bent
     for (int k = 0; k < 200; ++k) world.step();
     for (int i = 0; i < 5; ++i) {
-        EXPECT_NEAR(glm::length(world.nodePosition(0, i) - curved.restNodes[static_cast<std::size_t>(i)]), 0.0, 1e-9);
+        EXPECT_NEAR(
+            glm::length(world.nodePosition(0, i) - curved.restNodes[static_cast<std::size_t>(i)]),
+            0.0, 1e-9);
     }
 }
 

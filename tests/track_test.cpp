@@ -56,7 +56,10 @@ TEST(Track, LoopWrapsWithThePeriodOfItsKeys) {
 
 TEST(Track, SmoothLoopIsSmoothAcrossTheSeam) {
     // A closed loop: the last key repeats the first.
-    const Track<Vec3> t({{0.0, {1, 0, 0}}, {1.0, {0, 1, 0}}, {2.0, {-1, 0, 0}}, {3.0, {0, -1, 0}},
+    const Track<Vec3> t({{0.0, {1, 0, 0}},
+                         {1.0, {0, 1, 0}},
+                         {2.0, {-1, 0, 0}},
+                         {3.0, {0, -1, 0}},
                          {4.0, {1, 0, 0}}},
                         Interpolation::Smooth, Extrapolation::Loop);
     const Vec3 before = t.derivativeAt(4.0 - 1e-7), after = t.derivativeAt(4.0 + 1e-7);
@@ -66,7 +69,8 @@ TEST(Track, SmoothLoopIsSmoothAcrossTheSeam) {
 }
 
 TEST(Track, KeysOutOfOrderAreSortedAndDuplicatesCollapse) {
-    const Track<double> t({{2.0, 20.0}, {0.0, 0.0}, {1.0, 5.0}, {1.0, 10.0}}, Interpolation::Linear);
+    const Track<double> t({{2.0, 20.0}, {0.0, 0.0}, {1.0, 5.0}, {1.0, 10.0}},
+                          Interpolation::Linear);
     ASSERT_EQ(t.keys().size(), 3u);
     EXPECT_EQ(t.keys()[1].value, 10.0);  // the last key given for t = 1 wins
     EXPECT_DOUBLE_EQ(t.at(0.5), 5.0);

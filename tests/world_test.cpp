@@ -67,7 +67,8 @@ TEST(World, RotatingTheWholeSceneRotatesTheResult) {
         FiberDesc g = test::figure12Fiber({30, -10, 0}, 8e4, 3.0);
         for (Vec3& p : g.restNodes) p = R(p);
         desc.fibers.push_back(g);
-        desc.field.singularities.push_back(test::local(SingularityKind::Source, R({40, 0, 80}), 1e4, 10));
+        desc.field.singularities.push_back(
+            test::local(SingularityKind::Source, R({40, 0, 80}), 1e4, 10));
         Singularity w = test::local(SingularityKind::Whirlwind, R({-30, 20, 60}), 1e4, 10);
         w.axis = R({0.2, 0.1, 1.0});
         desc.field.singularities.push_back(w);
@@ -75,7 +76,8 @@ TEST(World, RotatingTheWholeSceneRotatesTheResult) {
         flow.waves.push_back(Wave{1.0, 80.0, 4.0, R({1, 0, 0}), 0.3});
         desc.field.singularities.push_back(flow);
         Carrier fish;
-        fish.path = Track<Vec3>({{0.0, R({-100, 0, 90})}, {5.0, R({100, 10, 90})}}, Interpolation::Smooth);
+        fish.path =
+            Track<Vec3>({{0.0, R({-100, 0, 90})}, {5.0, R({100, 10, 90})}}, Interpolation::Smooth);
         fish.up = R({0, 0, 1});
         desc.field.carriers.push_back(fish);
         Singularity hole = test::local(SingularityKind::Hole, Vec3{5, 0, 0}, 2e4, 10);
@@ -104,7 +106,8 @@ TEST(World, NodeFramesAreOrthonormalAndFollowTheSegments) {
     for (int k = 0; k < 50; ++k) world.step();
     for (int i = 1; i < 22; ++i) {
         const NodeFrame f = world.nodeFrame(0, i);
-        const Vec3 segment = glm::normalize(world.nodePosition(0, i) - world.nodePosition(0, i - 1));
+        const Vec3 segment =
+            glm::normalize(world.nodePosition(0, i) - world.nodePosition(0, i - 1));
         EXPECT_NEAR(glm::length(f.tangent - segment), 0.0, 1e-12);
         EXPECT_NEAR(glm::dot(f.tangent, f.normal), 0.0, 1e-12);
         EXPECT_NEAR(glm::length(f.normal), 1.0, 1e-12);
@@ -121,7 +124,8 @@ TEST(World, HostDrivesASingularityEveryFrame) {
     World world(desc);
     for (int k = 0; k < 60; ++k) world.step();
     EXPECT_GT(world.nodePosition(0, 21).x, 10.0);
-    world.field().singularities[0].center.set(Vec3{-60, 0, 80});  // the fish swims to the other side
+    world.field().singularities[0].center.set(
+        Vec3{-60, 0, 80});  // the fish swims to the other side
     for (int k = 0; k < 60; ++k) world.step();
     EXPECT_LT(world.nodePosition(0, 21).x, -10.0);
 }
@@ -185,7 +189,8 @@ TEST(World, AnchoredRootsRideOnTheirParentNodeWhileItBends) {
     const NodeFrame frame = world.nodeFrame(0, 5);
     // The foot's frame at rest is (normal, binormal, tangent) = (x, y, z) for a vertical fiber.
     for (std::size_t k = 0; k < offsets.size(); ++k) {
-        const Vec3 expected = top + offsets[k].x * frame.normal + offsets[k].y * frame.binormal + offsets[k].z * frame.tangent;
+        const Vec3 expected = top + offsets[k].x * frame.normal + offsets[k].y * frame.binormal +
+                              offsets[k].z * frame.tangent;
         const Vec3 root = world.nodePosition(static_cast<FiberId>(k + 1), 0);
         EXPECT_NEAR(glm::length(root - expected), 0.0, 1e-12) << "tentacle " << k;
     }

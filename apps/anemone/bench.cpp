@@ -13,9 +13,10 @@ namespace anemone::cli {
 
 void addBenchCommand(CLI::App& app) {
     auto* cmd = app.add_subcommand(
-        "bench", "Measure solver speed in node-steps per second (median, min, max over repetitions). "
-                 "Default scene: the paper's 14,760 nodes (36 x 41 fibers of 10 nodes) under a "
-                 "current and two fish carrying a Source and a Hole");
+        "bench",
+        "Measure solver speed in node-steps per second (median, min, max over repetitions). "
+        "Default scene: the paper's 14,760 nodes (36 x 41 fibers of 10 nodes) under a "
+        "current and two fish carrying a Source and a Hole");
     struct Options {
         std::string scene;
         int repetitions = 5, threads = 0;
@@ -24,11 +25,14 @@ void addBenchCommand(CLI::App& app) {
         bool allowUnknownKeys = false;
     };
     auto options = std::make_shared<Options>();
-    cmd->add_option("scene", options->scene, "Scene file (.toml); default: the built-in paper scene");
+    cmd->add_option("scene", options->scene,
+                    "Scene file (.toml); default: the built-in paper scene");
     cmd->add_option("--repetitions,-r", options->repetitions, "Timed repetitions")
-        ->check(CLI::Range(1, 1000))->capture_default_str();
+        ->check(CLI::Range(1, 1000))
+        ->capture_default_str();
     cmd->add_option("--seconds", options->seconds, "Target duration of one repetition, s")
-        ->check(CLI::Range(0.001, 600.0))->capture_default_str();
+        ->check(CLI::Range(0.001, 600.0))
+        ->capture_default_str();
     cmd->add_option("--threads,-j", options->threads, "Worker threads (0 = all cores)")
         ->check(CLI::Range(0, 1024));
     cmd->add_option("--mode", options->mode, "Solver mode, overriding the scene's")
@@ -51,7 +55,8 @@ void addBenchCommand(CLI::App& app) {
         }
         desc.settings.solver.threads = options->threads;
         if (!options->mode.empty()) {
-            desc.settings.solver.mode = options->mode == "dynamic" ? SolverMode::Dynamic : SolverMode::Paper;
+            desc.settings.solver.mode =
+                options->mode == "dynamic" ? SolverMode::Dynamic : SolverMode::Paper;
         }
         World world(desc);
         const double dt = world.settings().solver.timeStep;
@@ -59,11 +64,13 @@ void addBenchCommand(CLI::App& app) {
         // Warm up, and size a repetition to about --seconds.
         auto start = Clock::now();
         int calibrationSteps = 0;
-        while (std::chrono::duration<double>(Clock::now() - start).count() < 0.1 || calibrationSteps < 3) {
+        while (std::chrono::duration<double>(Clock::now() - start).count() < 0.1 ||
+               calibrationSteps < 3) {
             world.step(dt);
             ++calibrationSteps;
         }
-        const double perStep = std::chrono::duration<double>(Clock::now() - start).count() / calibrationSteps;
+        const double perStep =
+            std::chrono::duration<double>(Clock::now() - start).count() / calibrationSteps;
         const int steps = std::max(1, static_cast<int>(options->seconds / perStep));
         std::vector<double> rates;
         for (int r = 0; r < options->repetitions; ++r) {
@@ -73,15 +80,19 @@ void addBenchCommand(CLI::App& app) {
             rates.push_back(double(steps) * double(world.totalNodeCount()) / seconds);
         }
         std::sort(rates.begin(), rates.end());
-        const double median = rates.size() % 2 ? rates[rates.size() / 2]
-                                               : 0.5 * (rates[rates.size() / 2 - 1] + rates[rates.size() / 2]);
-        const int threads = options->threads > 0 ? options->threads
-                                                 : static_cast<int>(std::thread::hardware_concurrency());
-        fmt::print("{:.4g} node-steps/s (median of {}; min {:.4g}, max {:.4g}; {} threads; {} mode; {}: {} nodes, "
-                   "{} singularities, {} steps per repetition)\n",
-                   median, rates.size(), rates.front(), rates.back(), threads,
-                   desc.settings.solver.mode == SolverMode::Dynamic ? "dynamic" : "paper", name,
-                   world.totalNodeCount(), world.field().singularities.size(), steps);
+        const double median = rates.size() % 2
+                                  ? rates[rates.size() / 2]
+                                  : 0.5 * (rates[rates.size() / 2 - 1] + rates[rates.size() / 2]);
+        const int threads = options->threads > 0
+                                ? options->threads
+                                : static_cast<int>(std::thread::hardware_concurrency());
+        fmt::print(
+            "{:.4g} node-steps/s (median of {}; min {:.4g}, max {:.4g}; {} threads; {} mode; {}: "
+            "{} nodes, "
+            "{} singularities, {} steps per repetition)\n",
+            median, rates.size(), rates.front(), rates.back(), threads,
+            desc.settings.solver.mode == SolverMode::Dynamic ? "dynamic" : "paper", name,
+            world.totalNodeCount(), world.field().singularities.size(), steps);
     });
 }
 

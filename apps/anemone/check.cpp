@@ -10,8 +10,9 @@
 namespace anemone::cli {
 
 void addCheckCommand(CLI::App& app) {
-    auto* cmd = app.add_subcommand("check", "Validate a scene file: print a one-line summary and "
-                                            "exit 0, or print diagnostics and exit 2");
+    auto* cmd = app.add_subcommand("check",
+                                   "Validate a scene file: print a one-line summary and "
+                                   "exit 0, or print diagnostics and exit 2");
     struct Options {
         std::string scene;
         bool allowUnknownKeys = false;
@@ -29,17 +30,20 @@ void addCheckCommand(CLI::App& app) {
         std::size_t nodes = 0, vertices = 0, triangles = 0;
         for (const FiberDesc& f : scene->world.fibers) {
             nodes += f.restNodes.size();
-            const skin::SkinCounts c = skin::skinCounts(f.look.skin, static_cast<int>(f.restNodes.size()), 8);
+            const skin::SkinCounts c =
+                skin::skinCounts(f.look.skin, static_cast<int>(f.restNodes.size()), 8);
             vertices += c.vertices;
             triangles += c.triangles;
         }
         std::array<int, 4> kinds{};
-        for (const Singularity& s : scene->world.field.singularities) ++kinds[static_cast<int>(s.kind)];
-        fmt::print("{}: ok: {} fibers, {} nodes, {} singularities ({} sources, {} holes, {} whirlwinds, "
-                   "{} directional), {} carriers, duration {:g} s; skin {} vertices, {} triangles\n",
-                   options->scene, scene->world.fibers.size(), nodes,
-                   scene->world.field.singularities.size(), kinds[0], kinds[1], kinds[2], kinds[3],
-                   scene->world.field.carriers.size(), scene->duration, vertices, triangles);
+        for (const Singularity& s : scene->world.field.singularities)
+            ++kinds[static_cast<int>(s.kind)];
+        fmt::print(
+            "{}: ok: {} fibers, {} nodes, {} singularities ({} sources, {} holes, {} whirlwinds, "
+            "{} directional), {} carriers, duration {:g} s; skin {} vertices, {} triangles\n",
+            options->scene, scene->world.fibers.size(), nodes,
+            scene->world.field.singularities.size(), kinds[0], kinds[1], kinds[2], kinds[3],
+            scene->world.field.carriers.size(), scene->duration, vertices, triangles);
     });
 }
 

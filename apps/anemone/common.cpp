@@ -17,8 +17,10 @@ std::optional<Scene> loadSceneOrReport(const std::string& path, bool allowUnknow
     for (const Diagnostic& d : result.diagnostics) std::cerr << d.format() << '\n';
     if (result.hasErrors()) return std::nullopt;
     if (result.hasUnknownKeys() && !allowUnknownKeys) {
-        std::cerr << fmt::format("{}: error: unknown keys (see the warnings above); fix them or pass "
-                                 "--allow-unknown-keys to ignore them\n", path);
+        std::cerr << fmt::format(
+            "{}: error: unknown keys (see the warnings above); fix them or pass "
+            "--allow-unknown-keys to ignore them\n",
+            path);
         return std::nullopt;
     }
     return std::move(result.scene);

@@ -23,7 +23,8 @@ inline constexpr int kExitNumericalTrouble = 3;
 int& exitCode();
 
 /// Loads a scene, printing every diagnostic to stderr. Unknown keys fail unless allowed.
-[[nodiscard]] std::optional<Scene> loadSceneOrReport(const std::string& path, bool allowUnknownKeys);
+[[nodiscard]] std::optional<Scene> loadSceneOrReport(const std::string& path,
+                                                     bool allowUnknownKeys);
 
 /// A file written in full or not at all: data goes to a temporary file beside the target, which
 /// replaces the target only on commit(). Nothing already on disk is lost or half-written.

@@ -29,8 +29,9 @@ bool parsePoint(const std::string& line, Vec3& out) {
 
 void addFieldCommand(CLI::App& app) {
     auto* cmd = app.add_subcommand(
-        "field", "Read points 'x y z' (m), one per line, from standard input and print the fluid "
-                 "velocity 'vx vy vz' (m/s) at each, with 17 significant digits");
+        "field",
+        "Read points 'x y z' (m), one per line, from standard input and print the fluid "
+        "velocity 'vx vy vz' (m/s) at each, with 17 significant digits");
     struct Options {
         std::string scene;
         double time = 0.0;
@@ -59,8 +60,9 @@ void addFieldCommand(CLI::App& app) {
             Vec3 p;
             if (!parsePoint(line, p)) {
                 std::cout << out << std::flush;
-                std::cerr << fmt::format("<stdin>:{}: error: expected three numbers 'x y z', got '{}'\n",
-                                         lineNumber, line);
+                std::cerr << fmt::format(
+                    "<stdin>:{}: error: expected three numbers 'x y z', got '{}'\n", lineNumber,
+                    line);
                 exitCode() = kExitBadInput;
                 return;
             }

@@ -75,9 +75,10 @@ struct FrameWriter {
 }  // namespace
 
 void addSimulateCommand(CLI::App& app) {
-    auto* cmd = app.add_subcommand("simulate", "Run a scene and write node positions: CSV "
-                                               "(step,time,fiber,node,x,y,z) when --out ends in .csv, "
-                                               "the compact binary of docs/simulate-format.md otherwise");
+    auto* cmd = app.add_subcommand("simulate",
+                                   "Run a scene and write node positions: CSV "
+                                   "(step,time,fiber,node,x,y,z) when --out ends in .csv, "
+                                   "the compact binary of docs/simulate-format.md otherwise");
     struct Options {
         std::string scene, out;
         long long steps = -1;
@@ -100,14 +101,17 @@ void addSimulateCommand(CLI::App& app) {
         ->check(CLI::Range(1e-9, 10.0));
     cmd->add_option("--threads,-j", options->threads, "Worker threads (0 = all cores)")
         ->check(CLI::Range(0, 1024));
-    cmd->add_option("--every", options->every, "Write every K-th step (the first and the last always)")
+    cmd->add_option("--every", options->every,
+                    "Write every K-th step (the first and the last always)")
         ->check(CLI::Range(1LL, 1LL << 40));
-    cmd->add_option("--out,-o", options->out, "Output file: .csv, or anything else for binary")->required();
+    cmd->add_option("--out,-o", options->out, "Output file: .csv, or anything else for binary")
+        ->required();
     cmd->add_option("--mode", options->mode, "Solver mode, overriding the scene's")
         ->check(CLI::IsMember({"paper", "dynamic"}));
-    cmd->add_flag("--strict", options->strict,
-                  "Exit with code 3 if any step reported trouble (a clamp, a guarded NaN, a break); "
-                  "the output is still written");
+    cmd->add_flag(
+        "--strict", options->strict,
+        "Exit with code 3 if any step reported trouble (a clamp, a guarded NaN, a break); "
+        "the output is still written");
     cmd->add_flag("--allow-unknown-keys", options->allowUnknownKeys,
                   "Report unknown keys as warnings only, instead of failing");
     cmd->callback([options] {
@@ -118,7 +122,8 @@ void addSimulateCommand(CLI::App& app) {
         }
         if (options->dt > 0.0) scene->world.settings.solver.timeStep = options->dt;
         if (!options->mode.empty()) {
-            scene->world.settings.solver.mode = options->mode == "dynamic" ? SolverMode::Dynamic : SolverMode::Paper;
+            scene->world.settings.solver.mode =
+                options->mode == "dynamic" ? SolverMode::Dynamic : SolverMode::Paper;
         }
         scene->world.settings.solver.threads = options->threads;
         const double dt = scene->world.settings.solver.timeStep;
@@ -128,16 +133,19 @@ void addSimulateCommand(CLI::App& app) {
 
         AtomicOutputFile file(options->out);
         if (!file.isOpen()) {
-            std::cerr << fmt::format("{}: error: cannot create the output file (does its folder exist?)\n",
-                                     options->out);
+            std::cerr << fmt::format(
+                "{}: error: cannot create the output file (does its folder exist?)\n",
+                options->out);
             exitCode() = kExitBadInput;
             return;
         }
         World world(scene->world);
         FrameWriter writer;
-        writer.csv = options->out.size() >= 4 && options->out.substr(options->out.size() - 4) == ".csv";
+        writer.csv =
+            options->out.size() >= 4 && options->out.substr(options->out.size() - 4) == ".csv";
         const auto every = static_cast<std::uint64_t>(options->every);
-        const auto frames = static_cast<std::uint32_t>(stepCount / every + 1 + (stepCount % every != 0));
+        const auto frames =
+            static_cast<std::uint32_t>(stepCount / every + 1 + (stepCount % every != 0));
         writer.header(file.stream(), world, frames, dt);
         writer.frame(file.stream(), world, 0);
 
@@ -148,7 +156,8 @@ void addSimulateCommand(CLI::App& app) {
         for (std::uint64_t step = 1; step <= stepCount; ++step) {
             const auto start = std::chrono::steady_clock::now();
             const StepReport report = world.step(dt);
-            solverSeconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+            solverSeconds +=
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             clamps += report.clampCount;
             guards += report.nanGuardCount;
             troubledSteps += report.ok() ? 0 : 1;
@@ -166,28 +175,33 @@ void addSimulateCommand(CLI::App& app) {
         }
         std::string error;
         if (!file.commit(error)) {
-            std::cerr << fmt::format("{}: error: cannot write the output: {}\n", options->out, error);
+            std::cerr << fmt::format("{}: error: cannot write the output: {}\n", options->out,
+                                     error);
             exitCode() = kExitFailure;
             return;
         }
         const double nodeSteps = double(stepCount) * double(world.totalNodeCount());
-        fmt::print("simulated {} steps of {:g} s ({:g} s), {} fibers, {} nodes: {:.3g} node-steps/s "
-                   "({} threads)\n",
-                   stepCount, dt, world.time(), world.fiberCount(), world.totalNodeCount(),
-                   solverSeconds > 0.0 ? nodeSteps / solverSeconds : 0.0,
-                   options->threads > 0 ? options->threads : int(std::thread::hardware_concurrency()));
-        fmt::print("largest segment-length error {:.3g} (relative); largest root force {:.6g} N "
-                   "(fiber {}, step {})\n",
-                   worstLength, worstRoot, worstRootFiber, worstRootStep);
+        fmt::print(
+            "simulated {} steps of {:g} s ({:g} s), {} fibers, {} nodes: {:.3g} node-steps/s "
+            "({} threads)\n",
+            stepCount, dt, world.time(), world.fiberCount(), world.totalNodeCount(),
+            solverSeconds > 0.0 ? nodeSteps / solverSeconds : 0.0,
+            options->threads > 0 ? options->threads : int(std::thread::hardware_concurrency()));
+        fmt::print(
+            "largest segment-length error {:.3g} (relative); largest root force {:.6g} N "
+            "(fiber {}, step {})\n",
+            worstLength, worstRoot, worstRootFiber, worstRootStep);
         fmt::print("step report: {} steps with flags; {} clamps, {} NaN guards, {} fibers broke\n",
                    troubledSteps, clamps, guards, breaks.size());
         for (std::size_t k = 0; k < std::min<std::size_t>(breaks.size(), 20); ++k) {
-            fmt::print("  fiber {} broke at node {}, t = {:g} s\n", breaks[k].fiber, breaks[k].node, breaks[k].time);
+            fmt::print("  fiber {} broke at node {}, t = {:g} s\n", breaks[k].fiber, breaks[k].node,
+                       breaks[k].time);
         }
         if (breaks.size() > 20) fmt::print("  ... and {} more\n", breaks.size() - 20);
         fmt::print("wrote {} ({} frames)\n", options->out, frames);
         if (options->strict && troubledSteps > 0) {
-            std::cerr << fmt::format("{}: error: --strict: {} steps reported trouble\n", options->scene, troubledSteps);
+            std::cerr << fmt::format("{}: error: --strict: {} steps reported trouble\n",
+                                     options->scene, troubledSteps);
             exitCode() = kExitNumericalTrouble;
         }
     });

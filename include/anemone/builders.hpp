@@ -13,10 +13,10 @@ struct FiberGrid {
     double spacingX = 1.0, spacingY = 1.0;  ///< m
     Vec3 center{0, 0, 0};
     int nodeCount = 10;
-    double segmentLength = 0.1;             ///< m
-    std::vector<double> radii;              ///< one per node, m
+    double segmentLength = 0.1;  ///< m
+    std::vector<double> radii;   ///< one per node, m
     double stiffness = 1.0, exponent = 2.0;
-    double density = 0.0;  ///< kg/m^3, 0 = the fluid's
+    double density = 0.0;                                            ///< kg/m^3, 0 = the fluid's
     double breakingForce = std::numeric_limits<double>::infinity();  ///< N
 };
 void addFiberGrid(WorldDesc& desc, const FiberGrid& grid);

@@ -24,13 +24,14 @@ enum class SingularityKind {
 };
 
 /// One travelling wave added to a Directional intensity:
-/// amplitude * cos(k . p - omega t + phase), k = 2 pi / wavelength * direction, omega = 2 pi / period.
+/// amplitude * cos(k . p - omega t + phase), k = 2 pi / wavelength * direction, omega = 2 pi /
+/// period.
 struct Wave {
-    double amplitude = 0.0;      ///< m/s
-    double wavelength = 0.0;     ///< m; 0 = the same at every point
-    double period = 0.0;         ///< s; 0 = still in time
-    Vec3 direction{1, 0, 0};     ///< direction of travel (normalised when used)
-    double phase = 0.0;          ///< rad
+    double amplitude = 0.0;   ///< m/s
+    double wavelength = 0.0;  ///< m; 0 = the same at every point
+    double period = 0.0;      ///< s; 0 = still in time
+    Vec3 direction{1, 0, 0};  ///< direction of travel (normalised when used)
+    double phase = 0.0;       ///< rad
 };
 
 /// The Directional intensity grows with altitude: Phi is multiplied by
@@ -51,7 +52,8 @@ struct DirectionSway {
 struct Singularity {
     SingularityKind kind = SingularityKind::Source;
     std::string name;
-    /// Centre C, m. In the carrier's frame (x forward, z up) when `carrier` >= 0, else in the world.
+    /// Centre C, m. In the carrier's frame (x forward, z up) when `carrier` >= 0, else in the
+    /// world.
     Track<Vec3> center{Vec3{0, 0, 0}};
     /// Nominal intensity. Local kinds: m^3/s; Directional: m/s. Negative Phi reverses the field
     /// (a Source keyed through zero becomes a Hole, figure 15).
@@ -96,9 +98,9 @@ struct CarrierPose {
 /// eq. 3: -sourceVelocity.
 [[nodiscard]] Vec3 holeVelocity(Vec3 point, Vec3 center, double phi, double phiMax);
 /// eq. 4: Phi / (|Phi|/Phi_max + d^2) * (Cp x R)/|Cp x R|, d the distance to the centre. Phi > 0
-/// turns clockwise seen from the tip of R (the paper's "+" sign; R x Cp would be counter-clockwise).
-[[nodiscard]] Vec3 whirlwindVelocity(Vec3 point, Vec3 center, Vec3 axis, double phi,
-                                     double phiMax);
+/// turns clockwise seen from the tip of R (the paper's "+" sign; R x Cp would be
+/// counter-clockwise).
+[[nodiscard]] Vec3 whirlwindVelocity(Vec3 point, Vec3 center, Vec3 axis, double phi, double phiMax);
 
 /// Every singularity evaluated at one time, flattened for sampling many points: what a solver
 /// step reads. Built once per step by FlowField::snapshot.
@@ -123,7 +125,9 @@ struct FieldSnapshot {
     };
     std::vector<FlatWave> waves;
 
-    [[nodiscard]] bool empty() const { return radialX.empty() && whirlX.empty() && directional.empty(); }
+    [[nodiscard]] bool empty() const {
+        return radialX.empty() && whirlX.empty() && directional.empty();
+    }
 };
 
 /// V(p) from a snapshot (eq. 1). The scalar reference; solvers use the lane kernel, which computes

@@ -23,11 +23,11 @@ using anemone::Colour;
 
 /// Where the tentacle bases go on the oral disc.
 struct PhyllotaxisParams {
-    double mouthRadius = 0.01;   ///< m: no base inside it
-    double discRadius = 0.05;    ///< m: every base lies inside it (the foot's radius)
-    double baseRadiusAtMouth = 0.002;  ///< m: a base's radius next to the mouth...
-    double baseRadiusAtRim = 0.003;    ///< ...and at the rim, linear in between
-    int count = 0;               ///< bases wanted; 0 = fill the disc
+    double mouthRadius = 0.01;              ///< m: no base inside it
+    double discRadius = 0.05;               ///< m: every base lies inside it (the foot's radius)
+    double baseRadiusAtMouth = 0.002;       ///< m: a base's radius next to the mouth...
+    double baseRadiusAtRim = 0.003;         ///< ...and at the rim, linear in between
+    int count = 0;                          ///< bases wanted; 0 = fill the disc
     double divergence = 2.399963229728653;  ///< rad between consecutive bases (the golden angle)
 };
 
@@ -48,7 +48,7 @@ struct DiscLayout {
 
 /// Settings shared by every anemone of a species (sizes in metres, for an adult).
 struct AnemoneSpecies {
-    std::string name;        ///< the key used in scene files, e.g. "actinia-fragacea"
+    std::string name;  ///< the key used in scene files, e.g. "actinia-fragacea"
     std::string scientificName, commonName;
     // The foot (column): one wide fiber from the ground to the oral disc.
     double footRadius = 0.04, footHeight = 0.05;
@@ -60,16 +60,16 @@ struct AnemoneSpecies {
     int tentacleCount = 0;  ///< 0 = fill the disc
     double tentacleLengthAtMouth = 0.02, tentacleLengthAtRim = 0.025;
     int tentacleNodes = 10;
-    double tentacleTaper = 0.4;         ///< tip radius over base radius
+    double tentacleTaper = 0.4;  ///< tip radius over base radius
     double tentacleStiffness = 5e5, tentacleExponent = 2.0;
-    double tentacleDensity = 1040.0;    ///< kg/m^3 (sea water is 1025)
-    double outwardTilt = 0.5;           ///< rad: rim tentacles lean out this much; mouth ones stand
-    double curl = 0.4;                  ///< rad: extra outward turn from base to tip
+    double tentacleDensity = 1040.0;  ///< kg/m^3 (sea water is 1025)
+    double outwardTilt = 0.5;         ///< rad: rim tentacles lean out this much; mouth ones stand
+    double curl = 0.4;                ///< rad: extra outward turn from base to tip
     // Look (for renderers and exports).
     Colour columnColour{0.6f, 0.05f, 0.05f}, columnSpotColour{0.2f, 0.6f, 0.2f};
     Colour discColour{0.5f, 0.05f, 0.08f};
     Colour tentacleBaseColour{0.6f, 0.05f, 0.08f}, tentacleTipColour{0.8f, 0.2f, 0.25f};
-    int tentacleStripes = 0;            ///< bands along a tentacle, 0 = a plain gradient
+    int tentacleStripes = 0;  ///< bands along a tentacle, 0 = a plain gradient
     Colour stripeColour{1.0f, 1.0f, 1.0f};
 };
 
@@ -105,8 +105,8 @@ struct ScatterParams {
     Vec3 center{0, 0, 0};
     double sizeX = 1.0, sizeY = 1.0;  ///< m
     int count = 10;
-    double spacing = 0.1;             ///< m
-    double clearance = 0.0;           ///< m from rocks
+    double spacing = 0.1;    ///< m
+    double clearance = 0.0;  ///< m from rocks
     std::uint64_t seed = 1;
     const Obstacles* ground = nullptr;
 };
@@ -116,29 +116,30 @@ struct ScatterParams {
 
 /// Seagrass modelled on Zostera marina (eelgrass): shoots of a few long, thin, flat blades.
 struct SeagrassParams {
-    double bladeLength = 0.5;      ///< m (Zostera: 0.2 to 1.2)
-    double bladeLengthJitter = 0.3;///< relative spread
-    double bladeWidth = 0.006;     ///< m (Zostera: 2 to 12 mm); drag and stiffness use half of it
+    double bladeLength = 0.5;        ///< m (Zostera: 0.2 to 1.2)
+    double bladeLengthJitter = 0.3;  ///< relative spread
+    double bladeWidth = 0.006;       ///< m (Zostera: 2 to 12 mm); drag and stiffness use half of it
     int bladeNodes = 12;
-    int bladesPerShoot = 4;        ///< (Zostera: 3 to 7)
+    int bladesPerShoot = 4;  ///< (Zostera: 3 to 7)
     double stiffness = 1.5e6;
     double exponent = 2.0;
-    double density = 950.0;        ///< kg/m^3: air lacunae make the blades float upright
-    double spread = 0.25;          ///< rad: how far the blades of a shoot fan out
+    double density = 950.0;  ///< kg/m^3: air lacunae make the blades float upright
+    double spread = 0.25;    ///< rad: how far the blades of a shoot fan out
     Colour baseColour{0.18f, 0.35f, 0.1f}, tipColour{0.45f, 0.6f, 0.2f};
 };
 
 /// A rectangular meadow: shoots on a jittered grid with `shootsPerSquareMetre`, from `seed`.
 struct MeadowParams {
-    Vec3 center{0, 0, 0};  ///< with `ground`, z is the height above it
+    Vec3 center{0, 0, 0};               ///< with `ground`, z is the height above it
     const Obstacles* ground = nullptr;  ///< shoots stand on its terrain and never inside its rocks
-    double sizeX = 1.0, sizeY = 1.0;  ///< m
+    double sizeX = 1.0, sizeY = 1.0;    ///< m
     double shootsPerSquareMetre = 100.0;
     std::uint64_t seed = 1;
 };
 
 /// Adds the meadow's blades (each a free fiber) and returns how many.
-std::size_t addSeagrassMeadow(WorldDesc& world, const SeagrassParams& grass, const MeadowParams& meadow);
+std::size_t addSeagrassMeadow(WorldDesc& world, const SeagrassParams& grass,
+                              const MeadowParams& meadow);
 
 // ---- plants from guide fibers (figure 18) ----------------------------------------------------
 
@@ -146,16 +147,16 @@ std::size_t addSeagrassMeadow(WorldDesc& world, const SeagrassParams& grass, con
 /// figure 18: about 50 guides of constant radius 3, 10 nodes spaced 5; here in mm and cm).
 struct GuidedPlantParams {
     Vec3 center{0, 0, 0};
-    double radius = 0.15;         ///< m: roots lie on a disc this wide
+    double radius = 0.15;  ///< m: roots lie on a disc this wide
     int guides = 50;
-    int interpolated = 200;       ///< fibers interpolated from the three nearest guides
+    int interpolated = 200;  ///< fibers interpolated from the three nearest guides
     int nodeCount = 10;
     double segmentLength = 0.05;  ///< m
     double fiberRadius = 0.003;   ///< m
     double stiffness = 4e6;
     double exponent = 2.0;
-    double density = 1100.0;      ///< kg/m^3: heavier than water, the stems droop under gravity
-    double lean = 0.5;            ///< rad: stems lean outward by up to this much
+    double density = 1100.0;  ///< kg/m^3: heavier than water, the stems droop under gravity
+    double lean = 0.5;        ///< rad: stems lean outward by up to this much
     std::uint64_t seed = 1;
     Colour baseColour{0.25f, 0.3f, 0.1f}, tipColour{0.55f, 0.65f, 0.25f};
 };

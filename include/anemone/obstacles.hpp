@@ -35,7 +35,7 @@ struct TerrainParams {
     double wavelength = 2.0;          ///< m, of the first octave
     int octaves = 4;                  ///< each half the wavelength and `persistence` the height
     double persistence = 0.5;
-    double baseHeight = 0.0;          ///< m
+    double baseHeight = 0.0;  ///< m
     std::uint32_t seed = 1;
 };
 [[nodiscard]] Terrain makePerlinTerrain(const TerrainParams& params);
@@ -43,9 +43,9 @@ struct TerrainParams {
 /// A rock: a sphere whose radius is displaced by Perlin noise over its directions.
 struct Rock {
     Vec3 center{0, 0, 0};
-    double radius = 0.2;       ///< m
-    double roughness = 0.25;   ///< relative displacement of the radius
-    double frequency = 1.5;    ///< noise cycles over the unit sphere
+    double radius = 0.2;      ///< m
+    double roughness = 0.25;  ///< relative displacement of the radius
+    double frequency = 1.5;   ///< noise cycles over the unit sphere
     std::uint32_t seed = 1;
 
     /// The surface's distance from the centre in a unit direction, m.

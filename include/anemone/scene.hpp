@@ -17,8 +17,8 @@ struct Diagnostic {
     enum class Severity { Warning, Error };
     Severity severity = Severity::Error;
     std::string file;
-    int line = 0;    ///< 1-based; 0 when the problem is the whole file
-    int column = 0;  ///< 1-based
+    int line = 0;         ///< 1-based; 0 when the problem is the whole file
+    int column = 0;       ///< 1-based
     std::string keyPath;  ///< e.g. "fiber[2].radii[3]"
     std::string message;
     bool unknownKey = false;  ///< a key nobody reads (a typo?), reported as a warning

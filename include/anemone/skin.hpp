@@ -24,9 +24,9 @@ struct SkinSettings {
 /// One mesh for every fiber of a world, float32 for upload. Vertex ranges per fiber are fixed
 /// once built; update() rewrites positions and normals in place.
 struct Mesh {
-    std::vector<glm::vec3> positions;  ///< m
-    std::vector<glm::vec3> normals;    ///< unit
-    std::vector<glm::vec2> uvs;        ///< u around (0..1), v along (0 at the root, 1 at the tip)
+    std::vector<glm::vec3> positions;    ///< m
+    std::vector<glm::vec3> normals;      ///< unit
+    std::vector<glm::vec2> uvs;          ///< u around (0..1), v along (0 at the root, 1 at the tip)
     std::vector<std::uint32_t> indices;  ///< triangles, counter-clockwise seen from outside
     struct Range {
         std::uint32_t firstVertex = 0, vertexCount = 0, firstIndex = 0, indexCount = 0;

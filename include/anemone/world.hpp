@@ -22,7 +22,7 @@ enum class DragModel {
 };
 
 enum class SolverMode {
-    Paper,    ///< the paper's quasi-static algorithm (section 4), with relaxation (SPEC 3.13)
+    Paper,  ///< the paper's quasi-static algorithm (section 4), with relaxation (SPEC 3.13)
     /// Inertia, implicit spring-dampers and drag damping: sways, overshoots and settles, and has
     /// the same equilibrium as Paper (docs/dynamic-mode.md).
     Dynamic,
@@ -32,7 +32,7 @@ struct FluidSettings {
     double density = 1025.0;     ///< rho, kg/m^3 (sea water; the paper used 1000)
     double viscosity = 1.15e-3;  ///< mu, N s/m^2 (only the quadratic drag uses it)
     DragModel drag = DragModel::Linear;
-    Vec3 gravity{0, 0, -9.81};   ///< m/s^2; acts on the difference of fiber and fluid density
+    Vec3 gravity{0, 0, -9.81};  ///< m/s^2; acts on the difference of fiber and fluid density
 };
 
 struct SolverSettings {
@@ -47,11 +47,11 @@ struct SolverSettings {
     /// Paper: the largest turn of a joint in one pass, rad (pi = no limit, the literal update).
     /// Under saturating loads it keeps the chain from curling into a folded fixed point.
     double maxJointTurn = 0.15;
-    int substeps = 10;   ///< Dynamic: fixed substeps per step (5 ms each for the 50 ms step)
+    int substeps = 10;  ///< Dynamic: fixed substeps per step (5 ms each for the 50 ms step)
     /// Dynamic: damping ratio of each joint's spring besides the drag's own damping (tissue
     /// losses), >= 0.
     double structuralDamping = 0.1;
-    int threads = 0;     ///< worker threads; 0 = all cores
+    int threads = 0;  ///< worker threads; 0 = all cores
 };
 
 struct WorldSettings {
@@ -66,7 +66,6 @@ struct WorldDesc {
     FlowField field;
     Obstacles obstacles;  ///< terrain and rocks the fiber nodes are kept out of
 };
-
 
 /// A fiber that broke (paper section 4.3): nodes `node`..top detached at `time`.
 struct FiberBreak {
@@ -93,7 +92,8 @@ struct StepReport {
 };
 
 /// An orthonormal frame at a node: `tangent` along the segment that ends at the node (the root's
-/// rest direction for node 0); `normal` and `binormal` carried twist-free from the root (SPEC 3.14).
+/// rest direction for node 0); `normal` and `binormal` carried twist-free from the root
+/// (SPEC 3.14).
 struct NodeFrame {
     Vec3 tangent{0, 0, 1};
     Vec3 normal{1, 0, 0};

@@ -29,7 +29,8 @@ double Terrain::heightAt(double x, double y) const {
     const int jx = std::min(ix + 1, countX - 1), jy = std::min(iy + 1, countY - 1);
     const double u = fx - ix, v = fy - iy;
     auto h = [&](int i, int j) { return heights[static_cast<std::size_t>(j) * countX + i]; };
-    return (1 - v) * ((1 - u) * h(ix, iy) + u * h(jx, iy)) + v * ((1 - u) * h(ix, jy) + u * h(jx, jy));
+    return (1 - v) * ((1 - u) * h(ix, iy) + u * h(jx, iy)) +
+           v * ((1 - u) * h(ix, jy) + u * h(jx, jy));
 }
 
 Vec3 Terrain::normalAt(double x, double y) const {
@@ -44,7 +45,8 @@ Terrain makePerlinTerrain(const TerrainParams& p) {
     t.cellSize = p.cellSize;
     t.countX = std::max(2, static_cast<int>(std::ceil(p.sizeX / p.cellSize)) + 1);
     t.countY = std::max(2, static_cast<int>(std::ceil(p.sizeY / p.cellSize)) + 1);
-    t.origin = p.center - 0.5 * glm::dvec2{(t.countX - 1) * p.cellSize, (t.countY - 1) * p.cellSize};
+    t.origin =
+        p.center - 0.5 * glm::dvec2{(t.countX - 1) * p.cellSize, (t.countY - 1) * p.cellSize};
     t.heights.resize(static_cast<std::size_t>(t.countX) * static_cast<std::size_t>(t.countY));
     const glm::dvec3 offset = seedOffset(p.seed);
     for (int j = 0; j < t.countY; ++j) {
@@ -52,7 +54,8 @@ Terrain makePerlinTerrain(const TerrainParams& p) {
             const glm::dvec2 xy = t.origin + glm::dvec2{i * p.cellSize, j * p.cellSize};
             double height = p.baseHeight, amplitude = p.amplitude, frequency = 1.0 / p.wavelength;
             for (int o = 0; o < p.octaves; ++o) {
-                height += amplitude * glm::perlin(glm::dvec2{xy.x * frequency + offset.x, xy.y * frequency + offset.y});
+                height += amplitude * glm::perlin(glm::dvec2{xy.x * frequency + offset.x,
+                                                             xy.y * frequency + offset.y});
                 amplitude *= p.persistence;
                 frequency *= 2.0;
             }

@@ -30,7 +30,8 @@ std::vector<double> linearRadii(int nodeCount, double base, double tip) {
 std::vector<Vec3> straightNodes(Vec3 root, Vec3 direction, int nodeCount, double segmentLength) {
     const Vec3 d = glm::normalize(direction);
     std::vector<Vec3> nodes(static_cast<std::size_t>(std::max(nodeCount, 0)));
-    for (std::size_t i = 0; i < nodes.size(); ++i) nodes[i] = root + d * (segmentLength * double(i));
+    for (std::size_t i = 0; i < nodes.size(); ++i)
+        nodes[i] = root + d * (segmentLength * double(i));
     return nodes;
 }
 

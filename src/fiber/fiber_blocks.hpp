@@ -10,9 +10,9 @@
 #include <anemone/world.hpp>
 
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <span>
-#include <cstddef>
 #include <vector>
 
 namespace anemone::detail {
@@ -39,10 +39,10 @@ struct FiberModel {
     // Rest direction of the segment N_{i-1}N_i in the fiber's root frame (unit). Node 0 holds
     // segment 1's, the root's axis.
     std::vector<double> restX, restY, restZ;
-    std::vector<double> length;        ///< L_i, m; node 0 holds L_1 (SPEC 3.7)
-    std::vector<double> radius;        ///< r_i, m
-    std::vector<double> bendForce;     ///< k_i L_i = r_i^n K L_i, N (eq. 10-11)
-    std::vector<double> dragArea;      ///< A_i = 1/2 rho L_i r_i, kg/m (eq. 9); node 0 uses L_1
+    std::vector<double> length;     ///< L_i, m; node 0 holds L_1 (SPEC 3.7)
+    std::vector<double> radius;     ///< r_i, m
+    std::vector<double> bendForce;  ///< k_i L_i = r_i^n K L_i, N (eq. 10-11)
+    std::vector<double> dragArea;   ///< A_i = 1/2 rho L_i r_i, kg/m (eq. 9); node 0 uses L_1
     /// (rho_fiber - rho_fluid) pi r_i^2 L_i, kg: times gravity, the node's weight less buoyancy.
     std::vector<double> buoyantMass;
     /// (rho_fiber + rho_fluid) pi r_i^2 L_i, kg: the node's mass plus the added mass of the water
@@ -58,7 +58,7 @@ struct FiberModel {
     static constexpr int kGuides = 4;
     std::vector<std::int64_t> guideSlot;
     std::vector<double> guideWeight;
-    bool breakingEnabled = false;             ///< any finite threshold
+    bool breakingEnabled = false;  ///< any finite threshold
 
     [[nodiscard]] std::size_t slotCount() const { return length.size(); }
 };
@@ -70,15 +70,15 @@ struct FiberState {
     // in the world; carried by the parent node for an anchored one.
     std::vector<double> rootX, rootY, rootZ, rootQw, rootQx, rootQy, rootQz;
     std::vector<double> rootAxisX, rootAxisY, rootAxisZ;
-    std::vector<double> posX, posY, posZ;     ///< node positions, world, m
+    std::vector<double> posX, posY, posZ;  ///< node positions, world, m
     /// Direction of segment i in the frame of node i-1 (unit): the joint's state (SPEC 3.2).
     std::vector<double> localX, localY, localZ;
     /// Frame G_i of node i (unit quaternion): maps the rest shape's directions to the current
     /// ones, built from the root by minimal rotations (twist-free, SPEC 3.14-3.15).
     std::vector<double> frameW, frameX, frameY, frameZ;
-    std::vector<double> externalX, externalY, externalZ;  ///< host forces, N
-    std::vector<double> velocityX, velocityY, velocityZ;  ///< V(N_i) of the last step, m/s
-    std::vector<double> moment;                           ///< |M(N_i)| = |F_T| L_i, N m
+    std::vector<double> externalX, externalY, externalZ;     ///< host forces, N
+    std::vector<double> velocityX, velocityY, velocityZ;     ///< V(N_i) of the last step, m/s
+    std::vector<double> moment;                              ///< |M(N_i)| = |F_T| L_i, N m
     std::vector<double> rootForceX, rootForceY, rootForceZ;  ///< per lane, N
     /// Dynamic mode: the joint as the spring elongation over length T = tan(a) * bend direction
     /// (u / L of eq. 10), in node i-1's frame, perpendicular to the rest direction, and its rate.
@@ -93,12 +93,13 @@ struct FiberState {
 struct SolverConstants {
     SolverMode mode = SolverMode::Paper;
     double relaxation = 0.5;  ///< Paper: per-pass fraction (already adapted to dt)
-    double maxTurnChord = 2.0;  ///< Paper: the chord 2 sin(maxTurn / 2) of the largest turn per pass
+    double maxTurnChord =
+        2.0;  ///< Paper: the chord 2 sin(maxTurn / 2) of the largest turn per pass
     DragModel drag = DragModel::Linear;
     double density = 1025.0;
     double viscosity = 1.15e-3;
     Vec3 gravity{0, 0, -9.81};
-    double structuralDamping = 0.1;  ///< Dynamic: damping ratio
+    double structuralDamping = 0.1;        ///< Dynamic: damping ratio
     const Obstacles* obstacles = nullptr;  ///< terrain and rocks, or none
 };
 
@@ -108,7 +109,8 @@ struct SolverConstants {
 /// `passDuration` is the time the pass covers (s): the Dynamic substep, and the drift of detached
 /// pieces. Counters and breaks accumulate in the state until the world collects them.
 void stepBlock(const FiberBlock& block, const FiberModel& model, FiberState& state,
-               const FieldSnapshot& snapshot, double passDuration, const SolverConstants& constants);
+               const FieldSnapshot& snapshot, double passDuration,
+               const SolverConstants& constants);
 
 /// Bends an interpolated block as the weighted blend of its guides' bends: each joint's spring
 /// elongation T = local / (local . rest) - rest is blended, then the fiber is rebuilt from its root

@@ -57,7 +57,8 @@ struct Rotation {
 
 // G * minimalRotation(r -> e): the frame of node i from the frame G of node i-1, turned by the
 // joint (r the rest direction, e the joint's direction, r.e > -1), twist-free.
-inline Rotation advanceFrame(Rotation g, double rx, double ry, double rz, double ex, double ey, double ez) {
+inline Rotation advanceFrame(Rotation g, double rx, double ry, double rz, double ex, double ey,
+                             double ez) {
     double qw = std::max(1.0 + rx * ex + ry * ey + rz * ez, 1e-300);
     double qx = ry * ez - rz * ey, qy = rz * ex - rx * ez, qz = rx * ey - ry * ex;
     const double invQ = 1.0 / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
@@ -107,22 +108,27 @@ inline bool finite3(double x, double y, double z) {
 // turned to reach it; the joint's state is set to the turned direction (an inelastic contact: the
 // dynamic mode's joint rate is cleared). Scalar, and only for the lanes that touch something.
 template <SolverMode kMode>
-void resolveContacts(const FiberBlock& block, const FiberModel& m, FiberState& s, const Obstacles& obstacles) {
+void resolveContacts(const FiberBlock& block, const FiberModel& m, FiberState& s,
+                     const Obstacles& obstacles) {
     const std::size_t base = block.base, lb = block.laneBase;
     const int n = block.nodeCount;
     for (int l = 0; l < W; ++l) {
         const int end = std::min(n, s.brokenAt[lb + l]);
-        auto slot = [&](int i) { return base + static_cast<std::size_t>(i) * W + static_cast<std::size_t>(l); };
+        auto slot = [&](int i) {
+            return base + static_cast<std::size_t>(i) * W + static_cast<std::size_t>(l);
+        };
         Vec3 outward;
         int first = -1;
         for (int i = 1; i < end && first < 0; ++i) {
             const std::size_t o = slot(i);
-            if (obstacles.signedDistance({s.posX[o], s.posY[o], s.posZ[o]}, outward) < 0.0) first = i;
+            if (obstacles.signedDistance({s.posX[o], s.posY[o], s.posZ[o]}, outward) < 0.0)
+                first = i;
         }
         if (first < 0) continue;
         const std::size_t start = slot(first - 1);
         Vec3 p{s.posX[start], s.posY[start], s.posZ[start]};
-        double gw = s.frameW[start], gx = s.frameX[start], gy = s.frameY[start], gz = s.frameZ[start];
+        double gw = s.frameW[start], gx = s.frameX[start], gy = s.frameY[start],
+               gz = s.frameZ[start];
         for (int i = first; i < end; ++i) {
             const std::size_t o = slot(i);
             const Vec3 r{m.restX[o], m.restY[o], m.restZ[o]};
@@ -141,7 +147,8 @@ void resolveContacts(const FiberBlock& block, const FiberModel& m, FiberState& s
                 const double clearance = 1e-6 * length;
                 // The outward direction of a rough rock can point into a bump: then try leaning
                 // it up, then straight up.
-                for (const Vec3 candidate : {away, glm::normalize(away + Vec3{0, 0, 1}), Vec3{0, 0, 1}, -d}) {
+                for (const Vec3 candidate :
+                     {away, glm::normalize(away + Vec3{0, 0, 1}), Vec3{0, 0, 1}, -d}) {
                     if (obstacles.signedDistance(p + length * candidate, outward) >= clearance) {
                         away = candidate;
                         break;
@@ -156,7 +163,9 @@ void resolveContacts(const FiberBlock& block, const FiberModel& m, FiberState& s
                 if (obstacles.signedDistance(p + length * away, outward) >= clearance) {
                     for (int k = 0; k < 30; ++k) {  // 2^-30 of the turn
                         const double mid = 0.5 * (lo + hi);
-                        (obstacles.signedDistance(p + length * direction(mid), outward) < clearance ? lo : hi) = mid;
+                        (obstacles.signedDistance(p + length * direction(mid), outward) < clearance
+                             ? lo
+                             : hi) = mid;
                     }
                 }
                 d = direction(hi);
@@ -177,12 +186,14 @@ void resolveContacts(const FiberBlock& block, const FiberModel& m, FiberState& s
                 q = p + length * d;
                 if constexpr (kMode == SolverMode::Dynamic) {
                     // The spring elongation T can only say 90 degrees: past it, the joint is held
-                    // saturated in the contact's direction, and the next pass's contacts turn it on.
+                    // saturated in the contact's direction, and the next pass's contacts turn it
+                    // on.
                     const double cosine = glm::dot(e, r);
                     const Vec3 across = e - cosine * r;
                     const double acrossNorm = glm::length(across);
                     const Vec3 t = cosine > 1e-6 ? e / cosine - r
-                                                 : (acrossNorm > 0.0 ? across * (1e6 / acrossNorm) : Vec3{0, 0, 0});
+                                                 : (acrossNorm > 0.0 ? across * (1e6 / acrossNorm)
+                                                                     : Vec3{0, 0, 0});
                     s.tanX[o] = t.x;
                     s.tanY[o] = t.y;
                     s.tanZ[o] = t.z;
@@ -222,7 +233,8 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
         const auto p = static_cast<std::size_t>(parent);
         const double qw = s.frameW[p], qx = s.frameX[p], qy = s.frameY[p], qz = s.frameZ[p];
         double ox, oy, oz, ax, ay, az;
-        rotate(qw, qx, qy, qz, m.anchorOffsetX[lb + l], m.anchorOffsetY[lb + l], m.anchorOffsetZ[lb + l], ox, oy, oz);
+        rotate(qw, qx, qy, qz, m.anchorOffsetX[lb + l], m.anchorOffsetY[lb + l],
+               m.anchorOffsetZ[lb + l], ox, oy, oz);
         rotate(qw, qx, qy, qz, m.restX[base + l], m.restY[base + l], m.restZ[base + l], ax, ay, az);
         s.rootX[lb + l] = s.posX[p] + ox;
         s.rootY[lb + l] = s.posY[p] + oy;
@@ -239,8 +251,8 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
     // 1. The field at every node (eq. 1).
     for (int i = 0; i < n; ++i) {
         const std::size_t o = base + static_cast<std::size_t>(i) * W;
-        sampleLanes<W>(field, &s.posX[o], &s.posY[o], &s.posZ[o], &s.velocityX[o],
-                       &s.velocityY[o], &s.velocityZ[o]);
+        sampleLanes<W>(field, &s.posX[o], &s.posY[o], &s.posZ[o], &s.velocityX[o], &s.velocityY[o],
+                       &s.velocityZ[o]);
     }
 
     // 2. Top-to-root force pass. carryL = F_L(N_{i+1}), carryM = F_M(N_i); the sums are the mass
@@ -280,9 +292,12 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
             dragForce<kDrag>(c, m.dragArea[o + l], m.radius[o + l], s.velocityX[o + l],
                              s.velocityY[o + l], s.velocityZ[o + l], fx, fy, fz, slope);
             const double weight = m.buoyantMass[o + l];
-            fx = attached * (fx + weight * c.gravity.x + s.externalX[o + l]) + carryLX[l] + carryMX[l];
-            fy = attached * (fy + weight * c.gravity.y + s.externalY[o + l]) + carryLY[l] + carryMY[l];
-            fz = attached * (fz + weight * c.gravity.z + s.externalZ[o + l]) + carryLZ[l] + carryMZ[l];
+            fx = attached * (fx + weight * c.gravity.x + s.externalX[o + l]) + carryLX[l] +
+                 carryMX[l];
+            fy = attached * (fy + weight * c.gravity.y + s.externalY[o + l]) + carryLY[l] +
+                 carryMY[l];
+            fz = attached * (fz + weight * c.gravity.z + s.externalZ[o + l]) + carryLZ[l] +
+                 carryMZ[l];
             const bool finite = finite3(fx, fy, fz);
             guards[l] += finite ? 0u : 1u;
             fx = finite ? fx : 0.0;
@@ -293,7 +308,8 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
             // stump stays.
             const double force2 = fx * fx + fy * fy + fz * fz;
             const double threshold2 = m.breakingForceSquared[lb + l];
-            breakCandidate[l] = ((brokenAt[l] == n) & (force2 > threshold2)) ? i : breakCandidate[l];
+            breakCandidate[l] =
+                ((brokenAt[l] == n) & (force2 > threshold2)) ? i : breakCandidate[l];
 
             // Current segment direction d = N_{i-1}N_i / L_i.
             const double invLength = 1.0 / length;
@@ -354,7 +370,8 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
                 massAbove[l] += attached * m.nodeMass[o + l];
                 slopeAbove[l] += attached * slope;
                 const double w2 = m.bendForce[o + l] / (length * massAbove[l]);
-                const double gamma = slopeAbove[l] / massAbove[l] + 2.0 * c.structuralDamping * std::sqrt(w2);
+                const double gamma =
+                    slopeAbove[l] / massAbove[l] + 2.0 * c.structuralDamping * std::sqrt(w2);
                 const double denominator = 1.0 + h * gamma + h * h * w2;
                 double jx = s.tanX[o + l], jy = s.tanY[o + l], jz = s.tanZ[o + l];
                 double vx = (s.rateX[o + l] + h * w2 * (targetX - jx)) / denominator;
@@ -476,7 +493,8 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
             s.posX[o + l] = attached ? px[l] : s.posX[o + l] + driftX[l];
             s.posY[o + l] = attached ? py[l] : s.posY[o + l] + driftY[l];
             s.posZ[o + l] = attached ? pz[l] : s.posZ[o + l] + driftZ[l];
-            const Rotation g = advanceFrame({gw[l], gx[l], gy[l], gz[l]}, m.restX[o + l], m.restY[o + l], m.restZ[o + l], ex, ey, ez);
+            const Rotation g = advanceFrame({gw[l], gx[l], gy[l], gz[l]}, m.restX[o + l],
+                                            m.restY[o + l], m.restZ[o + l], ex, ey, ez);
             gw[l] = g.w;
             gx[l] = g.x;
             gy[l] = g.y;
@@ -488,20 +506,26 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
             s.frameZ[o + l] = attached ? gz[l] : s.frameZ[o + l];
         }
     }
-    if (c.obstacles != nullptr && !c.obstacles->empty()) resolveContacts<kMode>(block, m, s, *c.obstacles);
+    if (c.obstacles != nullptr && !c.obstacles->empty())
+        resolveContacts<kMode>(block, m, s, *c.obstacles);
 }
 
 }  // namespace
 
 void stepBlock(const FiberBlock& block, const FiberModel& model, FiberState& state,
-               const FieldSnapshot& snapshot, double passDuration, const SolverConstants& constants) {
+               const FieldSnapshot& snapshot, double passDuration,
+               const SolverConstants& constants) {
     const bool linear = constants.drag == DragModel::Linear;
     if (constants.mode == SolverMode::Paper) {
-        linear ? runPass<DragModel::Linear, SolverMode::Paper>(block, model, state, snapshot, passDuration, constants)
-               : runPass<DragModel::Quadratic, SolverMode::Paper>(block, model, state, snapshot, passDuration, constants);
+        linear ? runPass<DragModel::Linear, SolverMode::Paper>(block, model, state, snapshot,
+                                                               passDuration, constants)
+               : runPass<DragModel::Quadratic, SolverMode::Paper>(block, model, state, snapshot,
+                                                                  passDuration, constants);
     } else {
-        linear ? runPass<DragModel::Linear, SolverMode::Dynamic>(block, model, state, snapshot, passDuration, constants)
-               : runPass<DragModel::Quadratic, SolverMode::Dynamic>(block, model, state, snapshot, passDuration, constants);
+        linear ? runPass<DragModel::Linear, SolverMode::Dynamic>(block, model, state, snapshot,
+                                                                 passDuration, constants)
+               : runPass<DragModel::Quadratic, SolverMode::Dynamic>(block, model, state, snapshot,
+                                                                    passDuration, constants);
     }
 }
 
@@ -516,14 +540,19 @@ void interpolateBlock(const FiberBlock& block, const FiberModel& m, FiberState& 
         s.posY[root] = p.y;
         s.posZ[root] = p.z;
         for (int i = 1; i < block.nodeCount; ++i) {
-            const std::size_t o = base + static_cast<std::size_t>(i) * W + static_cast<std::size_t>(l);
+            const std::size_t o =
+                base + static_cast<std::size_t>(i) * W + static_cast<std::size_t>(l);
             Vec3 bend{0, 0, 0};
             for (int k = 0; k < FiberModel::kGuides; ++k) {
-                const double weight = m.guideWeight[lane * FiberModel::kGuides + static_cast<std::size_t>(k)];
+                const double weight =
+                    m.guideWeight[lane * FiberModel::kGuides + static_cast<std::size_t>(k)];
                 if (weight == 0.0) continue;
-                const auto g = static_cast<std::size_t>(m.guideSlot[lane * FiberModel::kGuides + static_cast<std::size_t>(k)]) +
-                               static_cast<std::size_t>(i) * W;
-                const Vec3 e{s.localX[g], s.localY[g], s.localZ[g]}, r{m.restX[g], m.restY[g], m.restZ[g]};
+                const auto g =
+                    static_cast<std::size_t>(
+                        m.guideSlot[lane * FiberModel::kGuides + static_cast<std::size_t>(k)]) +
+                    static_cast<std::size_t>(i) * W;
+                const Vec3 e{s.localX[g], s.localY[g], s.localZ[g]},
+                    r{m.restX[g], m.restY[g], m.restZ[g]};
                 bend += weight * (e / std::max(glm::dot(e, r), 1e-100) - r);
             }
             const Vec3 r{m.restX[o], m.restY[o], m.restZ[o]};

@@ -104,7 +104,8 @@ void FlowField::snapshot(double time, FieldSnapshot& out) const {
 
     for (const Singularity& s : singularities) {
         const double phi = s.phi.at(time);
-        const bool carried = s.carrier >= 0 && static_cast<std::size_t>(s.carrier) < carriers.size();
+        const bool carried =
+            s.carrier >= 0 && static_cast<std::size_t>(s.carrier) < carriers.size();
         CarrierPose pose;
         if (carried) pose = carrierPose(static_cast<std::size_t>(s.carrier), time);
         const auto toWorldDirection = [&](Vec3 v) {
@@ -142,8 +143,8 @@ void FlowField::snapshot(double time, FieldSnapshot& out) const {
                     const double angle =
                         s.sway.amplitude *
                         std::sin(2.0 * std::numbers::pi * time / s.sway.period + s.sway.phase);
-                    d.direction = rotateAbout(d.direction,
-                                              normalizedOr(s.sway.axis, Vec3{0, 0, 1}), angle);
+                    d.direction =
+                        rotateAbout(d.direction, normalizedOr(s.sway.axis, Vec3{0, 0, 1}), angle);
                 }
                 d.phi = phi;
                 d.altitudeReference = s.altitude.reference;
@@ -175,8 +176,8 @@ Vec3 FlowField::velocityAt(Vec3 point, double time) const {
 double FlowField::animationLength() const {
     double length = 0.0;
     for (const Singularity& s : singularities) {
-        length = std::max({length, s.center.endTime(), s.phi.endTime(), s.phiMax.endTime(),
-                           s.axis.endTime()});
+        length = std::max(
+            {length, s.center.endTime(), s.phi.endTime(), s.phiMax.endTime(), s.axis.endTime()});
     }
     for (const Carrier& c : carriers) length = std::max(length, c.path.endTime());
     return length;

@@ -58,8 +58,8 @@ inline void sampleLanes(const FieldSnapshot& s, const double* __restrict px,
             const double dx = px[l] - cx, dy = py[l] - cy, dz = pz[l] - cz;
             // Cp x R
             const double wx = dy * rz - dz * ry, wy = dz * rx - dx * rz, wz = dx * ry - dy * rx;
-            const double scale = whirlScale(dx * dx + dy * dy + dz * dz,
-                                            wx * wx + wy * wy + wz * wz, phi, core);
+            const double scale =
+                whirlScale(dx * dx + dy * dy + dz * dz, wx * wx + wy * wy + wz * wz, phi, core);
             vx[l] += scale * wx;
             vy[l] += scale * wy;
             vz[l] += scale * wz;

@@ -58,8 +58,7 @@ T Track<T>::tangentAt(std::size_t k) const {
     const bool loop = extrapolation_ == Extrapolation::Loop && n >= 3;
     const double period = keys_.back().time - keys_.front().time;
     if (k > 0 && k + 1 < n) {
-        return (keys_[k + 1].value - keys_[k - 1].value) /
-               (keys_[k + 1].time - keys_[k - 1].time);
+        return (keys_[k + 1].value - keys_[k - 1].value) / (keys_[k + 1].time - keys_[k - 1].time);
     }
     if (loop) {
         // The first and last keys are the same instant of the loop: their neighbours are key 1
@@ -119,8 +118,7 @@ T Track<T>::derivativeAt(double time) const {
     // d/dt of the Hermite basis: (1/h) d/du.
     const double d00 = 6 * u2 - 6 * u, d10 = 3 * u2 - 4 * u + 1;
     const double d01 = -6 * u2 + 6 * u, d11 = 3 * u2 - 2 * u;
-    return a.value * (d00 / h) + tangentAt(k) * d10 + b.value * (d01 / h) +
-           tangentAt(k + 1) * d11;
+    return a.value * (d00 / h) + tangentAt(k) * d10 + b.value * (d01 / h) + tangentAt(k + 1) * d11;
 }
 
 template class Track<double>;

@@ -19,8 +19,10 @@ AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
 
     // The foot: a column from the ground to the oral disc, a little wider at its base.
     FiberDesc foot;
-    foot.restNodes = straightNodes(placement.position, {0, 0, 1}, species.footNodes, species.footHeight * s / (species.footNodes - 1));
-    foot.radii = linearRadii(species.footNodes, species.footRadius * s * 1.1, species.footRadius * s);
+    foot.restNodes = straightNodes(placement.position, {0, 0, 1}, species.footNodes,
+                                   species.footHeight * s / (species.footNodes - 1));
+    foot.radii =
+        linearRadii(species.footNodes, species.footRadius * s * 1.1, species.footRadius * s);
     foot.stiffness = species.footStiffness;
     foot.exponent = species.footExponent;
     foot.look.skin = FiberLook::Skin::Column;
@@ -50,8 +52,11 @@ AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
         const Vec2 c = out.layout.centers[k];
         const Vec3 offset{cy * c.x - sy * c.y, sy * c.x + cy * c.y, 0.0};
         const double rho = glm::length(c);
-        const double t = std::clamp((rho - disc.mouthRadius) / std::max(disc.discRadius - disc.mouthRadius, 1e-12), 0.0, 1.0);
-        const double length = (species.tentacleLengthAtMouth + (species.tentacleLengthAtRim - species.tentacleLengthAtMouth) * t) *
+        const double t = std::clamp(
+            (rho - disc.mouthRadius) / std::max(disc.discRadius - disc.mouthRadius, 1e-12), 0.0,
+            1.0);
+        const double length = (species.tentacleLengthAtMouth +
+                               (species.tentacleLengthAtRim - species.tentacleLengthAtMouth) * t) *
                               s * random.uniform(0.95, 1.05);
         const Vec3 outward = rho > 0.0 ? offset / rho : Vec3{1, 0, 0};
         FiberDesc tentacle;
@@ -60,7 +65,8 @@ AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
         const double segment = length / (n - 1);
         for (int i = 0; i < n; ++i) {
             tentacle.restNodes.push_back(p);
-            const double angle = species.outwardTilt * t + species.curl * (double(i) + 0.5) / (n - 1);
+            const double angle =
+                species.outwardTilt * t + species.curl * (double(i) + 0.5) / (n - 1);
             p += segment * (std::cos(angle) * Vec3{0, 0, 1} + std::sin(angle) * outward);
         }
         const double base = out.layout.radii[k];
@@ -84,7 +90,8 @@ std::vector<Vec3> scatterOnGround(const ScatterParams& p) {
     std::vector<Vec3> points;
     const int attempts = 200 * std::max(p.count, 1);
     for (int a = 0; a < attempts && static_cast<int>(points.size()) < p.count; ++a) {
-        Vec3 q = p.center + Vec3{random.uniform(-0.5, 0.5) * p.sizeX, random.uniform(-0.5, 0.5) * p.sizeY, 0.0};
+        Vec3 q = p.center + Vec3{random.uniform(-0.5, 0.5) * p.sizeX,
+                                 random.uniform(-0.5, 0.5) * p.sizeY, 0.0};
         bool ok = true;
         for (const Vec3& other : points) {
             if (glm::length(Vec3{q.x - other.x, q.y - other.y, 0.0}) < p.spacing) ok = false;

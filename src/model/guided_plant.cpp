@@ -20,7 +20,8 @@ FiberDesc stem(const GuidedPlantParams& p, Vec3 root, double lean) {
                              ? glm::normalize(Vec3{root.x - p.center.x, root.y - p.center.y, 0})
                              : Vec3{1, 0, 0};
     FiberDesc f;
-    f.restNodes = straightNodes(root, std::cos(lean) * Vec3{0, 0, 1} + std::sin(lean) * outward, p.nodeCount, p.segmentLength);
+    f.restNodes = straightNodes(root, std::cos(lean) * Vec3{0, 0, 1} + std::sin(lean) * outward,
+                                p.nodeCount, p.segmentLength);
     f.radii.assign(static_cast<std::size_t>(p.nodeCount), p.fiberRadius);
     f.stiffness = p.stiffness;
     f.exponent = p.exponent;
@@ -32,7 +33,8 @@ FiberDesc stem(const GuidedPlantParams& p, Vec3 root, double lean) {
 
 // A point of the disc, uniform by area.
 Vec3 rootOnDisc(const GuidedPlantParams& p, detail::Random& random, double& lean) {
-    const double r = p.radius * std::sqrt(random.unit()), a = 2.0 * std::numbers::pi * random.unit();
+    const double r = p.radius * std::sqrt(random.unit()),
+                 a = 2.0 * std::numbers::pi * random.unit();
     lean = p.lean * (r / std::max(p.radius, 1e-12)) * random.uniform(0.7, 1.0);
     return p.center + Vec3{r * std::cos(a), r * std::sin(a), 0.0};
 }
@@ -59,9 +61,11 @@ GuidedPlantFibers addGuidedPlant(WorldDesc& world, const GuidedPlantParams& p) {
         std::vector<int> nearest(guideRoots.size());
         for (std::size_t g = 0; g < nearest.size(); ++g) nearest[g] = static_cast<int>(g);
         const std::size_t n = std::min<std::size_t>(3, nearest.size());
-        std::partial_sort(nearest.begin(), nearest.begin() + static_cast<std::ptrdiff_t>(n), nearest.end(), [&](int a, int b) {
-            return glm::length(guideRoots[static_cast<std::size_t>(a)] - root) < glm::length(guideRoots[static_cast<std::size_t>(b)] - root);
-        });
+        std::partial_sort(nearest.begin(), nearest.begin() + static_cast<std::ptrdiff_t>(n),
+                          nearest.end(), [&](int a, int b) {
+                              return glm::length(guideRoots[static_cast<std::size_t>(a)] - root) <
+                                     glm::length(guideRoots[static_cast<std::size_t>(b)] - root);
+                          });
         FiberDesc f = stem(p, root, lean);
         for (std::size_t j = 0; j < n; ++j) {
             const double d = glm::length(guideRoots[static_cast<std::size_t>(nearest[j])] - root);

@@ -36,7 +36,8 @@ DiscLayout spiralPhyllotaxis(const PhyllotaxisParams& p) {
     const std::size_t wanted = p.count > 0 ? static_cast<std::size_t>(p.count) : SIZE_MAX;
     int misses = 0;
     // The closest a base may come: r - b(r) = mouth, with b linear in r of slope g < 1.
-    const double slope = (p.baseRadiusAtRim - p.baseRadiusAtMouth) / std::max(p.discRadius - p.mouthRadius, 1e-12);
+    const double slope =
+        (p.baseRadiusAtRim - p.baseRadiusAtMouth) / std::max(p.discRadius - p.mouthRadius, 1e-12);
     const double closest = p.mouthRadius + p.baseRadiusAtMouth / std::max(1.0 - slope, 1e-6);
     for (std::size_t k = 0; layout.centers.size() < wanted && misses < kMissesBeforeFull; ++k) {
         const double angle = static_cast<double>(k) * p.divergence;

@@ -9,7 +9,8 @@
 
 namespace anemone::model {
 
-std::size_t addSeagrassMeadow(WorldDesc& world, const SeagrassParams& grass, const MeadowParams& meadow) {
+std::size_t addSeagrassMeadow(WorldDesc& world, const SeagrassParams& grass,
+                              const MeadowParams& meadow) {
     detail::Random random(meadow.seed);
     const double cell = 1.0 / std::sqrt(std::max(meadow.shootsPerSquareMetre, 1e-9));
     const int nx = std::max(1, static_cast<int>(std::round(meadow.sizeX / cell)));
@@ -18,22 +19,32 @@ std::size_t addSeagrassMeadow(WorldDesc& world, const SeagrassParams& grass, con
     for (int ix = 0; ix < nx; ++ix) {
         for (int iy = 0; iy < ny; ++iy) {
             // A jittered grid: one shoot per cell, anywhere in its middle 80 %.
-            Vec3 shoot = meadow.center + Vec3{(ix + 0.5 + random.uniform(-0.4, 0.4)) * meadow.sizeX / nx - 0.5 * meadow.sizeX,
-                                              (iy + 0.5 + random.uniform(-0.4, 0.4)) * meadow.sizeY / ny - 0.5 * meadow.sizeY, 0.0};
+            Vec3 shoot =
+                meadow.center +
+                Vec3{
+                    (ix + 0.5 + random.uniform(-0.4, 0.4)) * meadow.sizeX / nx - 0.5 * meadow.sizeX,
+                    (iy + 0.5 + random.uniform(-0.4, 0.4)) * meadow.sizeY / ny - 0.5 * meadow.sizeY,
+                    0.0};
             const double phase = random.uniform(0.0, 2.0 * std::numbers::pi);
             if (meadow.ground != nullptr) {
-                if (meadow.ground->terrain) shoot.z += meadow.ground->terrain->heightAt(shoot.x, shoot.y);
+                if (meadow.ground->terrain)
+                    shoot.z += meadow.ground->terrain->heightAt(shoot.x, shoot.y);
                 Vec3 outward;
-                if (meadow.ground->signedDistance(shoot + Vec3{0, 0, 1e-3}, outward) < 0.0) continue;  // in a rock
+                if (meadow.ground->signedDistance(shoot + Vec3{0, 0, 1e-3}, outward) < 0.0)
+                    continue;  // in a rock
             }
             for (int b = 0; b < grass.bladesPerShoot; ++b) {
                 const double azimuth = phase + 2.0 * std::numbers::pi * b / grass.bladesPerShoot;
                 const double lean = grass.spread * random.uniform(0.3, 1.0);
-                const Vec3 direction{std::sin(lean) * std::cos(azimuth), std::sin(lean) * std::sin(azimuth), std::cos(lean)};
-                const double length = grass.bladeLength * (1.0 + grass.bladeLengthJitter * random.uniform(-1.0, 1.0));
+                const Vec3 direction{std::sin(lean) * std::cos(azimuth),
+                                     std::sin(lean) * std::sin(azimuth), std::cos(lean)};
+                const double length =
+                    grass.bladeLength * (1.0 + grass.bladeLengthJitter * random.uniform(-1.0, 1.0));
                 FiberDesc blade;
-                blade.restNodes = straightNodes(shoot, direction, grass.bladeNodes, length / (grass.bladeNodes - 1));
-                blade.radii = linearRadii(grass.bladeNodes, 0.5 * grass.bladeWidth, 0.35 * grass.bladeWidth);
+                blade.restNodes = straightNodes(shoot, direction, grass.bladeNodes,
+                                                length / (grass.bladeNodes - 1));
+                blade.radii =
+                    linearRadii(grass.bladeNodes, 0.5 * grass.bladeWidth, 0.35 * grass.bladeWidth);
                 blade.stiffness = grass.stiffness;
                 blade.exponent = grass.exponent;
                 blade.density = grass.density;

@@ -129,7 +129,9 @@ const std::array<AnemoneSpecies, 4>& presets() {
 
 }  // namespace
 
-std::span<const AnemoneSpecies> anemoneSpecies() { return presets(); }
+std::span<const AnemoneSpecies> anemoneSpecies() {
+    return presets();
+}
 
 const AnemoneSpecies* findAnemoneSpecies(std::string_view name) {
     for (const AnemoneSpecies& s : presets()) {

@@ -47,8 +47,9 @@ template <>
 std::optional<Vec3> readKeyValue(ValueReader& values, const toml::array& key,
                                  const std::string& path, const NumberRule& rule, bool nonZero) {
     if (key.size() != 4) {
-        values.sink().error(key.source(), path,
-                            fmt::format("a key is [time, x, y, z], got an array of {}", key.size()));
+        values.sink().error(
+            key.source(), path,
+            fmt::format("a key is [time, x, y, z], got an array of {}", key.size()));
         return std::nullopt;
     }
     Vec3 v;
@@ -58,7 +59,8 @@ std::optional<Vec3> readKeyValue(ValueReader& values, const toml::array& key,
         v[static_cast<glm::length_t>(k)] = *c;
     }
     if (nonZero && v == Vec3{0, 0, 0}) {
-        values.sink().error(key.source(), path, "must not be [0, 0, 0]: a direction needs a length");
+        values.sink().error(key.source(), path,
+                            "must not be [0, 0, 0]: a direction needs a length");
         return std::nullopt;
     }
     return v;
@@ -89,7 +91,8 @@ std::optional<Track<T>> readTrack(TableReader& table, std::string_view key, cons
         return Track<T>(*constant);
     }
     TableReader trackTable(values, *animated, path);
-    const char* shape = std::is_same_v<T, double> ? "[[time, value], ...]" : "[[time, x, y, z], ...]";
+    const char* shape =
+        std::is_same_v<T, double> ? "[[time, value], ...]" : "[[time, x, y, z], ...]";
     const toml::node* keysNode = trackTable.require("keys", shape);
     const auto interpolation =
         trackTable.choice("interpolation", {"step", "linear", "smooth"}).value_or(1);
@@ -120,10 +123,11 @@ std::optional<Track<T>> readTrack(TableReader& table, std::string_view key, cons
             continue;
         }
         if (!keys.empty() && !(*time > keys.back().time)) {
-            values.sink().error(entry->source(), keyPath + "[0]",
-                                fmt::format("key time {:g} s is not after the previous key's {:g} s; "
-                                            "keys must be in strictly increasing time order",
-                                            *time, keys.back().time));
+            values.sink().error(
+                entry->source(), keyPath + "[0]",
+                fmt::format("key time {:g} s is not after the previous key's {:g} s; "
+                            "keys must be in strictly increasing time order",
+                            *time, keys.back().time));
             ok = false;
             continue;
         }
@@ -142,9 +146,12 @@ struct RadiusProfile {
     double base = 0.0, tip = 0.0, ratio = 1.0;
     [[nodiscard]] std::vector<double> radii(int nodeCount) const {
         switch (kind) {
-            case Kind::Linear: return linearRadii(nodeCount, base, tip);
-            case Kind::Geometric: return geometricRadii(nodeCount, base, ratio);
-            case Kind::Constant: break;
+            case Kind::Linear:
+                return linearRadii(nodeCount, base, tip);
+            case Kind::Geometric:
+                return geometricRadii(nodeCount, base, ratio);
+            case Kind::Constant:
+                break;
         }
         return std::vector<double>(static_cast<std::size_t>(nodeCount), base);
     }
@@ -156,18 +163,22 @@ std::optional<RadiusProfile> readRadiusProfile(TableReader& table, const toml::n
     if (const auto* t = radiusNode.as_table()) {
         TableReader p(values, *t, table.pathOf("radius"));
         const toml::node* baseNode = p.require("base", "radius at the root, m");
-        const auto base = baseNode ? values.number(*baseNode, p.pathOf("base"), NumberRule::positive("m")) : std::nullopt;
+        const auto base =
+            baseNode ? values.number(*baseNode, p.pathOf("base"), NumberRule::positive("m"))
+                     : std::nullopt;
         const toml::node* tipNode = p.find("tip");
         const toml::node* ratioNode = p.find("ratio");
         if (tipNode && ratioNode) {
-            values.sink().error(ratioNode->source(), p.pathOf("ratio"),
-                                "give either 'tip' (linear profile) or 'ratio' (geometric), not both");
+            values.sink().error(
+                ratioNode->source(), p.pathOf("ratio"),
+                "give either 'tip' (linear profile) or 'ratio' (geometric), not both");
             return std::nullopt;
         }
         if (!base) return std::nullopt;
         profile.base = *base;
         if (ratioNode) {
-            const auto ratio = values.number(*ratioNode, p.pathOf("ratio"), NumberRule::positive(""));
+            const auto ratio =
+                values.number(*ratioNode, p.pathOf("ratio"), NumberRule::positive(""));
             if (!ratio) return std::nullopt;
             profile.kind = RadiusProfile::Kind::Geometric;
             profile.ratio = *ratio;
@@ -198,26 +209,28 @@ std::optional<std::vector<double>> readRadii(TableReader& table, int nodeCount) 
     if (radiiNode) {
         const auto* array = radiiNode->as_array();
         if (array == nullptr || array->size() != static_cast<std::size_t>(nodeCount)) {
-            values.sink().error(radiiNode->source(), table.pathOf("radii"),
-                                fmt::format("expected an array of {} radii (one per node, m), got {}",
-                                            nodeCount,
-                                            array ? fmt::format("{} values", array->size())
-                                                  : detail::describeType(*radiiNode)));
+            values.sink().error(
+                radiiNode->source(), table.pathOf("radii"),
+                fmt::format("expected an array of {} radii (one per node, m), got {}", nodeCount,
+                            array ? fmt::format("{} values", array->size())
+                                  : detail::describeType(*radiiNode)));
             return std::nullopt;
         }
         std::vector<double> radii;
         for (std::size_t i = 0; i < array->size(); ++i) {
-            const auto r = values.number(*array->get(i), fmt::format("{}[{}]", table.pathOf("radii"), i),
-                                         NumberRule::positive("m"));
+            const auto r =
+                values.number(*array->get(i), fmt::format("{}[{}]", table.pathOf("radii"), i),
+                              NumberRule::positive("m"));
             if (!r) return std::nullopt;
             radii.push_back(*r);
         }
         return radii;
     }
     if (radiusNode == nullptr) {
-        values.sink().error(table.table().source(), table.pathOf("radius"),
-                            "missing required key 'radius' (m: a number, { base, tip } or { base, ratio }) "
-                            "or 'radii' (one per node)");
+        values.sink().error(
+            table.table().source(), table.pathOf("radius"),
+            "missing required key 'radius' (m: a number, { base, tip } or { base, ratio }) "
+            "or 'radii' (one per node)");
         return std::nullopt;
     }
     const auto profile = readRadiusProfile(table, *radiusNode);
@@ -229,23 +242,26 @@ void readMaterial(TableReader& table, FiberDesc& fiber) {
     fiber.stiffness = table.number("stiffness", 1.0, NumberRule::positive("N/m^(n+1)"));
     fiber.exponent = table.number("exponent", 2.0, NumberRule::between(0.0, 64.0, ""));
     fiber.density = table.number("density", 0.0, NumberRule::nonNegative("kg/m^3"));
-    fiber.breakingForce = table.number("breaking_force", fiber.breakingForce, NumberRule::positive("N"));
+    fiber.breakingForce =
+        table.number("breaking_force", fiber.breakingForce, NumberRule::positive("N"));
 }
 
 std::optional<FiberDesc> readFiber(TableReader& table) {
     ValueReader& values = table.values();
-    const toml::node* nodesNode = table.require("nodes", "rest positions [[x, y, z], ...], m, root first");
+    const toml::node* nodesNode =
+        table.require("nodes", "rest positions [[x, y, z], ...], m, root first");
     FiberDesc fiber;
     readMaterial(table, fiber);
     if (nodesNode == nullptr) return std::nullopt;
     const auto* array = nodesNode->as_array();
     if (array == nullptr || array->size() < 2 ||
         array->size() > static_cast<std::size_t>(kMaxNodesPerFiber)) {
-        values.sink().error(nodesNode->source(), table.pathOf("nodes"),
-                            fmt::format("expected an array of 2 to {} node positions [[x, y, z], ...], got {}",
-                                        kMaxNodesPerFiber,
-                                        array ? fmt::format("an array of {}", array->size())
-                                              : detail::describeType(*nodesNode)));
+        values.sink().error(
+            nodesNode->source(), table.pathOf("nodes"),
+            fmt::format("expected an array of 2 to {} node positions [[x, y, z], ...], got {}",
+                        kMaxNodesPerFiber,
+                        array ? fmt::format("an array of {}", array->size())
+                              : detail::describeType(*nodesNode)));
         readRadii(table, 2);  // still check the rest of the table
         return std::nullopt;
     }
@@ -258,9 +274,11 @@ std::optional<FiberDesc> readFiber(TableReader& table) {
             continue;
         }
         if (!fiber.restNodes.empty() && ok && glm::length(*p - fiber.restNodes.back()) <= 0.0) {
-            values.sink().error(array->get(i)->source(), path,
-                                fmt::format("the same point as nodes[{}]: segment {} would have zero "
-                                            "length; consecutive nodes must differ", i - 1, i));
+            values.sink().error(
+                array->get(i)->source(), path,
+                fmt::format("the same point as nodes[{}]: segment {} would have zero "
+                            "length; consecutive nodes must differ",
+                            i - 1, i));
             ok = false;
         }
         fiber.restNodes.push_back(p.value_or(Vec3{}));
@@ -278,8 +296,9 @@ bool readFiberGrid(TableReader& table, WorldDesc& world) {
     if (const toml::node* count = table.require("count", "[nx, ny], fibers along x and y")) {
         const auto* a = count->as_array();
         if (a == nullptr || a->size() != 2) {
-            values.sink().error(count->source(), table.pathOf("count"),
-                                fmt::format("expected [nx, ny], got {}", detail::describeType(*count)));
+            values.sink().error(
+                count->source(), table.pathOf("count"),
+                fmt::format("expected [nx, ny], got {}", detail::describeType(*count)));
             ok = false;
         } else {
             const auto nx = values.integer(*a->get(0), table.pathOf("count") + "[0]", 1, 100000);
@@ -294,12 +313,15 @@ bool readFiberGrid(TableReader& table, WorldDesc& world) {
     if (const toml::node* spacing = table.require("spacing", "[sx, sy], m")) {
         const auto* a = spacing->as_array();
         if (a == nullptr || a->size() != 2) {
-            values.sink().error(spacing->source(), table.pathOf("spacing"),
-                                fmt::format("expected [sx, sy] (m), got {}", detail::describeType(*spacing)));
+            values.sink().error(
+                spacing->source(), table.pathOf("spacing"),
+                fmt::format("expected [sx, sy] (m), got {}", detail::describeType(*spacing)));
             ok = false;
         } else {
-            const auto sx = values.number(*a->get(0), table.pathOf("spacing") + "[0]", NumberRule::positive("m"));
-            const auto sy = values.number(*a->get(1), table.pathOf("spacing") + "[1]", NumberRule::positive("m"));
+            const auto sx = values.number(*a->get(0), table.pathOf("spacing") + "[0]",
+                                          NumberRule::positive("m"));
+            const auto sy = values.number(*a->get(1), table.pathOf("spacing") + "[1]",
+                                          NumberRule::positive("m"));
             ok = ok && sx && sy;
             grid.spacingX = sx.value_or(1.0);
             grid.spacingY = sy.value_or(1.0);
@@ -317,11 +339,13 @@ bool readFiberGrid(TableReader& table, WorldDesc& world) {
     readMaterial(table, material);
     auto radii = readRadii(table, static_cast<int>(nodeCount.value_or(2)));
     if (!ok || !nodeCount || !length || !radii) return false;
-    const std::size_t total = static_cast<std::size_t>(grid.countX) * static_cast<std::size_t>(grid.countY) *
+    const std::size_t total = static_cast<std::size_t>(grid.countX) *
+                              static_cast<std::size_t>(grid.countY) *
                               static_cast<std::size_t>(*nodeCount);
     if (total > kMaxSceneNodes) {
-        values.sink().error(table.table().source(), table.path(),
-                            fmt::format("{} nodes is more than the {} a scene may have", total, kMaxSceneNodes));
+        values.sink().error(
+            table.table().source(), table.path(),
+            fmt::format("{} nodes is more than the {} a scene may have", total, kMaxSceneNodes));
         return false;
     }
     grid.nodeCount = static_cast<int>(*nodeCount);
@@ -338,14 +362,15 @@ bool readFiberGrid(TableReader& table, WorldDesc& world) {
 // ---- anemones and seagrass ------------------------------------------------------------------
 
 /// `[x, y]` of two numbers with a rule.
-std::optional<std::array<double, 2>> readPair(TableReader& table, std::string_view key, const NumberRule& rule,
-                                             const char* what) {
+std::optional<std::array<double, 2>> readPair(TableReader& table, std::string_view key,
+                                              const NumberRule& rule, const char* what) {
     const toml::node* node = table.find(key);
     if (node == nullptr) return std::nullopt;
     const auto* a = node->as_array();
     if (a == nullptr || a->size() != 2) {
-        table.values().sink().error(node->source(), table.pathOf(key),
-                                    fmt::format("expected {}, got {}", what, detail::describeType(*node)));
+        table.values().sink().error(
+            node->source(), table.pathOf(key),
+            fmt::format("expected {}, got {}", what, detail::describeType(*node)));
         return std::nullopt;
     }
     const auto x = table.values().number(*a->get(0), table.pathOf(key) + "[0]", rule);
@@ -365,7 +390,8 @@ void readTerrain(TableReader& t, WorldDesc& world) {
         p.sizeX = (*size)[0];
         p.sizeY = (*size)[1];
     }
-    if (const auto center = readPair(t, "center", NumberRule::any("m"), "[x, y] (m)")) p.center = {(*center)[0], (*center)[1]};
+    if (const auto center = readPair(t, "center", NumberRule::any("m"), "[x, y] (m)"))
+        p.center = {(*center)[0], (*center)[1]};
     p.cellSize = t.number("cell_size", p.cellSize, NumberRule::positive("m"));
     p.amplitude = t.number("amplitude", p.amplitude, NumberRule::nonNegative("m"));
     p.wavelength = t.number("wavelength", p.wavelength, NumberRule::positive("m"));
@@ -375,8 +401,11 @@ void readTerrain(TableReader& t, WorldDesc& world) {
     p.seed = static_cast<std::uint32_t>(t.integer("seed", 1, 0, 0xffffffffLL).value_or(1));
     const double samples = (p.sizeX / p.cellSize + 1) * (p.sizeY / p.cellSize + 1);
     if (samples > 1e8) {
-        t.values().sink().error(t.table().source(), t.pathOf("cell_size"),
-                                fmt::format("{:.3g} height samples is more than the 1e8 allowed; use a larger cell_size", samples));
+        t.values().sink().error(
+            t.table().source(), t.pathOf("cell_size"),
+            fmt::format(
+                "{:.3g} height samples is more than the 1e8 allowed; use a larger cell_size",
+                samples));
         return;
     }
     world.obstacles.terrain = makePerlinTerrain(p);
@@ -400,25 +429,29 @@ bool readAnemone(TableReader& table, WorldDesc& world) {
     const toml::node* speciesNode = table.require("species", "a species preset");
     std::vector<std::string> names;
     for (const model::AnemoneSpecies& s : model::anemoneSpecies()) names.push_back(s.name);
-    const auto index = speciesNode ? values.choice(*speciesNode, table.pathOf("species"), names) : std::nullopt;
+    const auto index =
+        speciesNode ? values.choice(*speciesNode, table.pathOf("species"), names) : std::nullopt;
     model::AnemonePlacement placement;
     placement.scale = table.number("scale", 1.0, NumberRule::between(0.0, 100.0, "", true));
     placement.yaw = table.number("yaw", 0.0, NumberRule::any("rad"));
     placement.seed = static_cast<std::uint64_t>(table.integer("seed", 1, 0, 1LL << 62).value_or(1));
-    placement.tentacleCount = static_cast<int>(table.integer("tentacle_count", -1, -1, 100000).value_or(-1));
+    placement.tentacleCount =
+        static_cast<int>(table.integer("tentacle_count", -1, -1, 100000).value_or(-1));
     const auto position = table.vec3("position", NumberRule::any("m"));
     std::vector<Vec3> positions;
     bool onGround = false;  // scattered positions already stand on the ground
     const toml::node* scatterNode = table.find("scatter");
     if (scatterNode && (position || table.find("grid"))) {
-        values.sink().error(scatterNode->source(), table.pathOf("scatter"), "give one of 'position', 'grid' and 'scatter'");
+        values.sink().error(scatterNode->source(), table.pathOf("scatter"),
+                            "give one of 'position', 'grid' and 'scatter'");
         return false;
     }
     if (scatterNode) {
         const auto* scatterTable = scatterNode->as_table();
         if (scatterTable == nullptr) {
-            values.sink().error(scatterNode->source(), table.pathOf("scatter"),
-                                "expected a table { count, size = [x, y], center = [x, y, z], spacing, seed }");
+            values.sink().error(
+                scatterNode->source(), table.pathOf("scatter"),
+                "expected a table { count, size = [x, y], center = [x, y, z], spacing, seed }");
             return false;
         }
         TableReader sc(values, *scatterTable, table.pathOf("scatter"));
@@ -439,13 +472,15 @@ bool readAnemone(TableReader& table, WorldDesc& world) {
         onGround = true;
     } else if (const toml::node* gridNode = table.find("grid")) {
         if (position) {
-            values.sink().error(gridNode->source(), table.pathOf("grid"), "give either 'position' or 'grid', not both");
+            values.sink().error(gridNode->source(), table.pathOf("grid"),
+                                "give either 'position' or 'grid', not both");
             return false;
         }
         const auto* gridTable = gridNode->as_table();
         if (gridTable == nullptr) {
-            values.sink().error(gridNode->source(), table.pathOf("grid"),
-                                "expected a table { count = [nx, ny], spacing = [sx, sy], center = [x, y, z] }");
+            values.sink().error(
+                gridNode->source(), table.pathOf("grid"),
+                "expected a table { count = [nx, ny], spacing = [sx, sy], center = [x, y, z] }");
             return false;
         }
         TableReader grid(values, *gridTable, table.pathOf("grid"));
@@ -458,7 +493,8 @@ bool readAnemone(TableReader& table, WorldDesc& world) {
         const int nx = static_cast<int>((*count)[0]), ny = static_cast<int>((*count)[1]);
         for (int ix = 0; ix < nx; ++ix) {
             for (int iy = 0; iy < ny; ++iy) {
-                positions.push_back(center + Vec3{(ix - 0.5 * (nx - 1)) * (*spacing)[0], (iy - 0.5 * (ny - 1)) * (*spacing)[1], 0.0});
+                positions.push_back(center + Vec3{(ix - 0.5 * (nx - 1)) * (*spacing)[0],
+                                                  (iy - 0.5 * (ny - 1)) * (*spacing)[1], 0.0});
             }
         }
     } else if (position) {
@@ -470,11 +506,14 @@ bool readAnemone(TableReader& table, WorldDesc& world) {
     }
     if (!index) return false;
     model::AnemoneSpecies species = model::anemoneSpecies()[*index];
-    species.tentacleStiffness = table.number("tentacle_stiffness", species.tentacleStiffness, NumberRule::positive("N/m^(n+1)"));
-    species.footStiffness = table.number("foot_stiffness", species.footStiffness, NumberRule::positive("N/m^(n+1)"));
+    species.tentacleStiffness = table.number("tentacle_stiffness", species.tentacleStiffness,
+                                             NumberRule::positive("N/m^(n+1)"));
+    species.footStiffness =
+        table.number("foot_stiffness", species.footStiffness, NumberRule::positive("N/m^(n+1)"));
     for (std::size_t k = 0; k < positions.size(); ++k) {
         model::AnemonePlacement p = placement;
-        p.position = positions[k] + Vec3{0, 0, onGround ? 0.0 : groundAt(world, positions[k].x, positions[k].y)};
+        p.position = positions[k] +
+                     Vec3{0, 0, onGround ? 0.0 : groundAt(world, positions[k].x, positions[k].y)};
         p.seed = placement.seed + k;
         model::addAnemone(world, species, p);
     }
@@ -487,13 +526,18 @@ bool readSeagrass(TableReader& table, WorldDesc& world) {
     meadow.center = table.vec3("center", NumberRule::any("m")).value_or(meadow.center);
     const bool hasSize = table.require("size", "[x, y], m") != nullptr;
     const auto size = readPair(table, "size", NumberRule::positive("m"), "[x, y] (m)");
-    meadow.shootsPerSquareMetre = table.number("shoot_density", meadow.shootsPerSquareMetre, NumberRule::between(0.0, 1e5, "1/m^2", true));
+    meadow.shootsPerSquareMetre = table.number("shoot_density", meadow.shootsPerSquareMetre,
+                                               NumberRule::between(0.0, 1e5, "1/m^2", true));
     meadow.seed = static_cast<std::uint64_t>(table.integer("seed", 1, 0, 1LL << 62).value_or(1));
     grass.bladeLength = table.number("blade_length", grass.bladeLength, NumberRule::positive("m"));
-    grass.bladeLengthJitter = table.number("blade_length_jitter", grass.bladeLengthJitter, NumberRule::between(0.0, 0.9, ""));
+    grass.bladeLengthJitter = table.number("blade_length_jitter", grass.bladeLengthJitter,
+                                           NumberRule::between(0.0, 0.9, ""));
     grass.bladeWidth = table.number("blade_width", grass.bladeWidth, NumberRule::positive("m"));
-    grass.bladeNodes = static_cast<int>(table.integer("blade_nodes", grass.bladeNodes, 2, 1000).value_or(grass.bladeNodes));
-    grass.bladesPerShoot = static_cast<int>(table.integer("blades_per_shoot", grass.bladesPerShoot, 1, 64).value_or(grass.bladesPerShoot));
+    grass.bladeNodes = static_cast<int>(
+        table.integer("blade_nodes", grass.bladeNodes, 2, 1000).value_or(grass.bladeNodes));
+    grass.bladesPerShoot =
+        static_cast<int>(table.integer("blades_per_shoot", grass.bladesPerShoot, 1, 64)
+                             .value_or(grass.bladesPerShoot));
     grass.stiffness = table.number("stiffness", grass.stiffness, NumberRule::positive("N/m^(n+1)"));
     grass.exponent = table.number("exponent", grass.exponent, NumberRule::between(0.0, 64.0, ""));
     grass.density = table.number("material_density", grass.density, NumberRule::positive("kg/m^3"));
@@ -504,9 +548,10 @@ bool readSeagrass(TableReader& table, WorldDesc& world) {
     meadow.sizeY = (*size)[1];
     const double shoots = meadow.sizeX * meadow.sizeY * meadow.shootsPerSquareMetre;
     if (shoots * grass.bladesPerShoot * grass.bladeNodes > static_cast<double>(kMaxSceneNodes)) {
-        table.values().sink().error(table.table().source(), table.path(),
-                                    fmt::format("about {:.3g} nodes is more than the {} a scene may have",
-                                                shoots * grass.bladesPerShoot * grass.bladeNodes, kMaxSceneNodes));
+        table.values().sink().error(
+            table.table().source(), table.path(),
+            fmt::format("about {:.3g} nodes is more than the {} a scene may have",
+                        shoots * grass.bladesPerShoot * grass.bladeNodes, kMaxSceneNodes));
         return false;
     }
     model::addSeagrassMeadow(world, grass, meadow);
@@ -519,8 +564,10 @@ void readGuidedPlant(TableReader& t, WorldDesc& world) {
     p.center.z += groundAt(world, p.center.x, p.center.y);
     p.radius = t.number("radius", p.radius, NumberRule::positive("m"));
     p.guides = static_cast<int>(t.integer("guides", p.guides, 1, 100000).value_or(p.guides));
-    p.interpolated = static_cast<int>(t.integer("interpolated", p.interpolated, 0, 1000000).value_or(p.interpolated));
-    p.nodeCount = static_cast<int>(t.integer("node_count", p.nodeCount, 2, 1000).value_or(p.nodeCount));
+    p.interpolated = static_cast<int>(
+        t.integer("interpolated", p.interpolated, 0, 1000000).value_or(p.interpolated));
+    p.nodeCount =
+        static_cast<int>(t.integer("node_count", p.nodeCount, 2, 1000).value_or(p.nodeCount));
     p.segmentLength = t.number("segment_length", p.segmentLength, NumberRule::positive("m"));
     p.fiberRadius = t.number("fiber_radius", p.fiberRadius, NumberRule::positive("m"));
     p.stiffness = t.number("stiffness", p.stiffness, NumberRule::positive("N/m^(n+1)"));
@@ -528,7 +575,8 @@ void readGuidedPlant(TableReader& t, WorldDesc& world) {
     p.density = t.number("material_density", p.density, NumberRule::positive("kg/m^3"));
     p.lean = t.number("lean", p.lean, NumberRule::between(0.0, 1.5, "rad"));
     p.seed = static_cast<std::uint64_t>(t.integer("seed", 1, 0, 1LL << 62).value_or(1));
-    if (static_cast<double>(p.guides + p.interpolated) * p.nodeCount > static_cast<double>(kMaxSceneNodes)) {
+    if (static_cast<double>(p.guides + p.interpolated) * p.nodeCount >
+        static_cast<double>(kMaxSceneNodes)) {
         t.values().sink().error(t.table().source(), t.path(), "too many nodes for one scene");
         return;
     }
@@ -539,7 +587,8 @@ void readGuidedPlant(TableReader& t, WorldDesc& world) {
 /// a path relative to the scene file.
 void readImport(TableReader& table, WorldDesc& world, const std::filesystem::path& sceneFolder) {
     ValueReader& values = table.values();
-    const toml::node* fileNode = table.require("file", "an .obj or .gltf/.glb file, relative to the scene");
+    const toml::node* fileNode =
+        table.require("file", "an .obj or .gltf/.glb file, relative to the scene");
     const auto file = fileNode ? values.string(*fileNode, table.pathOf("file")) : std::nullopt;
     const toml::node* radiusNode = table.find("radius");
     const auto profile = radiusNode ? readRadiusProfile(table, *radiusNode) : std::nullopt;
@@ -551,20 +600,24 @@ void readImport(TableReader& table, WorldDesc& world, const std::filesystem::pat
     const std::filesystem::path path = sceneFolder / *file;
     const std::string extension = path.extension().string();
     if (extension != ".obj" && extension != ".gltf" && extension != ".glb") {
-        values.sink().error(fileNode->source(), table.pathOf("file"),
-                            fmt::format("\"{}\": unknown kind of file; expected .obj, .gltf or .glb", *file));
+        values.sink().error(
+            fileNode->source(), table.pathOf("file"),
+            fmt::format("\"{}\": unknown kind of file; expected .obj, .gltf or .glb", *file));
         return;
     }
     if (!std::filesystem::exists(path)) {
-        values.sink().error(fileNode->source(), table.pathOf("file"),
-                            fmt::format("\"{}\" does not exist (looked for {})", *file, path.string()));
+        values.sink().error(
+            fileNode->source(), table.pathOf("file"),
+            fmt::format("\"{}\" does not exist (looked for {})", *file, path.string()));
         return;
     }
     std::string error;
     const std::optional<std::vector<detail::ImportedChain>> chains =
-        extension == ".obj" ? detail::importObjPolylines(path, error) : detail::importGltfSkin(path, error);
+        extension == ".obj" ? detail::importObjPolylines(path, error)
+                            : detail::importGltfSkin(path, error);
     if (!chains) {
-        values.sink().error(fileNode->source(), table.pathOf("file"), fmt::format("{}: {}", path.string(), error));
+        values.sink().error(fileNode->source(), table.pathOf("file"),
+                            fmt::format("{}: {}", path.string(), error));
         return;
     }
     const FiberId first = static_cast<FiberId>(world.fibers.size());
@@ -579,16 +632,19 @@ void readImport(TableReader& table, WorldDesc& world, const std::filesystem::pat
         } else if (profile) {
             fiber.radii = profile->radii(static_cast<int>(chain.nodes.size()));
         } else {
-            values.sink().error(table.table().source(), table.pathOf("radius"),
-                                fmt::format("{} gives no radii for chain {}: add a 'radius' profile", *file, c));
+            values.sink().error(
+                table.table().source(), table.pathOf("radius"),
+                fmt::format("{} gives no radii for chain {}: add a 'radius' profile", *file, c));
             return;
         }
-        if (chain.parentChain >= 0 && fiberOfChain[static_cast<std::size_t>(chain.parentChain)] >= 0) {
+        if (chain.parentChain >= 0 &&
+            fiberOfChain[static_cast<std::size_t>(chain.parentChain)] >= 0) {
             fiber.anchorFiber = fiberOfChain[static_cast<std::size_t>(chain.parentChain)];
             fiber.anchorNode = chain.parentNode;
         }
         if (const std::string problem = validate(fiber); !problem.empty()) {
-            values.sink().error(fileNode->source(), table.pathOf("file"), fmt::format("{}: chain {}: {}", *file, c, problem));
+            values.sink().error(fileNode->source(), table.pathOf("file"),
+                                fmt::format("{}: chain {}: {}", *file, c, problem));
             world.fibers.resize(first);
             return;
         }
@@ -601,7 +657,8 @@ void readImport(TableReader& table, WorldDesc& world, const std::filesystem::pat
 
 std::optional<Carrier> readCarrier(TableReader& table) {
     Carrier c;
-    const auto name = table.require("name", "a name singularities refer to") ? table.string("name") : std::nullopt;
+    const auto name = table.require("name", "a name singularities refer to") ? table.string("name")
+                                                                             : std::nullopt;
     const bool hasPath = table.require("path", "{ keys = [[t, x, y, z], ...] }, m") != nullptr;
     const auto path = readTrack<Vec3>(table, "path", NumberRule::any("m"));
     c.up = table.vec3("up", NumberRule::any(""), true).value_or(Vec3{0, 0, 1});
@@ -617,9 +674,11 @@ bool readWaves(TableReader& table, Singularity& s) {
     ValueReader& values = table.values();
     const auto* array = node->as_array();
     if (array == nullptr) {
-        values.sink().error(node->source(), table.pathOf("waves"),
-                            fmt::format("expected an array of wave tables [{{ amplitude = ..., wavelength = ..., "
-                                        "period = ... }}], got {}", detail::describeType(*node)));
+        values.sink().error(
+            node->source(), table.pathOf("waves"),
+            fmt::format("expected an array of wave tables [{{ amplitude = ..., wavelength = ..., "
+                        "period = ... }}], got {}",
+                        detail::describeType(*node)));
         return false;
     }
     bool ok = true;
@@ -627,15 +686,17 @@ bool readWaves(TableReader& table, Singularity& s) {
         const std::string path = fmt::format("{}[{}]", table.pathOf("waves"), k);
         const auto* waveTable = array->get(k)->as_table();
         if (waveTable == nullptr) {
-            values.sink().error(array->get(k)->source(), path,
-                                fmt::format("expected a wave table, got {}", detail::describeType(*array->get(k))));
+            values.sink().error(
+                array->get(k)->source(), path,
+                fmt::format("expected a wave table, got {}", detail::describeType(*array->get(k))));
             ok = false;
             continue;
         }
         TableReader w(values, *waveTable, path);
         Wave wave;
         const toml::node* amp = w.require("amplitude", "m/s");
-        const auto amplitude = amp ? values.number(*amp, w.pathOf("amplitude"), NumberRule::any("m/s")) : std::nullopt;
+        const auto amplitude =
+            amp ? values.number(*amp, w.pathOf("amplitude"), NumberRule::any("m/s")) : std::nullopt;
         wave.wavelength = w.number("wavelength", 0.0, NumberRule::nonNegative("m"));
         wave.period = w.number("period", 0.0, NumberRule::nonNegative("s"));
         wave.direction = w.vec3("direction", NumberRule::any(""), true).value_or(Vec3{1, 0, 0});
@@ -654,7 +715,8 @@ std::optional<Singularity> readSingularity(TableReader& table, const std::vector
                                            std::size_t index) {
     ValueReader& values = table.values();
     Singularity s;
-    const toml::node* kindNode = table.require("kind", "\"source\", \"hole\", \"whirlwind\" or \"directional\"");
+    const toml::node* kindNode =
+        table.require("kind", "\"source\", \"hole\", \"whirlwind\" or \"directional\"");
     const auto kind = kindNode ? values.choice(*kindNode, table.pathOf("kind"),
                                                {"source", "hole", "whirlwind", "directional"})
                                : std::nullopt;
@@ -681,9 +743,11 @@ std::optional<Singularity> readSingularity(TableReader& table, const std::vector
                 ok = false;
             } else if (it == names.end()) {
                 const std::string guess = detail::closestName(*name, names);
-                values.sink().error(carrierNode->source(), table.pathOf("carrier"),
-                                    fmt::format("no carrier named \"{}\"{}; define it in a [[carrier]] table",
-                                                *name, guess.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", guess)));
+                values.sink().error(
+                    carrierNode->source(), table.pathOf("carrier"),
+                    fmt::format(
+                        "no carrier named \"{}\"{}; define it in a [[carrier]] table", *name,
+                        guess.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", guess)));
                 ok = false;
             } else {
                 s.carrier = static_cast<int>(it - names.begin());
@@ -696,14 +760,18 @@ std::optional<Singularity> readSingularity(TableReader& table, const std::vector
     const char* phiUnit = directional ? "m/s" : "m^3/s";
     if (!table.require("phi", phiUnit)) ok = false;
     auto phi = readTrack<double>(table, "phi", NumberRule::any(phiUnit));
-    if (!phi) ok = false;
-    else s.phi = *phi;
+    if (!phi)
+        ok = false;
+    else
+        s.phi = *phi;
 
     if (directional) {
         if (!table.require("direction", "[x, y, z], the current's direction")) ok = false;
         auto direction = readTrack<Vec3>(table, "direction", NumberRule::any(""), true);
-        if (!direction) ok = false;
-        else s.axis = *direction;
+        if (!direction)
+            ok = false;
+        else
+            s.axis = *direction;
         ok = readWaves(table, s) && ok;
         if (const toml::node* altitude = table.find("altitude")) {
             if (const auto* t = altitude->as_table()) {
@@ -738,18 +806,24 @@ std::optional<Singularity> readSingularity(TableReader& table, const std::vector
     if (carrierNode == nullptr && !table.require("position", "[x, y, z] or a track, m")) ok = false;
     if (table.find("position")) {
         auto position = readTrack<Vec3>(table, "position", NumberRule::any("m"));
-        if (!position) ok = false;
-        else s.center = *position;
+        if (!position)
+            ok = false;
+        else
+            s.center = *position;
     }
     if (table.find("phi_max")) {
         auto phiMax = readTrack<double>(table, "phi_max", NumberRule::positive("m/s"));
-        if (!phiMax) ok = false;
-        else s.phiMax = *phiMax;
+        if (!phiMax)
+            ok = false;
+        else
+            s.phiMax = *phiMax;
     }
     if (s.kind == SingularityKind::Whirlwind && table.find("axis")) {
         auto axis = readTrack<Vec3>(table, "axis", NumberRule::any(""), true);
-        if (!axis) ok = false;
-        else s.axis = *axis;
+        if (!axis)
+            ok = false;
+        else
+            s.axis = *axis;
     }
     if (!ok) return std::nullopt;
     return s;
@@ -764,8 +838,9 @@ void forEachTable(TableReader& root, std::string_view key, Read&& read) {
     if (node == nullptr) return;
     const auto* array = node->as_array();
     if (array == nullptr || !array->is_array_of_tables()) {
-        root.values().sink().error(node->source(), std::string(key),
-                                   fmt::format("expected an array of tables: write each as [[{}]]", key));
+        root.values().sink().error(
+            node->source(), std::string(key),
+            fmt::format("expected an array of tables: write each as [[{}]]", key));
         return;
     }
     for (std::size_t i = 0; i < array->size(); ++i) {
@@ -801,23 +876,32 @@ Scene readScene(TableReader& root, std::string_view fileName) {
     });
     WorldSettings& settings = scene.world.settings;
     withTable(root, "fluid", [&](TableReader& t) {
-        settings.fluid.density = t.number("density", settings.fluid.density, NumberRule::positive("kg/m^3"));
-        settings.fluid.viscosity = t.number("viscosity", settings.fluid.viscosity, NumberRule::positive("N s/m^2"));
-        settings.fluid.drag = static_cast<DragModel>(t.choice("drag", {"linear", "quadratic"}).value_or(0));
-        settings.fluid.gravity = t.vec3("gravity", NumberRule::any("m/s^2")).value_or(settings.fluid.gravity);
+        settings.fluid.density =
+            t.number("density", settings.fluid.density, NumberRule::positive("kg/m^3"));
+        settings.fluid.viscosity =
+            t.number("viscosity", settings.fluid.viscosity, NumberRule::positive("N s/m^2"));
+        settings.fluid.drag =
+            static_cast<DragModel>(t.choice("drag", {"linear", "quadratic"}).value_or(0));
+        settings.fluid.gravity =
+            t.vec3("gravity", NumberRule::any("m/s^2")).value_or(settings.fluid.gravity);
     });
     withTable(root, "solver", [&](TableReader& t) {
-        settings.solver.mode = static_cast<SolverMode>(t.choice("mode", {"paper", "dynamic"}).value_or(0));
+        settings.solver.mode =
+            static_cast<SolverMode>(t.choice("mode", {"paper", "dynamic"}).value_or(0));
         settings.solver.timeStep = t.number("time_step", settings.solver.timeStep,
                                             NumberRule::between(0.0, 10.0, "s", true));
         settings.solver.relaxation = t.number("relaxation", settings.solver.relaxation,
                                               NumberRule::between(0.0, 1.0, "", true));
-        settings.solver.iterations = static_cast<int>(t.integer("iterations", 1, 1, 1000).value_or(1));
-        settings.solver.maxJointTurn = t.number("max_joint_turn", settings.solver.maxJointTurn,
-                                                NumberRule::between(0.0, 3.141592653589793, "rad", true));
-        settings.solver.substeps = static_cast<int>(t.integer("substeps", 10, 1, 10000).value_or(10));
-        settings.solver.structuralDamping = t.number("structural_damping", settings.solver.structuralDamping,
-                                                     NumberRule::between(0.0, 100.0, ""));
+        settings.solver.iterations =
+            static_cast<int>(t.integer("iterations", 1, 1, 1000).value_or(1));
+        settings.solver.maxJointTurn =
+            t.number("max_joint_turn", settings.solver.maxJointTurn,
+                     NumberRule::between(0.0, 3.141592653589793, "rad", true));
+        settings.solver.substeps =
+            static_cast<int>(t.integer("substeps", 10, 1, 10000).value_or(10));
+        settings.solver.structuralDamping =
+            t.number("structural_damping", settings.solver.structuralDamping,
+                     NumberRule::between(0.0, 100.0, ""));
     });
     // The ground first: anemones, meadows and rocks stand on it.
     withTable(root, "terrain", [&](TableReader& t) { readTerrain(t, scene.world); });
@@ -825,19 +909,25 @@ Scene readScene(TableReader& root, std::string_view fileName) {
     forEachTable(root, "fiber", [&](TableReader& t, std::size_t) {
         if (auto fiber = readFiber(t)) scene.world.fibers.push_back(std::move(*fiber));
     });
-    forEachTable(root, "fiber_grid", [&](TableReader& t, std::size_t) { readFiberGrid(t, scene.world); });
-    forEachTable(root, "anemone", [&](TableReader& t, std::size_t) { readAnemone(t, scene.world); });
-    forEachTable(root, "seagrass", [&](TableReader& t, std::size_t) { readSeagrass(t, scene.world); });
-    forEachTable(root, "import", [&](TableReader& t, std::size_t) { readImport(t, scene.world, sceneFolder); });
-    forEachTable(root, "guided_plant", [&](TableReader& t, std::size_t) { readGuidedPlant(t, scene.world); });
+    forEachTable(root, "fiber_grid",
+                 [&](TableReader& t, std::size_t) { readFiberGrid(t, scene.world); });
+    forEachTable(root, "anemone",
+                 [&](TableReader& t, std::size_t) { readAnemone(t, scene.world); });
+    forEachTable(root, "seagrass",
+                 [&](TableReader& t, std::size_t) { readSeagrass(t, scene.world); });
+    forEachTable(root, "import",
+                 [&](TableReader& t, std::size_t) { readImport(t, scene.world, sceneFolder); });
+    forEachTable(root, "guided_plant",
+                 [&](TableReader& t, std::size_t) { readGuidedPlant(t, scene.world); });
     forEachTable(root, "carrier", [&](TableReader& t, std::size_t) {
         auto carrier = readCarrier(t);
         if (!carrier) return;
         for (const Carrier& other : scene.world.field.carriers) {
             if (other.name == carrier->name) {
-                values.sink().error(t.table().source(), t.pathOf("name"),
-                                    fmt::format("a carrier named \"{}\" exists already; names must be unique",
-                                                carrier->name));
+                values.sink().error(
+                    t.table().source(), t.pathOf("name"),
+                    fmt::format("a carrier named \"{}\" exists already; names must be unique",
+                                carrier->name));
                 return;
             }
         }
@@ -851,8 +941,9 @@ Scene readScene(TableReader& root, std::string_view fileName) {
     std::size_t nodes = 0;
     for (const FiberDesc& f : scene.world.fibers) nodes += f.restNodes.size();
     if (nodes > kMaxSceneNodes) {
-        values.sink().error(root.table().source(), "",
-                            fmt::format("{} nodes is more than the {} a scene may have", nodes, kMaxSceneNodes));
+        values.sink().error(
+            root.table().source(), "",
+            fmt::format("{} nodes is more than the {} a scene may have", nodes, kMaxSceneNodes));
     }
     return scene;
 }
@@ -863,8 +954,9 @@ SceneLoadResult parseScene(std::string_view text, std::string_view fileName) {
     SceneLoadResult result;
     detail::DiagnosticSink sink{std::string(fileName), result.diagnostics};
     if (text.size() > kMaxSceneFileBytes) {
-        sink.error({}, "", fmt::format("the file is {} bytes; a scene file may have at most {} bytes",
-                                       text.size(), kMaxSceneFileBytes));
+        sink.error({}, "",
+                   fmt::format("the file is {} bytes; a scene file may have at most {} bytes",
+                               text.size(), kMaxSceneFileBytes));
         return result;
     }
     toml::table document;
@@ -902,8 +994,8 @@ SceneLoadResult loadSceneFile(const std::filesystem::path& path) {
     const auto size = std::filesystem::file_size(path, ec);
     if (ec) return fail("cannot read the file size: " + ec.message());
     if (size > kMaxSceneFileBytes) {
-        return fail(fmt::format("the file is {} bytes; a scene file may have at most {} bytes", size,
-                                kMaxSceneFileBytes));
+        return fail(fmt::format("the file is {} bytes; a scene file may have at most {} bytes",
+                                size, kMaxSceneFileBytes));
     }
     std::ifstream in(path, std::ios::binary);
     if (!in) return fail("cannot open the file for reading");

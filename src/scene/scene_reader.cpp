@@ -23,11 +23,14 @@ Diagnostic makeDiagnostic(Diagnostic::Severity severity, const std::string& file
     return d;
 }
 
-std::string formatNumber(double v) { return fmt::format("{:g}", v); }
+std::string formatNumber(double v) {
+    return fmt::format("{:g}", v);
+}
 
 }  // namespace
 
-void DiagnosticSink::error(const toml::source_region& where, std::string keyPath, std::string message) {
+void DiagnosticSink::error(const toml::source_region& where, std::string keyPath,
+                           std::string message) {
     ++errors_;
     out_.push_back(makeDiagnostic(Diagnostic::Severity::Error, file_, where, std::move(keyPath),
                                   std::move(message)));
@@ -45,10 +48,11 @@ std::string NumberRule::describe() const {
     const bool hasMin = std::isfinite(min), hasMax = std::isfinite(max);
     const std::string u = *unit ? fmt::format(" ({})", unit) : std::string();
     if (hasMin && hasMax) {
-        return fmt::format("a number {} {} and <= {}{}", minExclusive ? ">" : ">=",
-                           formatNumber(min), formatNumber(max), u);
+        return fmt::format("a number {} {} and <= {}{}",
+                           minExclusive ? ">" : ">=", formatNumber(min), formatNumber(max), u);
     }
-    if (hasMin) return fmt::format("a number {} {}{}", minExclusive ? ">" : ">=", formatNumber(min), u);
+    if (hasMin)
+        return fmt::format("a number {} {}{}", minExclusive ? ">" : ">=", formatNumber(min), u);
     if (hasMax) return fmt::format("a number <= {}{}", formatNumber(max), u);
     return fmt::format("a finite number{}", u);
 }
@@ -61,16 +65,26 @@ bool NumberRule::allows(double v) const {
 
 std::string describeType(const toml::node& node) {
     switch (node.type()) {
-        case toml::node_type::table: return "a table";
-        case toml::node_type::array: return "an array";
-        case toml::node_type::string: return fmt::format("the string \"{}\"", *node.value<std::string>());
-        case toml::node_type::integer: return "an integer";
-        case toml::node_type::floating_point: return "a number";
-        case toml::node_type::boolean: return "a boolean";
-        case toml::node_type::date: return "a date";
-        case toml::node_type::time: return "a time";
-        case toml::node_type::date_time: return "a date-time";
-        default: return "nothing";
+        case toml::node_type::table:
+            return "a table";
+        case toml::node_type::array:
+            return "an array";
+        case toml::node_type::string:
+            return fmt::format("the string \"{}\"", *node.value<std::string>());
+        case toml::node_type::integer:
+            return "an integer";
+        case toml::node_type::floating_point:
+            return "a number";
+        case toml::node_type::boolean:
+            return "a boolean";
+        case toml::node_type::date:
+            return "a date";
+        case toml::node_type::time:
+            return "a time";
+        case toml::node_type::date_time:
+            return "a date-time";
+        default:
+            return "nothing";
     }
 }
 
@@ -82,15 +96,20 @@ std::optional<double> ValueReader::number(const toml::node& node, const std::str
     } else if (const auto* f = node.as_floating_point()) {
         v = f->get();
     } else {
-        sink_.error(node.source(), path, fmt::format("expected {}, got {}", rule.describe(), describeType(node)));
+        sink_.error(node.source(), path,
+                    fmt::format("expected {}, got {}", rule.describe(), describeType(node)));
         return std::nullopt;
     }
     if (!std::isfinite(v)) {
-        sink_.error(node.source(), path, fmt::format("{} is not allowed; expected {}", formatNumber(v), rule.describe()));
+        sink_.error(
+            node.source(), path,
+            fmt::format("{} is not allowed; expected {}", formatNumber(v), rule.describe()));
         return std::nullopt;
     }
     if (!rule.allows(v)) {
-        sink_.error(node.source(), path, fmt::format("{} is out of range; expected {}", formatNumber(v), rule.describe()));
+        sink_.error(
+            node.source(), path,
+            fmt::format("{} is out of range; expected {}", formatNumber(v), rule.describe()));
         return std::nullopt;
     }
     return v;
@@ -100,12 +119,16 @@ std::optional<long long> ValueReader::integer(const toml::node& node, const std:
                                               long long min, long long max) {
     const auto* i = node.as_integer();
     if (i == nullptr) {
-        sink_.error(node.source(), path, fmt::format("expected an integer from {} to {}, got {}", min, max, describeType(node)));
+        sink_.error(
+            node.source(), path,
+            fmt::format("expected an integer from {} to {}, got {}", min, max, describeType(node)));
         return std::nullopt;
     }
     const long long v = i->get();
     if (v < min || v > max) {
-        sink_.error(node.source(), path, fmt::format("{} is out of range; expected an integer from {} to {}", v, min, max));
+        sink_.error(
+            node.source(), path,
+            fmt::format("{} is out of range; expected an integer from {} to {}", v, min, max));
         return std::nullopt;
     }
     return v;
@@ -146,7 +169,8 @@ std::optional<std::size_t> ValueReader::choice(const toml::node& node, const std
     for (const std::string& c : choices) allowed += (allowed.empty() ? "\"" : ", \"") + c + "\"";
     const auto* s = node.as_string();
     if (s == nullptr) {
-        sink_.error(node.source(), path, fmt::format("expected one of {}, got {}", allowed, describeType(node)));
+        sink_.error(node.source(), path,
+                    fmt::format("expected one of {}, got {}", allowed, describeType(node)));
         return std::nullopt;
     }
     const auto it = std::find(choices.begin(), choices.end(), s->get());
@@ -161,7 +185,9 @@ std::optional<std::size_t> ValueReader::choice(const toml::node& node, const std
 TableReader::TableReader(ValueReader& values, const toml::table& table, std::string path)
     : values_(values), table_(table), path_(std::move(path)) {}
 
-TableReader::~TableReader() { finish(); }
+TableReader::~TableReader() {
+    finish();
+}
 
 std::string TableReader::pathOf(std::string_view key) const {
     return path_.empty() ? std::string(key) : fmt::format("{}.{}", path_, key);
@@ -224,11 +250,11 @@ void TableReader::finish() {
         const std::string name(key.str());
         if (std::find(known_.begin(), known_.end(), name) != known_.end()) continue;
         const std::string guess = closestName(name, known_);
-        values_.sink().warning(key.source().begin.line > 0 ? key.source() : node.source(),
-                               pathOf(name),
-                               guess.empty() ? "unknown key (ignored)"
-                                             : fmt::format("unknown key (ignored); did you mean '{}'?", guess),
-                               true);
+        values_.sink().warning(
+            key.source().begin.line > 0 ? key.source() : node.source(), pathOf(name),
+            guess.empty() ? "unknown key (ignored)"
+                          : fmt::format("unknown key (ignored); did you mean '{}'?", guess),
+            true);
     }
 }
 

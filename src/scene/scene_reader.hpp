@@ -18,7 +18,8 @@ namespace anemone::detail {
 /// Collects diagnostics for one file.
 class DiagnosticSink {
 public:
-    DiagnosticSink(std::string file, std::vector<Diagnostic>& out) : file_(std::move(file)), out_(out) {}
+    DiagnosticSink(std::string file, std::vector<Diagnostic>& out)
+        : file_(std::move(file)), out_(out) {}
     void error(const toml::source_region& where, std::string keyPath, std::string message);
     void warning(const toml::source_region& where, std::string keyPath, std::string message,
                  bool unknownKey = false);
@@ -38,10 +39,19 @@ struct NumberRule {
     bool minExclusive = false;
     const char* unit = "";  ///< e.g. "m", "s", "kg/m^3"
 
-    static NumberRule positive(const char* unit) { return {0.0, std::numeric_limits<double>::infinity(), true, unit}; }
-    static NumberRule nonNegative(const char* unit) { return {0.0, std::numeric_limits<double>::infinity(), false, unit}; }
-    static NumberRule any(const char* unit) { return {-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(), false, unit}; }
-    static NumberRule between(double lo, double hi, const char* unit, bool loExclusive = false) { return {lo, hi, loExclusive, unit}; }
+    static NumberRule positive(const char* unit) {
+        return {0.0, std::numeric_limits<double>::infinity(), true, unit};
+    }
+    static NumberRule nonNegative(const char* unit) {
+        return {0.0, std::numeric_limits<double>::infinity(), false, unit};
+    }
+    static NumberRule any(const char* unit) {
+        return {-std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity(),
+                false, unit};
+    }
+    static NumberRule between(double lo, double hi, const char* unit, bool loExclusive = false) {
+        return {lo, hi, loExclusive, unit};
+    }
     [[nodiscard]] std::string describe() const;
     [[nodiscard]] bool allows(double v) const;
 };
@@ -50,13 +60,17 @@ struct NumberRule {
 class ValueReader {
 public:
     explicit ValueReader(DiagnosticSink& sink) : sink_(sink) {}
-    std::optional<double> number(const toml::node& node, const std::string& path, const NumberRule& rule);
-    std::optional<long long> integer(const toml::node& node, const std::string& path, long long min, long long max);
+    std::optional<double> number(const toml::node& node, const std::string& path,
+                                 const NumberRule& rule);
+    std::optional<long long> integer(const toml::node& node, const std::string& path, long long min,
+                                     long long max);
     /// An array of 3 numbers; `nonZero` rejects [0, 0, 0] (directions, axes).
-    std::optional<Vec3> vec3(const toml::node& node, const std::string& path, const NumberRule& rule, bool nonZero = false);
+    std::optional<Vec3> vec3(const toml::node& node, const std::string& path,
+                             const NumberRule& rule, bool nonZero = false);
     std::optional<std::string> string(const toml::node& node, const std::string& path);
     /// One of `choices` (as written in the file); returns its index.
-    std::optional<std::size_t> choice(const toml::node& node, const std::string& path, const std::vector<std::string>& choices);
+    std::optional<std::size_t> choice(const toml::node& node, const std::string& path,
+                                      const std::vector<std::string>& choices);
     DiagnosticSink& sink() { return sink_; }
 
 private:
@@ -78,10 +92,12 @@ public:
 
     std::optional<double> number(std::string_view key, const NumberRule& rule);
     double number(std::string_view key, double fallback, const NumberRule& rule);
-    std::optional<long long> integer(std::string_view key, long long fallback, long long min, long long max);
+    std::optional<long long> integer(std::string_view key, long long fallback, long long min,
+                                     long long max);
     std::optional<Vec3> vec3(std::string_view key, const NumberRule& rule, bool nonZero = false);
     std::optional<std::string> string(std::string_view key);
-    std::optional<std::size_t> choice(std::string_view key, const std::vector<std::string>& choices);
+    std::optional<std::size_t> choice(std::string_view key,
+                                      const std::vector<std::string>& choices);
 
     [[nodiscard]] std::string pathOf(std::string_view key) const;
     [[nodiscard]] const std::string& path() const { return path_; }

@@ -1,23 +1,25 @@
 #include "skeleton_import.hpp"
 
 #include <fmt/format.h>
+#include <tiny_gltf.h>
+#include <tiny_obj_loader.h>
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
-#include <tiny_gltf.h>
-#include <tiny_obj_loader.h>
 
 #include <algorithm>
 #include <functional>
 
 namespace anemone::detail {
 
-std::optional<std::vector<ImportedChain>> importObjPolylines(const std::filesystem::path& file, std::string& error) {
+std::optional<std::vector<ImportedChain>> importObjPolylines(const std::filesystem::path& file,
+                                                             std::string& error) {
     tinyobj::attrib_t attrib;
     std::vector<tinyobj::shape_t> shapes;
     std::vector<tinyobj::material_t> materials;
     std::string warn, err;
-    if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, file.string().c_str(), nullptr, false)) {
+    if (!tinyobj::LoadObj(&attrib, &shapes, &materials, &warn, &err, file.string().c_str(), nullptr,
+                          false)) {
         error = err.empty() ? "cannot read the OBJ file" : err;
         return std::nullopt;
     }
@@ -27,12 +29,15 @@ std::optional<std::vector<ImportedChain>> importObjPolylines(const std::filesyst
         for (int count : shape.lines.num_line_vertices) {
             ImportedChain chain;
             for (int k = 0; k < count; ++k) {
-                const int v = shape.lines.indices[offset + static_cast<std::size_t>(k)].vertex_index;
+                const int v =
+                    shape.lines.indices[offset + static_cast<std::size_t>(k)].vertex_index;
                 if (v < 0 || 3 * static_cast<std::size_t>(v) + 2 >= attrib.vertices.size()) {
-                    error = fmt::format("a line refers to vertex {} of {}", v + 1, attrib.vertices.size() / 3);
+                    error = fmt::format("a line refers to vertex {} of {}", v + 1,
+                                        attrib.vertices.size() / 3);
                     return std::nullopt;
                 }
-                chain.nodes.push_back({attrib.vertices[3 * v], attrib.vertices[3 * v + 1], attrib.vertices[3 * v + 2]});
+                chain.nodes.push_back({attrib.vertices[3 * v], attrib.vertices[3 * v + 1],
+                                       attrib.vertices[3 * v + 2]});
             }
             offset += static_cast<std::size_t>(count);
             chains.push_back(std::move(chain));
@@ -47,17 +52,22 @@ namespace {
 glm::dmat4 localTransform(const tinygltf::Node& node) {
     if (node.matrix.size() == 16) return glm::make_mat4(node.matrix.data());
     glm::dmat4 m(1.0);
-    if (node.translation.size() == 3) m = glm::translate(m, glm::dvec3(node.translation[0], node.translation[1], node.translation[2]));
+    if (node.translation.size() == 3)
+        m = glm::translate(
+            m, glm::dvec3(node.translation[0], node.translation[1], node.translation[2]));
     if (node.rotation.size() == 4) {
-        m *= glm::mat4_cast(glm::dquat(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]));
+        m *= glm::mat4_cast(
+            glm::dquat(node.rotation[3], node.rotation[0], node.rotation[1], node.rotation[2]));
     }
-    if (node.scale.size() == 3) m = glm::scale(m, glm::dvec3(node.scale[0], node.scale[1], node.scale[2]));
+    if (node.scale.size() == 3)
+        m = glm::scale(m, glm::dvec3(node.scale[0], node.scale[1], node.scale[2]));
     return m;
 }
 
 }  // namespace
 
-std::optional<std::vector<ImportedChain>> importGltfSkin(const std::filesystem::path& file, std::string& error) {
+std::optional<std::vector<ImportedChain>> importGltfSkin(const std::filesystem::path& file,
+                                                         std::string& error) {
     tinygltf::TinyGLTF loader;
     tinygltf::Model model;
     std::string warn, err;
@@ -77,26 +87,33 @@ std::optional<std::vector<ImportedChain>> importGltfSkin(const std::filesystem::
     std::vector<int> parent(model.nodes.size(), -1);
     for (std::size_t n = 0; n < model.nodes.size(); ++n) {
         for (int c : model.nodes[n].children) {
-            if (c >= 0 && static_cast<std::size_t>(c) < model.nodes.size()) parent[static_cast<std::size_t>(c)] = static_cast<int>(n);
+            if (c >= 0 && static_cast<std::size_t>(c) < model.nodes.size())
+                parent[static_cast<std::size_t>(c)] = static_cast<int>(n);
         }
     }
     std::function<glm::dmat4(int, int)> transform = [&](int n, int depth) -> glm::dmat4 {
         if (depth > 1000) return glm::dmat4(1.0);  // a cycle: not a tree
         const glm::dmat4 local = localTransform(model.nodes[static_cast<std::size_t>(n)]);
-        return parent[static_cast<std::size_t>(n)] < 0 ? local : transform(parent[static_cast<std::size_t>(n)], depth + 1) * local;
+        return parent[static_cast<std::size_t>(n)] < 0
+                   ? local
+                   : transform(parent[static_cast<std::size_t>(n)], depth + 1) * local;
     };
-    for (std::size_t n = 0; n < model.nodes.size(); ++n) world[n] = transform(static_cast<int>(n), 0);
+    for (std::size_t n = 0; n < model.nodes.size(); ++n)
+        world[n] = transform(static_cast<int>(n), 0);
 
     std::vector<ImportedChain> chains;
     for (const tinygltf::Skin& skin : model.skins) {
         std::vector<bool> isJoint(model.nodes.size(), false);
         for (int j : skin.joints) {
-            if (j >= 0 && static_cast<std::size_t>(j) < model.nodes.size()) isJoint[static_cast<std::size_t>(j)] = true;
+            if (j >= 0 && static_cast<std::size_t>(j) < model.nodes.size())
+                isJoint[static_cast<std::size_t>(j)] = true;
         }
         auto position = [&](int n) { return Vec3(world[static_cast<std::size_t>(n)][3]); };
         auto radius = [&](int n) -> double {
             const tinygltf::Value& extras = model.nodes[static_cast<std::size_t>(n)].extras;
-            return extras.Has("radius") && extras.Get("radius").IsNumber() ? extras.Get("radius").GetNumberAsDouble() : 0.0;
+            return extras.Has("radius") && extras.Get("radius").IsNumber()
+                       ? extras.Get("radius").GetNumberAsDouble()
+                       : 0.0;
         };
         // Depth first from every root joint: the first child continues a chain, the others start
         // branches on it.
@@ -107,7 +124,9 @@ std::optional<std::vector<ImportedChain>> importGltfSkin(const std::filesystem::
             const int nodeInChain = static_cast<int>(chain.nodes.size()) - 1;
             bool continued = false;
             for (int c : model.nodes[static_cast<std::size_t>(n)].children) {
-                if (c < 0 || static_cast<std::size_t>(c) >= model.nodes.size() || !isJoint[static_cast<std::size_t>(c)]) continue;
+                if (c < 0 || static_cast<std::size_t>(c) >= model.nodes.size() ||
+                    !isJoint[static_cast<std::size_t>(c)])
+                    continue;
                 if (!continued) {
                     continued = true;
                     walk(c, chainIndex);
@@ -132,9 +151,12 @@ std::optional<std::vector<ImportedChain>> importGltfSkin(const std::filesystem::
     }
     // Radii only when every joint of a chain has one.
     for (ImportedChain& chain : chains) {
-        if (std::any_of(chain.radii.begin(), chain.radii.end(), [](double r) { return !(r > 0.0); })) chain.radii.clear();
+        if (std::any_of(chain.radii.begin(), chain.radii.end(),
+                        [](double r) { return !(r > 0.0); }))
+            chain.radii.clear();
     }
-    const bool any = std::any_of(chains.begin(), chains.end(), [](const ImportedChain& c) { return c.nodes.size() >= 2; });
+    const bool any = std::any_of(chains.begin(), chains.end(),
+                                 [](const ImportedChain& c) { return c.nodes.size() >= 2; });
     if (!any) {
         error = "the glTF skin has no chain of two or more joints";
         return std::nullopt;

@@ -42,9 +42,12 @@ struct FiberInfo {
 SkinCounts skinCounts(Skin skin, int nodes, int ringVertices) {
     const auto n = static_cast<std::uint32_t>(nodes), r = static_cast<std::uint32_t>(ringVertices);
     switch (skin) {
-        case Skin::Tube: return {(n + 1) * r, 2 * r * n + (r - 2)};
-        case Skin::Column: return {n * r + 1, 2 * r * (n - 1) + r};
-        case Skin::Ribbon: return {2 * n, 2 * (n - 1)};
+        case Skin::Tube:
+            return {(n + 1) * r, 2 * r * n + (r - 2)};
+        case Skin::Column:
+            return {n * r + 1, 2 * r * (n - 1) + r};
+        case Skin::Ribbon:
+            return {2 * n, 2 * (n - 1)};
     }
     return {};
 }
@@ -61,14 +64,16 @@ struct SkinBuilder::Impl {
 
 SkinBuilder::SkinBuilder(const World& world, const SkinSettings& settings)
     : impl_(std::make_unique<Impl>()) {
-    if (settings.ringVertices < 3) throw std::invalid_argument("anemone::skin: ringVertices must be >= 3");
+    if (settings.ringVertices < 3)
+        throw std::invalid_argument("anemone::skin: ringVertices must be >= 3");
     impl_->settings = settings;
     for (int k = 0; k < settings.ringVertices; ++k) {
         const double angle = 2.0 * std::numbers::pi * k / settings.ringVertices;
         impl_->ringCos.push_back(std::cos(angle));
         impl_->ringSin.push_back(std::sin(angle));
     }
-    const int threads = settings.threads > 0 ? settings.threads : tbb::this_task_arena::max_concurrency();
+    const int threads =
+        settings.threads > 0 ? settings.threads : tbb::this_task_arena::max_concurrency();
     impl_->arena = std::make_unique<tbb::task_arena>(std::max(threads, 1));
     for (FiberId f = 0; f < world.fiberCount(); ++f) {
         const FiberDesc& d = world.fiberDesc(f);
@@ -79,7 +84,9 @@ SkinBuilder::SkinBuilder(const World& world, const SkinSettings& settings)
 SkinBuilder::~SkinBuilder() = default;
 SkinBuilder::SkinBuilder(SkinBuilder&&) noexcept = default;
 SkinBuilder& SkinBuilder::operator=(SkinBuilder&&) noexcept = default;
-const SkinSettings& SkinBuilder::settings() const { return impl_->settings; }
+const SkinSettings& SkinBuilder::settings() const {
+    return impl_->settings;
+}
 
 Mesh SkinBuilder::build(const World& world) {
     const int R = impl_->settings.ringVertices;
@@ -105,8 +112,12 @@ Mesh SkinBuilder::build(const World& world) {
         const auto r = static_cast<std::uint32_t>(R);
         auto quad = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d) {
             // a-b on one ring, c-d the next, counter-clockwise from outside.
-            *out++ = a; *out++ = b; *out++ = d;
-            *out++ = a; *out++ = d; *out++ = c;
+            *out++ = a;
+            *out++ = b;
+            *out++ = d;
+            *out++ = a;
+            *out++ = d;
+            *out++ = c;
         };
         const int n = info.nodes;
         if (info.skin == Skin::Ribbon) {
@@ -132,19 +143,24 @@ Mesh SkinBuilder::build(const World& world) {
         const std::uint32_t last = v0 + static_cast<std::uint32_t>(rings - 1) * r;
         if (info.skin == Skin::Tube) {
             for (std::uint32_t k = 1; k + 1 < r; ++k) {  // a fan over the closing ring
-                *out++ = last; *out++ = last + k; *out++ = last + k + 1;
+                *out++ = last;
+                *out++ = last + k;
+                *out++ = last + k + 1;
             }
         } else {
             const std::uint32_t centre = v0 + static_cast<std::uint32_t>(rings) * r;
             for (std::uint32_t k = 0; k < r; ++k) {
-                *out++ = centre; *out++ = last + k; *out++ = last + (k + 1) % r;
+                *out++ = centre;
+                *out++ = last + k;
+                *out++ = last + (k + 1) % r;
             }
             mesh.uvs[centre] = {0.5f, 1.0f};
         }
         for (int ring = 0; ring < rings; ++ring) {
             const float v = std::min(1.0f, static_cast<float>(ring) / static_cast<float>(n - 1));
             for (std::uint32_t k = 0; k < r; ++k) {
-                mesh.uvs[v0 + static_cast<std::uint32_t>(ring) * r + k] = {static_cast<float>(k) / static_cast<float>(r), v};
+                mesh.uvs[v0 + static_cast<std::uint32_t>(ring) * r + k] = {
+                    static_cast<float>(k) / static_cast<float>(r), v};
             }
         }
     }
@@ -152,7 +168,8 @@ Mesh SkinBuilder::build(const World& world) {
     return mesh;
 }
 
-void SkinBuilder::Impl::shape(const World& world, FiberId f, Mesh& mesh, std::vector<Vec3>& nodes) const {
+void SkinBuilder::Impl::shape(const World& world, FiberId f, Mesh& mesh,
+                              std::vector<Vec3>& nodes) const {
     const FiberInfo& info = fibers[f];
     const int n = info.nodes;
     const int R = settings.ringVertices;
@@ -186,7 +203,8 @@ void SkinBuilder::Impl::shape(const World& world, FiberId f, Mesh& mesh, std::ve
                                              glm::length(nodes[static_cast<std::size_t>(i + 1)] - p)
                                        : 0.0;
         for (int k = 0; k < R; ++k) {
-            const Vec3 radial = ringCos[static_cast<std::size_t>(k)] * normal + ringSin[static_cast<std::size_t>(k)] * binormal;
+            const Vec3 radial = ringCos[static_cast<std::size_t>(k)] * normal +
+                                ringSin[static_cast<std::size_t>(k)] * binormal;
             const std::uint32_t v = v0 + static_cast<std::uint32_t>(i * R + k);
             mesh.positions[v] = glm::vec3(p + radius * radial);
             mesh.normals[v] = glm::vec3(glm::normalize(radial - slope * tangent));
@@ -198,7 +216,8 @@ void SkinBuilder::Impl::shape(const World& world, FiberId f, Mesh& mesh, std::ve
     if (info.skin == Skin::Tube) {
         // The closing ring on the tip's dome.
         for (int k = 0; k < R; ++k) {
-            const Vec3 radial = ringCos[static_cast<std::size_t>(k)] * normal + ringSin[static_cast<std::size_t>(k)] * binormal;
+            const Vec3 radial = ringCos[static_cast<std::size_t>(k)] * normal +
+                                ringSin[static_cast<std::size_t>(k)] * binormal;
             const Vec3 direction = std::cos(kDomeAngle) * tangent + std::sin(kDomeAngle) * radial;
             const std::uint32_t v = v0 + static_cast<std::uint32_t>(n * R + k);
             mesh.positions[v] = glm::vec3(top + topRadius * direction);
@@ -213,7 +232,8 @@ void SkinBuilder::Impl::shape(const World& world, FiberId f, Mesh& mesh, std::ve
 
 void SkinBuilder::update(const World& world, Mesh& mesh) {
     if (mesh.fibers.size() != impl_->fibers.size()) {
-        throw std::invalid_argument("anemone::skin::SkinBuilder::update: the mesh is not this world's");
+        throw std::invalid_argument(
+            "anemone::skin::SkinBuilder::update: the mesh is not this world's");
     }
     detail::parallelFor(*impl_->arena, impl_->fibers.size(), [&](std::size_t f) {
         thread_local std::vector<Vec3> nodes;

@@ -9,8 +9,9 @@ namespace anemone::builders {
 void addFiberGrid(WorldDesc& desc, const FiberGrid& grid) {
     for (int ix = 0; ix < grid.countX; ++ix) {
         for (int iy = 0; iy < grid.countY; ++iy) {
-            const Vec3 root = grid.center + Vec3{(ix - 0.5 * (grid.countX - 1)) * grid.spacingX,
-                                                 (iy - 0.5 * (grid.countY - 1)) * grid.spacingY, 0.0};
+            const Vec3 root =
+                grid.center + Vec3{(ix - 0.5 * (grid.countX - 1)) * grid.spacingX,
+                                   (iy - 0.5 * (grid.countY - 1)) * grid.spacingY, 0.0};
             FiberDesc f;
             f.restNodes = straightNodes(root, Vec3{0, 0, 1}, grid.nodeCount, grid.segmentLength);
             f.radii = grid.radii;
@@ -36,7 +37,8 @@ WorldDesc paperBenchmark() {
             for (int k = 0; k < fibersPerCluster; ++k) {
                 const double radius = 0.04 * std::sqrt((k + 0.5) / fibersPerCluster);
                 const double angle = k * golden;
-                const Vec3 root = center + Vec3{radius * std::cos(angle), radius * std::sin(angle), 0.0};
+                const Vec3 root =
+                    center + Vec3{radius * std::cos(angle), radius * std::sin(angle), 0.0};
                 FiberDesc f;
                 f.restNodes = straightNodes(root, Vec3{0, 0, 1}, nodes, 0.01);
                 f.radii = linearRadii(nodes, 0.003, 0.0015);

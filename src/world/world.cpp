@@ -9,8 +9,8 @@
 
 #include <algorithm>
 #include <atomic>
-#include <mutex>
 #include <cmath>
+#include <mutex>
 #include <numbers>
 #include <numeric>
 #include <stdexcept>
@@ -78,7 +78,8 @@ void World::Impl::pack() {
     // before the fibers that ride on them, so one pass in id order is enough).
     std::vector<int> level(fibers.size(), 0);
     for (std::size_t f = 0; f < fibers.size(); ++f) {
-        if (fibers[f].anchorFiber >= 0) level[f] = level[static_cast<std::size_t>(fibers[f].anchorFiber)] + 1;
+        if (fibers[f].anchorFiber >= 0)
+            level[f] = level[static_cast<std::size_t>(fibers[f].anchorFiber)] + 1;
         for (FiberId g : fibers[f].guides) level[f] = std::max(level[f], level[g] + 1);
     }
     std::vector<FiberId> order(fibers.size());
@@ -124,11 +125,12 @@ void World::Impl::pack() {
     maxLevel = 0;
     for (const detail::FiberBlock& block : model.blocks) maxLevel = std::max(maxLevel, block.level);
     state = {};
-    for (auto* v : {&state.posX, &state.posY, &state.posZ, &state.localX, &state.localY,
-                    &state.localZ, &state.frameW, &state.frameX, &state.frameY, &state.frameZ,
-                    &state.externalX, &state.externalY, &state.externalZ, &state.velocityX,
-                    &state.velocityY, &state.velocityZ, &state.moment, &state.tanX, &state.tanY,
-                    &state.tanZ, &state.rateX, &state.rateY, &state.rateZ}) {
+    for (auto* v :
+         {&state.posX,      &state.posY,      &state.posZ,      &state.localX,    &state.localY,
+          &state.localZ,    &state.frameW,    &state.frameX,    &state.frameY,    &state.frameZ,
+          &state.externalX, &state.externalY, &state.externalZ, &state.velocityX, &state.velocityY,
+          &state.velocityZ, &state.moment,    &state.tanX,      &state.tanY,      &state.tanZ,
+          &state.rateX,     &state.rateY,     &state.rateZ}) {
         v->assign(slotCount, 0.0);
     }
     for (auto* v : {&state.rootForceX, &state.rootForceY, &state.rootForceZ, &state.rootX,
@@ -146,8 +148,8 @@ void World::Impl::pack() {
     for (const detail::FiberBlock& block : model.blocks) {
         for (int lane = 0; lane < kLanes; ++lane) {
             // Padding lanes repeat lane 0's fiber; their results are never read.
-            const FiberDesc& f = fibers[block.fibers[static_cast<std::size_t>(
-                lane < block.activeLanes ? lane : 0)]];
+            const FiberDesc& f =
+                fibers[block.fibers[static_cast<std::size_t>(lane < block.activeLanes ? lane : 0)]];
             const std::size_t laneIndex = block.laneBase + static_cast<std::size_t>(lane);
             state.rootX[laneIndex] = f.restNodes[0].x;
             state.rootY[laneIndex] = f.restNodes[0].y;
@@ -162,20 +164,24 @@ void World::Impl::pack() {
             }
             if (f.anchorFiber >= 0) {
                 const FiberDesc& parent = fibers[static_cast<std::size_t>(f.anchorFiber)];
-                const int node = f.anchorNode >= 0 ? f.anchorNode : static_cast<int>(parent.restNodes.size()) - 1;
-                const Vec3 offset = f.restNodes[0] - parent.restNodes[static_cast<std::size_t>(node)];
-                model.anchorSlot[laneIndex] = static_cast<std::int64_t>(slot(static_cast<FiberId>(f.anchorFiber), node));
+                const int node = f.anchorNode >= 0 ? f.anchorNode
+                                                   : static_cast<int>(parent.restNodes.size()) - 1;
+                const Vec3 offset =
+                    f.restNodes[0] - parent.restNodes[static_cast<std::size_t>(node)];
+                model.anchorSlot[laneIndex] =
+                    static_cast<std::int64_t>(slot(static_cast<FiberId>(f.anchorFiber), node));
                 model.anchorOffsetX[laneIndex] = offset.x;
                 model.anchorOffsetY[laneIndex] = offset.y;
                 model.anchorOffsetZ[laneIndex] = offset.z;
             }
             model.breakingForceSquared[laneIndex] = f.breakingForce * f.breakingForce;
-            if (lane < block.activeLanes && std::isfinite(f.breakingForce)) model.breakingEnabled = true;
+            if (lane < block.activeLanes && std::isfinite(f.breakingForce))
+                model.breakingEnabled = true;
             state.brokenAt[laneIndex] = block.nodeCount;
             const double fiberDensity = f.density > 0.0 ? f.density : density;
             for (int i = 0; i < block.nodeCount; ++i) {
-                const std::size_t o =
-                    block.base + static_cast<std::size_t>(i) * kLanes + static_cast<std::size_t>(lane);
+                const std::size_t o = block.base + static_cast<std::size_t>(i) * kLanes +
+                                      static_cast<std::size_t>(lane);
                 const std::size_t segment = static_cast<std::size_t>(std::max(i, 1));
                 const Vec3 along = f.restNodes[segment] - f.restNodes[segment - 1];
                 const double length = glm::length(along);
@@ -186,7 +192,8 @@ void World::Impl::pack() {
                 model.restZ[o] = rest.z;
                 model.length[o] = length;
                 model.radius[o] = radius;
-                // eq. 11: k_i = r_i^n K, segment N_{i-1}N_i uses its upper node's radius (SPEC 3.6).
+                // eq. 11: k_i = r_i^n K, segment N_{i-1}N_i uses its upper node's radius
+                // (SPEC 3.6).
                 model.bendForce[o] = std::pow(radius, f.exponent) * f.stiffness * length;
                 model.dragArea[o] = 0.5 * density * length * radius;  // eq. 9
                 const double volume = std::numbers::pi * radius * radius * length;
@@ -243,57 +250,76 @@ FiberId World::addFiber(const FiberDesc& fiber) {
     }
     if (fiber.guides.size() != fiber.guideWeights.size() ||
         fiber.guides.size() > static_cast<std::size_t>(detail::FiberModel::kGuides)) {
-        throw std::invalid_argument("anemone::World::addFiber: an interpolated fiber needs one weight per guide, and at most " +
-                                    std::to_string(detail::FiberModel::kGuides) + " guides");
+        throw std::invalid_argument(
+            "anemone::World::addFiber: an interpolated fiber needs one weight per guide, and at "
+            "most " +
+            std::to_string(detail::FiberModel::kGuides) + " guides");
     }
     double weights = 0.0;
     for (std::size_t k = 0; k < fiber.guides.size(); ++k) {
         const FiberId g = fiber.guides[k];
         if (g >= impl_->fibers.size() || !impl_->fibers[g].guides.empty() ||
-            impl_->fibers[g].restNodes.size() != fiber.restNodes.size() || !(fiber.guideWeights[k] >= 0.0)) {
-            throw std::invalid_argument("anemone::World::addFiber: guide " + std::to_string(g) +
-                                        " must be added first, simulated, with as many nodes, and a weight >= 0");
+            impl_->fibers[g].restNodes.size() != fiber.restNodes.size() ||
+            !(fiber.guideWeights[k] >= 0.0)) {
+            throw std::invalid_argument(
+                "anemone::World::addFiber: guide " + std::to_string(g) +
+                " must be added first, simulated, with as many nodes, and a weight >= 0");
         }
         weights += fiber.guideWeights[k];
     }
     if (!fiber.guides.empty() && !(weights > 0.0)) {
-        throw std::invalid_argument("anemone::World::addFiber: the guide weights must not all be 0");
+        throw std::invalid_argument(
+            "anemone::World::addFiber: the guide weights must not all be 0");
     }
     if (fiber.anchorFiber >= 0) {
         if (static_cast<std::size_t>(fiber.anchorFiber) >= impl_->fibers.size()) {
             throw std::invalid_argument("anemone::World::addFiber: the anchor fiber " +
                                         std::to_string(fiber.anchorFiber) + " must be added first");
         }
-        const int nodes = static_cast<int>(impl_->fibers[static_cast<std::size_t>(fiber.anchorFiber)].restNodes.size());
+        const int nodes = static_cast<int>(
+            impl_->fibers[static_cast<std::size_t>(fiber.anchorFiber)].restNodes.size());
         if (fiber.anchorNode >= nodes) {
-            throw std::invalid_argument("anemone::World::addFiber: anchor node " +
-                                        std::to_string(fiber.anchorNode) + " is past the anchor's " +
-                                        std::to_string(nodes) + " nodes");
+            throw std::invalid_argument(
+                "anemone::World::addFiber: anchor node " + std::to_string(fiber.anchorNode) +
+                " is past the anchor's " + std::to_string(nodes) + " nodes");
         }
     }
     impl_->fibers.push_back(fiber);
     return static_cast<FiberId>(impl_->fibers.size() - 1);
 }
 
-FlowField& World::field() { return impl_->field; }
-const FlowField& World::field() const { return impl_->field; }
-const WorldSettings& World::settings() const { return impl_->settings; }
-const Obstacles& World::obstacles() const { return impl_->obstacles; }
+FlowField& World::field() {
+    return impl_->field;
+}
+const FlowField& World::field() const {
+    return impl_->field;
+}
+const WorldSettings& World::settings() const {
+    return impl_->settings;
+}
+const Obstacles& World::obstacles() const {
+    return impl_->obstacles;
+}
 
 void World::setThreadCount(int threads) {
     impl_->settings.solver.threads = threads;
     impl_->configureArena();
 }
 
-void World::setSolverMode(SolverMode mode) { impl_->settings.solver.mode = mode; }
+void World::setSolverMode(SolverMode mode) {
+    impl_->settings.solver.mode = mode;
+}
 
 int World::brokenAt(FiberId fiber) const {
     impl_->ensurePacked();
     const Impl::Slot& s = impl_->slots.at(fiber);
-    return impl_->state.brokenAt[impl_->model.blocks[s.block].laneBase + static_cast<std::size_t>(s.lane)];
+    return impl_->state
+        .brokenAt[impl_->model.blocks[s.block].laneBase + static_cast<std::size_t>(s.lane)];
 }
 
-StepReport World::step() { return step(impl_->settings.solver.timeStep); }
+StepReport World::step() {
+    return step(impl_->settings.solver.timeStep);
+}
 
 StepReport World::step(double dt) {
     Impl& w = *impl_;
@@ -326,7 +352,8 @@ StepReport World::step(double dt) {
         const double perReference = std::clamp(solver.relaxation, 0.0, 1.0);
         const double adapted = 1.0 - std::pow(1.0 - perReference, dt / 0.05);
         constants.relaxation = std::min(perReference, adapted);
-        constants.maxTurnChord = 2.0 * std::sin(0.5 * std::clamp(solver.maxJointTurn, 0.0, std::numbers::pi));
+        constants.maxTurnChord =
+            2.0 * std::sin(0.5 * std::clamp(solver.maxJointTurn, 0.0, std::numbers::pi));
         passes = std::max(solver.iterations, 1);
         passDuration = dt / passes;
         w.snapshots.resize(1);
@@ -346,7 +373,8 @@ StepReport World::step(double dt) {
     // 2. Every block of fibers, in parallel; anchored fibers after the fibers they ride on.
     // Blocks are sorted by level, so each level is a contiguous range.
     for (int pass = 0; pass < passes; ++pass) {
-        const FieldSnapshot& snapshot = w.snapshots[std::min<std::size_t>(pass, w.snapshots.size() - 1)];
+        const FieldSnapshot& snapshot =
+            w.snapshots[std::min<std::size_t>(pass, w.snapshots.size() - 1)];
         std::size_t first = 0;
         for (int level = 0; level <= w.maxLevel; ++level) {
             std::size_t last = first;
@@ -372,7 +400,8 @@ StepReport World::step(double dt) {
             report.clampCount += w.state.clampHits[lane];
             report.nanGuardCount += w.state.guardHits[lane];
             if (w.state.newBreak[lane] >= 0) {
-                report.breaks.push_back({block.fibers[static_cast<std::size_t>(l)], w.state.newBreak[lane], w.time});
+                report.breaks.push_back(
+                    {block.fibers[static_cast<std::size_t>(l)], w.state.newBreak[lane], w.time});
             }
         }
     }
@@ -386,7 +415,9 @@ StepReport World::step(double dt) {
     return report;
 }
 
-double World::time() const { return impl_->time; }
+double World::time() const {
+    return impl_->time;
+}
 
 void World::setExternalForce(FiberId fiber, int node, Vec3 force) {
     impl_->ensurePacked();
@@ -403,7 +434,9 @@ void World::clearExternalForces() {
     }
 }
 
-std::size_t World::fiberCount() const { return impl_->fibers.size(); }
+std::size_t World::fiberCount() const {
+    return impl_->fibers.size();
+}
 
 int World::nodeCount(FiberId fiber) const {
     return static_cast<int>(impl_->fibers.at(fiber).restNodes.size());
@@ -460,7 +493,8 @@ NodeFrame World::nodeFrame(FiberId fiber, int node) const {
 Vec3 World::rootForce(FiberId fiber) const {
     impl_->ensurePacked();
     const Impl::Slot& s = impl_->slots.at(fiber);
-    const std::size_t lane = impl_->model.blocks[s.block].laneBase + static_cast<std::size_t>(s.lane);
+    const std::size_t lane =
+        impl_->model.blocks[s.block].laneBase + static_cast<std::size_t>(s.lane);
     return {impl_->state.rootForceX[lane], impl_->state.rootForceY[lane],
             impl_->state.rootForceZ[lane]};
 }
@@ -480,7 +514,8 @@ double World::maxSegmentLengthError() const {
             // Segments still attached to the root; a broken-off piece drifts rigidly in world
             // coordinates, where its lengths are only as exact as its distance allows.
             for (int i = 1; i < std::min(b.nodeCount, broken); ++i) {
-                const std::size_t o = b.base + static_cast<std::size_t>(i) * kLanes + static_cast<std::size_t>(l);
+                const std::size_t o =
+                    b.base + static_cast<std::size_t>(i) * kLanes + static_cast<std::size_t>(l);
                 const std::size_t p = o - kLanes;
                 const double dx = w.state.posX[o] - w.state.posX[p];
                 const double dy = w.state.posY[o] - w.state.posY[p];
@@ -493,6 +528,8 @@ double World::maxSegmentLengthError() const {
     return worst;
 }
 
-const FiberDesc& World::fiberDesc(FiberId fiber) const { return impl_->fibers.at(fiber); }
+const FiberDesc& World::fiberDesc(FiberId fiber) const {
+    return impl_->fibers.at(fiber);
+}
 
 }  // namespace anemone

@@ -1,7 +1,8 @@
 // libFuzzer target: any bytes given to the scene parser must give a scene or diagnostics, never a
 // crash, a hang or undefined behaviour; a scene that loads must step without non-finite output.
 //   cmake --preset fuzz && cmake --build --preset fuzz
-//   build/fuzz/tests/fuzz/scene_fuzzer -max_total_time=60 NEW_INPUTS tests/fuzz/corpus scenes tests/data/bad
+//   build/fuzz/tests/fuzz/scene_fuzzer -max_total_time=60 NEW_INPUTS tests/fuzz/corpus scenes
+//   tests/data/bad
 #include <anemone/scene.hpp>
 
 #include <cmath>
