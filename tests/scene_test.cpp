@@ -165,6 +165,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadFile{"out-of-range-relaxation.toml", 2, 14, "solver.relaxation",
                 "1.5 is out of range; expected a number > 0 and <= 1"},
         BadFile{"deep-nesting.toml", 1, 0, "", "not valid TOML"},
+        BadFile{"collapsed-segments.toml", 2, 1, "fiber_grid[0]",
+                "fiber 0 of this table: segment 1 (nodes 0 and 1) has zero length"},
         BadFile{"unknown-species.toml", 2, 11, "anemone[0].species",
                 "\"actinia-fragaria\" is not allowed; expected one of \"actinia-fragacea\""}),
     [](const ::testing::TestParamInfo<BadFile>& param) {

@@ -289,6 +289,22 @@ std::optional<FiberDesc> readFiber(TableReader& table) {
     return fiber;
 }
 
+/// A generator's fibers must be usable too: rounding can collapse a segment (a grid at z = 1e306
+/// has nodes 5 m apart that are the same double). Reports the first problem at the table, and
+/// drops what the table added.
+bool validateNewFibers(TableReader& table, WorldDesc& world, std::size_t first) {
+    for (std::size_t f = first; f < world.fibers.size(); ++f) {
+        if (const std::string problem = validate(world.fibers[f]); !problem.empty()) {
+            table.values().sink().error(
+                table.table().source(), table.path(),
+                fmt::format("fiber {} of this table: {}", f - first, problem));
+            world.fibers.resize(first);
+            return false;
+        }
+    }
+    return true;
+}
+
 bool readFiberGrid(TableReader& table, WorldDesc& world) {
     ValueReader& values = table.values();
     builders::FiberGrid grid;
@@ -355,8 +371,9 @@ bool readFiberGrid(TableReader& table, WorldDesc& world) {
     grid.exponent = material.exponent;
     grid.density = material.density;
     grid.breakingForce = material.breakingForce;
+    const std::size_t first = world.fibers.size();
     builders::addFiberGrid(world, grid);
-    return true;
+    return validateNewFibers(table, world, first);
 }
 
 // ---- anemones and seagrass ------------------------------------------------------------------
@@ -510,6 +527,7 @@ bool readAnemone(TableReader& table, WorldDesc& world) {
                                              NumberRule::positive("N/m^(n+1)"));
     species.footStiffness =
         table.number("foot_stiffness", species.footStiffness, NumberRule::positive("N/m^(n+1)"));
+    const std::size_t first = world.fibers.size();
     for (std::size_t k = 0; k < positions.size(); ++k) {
         model::AnemonePlacement p = placement;
         p.position = positions[k] +
@@ -517,7 +535,7 @@ bool readAnemone(TableReader& table, WorldDesc& world) {
         p.seed = placement.seed + k;
         model::addAnemone(world, species, p);
     }
-    return true;
+    return validateNewFibers(table, world, first);
 }
 
 bool readSeagrass(TableReader& table, WorldDesc& world) {
@@ -554,8 +572,9 @@ bool readSeagrass(TableReader& table, WorldDesc& world) {
                         shoots * grass.bladesPerShoot * grass.bladeNodes, kMaxSceneNodes));
         return false;
     }
+    const std::size_t first = world.fibers.size();
     model::addSeagrassMeadow(world, grass, meadow);
-    return true;
+    return validateNewFibers(table, world, first);
 }
 
 void readGuidedPlant(TableReader& t, WorldDesc& world) {
@@ -580,7 +599,9 @@ void readGuidedPlant(TableReader& t, WorldDesc& world) {
         t.values().sink().error(t.table().source(), t.path(), "too many nodes for one scene");
         return;
     }
+    const std::size_t first = world.fibers.size();
     model::addGuidedPlant(world, p);
+    validateNewFibers(t, world, first);
 }
 
 /// `[[import]]`: hand-modelled skeletons from an OBJ (polylines) or glTF (a skin's joints) file,
