@@ -9,19 +9,14 @@
 #include <numbers>
 #include <random>
 
+#include "test_scenes.hpp"
+
 namespace anemone {
 namespace {
 
 constexpr double kTight = 1e-15;
 
-Singularity makeLocal(SingularityKind kind, Vec3 center, double phi, double phiMax) {
-    Singularity s;
-    s.kind = kind;
-    s.center = center;
-    s.phi = phi;
-    s.phiMax = phiMax;
-    return s;
-}
+using test::local;
 
 TEST(Field, SourceMatchesHandComputedValue) {
     // C = 0, p = (3, 4, 0): d = 5, Phi/Phi_max = 0.5, |V| = 2 / 25.5, direction (0.6, 0.8, 0).
@@ -49,9 +44,9 @@ TEST(Field, HoleIsTheNegatedSource) {
     }
     // Through a snapshot too.
     FlowField field;
-    field.singularities.push_back(makeLocal(SingularityKind::Source, {1, 2, 3}, 2.0, 3.0));
+    field.singularities.push_back(local(SingularityKind::Source, {1, 2, 3}, 2.0, 3.0));
     FlowField hole;
-    hole.singularities.push_back(makeLocal(SingularityKind::Hole, {1, 2, 3}, 2.0, 3.0));
+    hole.singularities.push_back(local(SingularityKind::Hole, {1, 2, 3}, 2.0, 3.0));
     EXPECT_EQ(hole.velocityAt({0.5, -1, 2}, 0.0), -field.velocityAt({0.5, -1, 2}, 0.0));
 }
 
@@ -114,8 +109,8 @@ TEST(Field, DirectionalWithWaveAltitudeAndSwayMatchesHandComputedValue) {
 
 TEST(Field, EqualSourcesCancelAtTheirMidpoint) {
     FlowField field;
-    field.singularities.push_back(makeLocal(SingularityKind::Source, {-1.5, 0.25, 2}, 7.0, 3.0));
-    field.singularities.push_back(makeLocal(SingularityKind::Source, {1.5, 0.25, 2}, 7.0, 3.0));
+    field.singularities.push_back(local(SingularityKind::Source, {-1.5, 0.25, 2}, 7.0, 3.0));
+    field.singularities.push_back(local(SingularityKind::Source, {1.5, 0.25, 2}, 7.0, 3.0));
     EXPECT_EQ(field.velocityAt({0, 0.25, 2}, 0.0), Vec3(0, 0, 0));
     // On the mid-plane the normal component cancels: a wall of fluid (paper section 2.1).
     for (double y : {-2.0, 0.0, 1.0, 5.0}) {
@@ -125,9 +120,9 @@ TEST(Field, EqualSourcesCancelAtTheirMidpoint) {
 
 TEST(Field, SuperpositionIsTheSumOfEachSingularity) {
     FlowField all;
-    all.singularities.push_back(makeLocal(SingularityKind::Source, {0, 0, 1}, 2.0, 1.0));
-    all.singularities.push_back(makeLocal(SingularityKind::Hole, {1, 0, 0}, 1.0, 2.0));
-    Singularity w = makeLocal(SingularityKind::Whirlwind, {0, 1, 0}, 3.0, 1.5);
+    all.singularities.push_back(local(SingularityKind::Source, {0, 0, 1}, 2.0, 1.0));
+    all.singularities.push_back(local(SingularityKind::Hole, {1, 0, 0}, 1.0, 2.0));
+    Singularity w = local(SingularityKind::Whirlwind, {0, 1, 0}, 3.0, 1.5);
     w.axis = Vec3{1, 1, 0};
     all.singularities.push_back(w);
     Singularity d;
@@ -169,7 +164,7 @@ TEST(Field, FiniteAtCentresAndAxesAndBoundedByPhiMax) {
 
 TEST(Field, KeyFramingPhiThroughZeroMorphsASourceIntoAHole) {
     FlowField field;
-    Singularity s = makeLocal(SingularityKind::Source, {0, 0, 0}, 1.0, 2.0);
+    Singularity s = local(SingularityKind::Source, {0, 0, 0}, 1.0, 2.0);
     s.phi = Track<double>({{0.0, 1.0}, {2.0, -1.0}}, Interpolation::Linear);
     field.singularities.push_back(s);
     const Vec3 p{0.5, 0, 0};
@@ -184,7 +179,7 @@ TEST(Field, SingularityRidesOnItsCarrierAtAnOffsetInTheCarriersFrame) {
     Carrier fish;
     fish.path = Track<Vec3>({{0.0, {0, 0, 1}}, {2.0, {0, 4, 1}}}, Interpolation::Linear);  // +y
     field.carriers.push_back(fish);
-    Singularity s = makeLocal(SingularityKind::Hole, {0.5, 0, 0.1}, 1.0, 1.0);  // 0.5 ahead, 0.1 up
+    Singularity s = local(SingularityKind::Hole, {0.5, 0, 0.1}, 1.0, 1.0);  // 0.5 ahead, 0.1 up
     s.carrier = 0;
     field.singularities.push_back(s);
     const CarrierPose pose = field.carrierPose(0, 1.0);
@@ -212,8 +207,8 @@ TEST(Field, StillCarrierKeepsAHeading) {
 
 TEST(Field, SampleLanesAgreesWithTheOnePointFunctions) {
     FlowField field;
-    field.singularities.push_back(makeLocal(SingularityKind::Source, {0, 0, 1}, 2.0, 1.0));
-    Singularity w = makeLocal(SingularityKind::Whirlwind, {0, 1, 0}, 3.0, 1.5);
+    field.singularities.push_back(local(SingularityKind::Source, {0, 0, 1}, 2.0, 1.0));
+    Singularity w = local(SingularityKind::Whirlwind, {0, 1, 0}, 3.0, 1.5);
     w.axis = Vec3{0, 0, 1};
     field.singularities.push_back(w);
     const Vec3 p{0.3, 0.7, -0.4};

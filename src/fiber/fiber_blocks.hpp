@@ -9,6 +9,8 @@
 
 #include <anemone/world.hpp>
 
+#include <glm/geometric.hpp>
+
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -102,6 +104,18 @@ struct SolverConstants {
     double structuralDamping = 0.1;        ///< Dynamic: damping ratio
     const Obstacles* obstacles = nullptr;  ///< terrain and rocks, or none
 };
+
+/// The spring elongation T = e / (e . r) - r of a joint whose direction is e and rest direction r
+/// (both unit): tan(a) times the unit direction of the bend, the Dynamic mode's joint state. Past
+/// 90 degrees (a contact can hold a joint there) T cannot express the angle: it is then the
+/// saturated 1e6 in the bend's direction.
+inline Vec3 springElongation(Vec3 e, Vec3 r) {
+    const double cosine = glm::dot(e, r);
+    if (cosine > 1e-6) return e / cosine - r;
+    const Vec3 across = e - cosine * r;
+    const double acrossNorm = glm::length(across);
+    return acrossNorm > 0.0 ? across * (1e6 / acrossNorm) : Vec3{0, 0, 0};
+}
 
 /// One pass over a block: move anchored roots with their parent nodes, sample the field, the
 /// top-to-root force pass (eq. 9-13), the joint update, the rebuild root to top. A step is one

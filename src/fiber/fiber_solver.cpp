@@ -55,6 +55,17 @@ struct Rotation {
     double w, x, y, z;
 };
 
+// Stores node o's position and frame (the scalar paths: contacts, interpolation).
+inline void storeNode(FiberState& s, std::size_t o, Vec3 p, Rotation g) {
+    s.posX[o] = p.x;
+    s.posY[o] = p.y;
+    s.posZ[o] = p.z;
+    s.frameW[o] = g.w;
+    s.frameX[o] = g.x;
+    s.frameY[o] = g.y;
+    s.frameZ[o] = g.z;
+}
+
 // G * minimalRotation(r -> e): the frame of node i from the frame G of node i-1, turned by the
 // joint (r the rest direction, e the joint's direction, r.e > -1), twist-free.
 inline Rotation advanceFrame(Rotation g, double rx, double ry, double rz, double ex, double ey,
@@ -127,14 +138,13 @@ void resolveContacts(const FiberBlock& block, const FiberModel& m, FiberState& s
         if (first < 0) continue;
         const std::size_t start = slot(first - 1);
         Vec3 p{s.posX[start], s.posY[start], s.posZ[start]};
-        double gw = s.frameW[start], gx = s.frameX[start], gy = s.frameY[start],
-               gz = s.frameZ[start];
+        Rotation g{s.frameW[start], s.frameX[start], s.frameY[start], s.frameZ[start]};
         for (int i = first; i < end; ++i) {
             const std::size_t o = slot(i);
             const Vec3 r{m.restX[o], m.restY[o], m.restZ[o]};
             const double length = m.length[o];
             Vec3 e{s.localX[o], s.localY[o], s.localZ[o]}, d;
-            rotate(gw, gx, gy, gz, e.x, e.y, e.z, d.x, d.y, d.z);
+            rotate(g.w, g.x, g.y, g.z, e.x, e.y, e.z, d.x, d.y, d.z);
             Vec3 q = p + length * d;
             bool moved = false;
             if (obstacles.signedDistance(q, outward) < 0.0) {
@@ -173,7 +183,7 @@ void resolveContacts(const FiberBlock& block, const FiberModel& m, FiberState& s
                 moved = true;
             }
             if (moved) {
-                rotate(gw, -gx, -gy, -gz, d.x, d.y, d.z, e.x, e.y, e.z);
+                rotate(g.w, -g.x, -g.y, -g.z, d.x, d.y, d.z, e.x, e.y, e.z);
                 // A contact may turn a joint past 90 degrees from its rest direction (a fiber
                 // wrapping over a rock), up to 170 (the minimal rotation from the rest direction
                 // is defined short of 180).
@@ -182,36 +192,20 @@ void resolveContacts(const FiberBlock& block, const FiberModel& m, FiberState& s
                 s.localX[o] = e.x;
                 s.localY[o] = e.y;
                 s.localZ[o] = e.z;
-                rotate(gw, gx, gy, gz, e.x, e.y, e.z, d.x, d.y, d.z);
+                rotate(g.w, g.x, g.y, g.z, e.x, e.y, e.z, d.x, d.y, d.z);
                 q = p + length * d;
                 if constexpr (kMode == SolverMode::Dynamic) {
-                    // The spring elongation T can only say 90 degrees: past it, the joint is held
-                    // saturated in the contact's direction, and the next pass's contacts turn it
-                    // on.
-                    const double cosine = glm::dot(e, r);
-                    const Vec3 across = e - cosine * r;
-                    const double acrossNorm = glm::length(across);
-                    const Vec3 t = cosine > 1e-6 ? e / cosine - r
-                                                 : (acrossNorm > 0.0 ? across * (1e6 / acrossNorm)
-                                                                     : Vec3{0, 0, 0});
+                    // Past 90 degrees the joint is held saturated in the contact's direction;
+                    // the next pass's contacts turn it on.
+                    const Vec3 t = springElongation(e, r);
                     s.tanX[o] = t.x;
                     s.tanY[o] = t.y;
                     s.tanZ[o] = t.z;
                     s.rateX[o] = s.rateY[o] = s.rateZ[o] = 0.0;
                 }
             }
-            s.posX[o] = q.x;
-            s.posY[o] = q.y;
-            s.posZ[o] = q.z;
-            const Rotation g = advanceFrame({gw, gx, gy, gz}, r.x, r.y, r.z, e.x, e.y, e.z);
-            gw = g.w;
-            gx = g.x;
-            gy = g.y;
-            gz = g.z;
-            s.frameW[o] = gw;
-            s.frameX[o] = gx;
-            s.frameY[o] = gy;
-            s.frameZ[o] = gz;
+            g = advanceFrame(g, r.x, r.y, r.z, e.x, e.y, e.z);
+            storeNode(s, o, q, g);
             p = q;
         }
     }
@@ -533,12 +527,9 @@ void interpolateBlock(const FiberBlock& block, const FiberModel& m, FiberState& 
     const std::size_t base = block.base, lb = block.laneBase;
     for (int l = 0; l < block.activeLanes; ++l) {
         const std::size_t lane = lb + static_cast<std::size_t>(l);
-        double gw = s.rootQw[lane], gx = s.rootQx[lane], gy = s.rootQy[lane], gz = s.rootQz[lane];
-        const std::size_t root = base + static_cast<std::size_t>(l);
+        Rotation g{s.rootQw[lane], s.rootQx[lane], s.rootQy[lane], s.rootQz[lane]};
         Vec3 p{s.rootX[lane], s.rootY[lane], s.rootZ[lane]};
-        s.posX[root] = p.x;
-        s.posY[root] = p.y;
-        s.posZ[root] = p.z;
+        storeNode(s, base + static_cast<std::size_t>(l), p, g);
         for (int i = 1; i < block.nodeCount; ++i) {
             const std::size_t o =
                 base + static_cast<std::size_t>(i) * W + static_cast<std::size_t>(l);
@@ -547,13 +538,13 @@ void interpolateBlock(const FiberBlock& block, const FiberModel& m, FiberState& 
                 const double weight =
                     m.guideWeight[lane * FiberModel::kGuides + static_cast<std::size_t>(k)];
                 if (weight == 0.0) continue;
-                const auto g =
+                const auto guide =
                     static_cast<std::size_t>(
                         m.guideSlot[lane * FiberModel::kGuides + static_cast<std::size_t>(k)]) +
                     static_cast<std::size_t>(i) * W;
-                const Vec3 e{s.localX[g], s.localY[g], s.localZ[g]},
-                    r{m.restX[g], m.restY[g], m.restZ[g]};
-                bend += weight * (e / std::max(glm::dot(e, r), 1e-100) - r);
+                const Vec3 e{s.localX[guide], s.localY[guide], s.localZ[guide]},
+                    r{m.restX[guide], m.restY[guide], m.restZ[guide]};
+                bend += weight * springElongation(e, r);
             }
             const Vec3 r{m.restX[o], m.restY[o], m.restZ[o]};
             bend -= glm::dot(bend, r) * r;  // across this fiber's own rest direction
@@ -562,20 +553,10 @@ void interpolateBlock(const FiberBlock& block, const FiberModel& m, FiberState& 
             s.localY[o] = e.y;
             s.localZ[o] = e.z;
             Vec3 d;
-            rotate(gw, gx, gy, gz, e.x, e.y, e.z, d.x, d.y, d.z);
+            rotate(g.w, g.x, g.y, g.z, e.x, e.y, e.z, d.x, d.y, d.z);
             p += m.length[o] * d;
-            s.posX[o] = p.x;
-            s.posY[o] = p.y;
-            s.posZ[o] = p.z;
-            const Rotation g = advanceFrame({gw, gx, gy, gz}, r.x, r.y, r.z, e.x, e.y, e.z);
-            gw = g.w;
-            gx = g.x;
-            gy = g.y;
-            gz = g.z;
-            s.frameW[o] = gw;
-            s.frameX[o] = gx;
-            s.frameY[o] = gy;
-            s.frameZ[o] = gz;
+            g = advanceFrame(g, r.x, r.y, r.z, e.x, e.y, e.z);
+            storeNode(s, o, p, g);
         }
     }
 }

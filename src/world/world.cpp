@@ -219,12 +219,11 @@ void World::Impl::pack() {
 
 void World::Impl::jointsToSpringElongations() {
     for (std::size_t o = 0; o < model.slotCount(); ++o) {
-        const double along = state.localX[o] * model.restX[o] + state.localY[o] * model.restY[o] +
-                             state.localZ[o] * model.restZ[o];
-        const double inv = 1.0 / std::max(along, 1e-100);
-        state.tanX[o] = state.localX[o] * inv - model.restX[o];
-        state.tanY[o] = state.localY[o] * inv - model.restY[o];
-        state.tanZ[o] = state.localZ[o] * inv - model.restZ[o];
+        const Vec3 t = detail::springElongation({state.localX[o], state.localY[o], state.localZ[o]},
+                                                {model.restX[o], model.restY[o], model.restZ[o]});
+        state.tanX[o] = t.x;
+        state.tanY[o] = t.y;
+        state.tanZ[o] = t.z;
         state.rateX[o] = state.rateY[o] = state.rateZ[o] = 0.0;
     }
 }
