@@ -12,6 +12,7 @@ add_library(anemone
   model/seagrass.cpp
   model/guided_plant.cpp
   skin/skin.cpp
+  skin/scenery.cpp
   collision/obstacles.cpp
 )
 add_library(anemone::anemone ALIAS anemone)
@@ -42,6 +43,23 @@ target_link_libraries(anemone_scene PUBLIC anemone
 anemone_strict_warnings(anemone_scene)
 set_target_properties(anemone_scene PROPERTIES EXPORT_NAME scene POSITION_INDEPENDENT_CODE ON)
 
-install(TARGETS anemone anemone_scene EXPORT anemoneTargets
+# The renderer: OpenGL 4.5 through epoxy, offscreen contexts from EGL (no display needed).
+if(ANEMONE_BUILD_RENDER)
+  add_library(anemone_render
+    render/context.cpp
+    render/renderer.cpp
+  )
+  add_library(anemone::render ALIAS anemone_render)
+  target_include_directories(anemone_render PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(anemone_render PUBLIC anemone
+    PRIVATE PkgConfig::EPOXY PkgConfig::STB OpenGL::EGL fmt::fmt)
+  anemone_strict_warnings(anemone_render)
+  set_target_properties(anemone_render PROPERTIES EXPORT_NAME render POSITION_INDEPENDENT_CODE ON)
+  set(anemone_render_target anemone_render)
+endif()
+
+install(TARGETS anemone anemone_scene ${anemone_render_target} EXPORT anemoneTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

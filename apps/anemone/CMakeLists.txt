@@ -8,5 +8,12 @@ add_executable(anemone_cli
 )
 set_target_properties(anemone_cli PROPERTIES OUTPUT_NAME anemone)
 target_link_libraries(anemone_cli PRIVATE anemone::anemone anemone::scene CLI11::CLI11 fmt::fmt)
+if(ANEMONE_BUILD_RENDER)
+  target_sources(anemone_cli PRIVATE view_common.cpp render.cpp view.cpp export.cpp)
+  target_compile_definitions(anemone_cli PRIVATE ANEMONE_HAVE_RENDER)
+  target_include_directories(anemone_cli PRIVATE /usr/include/imgui/backends)
+  target_link_libraries(anemone_cli PRIVATE anemone::render PkgConfig::IMGUI glfw OpenGL::GL
+                                            PkgConfig::EPOXY ${CMAKE_DL_LIBS})
+endif()
 anemone_strict_warnings(anemone_cli)
 install(TARGETS anemone_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

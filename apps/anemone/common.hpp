@@ -49,5 +49,9 @@ void addCheckCommand(CLI::App& app);
 void addFieldCommand(CLI::App& app);
 void addSimulateCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
+// With the renderer (ANEMONE_BUILD_RENDER):
+void addRenderCommand(CLI::App& app);
+void addViewCommand(CLI::App& app);
+void addExportCommand(CLI::App& app);
 
 }  // namespace anemone::cli

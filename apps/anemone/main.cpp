@@ -1,4 +1,4 @@
-// The `anemone` command: check, field, simulate, bench.
+// The `anemone` command: check, field, simulate, bench, and render, view, export.
 #include <exception>
 #include <iostream>
 
@@ -14,6 +14,11 @@ int main(int argc, char** argv) {
     anemone::cli::addFieldCommand(app);
     anemone::cli::addSimulateCommand(app);
     anemone::cli::addBenchCommand(app);
+#ifdef ANEMONE_HAVE_RENDER
+    anemone::cli::addRenderCommand(app);
+    anemone::cli::addViewCommand(app);
+    anemone::cli::addExportCommand(app);
+#endif
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

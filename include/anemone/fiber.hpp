@@ -13,7 +13,6 @@
 
 namespace anemone {
 
-using Colour = std::array<float, 3>;  ///< linear RGB, 0..1
 using FiberId = std::uint32_t;
 
 /// How a fiber looks: read by the skin and the renderers, never by the solver.

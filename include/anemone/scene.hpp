@@ -27,10 +27,19 @@ struct Diagnostic {
     [[nodiscard]] std::string format() const;
 };
 
+/// Where a scene is seen from by default (`[camera]`); tracks, so a camera can travel.
+struct SceneCamera {
+    Track<Vec3> position{Vec3{0, -2, 1}};  ///< m
+    Track<Vec3> target{Vec3{0, 0, 0}};     ///< m, the point looked at
+    double fovDegrees = 45.0;              ///< vertical field of view
+};
+
 struct Scene {
     std::string name;
     std::string description;
     double duration = 10.0;  ///< s, how long `simulate` and renders run by default
+    /// The `[camera]` table; absent = renderers frame the whole scene themselves.
+    std::optional<SceneCamera> camera;
     WorldDesc world;
 };
 

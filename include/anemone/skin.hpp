@@ -44,6 +44,26 @@ struct SkinCounts {
 };
 [[nodiscard]] SkinCounts skinCounts(FiberLook::Skin skin, int nodes, int ringVertices);
 
+/// The frame a fiber's skin is built on at node i: ring i is position + r_i (cos a normal +
+/// sin a binormal), and every vertex belongs rigidly to one node's frame (the tip's dome ring and
+/// a column's disc centre to the top node's). Exporters bind a joint to each of these.
+struct SkinFrame {
+    Vec3 position{0, 0, 0};
+    Vec3 tangent{0, 0, 1};  ///< along segment i (node 0: segment 1)
+    Vec3 normal{1, 0, 0};   ///< carried twist-free from the root
+    Vec3 binormal{0, 1, 0};
+};
+/// The skin frames of one fiber, now (nodeCount(fiber) of them).
+void skinFrames(const World& world, FiberId fiber, std::vector<SkinFrame>& out);
+
+/// The node whose frame vertex `vertex` (0-based within its fiber's range) rides on.
+[[nodiscard]] int vertexNode(FiberLook::Skin skin, int nodes, int ringVertices, int vertex);
+
+/// Per-vertex colours of a mesh made by build(), from each fiber's FiberLook: the gradient from
+/// base to tip along v, stripes as bands of `stripeColour`, a column's disc centre in
+/// `discColour`. Linear RGB.
+[[nodiscard]] std::vector<glm::vec3> vertexColours(const World& world, const Mesh& mesh);
+
 /// Builds and updates the skin of a world's fibers, in parallel across fibers.
 class SkinBuilder {
 public:

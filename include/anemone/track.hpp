@@ -4,12 +4,14 @@
 
 #include <glm/vec3.hpp>
 
+#include <array>
 #include <span>
 #include <vector>
 
 namespace anemone {
 
 using Vec3 = glm::dvec3;
+using Colour = std::array<float, 3>;  ///< linear RGB, 0..1
 
 enum class Interpolation {
     Step,    ///< hold each key's value until the next key

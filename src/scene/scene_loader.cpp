@@ -683,6 +683,13 @@ std::optional<Carrier> readCarrier(TableReader& table) {
     const bool hasPath = table.require("path", "{ keys = [[t, x, y, z], ...] }, m") != nullptr;
     const auto path = readTrack<Vec3>(table, "path", NumberRule::any("m"));
     c.up = table.vec3("up", NumberRule::any(""), true).value_or(Vec3{0, 0, 1});
+    c.look.length = table.number("length", c.look.length, NumberRule::between(0.0, 1e3, "m"));
+    const auto colour = [&](std::string_view key, Colour fallback) {
+        const auto c3 = table.vec3(key, NumberRule::between(0.0, 1.0, ""));
+        return c3 ? Colour{float(c3->x), float(c3->y), float(c3->z)} : fallback;
+    };
+    c.look.bodyColour = colour("colour", c.look.bodyColour);
+    c.look.finColour = colour("fin_colour", c.look.finColour);
     if (!name || !hasPath || !path) return std::nullopt;
     c.name = *name;
     c.path = *path;
@@ -894,6 +901,14 @@ Scene readScene(TableReader& root, std::string_view fileName) {
         scene.name = t.string("name").value_or(scene.name);
         scene.description = t.string("description").value_or("");
         scene.duration = t.number("duration", 10.0, NumberRule::between(0.0, 1e6, "s"));
+    });
+    withTable(root, "camera", [&](TableReader& t) {
+        SceneCamera camera;
+        if (auto p = readTrack<Vec3>(t, "position", NumberRule::any("m"))) camera.position = *p;
+        if (auto p = readTrack<Vec3>(t, "target", NumberRule::any("m"))) camera.target = *p;
+        camera.fovDegrees =
+            t.number("fov", camera.fovDegrees, NumberRule::between(1.0, 170.0, "degrees"));
+        scene.camera = std::move(camera);
     });
     WorldSettings& settings = scene.world.settings;
     withTable(root, "fluid", [&](TableReader& t) {

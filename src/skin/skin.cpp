@@ -59,7 +59,7 @@ struct SkinBuilder::Impl {
     std::unique_ptr<tbb::task_arena> arena;
 
     // Positions and normals of fiber f into the mesh, from the world's current skeleton.
-    void shape(const World& world, FiberId f, Mesh& mesh, std::vector<Vec3>& nodes) const;
+    void shape(const World& world, FiberId f, Mesh& mesh, std::vector<SkinFrame>& frames) const;
 };
 
 SkinBuilder::SkinBuilder(const World& world, const SkinSettings& settings)
@@ -168,65 +168,109 @@ Mesh SkinBuilder::build(const World& world) {
     return mesh;
 }
 
-void SkinBuilder::Impl::shape(const World& world, FiberId f, Mesh& mesh,
-                              std::vector<Vec3>& nodes) const {
-    const FiberInfo& info = fibers[f];
-    const int n = info.nodes;
-    const int R = settings.ringVertices;
+void skinFrames(const World& world, FiberId fiber, std::vector<SkinFrame>& out) {
+    const int n = world.nodeCount(fiber);
+    out.resize(static_cast<std::size_t>(n));
+    thread_local std::vector<Vec3> nodes;
     nodes.resize(static_cast<std::size_t>(n));
-    world.copyNodePositions(f, nodes);
-    const std::uint32_t v0 = mesh.fibers[f].firstVertex;
+    world.copyNodePositions(fiber, nodes);
     // Root frame: its normal, from the world (it turns with an anchored root's parent).
-    const NodeFrame root = world.nodeFrame(f, 0);
+    const NodeFrame root = world.nodeFrame(fiber, 0);
     Vec3 tangent = glm::normalize(nodes[1] - nodes[0]);
     Vec3 normal = minimalRotation(root.tangent, tangent, root.normal);
     normal = glm::normalize(normal - glm::dot(normal, tangent) * tangent);
-
     for (int i = 0; i < n; ++i) {
         // Tangent of segment i (ring 0 takes segment 1's), the normal carried to it.
         const std::size_t s = static_cast<std::size_t>(std::max(i, 1));
         const Vec3 next = glm::normalize(nodes[s] - nodes[s - 1]);
         normal = glm::normalize(minimalRotation(tangent, next, normal));
         tangent = next;
-        const Vec3 binormal = glm::cross(tangent, normal);
+        out[static_cast<std::size_t>(i)] = {nodes[static_cast<std::size_t>(i)], tangent, normal,
+                                            glm::cross(tangent, normal)};
+    }
+}
+
+int vertexNode(Skin skin, int nodes, int ringVertices, int vertex) {
+    const int perNode = skin == Skin::Ribbon ? 2 : ringVertices;
+    return std::min(vertex / perNode, nodes - 1);
+}
+
+std::vector<glm::vec3> vertexColours(const World& world, const Mesh& mesh) {
+    std::vector<glm::vec3> colours(mesh.positions.size());
+    for (FiberId f = 0; f < mesh.fibers.size() && f < world.fiberCount(); ++f) {
+        const FiberLook& look = world.fiberDesc(f).look;
+        const glm::vec3 base(look.baseColour[0], look.baseColour[1], look.baseColour[2]);
+        const glm::vec3 tip(look.tipColour[0], look.tipColour[1], look.tipColour[2]);
+        const glm::vec3 stripe(look.stripeColour[0], look.stripeColour[1], look.stripeColour[2]);
+        const Mesh::Range& range = mesh.fibers[f];
+        for (std::uint32_t v = range.firstVertex; v < range.firstVertex + range.vertexCount; ++v) {
+            const float along = mesh.uvs[v].y;
+            glm::vec3 c = base + (tip - base) * along;
+            // Bands with soft edges: a stripe where the phase is in the upper part of a period.
+            if (look.stripes > 0) {
+                const float phase = along * static_cast<float>(look.stripes);
+                const float t = phase - std::floor(phase);
+                const float w = std::clamp((std::abs(t - 0.5f) - 0.2f) * 10.0f, 0.0f, 1.0f);
+                c = c + (stripe - c) * (1.0f - w);
+            }
+            colours[v] = c;
+        }
+        if (look.skin == Skin::Column) {  // the oral disc's centre
+            colours[range.firstVertex + range.vertexCount - 1] =
+                glm::vec3(look.discColour[0], look.discColour[1], look.discColour[2]);
+        }
+    }
+    return colours;
+}
+
+void SkinBuilder::Impl::shape(const World& world, FiberId f, Mesh& mesh,
+                              std::vector<SkinFrame>& frames) const {
+    const FiberInfo& info = fibers[f];
+    const int n = info.nodes;
+    const int R = settings.ringVertices;
+    skinFrames(world, f, frames);
+    const std::uint32_t v0 = mesh.fibers[f].firstVertex;
+    for (int i = 0; i < n; ++i) {
+        const SkinFrame& frame = frames[static_cast<std::size_t>(i)];
         const double radius = info.radii[static_cast<std::size_t>(i)];
-        const Vec3 p = nodes[static_cast<std::size_t>(i)];
+        const Vec3 p = frame.position;
         if (info.skin == Skin::Ribbon) {
             const std::uint32_t a = v0 + 2 * static_cast<std::uint32_t>(i);
-            mesh.positions[a] = glm::vec3(p - radius * normal);
-            mesh.positions[a + 1] = glm::vec3(p + radius * normal);
-            mesh.normals[a] = mesh.normals[a + 1] = glm::vec3(binormal);
+            mesh.positions[a] = glm::vec3(p - radius * frame.normal);
+            mesh.positions[a + 1] = glm::vec3(p + radius * frame.normal);
+            mesh.normals[a] = mesh.normals[a + 1] = glm::vec3(frame.binormal);
             continue;
         }
         // A tapering tube's surface leans by the slope of its radius.
-        const double slope = i + 1 < n ? (info.radii[static_cast<std::size_t>(i + 1)] - radius) /
-                                             glm::length(nodes[static_cast<std::size_t>(i + 1)] - p)
-                                       : 0.0;
+        const double slope =
+            i + 1 < n ? (info.radii[static_cast<std::size_t>(i + 1)] - radius) /
+                            glm::length(frames[static_cast<std::size_t>(i + 1)].position - p)
+                      : 0.0;
         for (int k = 0; k < R; ++k) {
-            const Vec3 radial = ringCos[static_cast<std::size_t>(k)] * normal +
-                                ringSin[static_cast<std::size_t>(k)] * binormal;
+            const Vec3 radial = ringCos[static_cast<std::size_t>(k)] * frame.normal +
+                                ringSin[static_cast<std::size_t>(k)] * frame.binormal;
             const std::uint32_t v = v0 + static_cast<std::uint32_t>(i * R + k);
             mesh.positions[v] = glm::vec3(p + radius * radial);
-            mesh.normals[v] = glm::vec3(glm::normalize(radial - slope * tangent));
+            mesh.normals[v] = glm::vec3(glm::normalize(radial - slope * frame.tangent));
         }
     }
-    const Vec3 top = nodes.back();
+    const SkinFrame& last = frames.back();
     const double topRadius = info.radii.back();
-    const Vec3 binormal = glm::cross(tangent, normal);
     if (info.skin == Skin::Tube) {
         // The closing ring on the tip's dome.
         for (int k = 0; k < R; ++k) {
-            const Vec3 radial = ringCos[static_cast<std::size_t>(k)] * normal +
-                                ringSin[static_cast<std::size_t>(k)] * binormal;
-            const Vec3 direction = std::cos(kDomeAngle) * tangent + std::sin(kDomeAngle) * radial;
+            const Vec3 radial = ringCos[static_cast<std::size_t>(k)] * last.normal +
+                                ringSin[static_cast<std::size_t>(k)] * last.binormal;
+            const Vec3 direction =
+                std::cos(kDomeAngle) * last.tangent + std::sin(kDomeAngle) * radial;
             const std::uint32_t v = v0 + static_cast<std::uint32_t>(n * R + k);
-            mesh.positions[v] = glm::vec3(top + topRadius * direction);
+            mesh.positions[v] = glm::vec3(last.position + topRadius * direction);
             mesh.normals[v] = glm::vec3(direction);
         }
     } else if (info.skin == Skin::Column) {
         const std::uint32_t centre = v0 + static_cast<std::uint32_t>(n * R);
-        mesh.positions[centre] = glm::vec3(top);
-        mesh.normals[centre] = glm::vec3(tangent);
+        mesh.positions[centre] = glm::vec3(last.position);
+        mesh.normals[centre] = glm::vec3(last.tangent);
     }
 }
 
@@ -236,8 +280,8 @@ void SkinBuilder::update(const World& world, Mesh& mesh) {
             "anemone::skin::SkinBuilder::update: the mesh is not this world's");
     }
     detail::parallelFor(*impl_->arena, impl_->fibers.size(), [&](std::size_t f) {
-        thread_local std::vector<Vec3> nodes;
-        impl_->shape(world, static_cast<FiberId>(f), mesh, nodes);
+        thread_local std::vector<SkinFrame> frames;
+        impl_->shape(world, static_cast<FiberId>(f), mesh, frames);
     });
 }
 

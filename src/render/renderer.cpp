@@ -1,0 +1,482 @@
+// The renderer: fiber skins (rebuilt on the CPU by anemone::skin, blended between the last two
+// solver steps in the vertex shader), the sea floor, rocks, fish, singularity gizmos and field
+// arrows, with one lighting and fog model for everything (shaders.hpp).
+#include <anemone/render.hpp>
+#include <anemone/scenery.hpp>
+#include <anemone/skin.hpp>
+
+#include <epoxy/gl.h>
+#include <fmt/format.h>
+#include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/type_ptr.hpp>
+#include <glm/mat4x4.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "shaders.hpp"
+
+namespace anemone::render {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point start) {
+    return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+}
+
+unsigned compile(GLenum stage, const char* body, bool withWater) {
+    const std::string source =
+        std::string("#version 450 core\n") + (withWater ? glsl::kWater : "") + body;
+    const GLuint shader = glCreateShader(stage);
+    const char* text = source.c_str();
+    glShaderSource(shader, 1, &text, nullptr);
+    glCompileShader(shader);
+    GLint ok = 0;
+    glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+    if (!ok) {
+        char log[4096];
+        glGetShaderInfoLog(shader, sizeof log, nullptr, log);
+        throw std::runtime_error(fmt::format("anemone::render: a shader does not compile: {}", log));
+    }
+    return shader;
+}
+
+unsigned link(const char* vertex, const char* fragment) {
+    const GLuint program = glCreateProgram();
+    const GLuint vs = compile(GL_VERTEX_SHADER, vertex, false);
+    const GLuint fs = compile(GL_FRAGMENT_SHADER, fragment, true);
+    glAttachShader(program, vs);
+    glAttachShader(program, fs);
+    glLinkProgram(program);
+    glDeleteShader(vs);
+    glDeleteShader(fs);
+    GLint ok = 0;
+    glGetProgramiv(program, GL_LINK_STATUS, &ok);
+    if (!ok) {
+        char log[4096];
+        glGetProgramInfoLog(program, sizeof log, nullptr, log);
+        throw std::runtime_error(fmt::format("anemone::render: a program does not link: {}", log));
+    }
+    return program;
+}
+
+template <class T>
+unsigned makeBuffer(const std::vector<T>& data, GLbitfield flags = 0) {
+    GLuint buffer = 0;
+    glCreateBuffers(1, &buffer);
+    glNamedBufferStorage(buffer, GLsizeiptr(std::max<std::size_t>(data.size(), 1) * sizeof(T)),
+                         data.empty() ? nullptr : data.data(), flags);
+    return buffer;
+}
+
+// The surface shader's attributes 0-5 on bindings 0-5, each a tightly packed array.
+void describeSurfaceAttributes(GLuint vao) {
+    for (GLuint a = 0; a < 6; ++a) {
+        glEnableVertexArrayAttrib(vao, a);
+        glVertexArrayAttribFormat(vao, a, a == 5 ? 1 : 3, GL_FLOAT, GL_FALSE, 0);
+        glVertexArrayAttribBinding(vao, a, a);
+    }
+}
+
+constexpr GLsizei kVec3 = sizeof(glm::vec3), kFloat = sizeof(float);
+
+// A static mesh on the GPU.
+struct GpuMesh {
+    GLuint vao = 0, positions = 0, normals = 0, colours = 0, scalars = 0, indices = 0;
+    GLsizei indexCount = 0;
+
+    explicit GpuMesh(const scenery::ColouredMesh& mesh) {
+        positions = makeBuffer(mesh.positions);
+        normals = makeBuffer(mesh.normals);
+        colours = makeBuffer(mesh.colours);
+        std::vector<float> flex = mesh.flex;
+        flex.resize(mesh.positions.size(), 0.0f);
+        scalars = makeBuffer(flex);
+        indices = makeBuffer(mesh.indices);
+        indexCount = GLsizei(mesh.indices.size());
+        glCreateVertexArrays(1, &vao);
+        describeSurfaceAttributes(vao);
+        glVertexArrayVertexBuffer(vao, 0, positions, 0, kVec3);
+        glVertexArrayVertexBuffer(vao, 1, positions, 0, kVec3);
+        glVertexArrayVertexBuffer(vao, 2, normals, 0, kVec3);
+        glVertexArrayVertexBuffer(vao, 3, normals, 0, kVec3);
+        glVertexArrayVertexBuffer(vao, 4, colours, 0, kVec3);
+        glVertexArrayVertexBuffer(vao, 5, scalars, 0, kFloat);
+        glVertexArrayElementBuffer(vao, indices);
+    }
+    GpuMesh(const GpuMesh&) = delete;
+    GpuMesh& operator=(const GpuMesh&) = delete;
+    GpuMesh(GpuMesh&& o) noexcept { *this = std::move(o); }
+    GpuMesh& operator=(GpuMesh&& o) noexcept {
+        std::swap(vao, o.vao);
+        std::swap(positions, o.positions);
+        std::swap(normals, o.normals);
+        std::swap(colours, o.colours);
+        std::swap(scalars, o.scalars);
+        std::swap(indices, o.indices);
+        std::swap(indexCount, o.indexCount);
+        return *this;
+    }
+    ~GpuMesh() {
+        glDeleteVertexArrays(1, &vao);
+        const GLuint buffers[] = {positions, normals, colours, scalars, indices};
+        glDeleteBuffers(5, buffers);
+    }
+    void draw() const {
+        glBindVertexArray(vao);
+        glDrawElements(GL_TRIANGLES, indexCount, GL_UNSIGNED_INT, nullptr);
+    }
+};
+
+glm::mat4 viewProjection(const Camera& camera, double aspect, double& nearPlane) {
+    const double distance = std::max(glm::length(camera.target - camera.position), 1e-3);
+    nearPlane = distance * 0.01;
+    const glm::dmat4 projection = glm::perspective(glm::radians(camera.fovDegrees),
+                                                   std::max(aspect, 1e-3), nearPlane,
+                                                   distance * 50.0);
+    return glm::mat4(projection * glm::lookAt(camera.position, camera.target, camera.up));
+}
+
+}  // namespace
+
+Camera frameWorld(const World& world, double aspect) {
+    Vec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+    auto grow = [&](Vec3 p) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+    };
+    for (FiberId f = 0; f < world.fiberCount(); ++f) {
+        for (int i = 0; i < world.nodeCount(f); ++i) grow(world.nodePosition(f, i));
+    }
+    const Obstacles& obstacles = world.obstacles();
+    if (obstacles.terrain) {
+        const Terrain& t = *obstacles.terrain;
+        grow(Vec3(t.origin, 0.0));
+        grow(Vec3(t.origin.x + (t.countX - 1) * t.cellSize, t.origin.y + (t.countY - 1) * t.cellSize,
+                  0.0));
+    }
+    for (const Rock& rock : obstacles.rocks) {
+        grow(rock.center - Vec3(rock.radius));
+        grow(rock.center + Vec3(rock.radius));
+    }
+    if (!(lo.x <= hi.x)) lo = hi = Vec3(0);
+    const Vec3 centre = 0.5 * (lo + hi);
+    const double radius = std::max(0.5 * glm::length(hi - lo), 1e-3);
+    Camera camera;
+    camera.fovDegrees = 40.0;
+    const double halfFov = glm::radians(camera.fovDegrees) * 0.5 * std::min(aspect, 1.0);
+    const double distance = radius / std::sin(halfFov) * 0.9;
+    const Vec3 direction = glm::normalize(Vec3(0.0, -1.0, 0.55));
+    camera.target = centre;
+    camera.position = centre + distance * direction;
+    return camera;
+}
+
+bool projectToImage(const Camera& camera, int width, int height, Vec3 point, double& px,
+                    double& py) {
+    double nearPlane = 0.0;
+    const glm::mat4 vp = viewProjection(camera, double(width) / height, nearPlane);
+    const glm::vec4 clip = vp * glm::vec4(glm::vec3(point), 1.0f);
+    if (clip.w <= 0.0f) return false;
+    px = (clip.x / clip.w * 0.5 + 0.5) * width;
+    py = (0.5 - clip.y / clip.w * 0.5) * height;
+    return true;
+}
+
+struct Renderer::Impl {
+    skin::SkinBuilder skinBuilder;
+    skin::Mesh mesh;
+    RenderTimings timings;
+    int ringVertices = 8;
+
+    GLuint surfaceProgram = 0, backgroundProgram = 0, lineProgram = 0;
+    GLuint emptyVao = 0;
+    // Fibers: two shapes (older, newer) of positions and normals; colours and scalars.
+    GLuint fiberVao = 0, fiberPositions[2] = {0, 0}, fiberNormals[2] = {0, 0}, fiberColours = 0,
+           fiberScalars = 0, fiberIndices = 0;
+    int newer = 0;
+    bool captured = false;
+    std::vector<float> scalars;
+    float scalarMax = 0.0f;
+
+    std::vector<GpuMesh> ground;     // terrain and rocks
+    std::vector<GpuMesh> fish;       // per carrier (empty when not drawn)
+    std::vector<double> fishLength;  // per carrier
+    std::unique_ptr<GpuMesh> sphere;
+
+    GLuint lineVao = 0, lineBuffer = 0;
+    std::vector<glm::vec3> lines;  // position, colour pairs
+
+    Impl(const World& world, const RendererSettings& settings)
+        : skinBuilder(world, {settings.ringVertices, settings.threads}),
+          ringVertices(settings.ringVertices) {}
+};
+
+Renderer::Renderer(const World& world, const RendererSettings& settings)
+    : impl_(std::make_unique<Impl>(world, settings)) {
+    if (!epoxy_has_gl_extension("GL_ARB_direct_state_access") && epoxy_gl_version() < 45) {
+        throw std::runtime_error(
+            fmt::format("anemone::render needs OpenGL 4.5; this context has {}.{}",
+                        epoxy_gl_version() / 10, epoxy_gl_version() % 10));
+    }
+    Impl& d = *impl_;
+    d.surfaceProgram = link(glsl::kSurfaceVertex, glsl::kSurfaceFragment);
+    d.backgroundProgram = link(glsl::kBackgroundVertex, glsl::kBackgroundFragment);
+    d.lineProgram = link(glsl::kLineVertex, glsl::kLineFragment);
+    glCreateVertexArrays(1, &d.emptyVao);
+
+    d.mesh = d.skinBuilder.build(world);
+    const GLbitfield dynamic = GL_DYNAMIC_STORAGE_BIT;
+    for (int k = 0; k < 2; ++k) {
+        d.fiberPositions[k] = makeBuffer(d.mesh.positions, dynamic);
+        d.fiberNormals[k] = makeBuffer(d.mesh.normals, dynamic);
+    }
+    d.fiberColours = makeBuffer(skin::vertexColours(world, d.mesh));
+    d.scalars.assign(d.mesh.positions.size(), 0.0f);
+    d.fiberScalars = makeBuffer(d.scalars, dynamic);
+    d.fiberIndices = makeBuffer(d.mesh.indices);
+    glCreateVertexArrays(1, &d.fiberVao);
+    describeSurfaceAttributes(d.fiberVao);
+    glVertexArrayVertexBuffer(d.fiberVao, 4, d.fiberColours, 0, kVec3);
+    glVertexArrayVertexBuffer(d.fiberVao, 5, d.fiberScalars, 0, kFloat);
+    glVertexArrayElementBuffer(d.fiberVao, d.fiberIndices);
+
+    const Obstacles& obstacles = world.obstacles();
+    if (obstacles.terrain) d.ground.emplace_back(scenery::terrainMesh(*obstacles.terrain));
+    for (const Rock& rock : obstacles.rocks) d.ground.emplace_back(scenery::rockMesh(rock));
+    for (const Carrier& carrier : world.field().carriers) {
+        d.fish.emplace_back(scenery::fishMesh(carrier.look));
+        d.fishLength.push_back(carrier.look.length);
+    }
+    d.sphere = std::make_unique<GpuMesh>(scenery::sphereMesh(2));
+
+    glCreateBuffers(1, &d.lineBuffer);
+    glCreateVertexArrays(1, &d.lineVao);
+    for (GLuint a = 0; a < 2; ++a) {
+        glEnableVertexArrayAttrib(d.lineVao, a);
+        glVertexArrayAttribFormat(d.lineVao, a, 3, GL_FLOAT, GL_FALSE, a * kVec3);
+        glVertexArrayAttribBinding(d.lineVao, a, 0);
+    }
+}
+
+Renderer::~Renderer() {
+    Impl& d = *impl_;
+    const GLuint buffers[] = {d.fiberPositions[0], d.fiberPositions[1], d.fiberNormals[0],
+                              d.fiberNormals[1],   d.fiberColours,      d.fiberScalars,
+                              d.fiberIndices,      d.lineBuffer};
+    glDeleteBuffers(8, buffers);
+    const GLuint arrays[] = {d.fiberVao, d.emptyVao, d.lineVao};
+    glDeleteVertexArrays(3, arrays);
+    glDeleteProgram(d.surfaceProgram);
+    glDeleteProgram(d.backgroundProgram);
+    glDeleteProgram(d.lineProgram);
+}
+
+const RenderTimings& Renderer::timings() const {
+    return impl_->timings;
+}
+std::uint64_t Renderer::fiberVertexCount() const {
+    return impl_->mesh.positions.size();
+}
+std::uint64_t Renderer::fiberTriangleCount() const {
+    return impl_->mesh.indices.size() / 3;
+}
+
+void Renderer::capture(const World& world) {
+    Impl& d = *impl_;
+    const auto start = Clock::now();
+    d.skinBuilder.update(world, d.mesh);
+    const int slot = d.captured ? 1 - d.newer : d.newer;
+    const auto bytes = GLsizeiptr(d.mesh.positions.size() * sizeof(glm::vec3));
+    for (int k : {slot, d.captured ? slot : 1 - slot}) {
+        glNamedBufferSubData(d.fiberPositions[k], 0, bytes, d.mesh.positions.data());
+        glNamedBufferSubData(d.fiberNormals[k], 0, bytes, d.mesh.normals.data());
+    }
+    d.newer = slot;
+    d.captured = true;
+    glVertexArrayVertexBuffer(d.fiberVao, 0, d.fiberPositions[1 - d.newer], 0, kVec3);
+    glVertexArrayVertexBuffer(d.fiberVao, 1, d.fiberPositions[d.newer], 0, kVec3);
+    glVertexArrayVertexBuffer(d.fiberVao, 2, d.fiberNormals[1 - d.newer], 0, kVec3);
+    glVertexArrayVertexBuffer(d.fiberVao, 3, d.fiberNormals[d.newer], 0, kVec3);
+
+    // The transmitted moment per vertex (figure 11), for the Moment colouring.
+    d.scalarMax = 0.0f;
+    for (FiberId f = 0; f < world.fiberCount(); ++f) {
+        const skin::Mesh::Range& range = d.mesh.fibers[f];
+        const int nodes = world.nodeCount(f);
+        const FiberLook::Skin kind = world.fiberDesc(f).look.skin;
+        for (std::uint32_t v = 0; v < range.vertexCount; ++v) {
+            const int node = skin::vertexNode(kind, nodes, d.ringVertices, int(v));
+            const auto moment = float(world.transmittedMoment(f, node));
+            d.scalars[range.firstVertex + v] = moment;
+            d.scalarMax = std::max(d.scalarMax, moment);
+        }
+    }
+    glNamedBufferSubData(d.fiberScalars, 0, GLsizeiptr(d.scalars.size() * sizeof(float)),
+                         d.scalars.data());
+    d.timings.skinMs = msSince(start);
+}
+
+void Renderer::draw(const World& world, const Camera& camera, int width, int height,
+                    double blend, double time, const DrawOptions& options) {
+    Impl& d = *impl_;
+    if (!d.captured) capture(world);
+    const auto start = Clock::now();
+    double nearPlane = 0.0;
+    const glm::mat4 vp = viewProjection(camera, double(width) / std::max(height, 1), nearPlane);
+    const glm::vec3 eye(camera.position);
+    const auto t = float(time);
+
+    glViewport(0, 0, width, height);
+    glDisable(GL_BLEND);
+    glDisable(GL_CULL_FACE);
+    glEnable(GL_DEPTH_TEST);
+    glDepthFunc(GL_LEQUAL);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+
+    // The water behind everything.
+    glUseProgram(d.backgroundProgram);
+    const glm::mat4 inverse = glm::inverse(vp);
+    glUniformMatrix4fv(glGetUniformLocation(d.backgroundProgram, "uInverseViewProjection"), 1,
+                       GL_FALSE, glm::value_ptr(inverse));
+    glUniform3fv(glGetUniformLocation(d.backgroundProgram, "uEye"), 1, glm::value_ptr(eye));
+    glDepthMask(GL_FALSE);
+    glBindVertexArray(d.emptyVao);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+    glDepthMask(GL_TRUE);
+
+    const GLuint p = d.surfaceProgram;
+    glUseProgram(p);
+    const GLint uModel = glGetUniformLocation(p, "uModel"), uKind = glGetUniformLocation(p, "uKind"),
+                uBlend = glGetUniformLocation(p, "uBlend"), uTint = glGetUniformLocation(p, "uTint"),
+                uAlpha = glGetUniformLocation(p, "uAlpha"),
+                uByScalar = glGetUniformLocation(p, "uColourByScalar");
+    glUniformMatrix4fv(glGetUniformLocation(p, "uViewProjection"), 1, GL_FALSE,
+                       glm::value_ptr(vp));
+    glUniform3fv(glGetUniformLocation(p, "uEye"), 1, glm::value_ptr(eye));
+    glUniform1f(glGetUniformLocation(p, "uTime"), t);
+    const double viewDistance = std::max(glm::length(camera.target - camera.position), 1e-6);
+    glUniform1f(glGetUniformLocation(p, "uFogDensity"),
+                options.fogDensity >= 0.0f ? options.fogDensity : float(0.35 / viewDistance));
+    glUniform1f(glGetUniformLocation(p, "uCausticScale"), float(30.0 / viewDistance));
+    glUniform1f(glGetUniformLocation(p, "uScalarMax"), d.scalarMax);
+    const glm::mat4 identity(1.0f);
+    auto setCommon = [&](const glm::mat4& model, int kind, float blendFactor, glm::vec3 tint,
+                         float alpha, int byScalar) {
+        glUniformMatrix4fv(uModel, 1, GL_FALSE, glm::value_ptr(model));
+        glUniform1i(uKind, kind);
+        glUniform1f(uBlend, blendFactor);
+        glUniform3fv(uTint, 1, glm::value_ptr(tint));
+        glUniform1f(uAlpha, alpha);
+        glUniform1i(uByScalar, byScalar);
+    };
+
+    setCommon(identity, 0, 0.0f, glm::vec3(1.0f), 1.0f, 0);
+    for (const GpuMesh& m : d.ground) m.draw();
+
+    setCommon(identity, 0, float(std::clamp(blend, 0.0, 1.0)), glm::vec3(1.0f), 1.0f,
+              options.colouring == FiberColouring::Moment ? 1 : 0);
+    glBindVertexArray(d.fiberVao);
+    glDrawElements(GL_TRIANGLES, GLsizei(d.mesh.indices.size()), GL_UNSIGNED_INT, nullptr);
+
+    const FlowField& field = world.field();
+    for (std::size_t c = 0; c < d.fish.size() && c < field.carriers.size(); ++c) {
+        if (d.fishLength[c] <= 0.0) continue;
+        const CarrierPose pose = field.carrierPose(c, time);
+        const auto s = float(d.fishLength[c]);
+        glm::mat4 model(glm::vec4(glm::vec3(pose.forward) * s, 0.0f),
+                        glm::vec4(glm::vec3(pose.left) * s, 0.0f),
+                        glm::vec4(glm::vec3(pose.up) * s, 0.0f),
+                        glm::vec4(glm::vec3(pose.position), 1.0f));
+        setCommon(model, 1, 0.0f, glm::vec3(1.0f), 1.0f, 0);
+        d.fish[c].draw();
+    }
+
+    if (options.singularities) {
+        glEnable(GL_BLEND);
+        glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        glDepthMask(GL_FALSE);
+        for (std::size_t i = 0; i < field.singularities.size(); ++i) {
+            const Singularity& s = field.singularities[i];
+            if (s.kind == SingularityKind::Directional) continue;
+            const double phi = s.phi.at(time);
+            const double core = std::sqrt(std::abs(phi) / std::max(s.phiMax.at(time), 1e-30));
+            // The core radius, kept visible however small or large it is.
+            const double radius = std::clamp(core, 0.01, 0.2) * 0.5;
+            const bool source = (s.kind == SingularityKind::Source) == (phi >= 0.0);
+            glm::vec3 tint = s.kind == SingularityKind::Whirlwind
+                                 ? glm::vec3(0.2f, 0.9f, 0.3f)
+                                 : (source ? glm::vec3(1.0f, 0.25f, 0.15f)
+                                           : glm::vec3(0.2f, 0.4f, 1.0f));
+            const bool highlighted = int(i) == options.highlightSingularity;
+            if (highlighted) tint = glm::mix(tint, glm::vec3(1.0f), 0.5f);
+            const glm::mat4 model =
+                glm::scale(glm::translate(identity, glm::vec3(field.centerAt(i, time))),
+                           glm::vec3(float(radius)));
+            setCommon(model, 0, 0.0f, tint, highlighted ? 0.8f : 0.5f, 0);
+            d.sphere->draw();
+        }
+        glDepthMask(GL_TRUE);
+        glDisable(GL_BLEND);
+    }
+
+    if (options.fieldArrows) {
+        // A 24 x 24 grid of arrows over the fibers' extent, length and colour by speed.
+        d.lines.clear();
+        Camera framing = frameWorld(world, 1.0);
+        const Vec3 centre = framing.target;
+        const double half = std::max(glm::length(framing.position - framing.target) * 0.35, 0.05);
+        const FieldSnapshot snapshot = field.snapshot(time);
+        constexpr int kGrid = 24;
+        std::vector<std::pair<Vec3, Vec3>> samples;
+        double fastest = 0.0;
+        for (int j = 0; j < kGrid; ++j) {
+            for (int i = 0; i < kGrid; ++i) {
+                const Vec3 at(centre.x + half * (2.0 * (i + 0.5) / kGrid - 1.0),
+                              centre.y + half * (2.0 * (j + 0.5) / kGrid - 1.0),
+                              options.fieldPlaneHeight);
+                const Vec3 v = sampleVelocity(snapshot, at);
+                samples.emplace_back(at, v);
+                fastest = std::max(fastest, glm::length(v));
+            }
+        }
+        const double cell = 2.0 * half / kGrid;
+        for (const auto& [at, v] : samples) {
+            const double speed = glm::length(v);
+            if (speed <= 0.0 || fastest <= 0.0) continue;
+            const double s = speed / fastest;
+            const Vec3 dir = v / speed, tip = at + dir * cell * 0.9 * std::sqrt(s);
+            Vec3 side = glm::cross(dir, Vec3(0, 0, 1));
+            if (glm::length(side) < 1e-6) side = Vec3(1, 0, 0);
+            side = glm::normalize(side);
+            const glm::vec3 colour(float(s), float(0.9 - 0.6 * s), float(1.0 - s));
+            const double head = cell * 0.25 * std::sqrt(s);
+            for (const auto& [a, b] : {std::pair{at, tip}, std::pair{tip, tip - dir * head + side * head * 0.5},
+                                       std::pair{tip, tip - dir * head - side * head * 0.5}}) {
+                d.lines.insert(d.lines.end(), {glm::vec3(a), colour, glm::vec3(b), colour});
+            }
+        }
+        if (!d.lines.empty()) {
+            glDeleteBuffers(1, &d.lineBuffer);
+            glCreateBuffers(1, &d.lineBuffer);
+            glNamedBufferStorage(d.lineBuffer, GLsizeiptr(d.lines.size() * sizeof(glm::vec3)),
+                                 d.lines.data(), 0);
+            glVertexArrayVertexBuffer(d.lineVao, 0, d.lineBuffer, 0, 2 * kVec3);
+            glUseProgram(d.lineProgram);
+            glUniformMatrix4fv(glGetUniformLocation(d.lineProgram, "uViewProjection"), 1,
+                               GL_FALSE, glm::value_ptr(vp));
+            glBindVertexArray(d.lineVao);
+            glDrawArrays(GL_LINES, 0, GLsizei(d.lines.size() / 2));
+        }
+    }
+    glBindVertexArray(0);
+    glFinish();
+    d.timings.drawMs = msSince(start);
+}
+
+}  // namespace anemone::render

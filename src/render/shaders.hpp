@@ -1,0 +1,141 @@
+// GLSL 4.50 sources of the renderer. The water colour and the fog are one function shared by the
+// background and the surfaces, so that what is far away fades into exactly the water behind it.
+#pragma once
+
+namespace anemone::render::glsl {
+
+inline constexpr const char* kWater = R"(
+// The colour of the water seen along a unit direction: bright turquoise towards the surface,
+// deep blue below, a glow around the sun's direction.
+vec3 waterColour(vec3 dir) {
+    float up = clamp(dir.z * 0.5 + 0.5, 0.0, 1.0);
+    vec3 deep = vec3(0.005, 0.045, 0.085);
+    vec3 shallow = vec3(0.06, 0.32, 0.40);
+    vec3 c = mix(deep, shallow, smoothstep(0.2, 1.0, up));
+    float sun = max(dot(dir, normalize(vec3(0.25, 0.35, 1.0))), 0.0);
+    return c + vec3(0.10, 0.20, 0.18) * pow(sun, 6.0);
+}
+vec3 toDisplay(vec3 linear) { return pow(clamp(linear, 0.0, 1.0), vec3(1.0 / 2.2)); }
+)";
+
+inline constexpr const char* kBackgroundVertex = R"(
+out vec2 vNdc;
+void main() {
+    vec2 p = vec2((gl_VertexID << 1) & 2, gl_VertexID & 2) * 2.0 - 1.0;  // one big triangle
+    vNdc = p;
+    gl_Position = vec4(p, 1.0, 1.0);
+}
+)";
+
+inline constexpr const char* kBackgroundFragment = R"(
+in vec2 vNdc;
+uniform mat4 uInverseViewProjection;
+uniform vec3 uEye;
+out vec4 fragColour;
+void main() {
+    vec4 far = uInverseViewProjection * vec4(vNdc, 1.0, 1.0);
+    vec3 dir = normalize(far.xyz / far.w - uEye);
+    fragColour = vec4(toDisplay(waterColour(dir)), 1.0);
+}
+)";
+
+inline constexpr const char* kSurfaceVertex = R"(
+layout(location = 0) in vec3 aPositionOlder;
+layout(location = 1) in vec3 aPositionNewer;
+layout(location = 2) in vec3 aNormalOlder;
+layout(location = 3) in vec3 aNormalNewer;
+layout(location = 4) in vec3 aColour;
+layout(location = 5) in float aScalar;   // fibers: transmitted moment; fish: flex
+uniform mat4 uViewProjection;
+uniform mat4 uModel;
+uniform float uBlend;
+uniform int uKind;            // 0 static or fiber, 1 swimming fish
+uniform float uTime;
+uniform int uColourByScalar;
+uniform float uScalarMax;
+uniform vec3 uTint;
+out vec3 vPosition;
+out vec3 vNormal;
+out vec3 vColour;
+vec3 ramp(float s) {  // blue, cyan, green, yellow, red
+    s = clamp(s, 0.0, 1.0);
+    return clamp(vec3(1.5 - abs(4.0 * s - 4.0), 1.5 - abs(4.0 * s - 2.0), 1.5 - abs(4.0 * s)),
+                 0.0, 1.0);
+}
+void main() {
+    vec3 p = mix(aPositionOlder, aPositionNewer, uBlend);
+    vec3 n = mix(aNormalOlder, aNormalNewer, uBlend);
+    if (uKind == 1) {  // the swimming wave of scenery::fishWave, in body lengths
+        float phase = 6.28318530718 * (1.5 * p.x - 2.0 * uTime);
+        p.y += 0.08 * aScalar * aScalar * sin(phase);
+        float slope = 0.08 * aScalar * aScalar * 6.28318530718 * 1.5 * cos(phase);
+        n = vec3(n.x - slope * n.y, n.y, n.z);
+    }
+    vec4 world = uModel * vec4(p, 1.0);
+    vPosition = world.xyz;
+    vNormal = mat3(uModel) * n;
+    vColour = (uColourByScalar == 1 ? ramp(aScalar / max(uScalarMax, 1e-30)) : aColour) * uTint;
+    gl_Position = uViewProjection * world;
+}
+)";
+
+inline constexpr const char* kSurfaceFragment = R"(
+in vec3 vPosition;
+in vec3 vNormal;
+in vec3 vColour;
+uniform vec3 uEye;
+uniform float uTime;
+uniform float uFogDensity;
+uniform float uAlpha;
+uniform float uCausticScale;   // caustic cells per metre
+out vec4 fragColour;
+// Caustics: the bright web a wavy surface focuses onto the floor, as crossing warped ridges that
+// drift with time.
+float caustic(vec2 p, float t) {
+    vec2 q = p * uCausticScale;
+    float c = 0.0;
+    for (int i = 0; i < 3; ++i) {
+        float fi = float(i);
+        q += vec2(sin(q.y * 1.3 + t * 0.9 + fi * 1.7), cos(q.x * 1.1 - t * 0.7 + fi * 2.3)) * 0.45;
+        c += 1.0 / (1.0 + 12.0 * abs(sin(q.x + fi) * sin(q.y - fi)));
+    }
+    return pow(c / 3.0, 3.0);
+}
+void main() {
+    vec3 n = normalize(vNormal);
+    vec3 toEye = uEye - vPosition;
+    float distance = length(toEye);
+    vec3 v = toEye / max(distance, 1e-6);
+    if (dot(n, v) < 0.0) n = -n;  // two-sided: ribbons and fins
+    vec3 sun = normalize(vec3(0.25, 0.35, 1.0));
+    float diffuse = max(dot(n, sun), 0.0);
+    vec3 ambient = mix(vec3(0.05, 0.10, 0.13), vec3(0.30, 0.50, 0.55), 0.5 + 0.5 * n.z);
+    float light = caustic(vPosition.xy, uTime) * smoothstep(0.0, 0.6, n.z);
+    vec3 h = normalize(sun + v);
+    float specular = pow(max(dot(n, h), 0.0), 48.0) * 0.25;
+    vec3 colour = vColour * (ambient * 0.7 + vec3(0.85, 0.95, 0.92) * diffuse * 0.8 +
+                             vec3(0.7, 0.95, 0.85) * light * 0.6) + specular;
+    float fog = 1.0 - exp(-uFogDensity * distance);
+    colour = mix(colour, waterColour(-v), fog);
+    fragColour = vec4(toDisplay(colour), uAlpha);
+}
+)";
+
+inline constexpr const char* kLineVertex = R"(
+layout(location = 0) in vec3 aPosition;
+layout(location = 1) in vec3 aColour;
+uniform mat4 uViewProjection;
+out vec3 vColour;
+void main() {
+    vColour = aColour;
+    gl_Position = uViewProjection * vec4(aPosition, 1.0);
+}
+)";
+
+inline constexpr const char* kLineFragment = R"(
+in vec3 vColour;
+out vec4 fragColour;
+void main() { fragColour = vec4(toDisplay(vColour), 1.0); }
+)";
+
+}  // namespace anemone::render::glsl
