@@ -1,4 +1,4 @@
 #include "common.hpp"
 namespace anemone::cli {
 void addViewCommand(CLI::App&) {}
-}
+}  // namespace anemone::cli

@@ -42,7 +42,8 @@ public:
     template <class Step, class Capture>
     double advance(World& world, double time, Step&& step, Capture&& capture) {
         const double remaining = time - world.time();
-        const auto steps = remaining > 1e-12 ? static_cast<long long>(std::ceil(remaining / dt_ - 1e-9)) : 0;
+        const auto steps =
+            remaining > 1e-12 ? static_cast<long long>(std::ceil(remaining / dt_ - 1e-9)) : 0;
         for (long long k = 0; k < steps; ++k) {
             step();
             if (k + 2 >= steps) capture();

@@ -84,9 +84,9 @@ enum class FiberColouring {
 
 struct DrawOptions {
     FiberColouring colouring = FiberColouring::Look;
-    bool singularities = false;  ///< spheres at the local singularities (red Source, blue Hole,
-                                 ///< green Whirlwind), as the paper's figure 1
-    bool fieldArrows = false;    ///< the field as arrows on a horizontal plane
+    bool singularities = false;     ///< spheres at the local singularities (red Source, blue Hole,
+                                    ///< green Whirlwind), as the paper's figure 1
+    bool fieldArrows = false;       ///< the field as arrows on a horizontal plane
     double fieldPlaneHeight = 0.0;  ///< m
     int highlightSingularity = -1;  ///< drawn brighter (the viewer's selection)
     /// Fog, 1/m; 0 = clear water; negative = scaled to the view: 0.35 over the distance from the

@@ -14,9 +14,9 @@
 namespace anemone::scenery {
 
 struct ColouredMesh {
-    std::vector<glm::vec3> positions;  ///< m
-    std::vector<glm::vec3> normals;    ///< unit
-    std::vector<glm::vec3> colours;    ///< linear RGB
+    std::vector<glm::vec3> positions;    ///< m
+    std::vector<glm::vec3> normals;      ///< unit
+    std::vector<glm::vec3> colours;      ///< linear RGB
     std::vector<std::uint32_t> indices;  ///< triangles, counter-clockwise seen from outside
     /// Fish only: how much each vertex bends with the swimming wave, 0 at the head, 1 at the tail.
     std::vector<float> flex;

@@ -28,19 +28,15 @@ OffscreenContext::OffscreenContext() : impl_(std::make_unique<Impl>()) {
     Impl& d = *impl_;
     d.display = eglGetPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
     if (d.display == EGL_NO_DISPLAY || !eglInitialize(d.display, nullptr, nullptr)) {
-        throw std::runtime_error(fmt::format(
-            "no EGL surfaceless display (EGL error 0x{:x}); install Mesa's EGL driver "
-            "(Debian: libegl-mesa0 libgl1-mesa-dri)",
-            unsigned(eglGetError())));
+        throw std::runtime_error(
+            fmt::format("no EGL surfaceless display (EGL error 0x{:x}); install Mesa's EGL driver "
+                        "(Debian: libegl-mesa0 libgl1-mesa-dri)",
+                        unsigned(eglGetError())));
     }
-    const EGLint configAttributes[] = {EGL_RED_SIZE,        8,
-                                       EGL_GREEN_SIZE,      8,
-                                       EGL_BLUE_SIZE,       8,
-                                       EGL_ALPHA_SIZE,      8,
-                                       EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
+    const EGLint configAttributes[] = {EGL_RED_SIZE, 8, EGL_GREEN_SIZE, 8, EGL_BLUE_SIZE, 8,
+                                       EGL_ALPHA_SIZE, 8, EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT,
                                        // surfaceless configs offer pbuffers, not windows
-                                       EGL_SURFACE_TYPE,    EGL_PBUFFER_BIT,
-                                       EGL_NONE};
+                                       EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_NONE};
     EGLConfig config = nullptr;
     EGLint count = 0;
     if (!eglChooseConfig(d.display, configAttributes, &config, 1, &count) || count < 1 ||
@@ -80,16 +76,15 @@ std::string OffscreenContext::description() const {
 Framebuffer::Framebuffer(int width, int height, int samples)
     : width_(width), height_(height), samples_(std::max(samples, 1)) {
     if (width < 1 || height < 1 || width > 16384 || height > 16384) {
-        throw std::invalid_argument(
-            fmt::format("a framebuffer of {}x{} pixels; each side must be 1 to 16384", width,
-                        height));
+        throw std::invalid_argument(fmt::format(
+            "a framebuffer of {}x{} pixels; each side must be 1 to 16384", width, height));
     }
     glCreateRenderbuffers(1, &colour_);
     glCreateRenderbuffers(1, &depth_);
     glNamedRenderbufferStorageMultisample(colour_, samples_ > 1 ? samples_ : 0, GL_RGBA8, width,
                                           height);
-    glNamedRenderbufferStorageMultisample(depth_, samples_ > 1 ? samples_ : 0,
-                                          GL_DEPTH_COMPONENT24, width, height);
+    glNamedRenderbufferStorageMultisample(depth_, samples_ > 1 ? samples_ : 0, GL_DEPTH_COMPONENT24,
+                                          width, height);
     glCreateFramebuffers(1, &drawFbo_);
     glNamedFramebufferRenderbuffer(drawFbo_, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, colour_);
     glNamedFramebufferRenderbuffer(drawFbo_, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_);

@@ -41,7 +41,8 @@ unsigned compile(GLenum stage, const char* body, bool withWater) {
     if (!ok) {
         char log[4096];
         glGetShaderInfoLog(shader, sizeof log, nullptr, log);
-        throw std::runtime_error(fmt::format("anemone::render: a shader does not compile: {}", log));
+        throw std::runtime_error(
+            fmt::format("anemone::render: a shader does not compile: {}", log));
     }
     return shader;
 }
@@ -136,9 +137,8 @@ struct GpuMesh {
 glm::mat4 viewProjection(const Camera& camera, double aspect, double& nearPlane) {
     const double distance = std::max(glm::length(camera.target - camera.position), 1e-3);
     nearPlane = distance * 0.01;
-    const glm::dmat4 projection = glm::perspective(glm::radians(camera.fovDegrees),
-                                                   std::max(aspect, 1e-3), nearPlane,
-                                                   distance * 50.0);
+    const glm::dmat4 projection = glm::perspective(
+        glm::radians(camera.fovDegrees), std::max(aspect, 1e-3), nearPlane, distance * 50.0);
     return glm::mat4(projection * glm::lookAt(camera.position, camera.target, camera.up));
 }
 
@@ -157,8 +157,8 @@ Camera frameWorld(const World& world, double aspect) {
     if (obstacles.terrain) {
         const Terrain& t = *obstacles.terrain;
         grow(Vec3(t.origin, 0.0));
-        grow(Vec3(t.origin.x + (t.countX - 1) * t.cellSize, t.origin.y + (t.countY - 1) * t.cellSize,
-                  0.0));
+        grow(Vec3(t.origin.x + (t.countX - 1) * t.cellSize,
+                  t.origin.y + (t.countY - 1) * t.cellSize, 0.0));
     }
     for (const Rock& rock : obstacles.rocks) {
         grow(rock.center - Vec3(rock.radius));
@@ -322,8 +322,8 @@ void Renderer::capture(const World& world) {
     d.timings.skinMs = msSince(start);
 }
 
-void Renderer::draw(const World& world, const Camera& camera, int width, int height,
-                    double blend, double time, const DrawOptions& options) {
+void Renderer::draw(const World& world, const Camera& camera, int width, int height, double blend,
+                    double time, const DrawOptions& options) {
     Impl& d = *impl_;
     if (!d.captured) capture(world);
     const auto start = Clock::now();
@@ -352,12 +352,13 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
 
     const GLuint p = d.surfaceProgram;
     glUseProgram(p);
-    const GLint uModel = glGetUniformLocation(p, "uModel"), uKind = glGetUniformLocation(p, "uKind"),
-                uBlend = glGetUniformLocation(p, "uBlend"), uTint = glGetUniformLocation(p, "uTint"),
+    const GLint uModel = glGetUniformLocation(p, "uModel"),
+                uKind = glGetUniformLocation(p, "uKind"),
+                uBlend = glGetUniformLocation(p, "uBlend"),
+                uTint = glGetUniformLocation(p, "uTint"),
                 uAlpha = glGetUniformLocation(p, "uAlpha"),
                 uByScalar = glGetUniformLocation(p, "uColourByScalar");
-    glUniformMatrix4fv(glGetUniformLocation(p, "uViewProjection"), 1, GL_FALSE,
-                       glm::value_ptr(vp));
+    glUniformMatrix4fv(glGetUniformLocation(p, "uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
     glUniform3fv(glGetUniformLocation(p, "uEye"), 1, glm::value_ptr(eye));
     glUniform1f(glGetUniformLocation(p, "uTime"), t);
     const double viewDistance = std::max(glm::length(camera.target - camera.position), 1e-6);
@@ -389,10 +390,9 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
         if (d.fishLength[c] <= 0.0) continue;
         const CarrierPose pose = field.carrierPose(c, time);
         const auto s = float(d.fishLength[c]);
-        glm::mat4 model(glm::vec4(glm::vec3(pose.forward) * s, 0.0f),
-                        glm::vec4(glm::vec3(pose.left) * s, 0.0f),
-                        glm::vec4(glm::vec3(pose.up) * s, 0.0f),
-                        glm::vec4(glm::vec3(pose.position), 1.0f));
+        glm::mat4 model(
+            glm::vec4(glm::vec3(pose.forward) * s, 0.0f), glm::vec4(glm::vec3(pose.left) * s, 0.0f),
+            glm::vec4(glm::vec3(pose.up) * s, 0.0f), glm::vec4(glm::vec3(pose.position), 1.0f));
         setCommon(model, 1, 0.0f, glm::vec3(1.0f), 1.0f, 0);
         d.fish[c].draw();
     }
@@ -409,10 +409,10 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
             // The core radius, kept visible however small or large it is.
             const double radius = std::clamp(core, 0.01, 0.2) * 0.5;
             const bool source = (s.kind == SingularityKind::Source) == (phi >= 0.0);
-            glm::vec3 tint = s.kind == SingularityKind::Whirlwind
-                                 ? glm::vec3(0.2f, 0.9f, 0.3f)
-                                 : (source ? glm::vec3(1.0f, 0.25f, 0.15f)
-                                           : glm::vec3(0.2f, 0.4f, 1.0f));
+            glm::vec3 tint =
+                s.kind == SingularityKind::Whirlwind
+                    ? glm::vec3(0.2f, 0.9f, 0.3f)
+                    : (source ? glm::vec3(1.0f, 0.25f, 0.15f) : glm::vec3(0.2f, 0.4f, 1.0f));
             const bool highlighted = int(i) == options.highlightSingularity;
             if (highlighted) tint = glm::mix(tint, glm::vec3(1.0f), 0.5f);
             const glm::mat4 model =
@@ -456,8 +456,9 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
             side = glm::normalize(side);
             const glm::vec3 colour(float(s), float(0.9 - 0.6 * s), float(1.0 - s));
             const double head = cell * 0.25 * std::sqrt(s);
-            for (const auto& [a, b] : {std::pair{at, tip}, std::pair{tip, tip - dir * head + side * head * 0.5},
-                                       std::pair{tip, tip - dir * head - side * head * 0.5}}) {
+            for (const auto& [a, b] :
+                 {std::pair{at, tip}, std::pair{tip, tip - dir * head + side * head * 0.5},
+                  std::pair{tip, tip - dir * head - side * head * 0.5}}) {
                 d.lines.insert(d.lines.end(), {glm::vec3(a), colour, glm::vec3(b), colour});
             }
         }
@@ -468,8 +469,8 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
                                  d.lines.data(), 0);
             glVertexArrayVertexBuffer(d.lineVao, 0, d.lineBuffer, 0, 2 * kVec3);
             glUseProgram(d.lineProgram);
-            glUniformMatrix4fv(glGetUniformLocation(d.lineProgram, "uViewProjection"), 1,
-                               GL_FALSE, glm::value_ptr(vp));
+            glUniformMatrix4fv(glGetUniformLocation(d.lineProgram, "uViewProjection"), 1, GL_FALSE,
+                               glm::value_ptr(vp));
             glBindVertexArray(d.lineVao);
             glDrawArrays(GL_LINES, 0, GLsizei(d.lines.size() / 2));
         }

@@ -18,8 +18,8 @@ void smoothNormals(ColouredMesh& mesh) {
     mesh.normals.assign(mesh.positions.size(), glm::vec3(0.0f));
     for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
         const std::uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
-        const glm::vec3 n =
-            glm::cross(mesh.positions[b] - mesh.positions[a], mesh.positions[c] - mesh.positions[a]);
+        const glm::vec3 n = glm::cross(mesh.positions[b] - mesh.positions[a],
+                                       mesh.positions[c] - mesh.positions[a]);
         mesh.normals[a] += n;
         mesh.normals[b] += n;
         mesh.normals[c] += n;
@@ -34,12 +34,12 @@ void smoothNormals(ColouredMesh& mesh) {
 void icosphere(int subdivisions, std::vector<glm::vec3>& points,
                std::vector<std::uint32_t>& triangles) {
     const float g = (1.0f + std::sqrt(5.0f)) / 2.0f;
-    points = {{-1, g, 0}, {1, g, 0}, {-1, -g, 0}, {1, -g, 0}, {0, -1, g}, {0, 1, g},
-              {0, -1, -g}, {0, 1, -g}, {g, 0, -1}, {g, 0, 1}, {-g, 0, -1}, {-g, 0, 1}};
+    points = {{-1, g, 0},  {1, g, 0},  {-1, -g, 0}, {1, -g, 0}, {0, -1, g},  {0, 1, g},
+              {0, -1, -g}, {0, 1, -g}, {g, 0, -1},  {g, 0, 1},  {-g, 0, -1}, {-g, 0, 1}};
     for (glm::vec3& p : points) p = glm::normalize(p);
-    triangles = {0, 11, 5, 0, 5,  1,  0,  1,  7,  0,  7,  10, 0,  10, 11, 1, 5, 9, 5, 11,
-                 4, 11, 10, 2, 10, 7, 6, 7, 1, 8, 3, 9, 4, 3, 4, 2, 3, 2, 6, 3,
-                 6, 8, 3, 8, 9, 4, 9, 5, 2, 4, 11, 6, 2, 10, 8, 6, 7, 9, 8, 1};
+    triangles = {0, 11, 5,  0, 5,  1, 0, 1, 7, 0, 7,  10, 0, 10, 11, 1, 5, 9, 5, 11,
+                 4, 11, 10, 2, 10, 7, 6, 7, 1, 8, 3,  9,  4, 3,  4,  2, 3, 2, 6, 3,
+                 6, 8,  3,  8, 9,  4, 9, 5, 2, 4, 11, 6,  2, 10, 8,  6, 7, 9, 8, 1};
     for (int s = 0; s < subdivisions; ++s) {
         std::map<std::pair<std::uint32_t, std::uint32_t>, std::uint32_t> midpoints;
         auto midpoint = [&](std::uint32_t a, std::uint32_t b) {
@@ -125,7 +125,8 @@ ColouredMesh fishMesh(const Carrier::Look& look) {
     for (int i = 0; i <= kRings; ++i) {
         const float s = float(i) / kRings;  // 0 tail .. 1 nose
         const float x = kTail + (kNose - kTail) * s;
-        const float profile = std::pow(std::sin(std::numbers::pi_v<float> * s), 0.75f);
+        const float profile =
+            std::pow(std::max(std::sin(std::numbers::pi_v<float> * s), 0.0f), 0.75f);
         const float height = 0.16f * profile * (0.6f + 0.4f * s), width = 0.07f * profile;
         for (int k = 0; k < kSides; ++k) {
             const float a = 2.0f * std::numbers::pi_v<float> * float(k) / kSides;
@@ -154,7 +155,8 @@ ColouredMesh fishMesh(const Carrier::Look& look) {
             mesh.colours.push_back(fin);
             mesh.flex.push_back(std::clamp(0.5f - v.x, 0.0f, 1.0f));
         }
-        mesh.indices.insert(mesh.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 1});
+        mesh.indices.insert(mesh.indices.end(),
+                            {base, base + 1, base + 2, base, base + 2, base + 1});
     };
     triangle({-0.30f, 0, 0}, {-0.50f, 0, 0.14f}, {-0.42f, 0, 0});
     triangle({-0.30f, 0, 0}, {-0.42f, 0, 0}, {-0.50f, 0, -0.14f});

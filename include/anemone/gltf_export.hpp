@@ -1,0 +1,45 @@
+// Animated glTF 2.0 export of a seascape (docs/decisions/0004-gltf-export.md).
+//
+// Every fiber is a skinned mesh: its rest skin (anemone::skin, the same vertices the renderer
+// draws) bound rigidly to one joint per node, the joint's frame being the skin frame of that node
+// (skin::skinFrames), so that playing the joints' translation and rotation keys reproduces the
+// simulated skin exactly at every key. Materials carry each species' colours (the brightest tone
+// as the base colour factor, the gradient and stripes as COLOR_0 relative to it). The terrain and
+// the rocks are static meshes; each fish is a mesh on a node animated along its carrier.
+#pragma once
+
+#include <anemone/world.hpp>
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace anemone {
+
+struct GltfExportSettings {
+    double duration = 10.0;  ///< s of animation
+    /// Keys per second wanted. Keys fall on solver steps (every round(1 / (fps dt)) steps, at
+    /// least every step), so that every key is a simulated state, not an interpolated one.
+    double fps = 10.0;
+    int ringVertices = 8;
+};
+
+struct GltfExportStats {
+    std::uint64_t nodes = 0;      ///< glTF nodes
+    std::uint64_t joints = 0;     ///< of which fiber joints
+    std::uint64_t meshes = 0;     ///< glTF meshes
+    std::uint64_t vertices = 0;   ///< all meshes
+    std::uint64_t triangles = 0;  ///< all meshes
+    std::uint64_t keys = 0;       ///< keyframes per animated node
+    double keyInterval = 0.0;     ///< s between keys
+    double duration = 0.0;        ///< s, the animation's length (the last key's time)
+    std::uint64_t bytes = 0;      ///< of the .glb
+};
+
+/// Steps `world` (from its current state, normally at rest) through `settings.duration`,
+/// sampling keys, and writes a binary glTF to `path` in full or not at all (a temporary file,
+/// then renamed). False, with the reason in `error`, when it cannot be written.
+bool exportGltf(World& world, const GltfExportSettings& settings,
+                const std::filesystem::path& path, GltfExportStats& stats, std::string& error);
+
+}  // namespace anemone
