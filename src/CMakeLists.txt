@@ -33,6 +33,7 @@ add_library(anemone_scene
   scene/scene_reader.cpp
   scene/scene_loader.cpp
   scene/skeleton_import.cpp
+  scene/scene_writer.cpp
   scene/gltf_export.cpp
 )
 add_library(anemone::scene ALIAS anemone_scene)

@@ -19,6 +19,20 @@ add_dependencies(anemone_tests anemone_cli)
 anemone_strict_warnings(anemone_tests)
 gtest_discover_tests(anemone_tests DISCOVERY_TIMEOUT 60)
 
+# The renderer and the commands that show or export a scene: offscreen GL (EGL surfaceless),
+# ffmpeg/ffprobe, the Khronos glTF validator (npm ci --prefix tools/gltf) and Xvfb.
+if(ANEMONE_BUILD_RENDER)
+  add_executable(anemone_render_tests render_test.cpp render_cli_test.cpp)
+  target_link_libraries(anemone_render_tests PRIVATE anemone::render anemone::scene
+    GTest::gtest_main fmt::fmt PkgConfig::STB TinyGLTF::TinyGLTF)
+  target_compile_definitions(anemone_render_tests PRIVATE
+    ANEMONE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ANEMONE_CLI="$<TARGET_FILE:anemone_cli>")
+  add_dependencies(anemone_render_tests anemone_cli)
+  anemone_strict_warnings(anemone_render_tests)
+  gtest_discover_tests(anemone_render_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+endif()
+
 # A tiny consumer built against an installed copy: find_package(anemone CONFIG) must work.
 add_test(NAME install_consumer
   COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBUILD_DIR=${PROJECT_BINARY_DIR}

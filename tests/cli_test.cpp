@@ -4,7 +4,8 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
-#include <sys/wait.h>
+
+#include "cli_run.hpp"
 
 #include <array>
 #include <cstdio>
@@ -14,49 +15,6 @@
 
 namespace anemone {
 namespace {
-
-const std::filesystem::path kSource = ANEMONE_SOURCE_DIR;
-
-struct CliRun {
-    int exitCode = -1;
-    std::string output;  // stdout and stderr together
-};
-
-CliRun run(const std::string& arguments, const std::string& input = "") {
-    std::string command = fmt::format("'{}' {} 2>&1", ANEMONE_CLI, arguments);
-    std::filesystem::path inputFile;
-    if (!input.empty()) {
-        inputFile =
-            std::filesystem::temp_directory_path() / fmt::format("anemone-cli-in-{}", ::getpid());
-        std::ofstream(inputFile) << input;
-        command = fmt::format("'{}' {} < '{}' 2>&1", ANEMONE_CLI, arguments, inputFile.string());
-    }
-    CliRun result;
-    FILE* pipe = ::popen(command.c_str(), "r");
-    if (pipe == nullptr) return result;
-    std::array<char, 4096> buffer{};
-    std::size_t n = 0;
-    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
-        result.output.append(buffer.data(), n);
-    const int status = ::pclose(pipe);
-    result.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    if (!inputFile.empty()) std::filesystem::remove(inputFile);
-    return result;
-}
-
-std::string scene(const char* name) {
-    return fmt::format("'{}'", (kSource / "scenes" / name).string());
-}
-std::string bad(const char* name) {
-    return fmt::format("'{}'", (kSource / "tests/data/bad" / name).string());
-}
-
-std::filesystem::path scratch(const char* name) {
-    const auto dir =
-        std::filesystem::temp_directory_path() / fmt::format("anemone-cli-{}", ::getpid());
-    std::filesystem::create_directories(dir);
-    return dir / name;
-}
 
 TEST(Cli, CheckPrintsOneSummaryLine) {
     const CliRun r = run("check " + scene("fig12-group.toml"));

@@ -77,9 +77,10 @@ struct Carrier {
     Track<Vec3> path{Vec3{0, 0, 0}};  ///< m
     Vec3 up{0, 0, 1};
     /// How renderers draw it (never read by the solver): a fish `length` m long, nose forward;
-    /// 0 = nothing drawn (a singularity moving on its own path).
+    /// 0 = nothing drawn (a singularity moving on its own path); negative = automatic
+    /// (scenery::fishLength).
     struct Look {
-        double length = 0.15;
+        double length = -1.0;
         Colour bodyColour{0.95f, 0.75f, 0.15f}, finColour{0.2f, 0.3f, 0.8f};
     } look;
 };

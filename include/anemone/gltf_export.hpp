@@ -39,7 +39,7 @@ struct GltfExportStats {
 /// Steps `world` (from its current state, normally at rest) through `settings.duration`,
 /// sampling keys, and writes a binary glTF to `path` in full or not at all (a temporary file,
 /// then renamed). False, with the reason in `error`, when it cannot be written.
-bool exportGltf(World& world, const GltfExportSettings& settings,
-                const std::filesystem::path& path, GltfExportStats& stats, std::string& error);
+bool exportGltf(World& world, const GltfExportSettings& settings, const std::filesystem::path& path,
+                GltfExportStats& stats, std::string& error);
 
 }  // namespace anemone

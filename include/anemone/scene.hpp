@@ -59,4 +59,11 @@ inline constexpr std::size_t kMaxSceneFileBytes = 64u << 20;
 /// The same for text already in memory; `fileName` is used in the diagnostics.
 [[nodiscard]] SceneLoadResult parseScene(std::string_view text, std::string_view fileName);
 
+/// A scene file's text after live edits (what `anemone view` saves): the original document with
+/// its [solver], [fluid], [camera], [[carrier]] and [[singularity]] tables rewritten from
+/// `scene`, every other table (fibers, anemones, terrain, ...) kept as it was; comments are not
+/// kept. Empty, with `error` set, when the original does not parse.
+[[nodiscard]] std::string rewriteScene(std::string_view originalText, const Scene& scene,
+                                       std::string& error);
+
 }  // namespace anemone

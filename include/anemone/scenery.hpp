@@ -3,8 +3,7 @@
 // exporter, so that both show the same seascape.
 #pragma once
 
-#include <anemone/field.hpp>
-#include <anemone/obstacles.hpp>
+#include <anemone/world.hpp>
 
 #include <glm/vec3.hpp>
 
@@ -36,6 +35,10 @@ struct ColouredMesh {
 /// A fish one metre long in its own frame (x forward: the nose at x = +0.5, y left, z up), body
 /// and tail in `look`'s colours, with `flex` set for the swimming wave.
 [[nodiscard]] ColouredMesh fishMesh(const Carrier::Look& look);
+
+/// The length a carrier's fish is drawn with: its look's, or for an automatic (negative) one an
+/// eighth of the diagonal of the fibers' rest bounds (0.15 m with no fibers); 0 = none.
+[[nodiscard]] double fishLength(const Carrier::Look& look, const World& world);
 
 /// The swimming wave's sideways offset (in body lengths) of a point at body coordinate x
 /// (-0.5 tail .. 0.5 nose) with flex w at time t: a travelling wave growing towards the tail.

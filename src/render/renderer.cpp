@@ -170,7 +170,7 @@ Camera frameWorld(const World& world, double aspect) {
     Camera camera;
     camera.fovDegrees = 40.0;
     const double halfFov = glm::radians(camera.fovDegrees) * 0.5 * std::min(aspect, 1.0);
-    const double distance = radius / std::sin(halfFov) * 0.9;
+    const double distance = radius / std::sin(halfFov) * 1.1;
     const Vec3 direction = glm::normalize(Vec3(0.0, -1.0, 0.55));
     camera.target = centre;
     camera.position = centre + distance * direction;
@@ -251,7 +251,7 @@ Renderer::Renderer(const World& world, const RendererSettings& settings)
     for (const Rock& rock : obstacles.rocks) d.ground.emplace_back(scenery::rockMesh(rock));
     for (const Carrier& carrier : world.field().carriers) {
         d.fish.emplace_back(scenery::fishMesh(carrier.look));
-        d.fishLength.push_back(carrier.look.length);
+        d.fishLength.push_back(scenery::fishLength(carrier.look, world));
     }
     d.sphere = std::make_unique<GpuMesh>(scenery::sphereMesh(2));
 

@@ -4,11 +4,11 @@
 #include <anemone/skin.hpp>
 
 #include <fmt/format.h>
+#include <tiny_gltf.h>
+#include <unistd.h>
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/mat4x4.hpp>
-#include <tiny_gltf.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -126,17 +126,18 @@ int addColouredMesh(tinygltf::Model& model, Writer& writer, const scenery::Colou
                     const std::string& name, int material, glm::vec3 factor,
                     GltfExportStats& stats) {
     tinygltf::Primitive p;
-    p.attributes["POSITION"] =
-        writer.floats(flatten(mesh.positions), TINYGLTF_TYPE_VEC3, 3, true, TINYGLTF_TARGET_ARRAY_BUFFER);
-    p.attributes["NORMAL"] =
-        writer.floats(flatten(mesh.normals), TINYGLTF_TYPE_VEC3, 3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+    p.attributes["POSITION"] = writer.floats(flatten(mesh.positions), TINYGLTF_TYPE_VEC3, 3, true,
+                                             TINYGLTF_TARGET_ARRAY_BUFFER);
+    p.attributes["NORMAL"] = writer.floats(flatten(mesh.normals), TINYGLTF_TYPE_VEC3, 3, false,
+                                           TINYGLTF_TARGET_ARRAY_BUFFER);
     std::vector<glm::vec3> relative = mesh.colours;
-    for (glm::vec3& c : relative) c = glm::clamp(c / glm::max(factor, glm::vec3(1e-6f)), 0.0f, 1.0f);
-    p.attributes["COLOR_0"] =
-        writer.floats(flatten(relative), TINYGLTF_TYPE_VEC3, 3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
-    p.indices = writer.accessor(mesh.indices, TINYGLTF_TYPE_SCALAR, 1,
-                                TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
-                                TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, false);
+    for (glm::vec3& c : relative)
+        c = glm::clamp(c / glm::max(factor, glm::vec3(1e-6f)), 0.0f, 1.0f);
+    p.attributes["COLOR_0"] = writer.floats(flatten(relative), TINYGLTF_TYPE_VEC3, 3, false,
+                                            TINYGLTF_TARGET_ARRAY_BUFFER);
+    p.indices =
+        writer.accessor(mesh.indices, TINYGLTF_TYPE_SCALAR, 1, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
+                        TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, false);
     p.material = material;
     p.mode = TINYGLTF_MODE_TRIANGLES;
     tinygltf::Mesh m;
@@ -157,8 +158,8 @@ glm::vec3 brightest(std::initializer_list<Colour> colours) {
 
 }  // namespace
 
-bool exportGltf(World& world, const GltfExportSettings& settings,
-                const std::filesystem::path& path, GltfExportStats& stats, std::string& error) {
+bool exportGltf(World& world, const GltfExportSettings& settings, const std::filesystem::path& path,
+                GltfExportStats& stats, std::string& error) {
     stats = {};
     tinygltf::Model model;
     model.asset.version = "2.0";
@@ -211,29 +212,29 @@ bool exportGltf(World& world, const GltfExportSettings& settings,
         const glm::vec3 factor =
             brightest({look.baseColour, look.tipColour, look.stripeColour, look.discColour});
         const std::array<float, 12> key{
-            look.baseColour[0],   look.baseColour[1],   look.baseColour[2],
-            look.tipColour[0],    look.tipColour[1],    look.tipColour[2],
-            look.stripeColour[0], look.stripeColour[1], look.stripeColour[2],
-            float(look.stripes),  float(int(look.skin)), look.discColour[0]};
+            look.baseColour[0],   look.baseColour[1],  look.baseColour[2],    look.tipColour[0],
+            look.tipColour[1],    look.tipColour[2],   look.stripeColour[0],  look.stripeColour[1],
+            look.stripeColour[2], float(look.stripes), float(int(look.skin)), look.discColour[0]};
         auto [it, fresh] = materials.try_emplace(key, 0);
         if (fresh) {
             it->second = addMaterial(model, fmt::format("fiber_look_{}", materials.size() - 1),
                                      factor, look.skin == Skin::Ribbon ? 0.7 : 0.45);
         }
 
-        std::vector<glm::vec3> positions(rest.positions.begin() + range.firstVertex,
-                                         rest.positions.begin() + range.firstVertex +
-                                             range.vertexCount);
-        std::vector<glm::vec3> normals(rest.normals.begin() + range.firstVertex,
-                                       rest.normals.begin() + range.firstVertex +
-                                           range.vertexCount);
+        std::vector<glm::vec3> positions(
+            rest.positions.begin() + range.firstVertex,
+            rest.positions.begin() + range.firstVertex + range.vertexCount);
+        std::vector<glm::vec3> normals(
+            rest.normals.begin() + range.firstVertex,
+            rest.normals.begin() + range.firstVertex + range.vertexCount);
         std::vector<glm::vec3> relative(colours.begin() + range.firstVertex,
                                         colours.begin() + range.firstVertex + range.vertexCount);
         for (glm::vec3& c : relative) c = glm::clamp(c / factor, 0.0f, 1.0f);
         std::vector<std::uint16_t> joints(std::size_t(range.vertexCount) * 4, 0);
         std::vector<float> weights(std::size_t(range.vertexCount) * 4, 0.0f);
         for (std::uint32_t v = 0; v < range.vertexCount; ++v) {
-            joints[4 * v] = std::uint16_t(skin::vertexNode(look.skin, n, settings.ringVertices, int(v)));
+            joints[4 * v] =
+                std::uint16_t(skin::vertexNode(look.skin, n, settings.ringVertices, int(v)));
             weights[4 * v] = 1.0f;
         }
         tinygltf::Primitive p;
@@ -246,15 +247,15 @@ bool exportGltf(World& world, const GltfExportSettings& settings,
         p.attributes["JOINTS_0"] =
             writer.accessor(joints, TINYGLTF_TYPE_VEC4, 4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
                             TINYGLTF_TARGET_ARRAY_BUFFER, false);
-        p.attributes["WEIGHTS_0"] = writer.floats(weights, TINYGLTF_TYPE_VEC4, 4, false,
-                                                  TINYGLTF_TARGET_ARRAY_BUFFER);
-        std::vector<std::uint32_t> indices(rest.indices.begin() + range.firstIndex,
-                                           rest.indices.begin() + range.firstIndex +
-                                               range.indexCount);
+        p.attributes["WEIGHTS_0"] =
+            writer.floats(weights, TINYGLTF_TYPE_VEC4, 4, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+        std::vector<std::uint32_t> indices(
+            rest.indices.begin() + range.firstIndex,
+            rest.indices.begin() + range.firstIndex + range.indexCount);
         for (std::uint32_t& i : indices) i -= range.firstVertex;
-        p.indices = writer.accessor(indices, TINYGLTF_TYPE_SCALAR, 1,
-                                    TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
-                                    TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, false);
+        p.indices =
+            writer.accessor(indices, TINYGLTF_TYPE_SCALAR, 1, TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
+                            TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, false);
         p.material = it->second;
         p.mode = TINYGLTF_MODE_TRIANGLES;
         tinygltf::Mesh mesh;
@@ -308,21 +309,22 @@ bool exportGltf(World& world, const GltfExportSettings& settings,
     std::vector<int> fishNodes(field.carriers.size(), -1);
     for (std::size_t c = 0; c < field.carriers.size(); ++c) {
         const Carrier& carrier = field.carriers[c];
-        if (carrier.look.length <= 0.0) continue;
+        const double length = scenery::fishLength(carrier.look, world);
+        if (length <= 0.0) continue;
         const glm::vec3 factor = brightest({carrier.look.bodyColour, carrier.look.finColour});
         tinygltf::Node node;
         node.name = carrier.name.empty() ? fmt::format("fish_{}", c) : carrier.name;
         node.mesh = addColouredMesh(model, writer, scenery::fishMesh(carrier.look), node.name,
                                     addMaterial(model, node.name, factor, 0.4), factor, stats);
-        node.scale = {carrier.look.length, carrier.look.length, carrier.look.length};
+        node.scale = {length, length, length};
         fishNodes[c] = addNode(node, true);
     }
 
     // The animation: keys on solver steps.
     const double dt = world.settings().solver.timeStep;
     const auto every = std::max<long long>(1, std::llround(1.0 / (settings.fps * dt)));
-    const auto keyCount = std::max<long long>(
-        2, std::llround(settings.duration / (double(every) * dt)) + 1);
+    const auto keyCount =
+        std::max<long long>(2, std::llround(settings.duration / (double(every) * dt)) + 1);
     std::vector<NodeKeys> jointKeys(stats.joints), fishKeys(field.carriers.size());
     std::vector<float> times;
     for (long long k = 0; k < keyCount; ++k) {
@@ -341,8 +343,9 @@ bool exportGltf(World& world, const GltfExportSettings& settings,
         for (std::size_t c = 0; c < field.carriers.size(); ++c) {
             if (fishNodes[c] < 0) continue;
             const CarrierPose pose = field.carrierPose(c, t);
-            fishKeys[c].add(pose.position,
-                            glm::normalize(glm::quat_cast(glm::dmat3(pose.forward, pose.left, pose.up))));
+            fishKeys[c].add(
+                pose.position,
+                glm::normalize(glm::quat_cast(glm::dmat3(pose.forward, pose.left, pose.up))));
         }
     }
     tinygltf::Animation animation;

@@ -683,7 +683,7 @@ std::optional<Carrier> readCarrier(TableReader& table) {
     const bool hasPath = table.require("path", "{ keys = [[t, x, y, z], ...] }, m") != nullptr;
     const auto path = readTrack<Vec3>(table, "path", NumberRule::any("m"));
     c.up = table.vec3("up", NumberRule::any(""), true).value_or(Vec3{0, 0, 1});
-    c.look.length = table.number("length", c.look.length, NumberRule::between(0.0, 1e3, "m"));
+    c.look.length = table.number("length", c.look.length, NumberRule::between(0.0, 1e6, "m"));
     const auto colour = [&](std::string_view key, Colour fallback) {
         const auto c3 = table.vec3(key, NumberRule::between(0.0, 1.0, ""));
         return c3 ? Colour{float(c3->x), float(c3->y), float(c3->z)} : fallback;

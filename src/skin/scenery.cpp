@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <utility>
@@ -164,6 +165,18 @@ ColouredMesh fishMesh(const Carrier::Look& look) {
     triangle({0.05f, 0, -0.08f}, {-0.12f, 0, -0.12f}, {-0.12f, 0, -0.05f});
     smoothNormals(mesh);
     return mesh;
+}
+
+double fishLength(const Carrier::Look& look, const World& world) {
+    if (look.length >= 0.0) return look.length;
+    Vec3 lo(std::numeric_limits<double>::infinity()), hi(-std::numeric_limits<double>::infinity());
+    for (FiberId f = 0; f < world.fiberCount(); ++f) {
+        for (const Vec3& p : world.fiberDesc(f).restNodes) {
+            lo = glm::min(lo, p);
+            hi = glm::max(hi, p);
+        }
+    }
+    return world.fiberCount() > 0 ? glm::length(hi - lo) / 8.0 : 0.15;
 }
 
 float fishWave(float x, float w, double time) {

@@ -1,0 +1,153 @@
+// Writing a scene back after live edits (the viewer's "save"): the original document with the
+// tables the viewer edits rewritten from the Scene, everything else kept.
+#include <anemone/scene.hpp>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include <sstream>
+
+namespace anemone {
+namespace {
+
+toml::array vec3(Vec3 v) {
+    return toml::array{v.x, v.y, v.z};
+}
+
+const char* interpolationName(Interpolation i) {
+    switch (i) {
+        case Interpolation::Step:
+            return "step";
+        case Interpolation::Smooth:
+            return "smooth";
+        case Interpolation::Linear:
+            break;
+    }
+    return "linear";
+}
+
+// A constant as a plain value, else { keys = [[t, v...], ...], interpolation, ends }.
+template <class T>
+void putTrack(toml::table& table, std::string_view key, const Track<T>& track) {
+    if (track.isConstant()) {
+        const T value = track.at(0.0);
+        if constexpr (std::is_same_v<T, double>) {
+            table.insert_or_assign(key, value);
+        } else {
+            table.insert_or_assign(key, vec3(value));
+        }
+        return;
+    }
+    toml::array keys;
+    for (const Key<T>& k : track.keys()) {
+        if constexpr (std::is_same_v<T, double>) {
+            keys.push_back(toml::array{k.time, k.value});
+        } else {
+            keys.push_back(toml::array{k.time, k.value.x, k.value.y, k.value.z});
+        }
+    }
+    toml::table animated;
+    animated.insert("keys", std::move(keys));
+    animated.insert("interpolation", interpolationName(track.interpolation()));
+    animated.insert("ends", track.extrapolation() == Extrapolation::Loop ? "loop" : "clamp");
+    table.insert_or_assign(key, std::move(animated));
+}
+
+toml::array colour(const Colour& c) {
+    return toml::array{double(c[0]), double(c[1]), double(c[2])};
+}
+
+}  // namespace
+
+std::string rewriteScene(std::string_view originalText, const Scene& scene, std::string& error) {
+    toml::table document;
+    try {
+        document = toml::parse(originalText);
+    } catch (const toml::parse_error& e) {
+        error = fmt::format("the original does not parse: {}", e.description());
+        return {};
+    }
+    const WorldSettings& settings = scene.world.settings;
+    toml::table solver;
+    solver.insert("mode", settings.solver.mode == SolverMode::Dynamic ? "dynamic" : "paper");
+    solver.insert("time_step", settings.solver.timeStep);
+    solver.insert("relaxation", settings.solver.relaxation);
+    solver.insert("iterations", settings.solver.iterations);
+    solver.insert("max_joint_turn", settings.solver.maxJointTurn);
+    solver.insert("substeps", settings.solver.substeps);
+    solver.insert("structural_damping", settings.solver.structuralDamping);
+    document.insert_or_assign("solver", std::move(solver));
+
+    toml::table fluid;
+    fluid.insert("density", settings.fluid.density);
+    fluid.insert("viscosity", settings.fluid.viscosity);
+    fluid.insert("drag", settings.fluid.drag == DragModel::Quadratic ? "quadratic" : "linear");
+    fluid.insert("gravity", vec3(settings.fluid.gravity));
+    document.insert_or_assign("fluid", std::move(fluid));
+
+    if (scene.camera) {
+        toml::table camera;
+        putTrack(camera, "position", scene.camera->position);
+        putTrack(camera, "target", scene.camera->target);
+        camera.insert("fov", scene.camera->fovDegrees);
+        document.insert_or_assign("camera", std::move(camera));
+    }
+
+    const FlowField& field = scene.world.field;
+    toml::array carriers;
+    for (const Carrier& c : field.carriers) {
+        toml::table t;
+        t.insert("name", c.name);
+        putTrack(t, "path", c.path);
+        t.insert("up", vec3(c.up));
+        if (c.look.length >= 0.0) t.insert("length", c.look.length);  // else automatic
+        t.insert("colour", colour(c.look.bodyColour));
+        t.insert("fin_colour", colour(c.look.finColour));
+        carriers.push_back(std::move(t));
+    }
+    document.erase("carrier");
+    if (!carriers.empty()) document.insert("carrier", std::move(carriers));
+
+    static const char* kKinds[] = {"source", "hole", "whirlwind", "directional"};
+    toml::array singularities;
+    for (const Singularity& s : field.singularities) {
+        toml::table t;
+        t.insert("kind", kKinds[static_cast<int>(s.kind)]);
+        t.insert("name", s.name);
+        putTrack(t, "phi", s.phi);
+        if (s.kind == SingularityKind::Directional) {
+            putTrack(t, "direction", s.axis);
+            toml::array waves;
+            for (const Wave& w : s.waves) {
+                waves.push_back(toml::table{{"amplitude", w.amplitude},
+                                            {"wavelength", w.wavelength},
+                                            {"period", w.period},
+                                            {"direction", vec3(w.direction)},
+                                            {"phase", w.phase}});
+            }
+            if (!waves.empty()) t.insert("waves", std::move(waves));
+            t.insert("altitude", toml::table{{"reference", s.altitude.reference},
+                                             {"gain", s.altitude.gain}});
+            t.insert("sway", toml::table{{"axis", vec3(s.sway.axis)},
+                                         {"amplitude", s.sway.amplitude},
+                                         {"period", s.sway.period},
+                                         {"phase", s.sway.phase}});
+        } else {
+            putTrack(t, "position", s.center);
+            putTrack(t, "phi_max", s.phiMax);
+            if (s.carrier >= 0 && std::size_t(s.carrier) < field.carriers.size()) {
+                t.insert("carrier", field.carriers[std::size_t(s.carrier)].name);
+            }
+            if (s.kind == SingularityKind::Whirlwind) putTrack(t, "axis", s.axis);
+        }
+        singularities.push_back(std::move(t));
+    }
+    document.erase("singularity");
+    if (!singularities.empty()) document.insert("singularity", std::move(singularities));
+
+    std::ostringstream out;
+    out << "# Saved by anemone view (comments of the original are not kept).\n" << document << '\n';
+    return out.str();
+}
+
+}  // namespace anemone

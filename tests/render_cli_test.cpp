@@ -1,0 +1,202 @@
+// anemone render, export and view, run as a user runs them: an H.264 video checked by ffprobe,
+// PNG frames, a .glb checked by the Khronos glTF validator (npm) and read back, and the viewer
+// under Xvfb with a scripted drag of a fish.
+#include <anemone/scene.hpp>
+#include <anemone/scenery.hpp>
+#include <anemone/skin.hpp>
+
+#include <gtest/gtest.h>
+#include <stb_image.h>
+#include <tiny_gltf.h>
+
+#include <regex>
+
+#include "cli_run.hpp"
+
+namespace anemone {
+namespace {
+
+std::string shell(const std::string& command, int* exitCode = nullptr) {
+    std::string output;
+    FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
+    if (pipe == nullptr) return output;
+    std::array<char, 4096> buffer{};
+    std::size_t n = 0;
+    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), n);
+    const int status = ::pclose(pipe);
+    if (exitCode) *exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return output;
+}
+
+struct Png {
+    int width = 0, height = 0;
+    std::vector<std::uint8_t> rgba;
+};
+Png readPng(const std::filesystem::path& path) {
+    Png png;
+    int channels = 0;
+    std::uint8_t* data = stbi_load(path.string().c_str(), &png.width, &png.height, &channels, 4);
+    if (data == nullptr) return png;
+    png.rgba.assign(data, data + std::size_t(png.width) * png.height * 4);
+    stbi_image_free(data);
+    return png;
+}
+
+// The marker fish's yellow: red and green well above blue.
+double yellowCentreX(const Png& png, int& count) {
+    double sum = 0.0;
+    count = 0;
+    for (int y = 0; y < png.height; ++y) {
+        for (int x = 0; x < png.width; ++x) {
+            const std::uint8_t* p = png.rgba.data() + 4 * (std::size_t(y) * png.width + x);
+            if (p[1] > p[2] + 40 && p[0] > p[2] + 30) {
+                sum += x;
+                ++count;
+            }
+        }
+    }
+    return count > 0 ? sum / count : -1.0;
+}
+
+TEST(RenderCli, WritesAnH264VideoWithTheFramesAsked) {
+    const auto out = scratch("fig12.mp4");
+    const CliRun r = run("render " + scene("fig12-source.toml") + " -o '" + out.string() +
+                         "' --frames 12 --size 160x120 --samples 1");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("ms simulate"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("ms draw"), std::string::npos) << r.output;
+    const std::string probe = shell(
+        "ffprobe -v error -count_frames -show_entries stream=codec_name,width,height,"
+        "nb_read_frames -of default=nw=1 '" + out.string() + "'");
+    EXPECT_NE(probe.find("codec_name=h264"), std::string::npos) << probe;
+    EXPECT_NE(probe.find("width=160"), std::string::npos) << probe;
+    EXPECT_NE(probe.find("nb_read_frames=12"), std::string::npos) << probe;
+}
+
+TEST(RenderCli, WritesNumberedPngFramesToAFolder) {
+    const auto folder = scratch("frames");
+    std::filesystem::remove_all(folder);
+    const CliRun r = run("render " + scene("fig12-hole.toml") + " -o '" + folder.string() +
+                         "' --frames 3 --size 64x48 --samples 1");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    for (const char* name : {"frame_00000.png", "frame_00001.png", "frame_00002.png"}) {
+        const Png png = readPng(folder / name);
+        EXPECT_EQ(png.width, 64) << name;
+        EXPECT_EQ(png.height, 48) << name;
+    }
+    EXPECT_FALSE(std::filesystem::exists(folder / "frame_00003.png"));
+}
+
+TEST(RenderCli, BadArgumentsExitWith2AndWriteNothing) {
+    const auto out = scratch("never.png");
+    std::filesystem::remove(out);
+    for (const std::string& arguments :
+         {"render " + scene("fig12-hole.toml") + " -o '" + out.string() + "' --size 10x",
+          "render " + scene("fig12-hole.toml") + " -o '" + out.string() + "' --camera 1,2",
+          "render " + bad("unknown-key.toml") + " -o '" + out.string() + "'",
+          "render " + scene("fig12-hole.toml") + " -o /nonexistent-folder/x.png",
+          "export " + scene("fig12-hole.toml") + " -o '" + out.string() + "'"}) {
+        const CliRun r = run(arguments);
+        EXPECT_EQ(r.exitCode, 2) << arguments << "\n" << r.output;
+        EXPECT_FALSE(std::filesystem::exists(out)) << arguments;
+    }
+}
+
+TEST(RenderCli, AnExistingFileIsReplacedOnlyWhenTheRenderSucceeded) {
+    const auto out = scratch("kept.png");
+    std::ofstream(out) << "precious";
+    const CliRun r = run("render " + bad("nan.toml") + " -o '" + out.string() + "'");
+    EXPECT_EQ(r.exitCode, 2);
+    std::ifstream in(out);
+    std::string text;
+    std::getline(in, text);
+    EXPECT_EQ(text, "precious");
+}
+
+// The .glb of a scene with every kind of thing: fibers (tubes, a foot), terrain, a rock, a fish.
+TEST(ExportCli, GlbPassesTheKhronosValidatorAndMatchesTheScene) {
+    const auto out = scratch("marker.glb");
+    const std::string sceneFile = (kSource / "tests/data/render/marker-fish.toml").string();
+    const CliRun r = run("export '" + sceneFile + "' -o '" + out.string() + "' --duration 1.5");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+
+    int code = -1;
+    const std::string report = shell("node '" + (kSource / "tools/gltf/validate.mjs").string() +
+                                         "' '" + out.string() + "'",
+                                     &code);
+    ASSERT_EQ(code, 0) << "the Khronos validator (npm ci --prefix tools/gltf) said:\n" << report;
+    EXPECT_NE(report.find("errors=0 warnings=0"), std::string::npos) << report;
+
+    // Expected counts from the scene itself.
+    SceneLoadResult loaded = loadSceneFile(sceneFile);
+    ASSERT_TRUE(loaded.scene);
+    World world(loaded.scene->world);
+    std::uint64_t vertices = 0, joints = 0;
+    for (FiberId f = 0; f < world.fiberCount(); ++f) {
+        vertices += skin::skinCounts(world.fiberDesc(f).look.skin, world.nodeCount(f), 8).vertices;
+        joints += std::uint64_t(world.nodeCount(f));
+    }
+    const std::uint64_t fishVertices =
+        scenery::fishMesh(world.field().carriers[0].look).positions.size();
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(report, m, std::regex("\"totalVertexCount\":(\\d+)")));
+    EXPECT_EQ(std::stoull(m[1]), vertices + fishVertices);
+
+    // Read back: nodes (a skeleton, its joints and a mesh node per fiber, and the fish), the
+    // animation's length.
+    tinygltf::TinyGLTF io;
+    tinygltf::Model model;
+    std::string error, warning;
+    ASSERT_TRUE(io.LoadBinaryFromFile(&model, &error, &warning, out.string())) << error;
+    EXPECT_EQ(model.nodes.size(), joints + 2 * world.fiberCount() + 1);
+    EXPECT_EQ(model.skins.size(), world.fiberCount());
+    ASSERT_EQ(model.animations.size(), 1u);
+    const tinygltf::Accessor& input =
+        model.accessors[std::size_t(model.animations[0].samplers[0].input)];
+    EXPECT_DOUBLE_EQ(input.minValues[0], 0.0);
+    EXPECT_NEAR(input.maxValues[0], 1.5, 1e-6);
+    EXPECT_EQ(model.animations[0].channels.size(), 2 * (joints + 1));
+}
+
+TEST(ExportCli, ReefPassesTheValidator) {
+    const auto out = scratch("reef.glb");
+    const CliRun r = run("export " + scene("reef.toml") + " -o '" + out.string() +
+                         "' --duration 0.05 --fps 20");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    int code = -1;
+    const std::string report = shell("node '" + (kSource / "tools/gltf/validate.mjs").string() +
+                                         "' '" + out.string() + "'",
+                                     &code);
+    EXPECT_EQ(code, 0) << report;
+    EXPECT_NE(report.find("errors=0 warnings=0"), std::string::npos) << report;
+}
+
+// The viewer under Xvfb: 24 frames, the fish dragged 0.3 m to the right in the second quarter.
+TEST(ViewCli, ScriptedDragMovesTheFishInTheScreenshot) {
+    const std::string sceneFile = (kSource / "tests/data/render/marker-fish.toml").string();
+    const auto still = scratch("view-still.png"), dragged = scratch("view-dragged.png");
+    const auto view = [&](const std::filesystem::path& shot, const std::string& extra) {
+        int code = -1;
+        const std::string output = shell(
+            fmt::format("xvfb-run -a -s '-screen 0 640x480x24' '{}' view '{}' --size 480x320 "
+                        "--hide-ui --screenshot '{}' --frames 24 {}",
+                        ANEMONE_CLI, sceneFile, shot.string(), extra),
+            &code);
+        EXPECT_EQ(code, 0) << output;
+    };
+    view(still, "");
+    view(dragged, "--drag marker:0.3,0,0");
+    const Png a = readPng(still), b = readPng(dragged);
+    ASSERT_EQ(a.width, 480);
+    ASSERT_EQ(b.width, 480);
+    int countA = 0, countB = 0;
+    const double xA = yellowCentreX(a, countA), xB = yellowCentreX(b, countB);
+    ASSERT_GT(countA, 50) << "no fish in the still screenshot";
+    ASSERT_GT(countB, 50) << "no fish in the dragged screenshot";
+    // 0.3 m at 1.2 m with a 40 degree view is about 0.3 / (2 * 1.2 * tan 20) = 34 % of the
+    // height: some 110 pixels.
+    EXPECT_GT(xB - xA, 60.0) << xA << " -> " << xB;
+}
+
+}  // namespace
+}  // namespace anemone

@@ -1,0 +1,183 @@
+// The renderer, offscreen (EGL surfaceless, Mesa llvmpipe here and in CI), checked on its
+// pixels: something is drawn, tentacles are where the scene puts them, a Source and a Hole bend
+// them to opposite sides of the image, and two runs give the same image.
+#include <anemone/render.hpp>
+#include <anemone/scene.hpp>
+#include <anemone/skin.hpp>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+namespace anemone {
+namespace {
+
+const std::filesystem::path kSource = ANEMONE_SOURCE_DIR;
+constexpr int kWidth = 240, kHeight = 180;
+
+// One context for the whole suite: making one costs a few milliseconds but Mesa keeps
+// per-process state, so this is also what a host does.
+render::OffscreenContext& context() {
+    static render::OffscreenContext c;
+    return c;
+}
+
+Scene loadScene(const char* name) {
+    SceneLoadResult r = loadSceneFile(kSource / "scenes" / name);
+    if (!r.scene) throw std::runtime_error(fmt::format("{} does not load", name));
+    return std::move(*r.scene);
+}
+
+// A front view of the figure-12 fiber (22 nodes from z = 0 to 105).
+render::Camera figure12Camera() {
+    render::Camera c;
+    c.position = {0, -260, 55};
+    c.target = {0, 0, 55};
+    c.fovDegrees = 40;
+    return c;
+}
+
+render::Image renderWorld(World& world, const render::Camera& camera, double seconds,
+                          int samples = 1) {
+    context();
+    while (world.time() < seconds - 1e-9) world.step();
+    render::Framebuffer target(kWidth, kHeight, samples);
+    render::Renderer renderer(world);
+    renderer.capture(world);
+    target.bind();
+    renderer.draw(world, camera, kWidth, kHeight, 1.0, world.time());
+    return target.read();
+}
+
+// The water alone, seen by the figure-12 camera: what fiber pixels differ from.
+const render::Image& emptyWater() {
+    static const render::Image image = [] {
+        World empty;
+        return renderWorld(empty, figure12Camera(), 0.0);
+    }();
+    return image;
+}
+
+bool isFiber(const render::Image& image, int x, int y) {
+    const std::size_t i = 4 * (std::size_t(y) * image.width + x);
+    const render::Image& water = emptyWater();
+    int difference = 0;
+    for (int c = 0; c < 3; ++c) difference += std::abs(int(image.rgba[i + c]) - water.rgba[i + c]);
+    return difference > 30;
+}
+
+struct Blob {
+    int count = 0;
+    double meanX = 0.0, meanY = 0.0;
+};
+Blob fiberPixels(const render::Image& image) {
+    Blob b;
+    for (int y = 0; y < image.height; ++y) {
+        for (int x = 0; x < image.width; ++x) {
+            if (!isFiber(image, x, y)) continue;
+            ++b.count;
+            b.meanX += x;
+            b.meanY += y;
+        }
+    }
+    if (b.count > 0) {
+        b.meanX /= b.count;
+        b.meanY /= b.count;
+    }
+    return b;
+}
+
+TEST(Render, ContextIsOpenGl45WithNoDisplay) {
+    EXPECT_NE(context().description().find("OpenGL 4.5"), std::string::npos)
+        << context().description();
+}
+
+TEST(Render, DrawsTheFiberWhereTheSceneHasIt) {
+    Scene scene = loadScene("fig12-source.toml");
+    scene.world.field.singularities.clear();  // at rest: straight up from the origin
+    World world(scene.world);
+    const render::Image image = renderWorld(world, figure12Camera(), 0.0);
+    ASSERT_EQ(image.rgba.size(), std::size_t(kWidth * kHeight * 4));
+    const Blob b = fiberPixels(image);
+    EXPECT_GT(b.count, 200) << "no fiber pixels";
+    // Each node is drawn where it projects, and the water beside it is left alone.
+    for (int node : {1, 11, 20}) {
+        double px = 0.0, py = 0.0;
+        ASSERT_TRUE(render::projectToImage(figure12Camera(), kWidth, kHeight,
+                                           world.nodePosition(0, node), px, py));
+        EXPECT_TRUE(isFiber(image, int(px), int(py))) << "node " << node;
+        EXPECT_FALSE(isFiber(image, int(px) + 20, int(py))) << "node " << node;
+        EXPECT_NEAR(b.meanX, px, 3.0);
+    }
+    // And the image is not one colour: water above is lighter than below.
+    const auto luma = [&](int x, int y) {
+        const std::uint8_t* p = image.rgba.data() + 4 * (std::size_t(y) * kWidth + x);
+        return int(p[0]) + p[1] + p[2];
+    };
+    EXPECT_GT(luma(5, 2), luma(5, kHeight - 3) + 20);
+}
+
+TEST(Render, SourceAndHoleBendTheFiberToOppositeSides) {
+    // fig12-source pushes the tip away from (40, 0, 80): to the left; fig12-hole pulls it
+    // towards (60, 0, 80): to the right.
+    World source(loadScene("fig12-source.toml").world);
+    World hole(loadScene("fig12-hole.toml").world);
+    const Blob s = fiberPixels(renderWorld(source, figure12Camera(), 10.0));
+    const Blob h = fiberPixels(renderWorld(hole, figure12Camera(), 10.0));
+    ASSERT_GT(s.count, 100);
+    ASSERT_GT(h.count, 100);
+    const double middle = kWidth / 2.0;
+    EXPECT_LT(s.meanX, middle - 8.0);
+    EXPECT_GT(h.meanX, middle + 8.0);
+}
+
+TEST(Render, TwoRunsGiveTheSameImage) {
+    const auto once = [] {
+        World world(loadScene("reef.toml").world);
+        render::Camera camera = render::frameWorld(world, double(kWidth) / kHeight);
+        return renderWorld(world, camera, 1.0, 4);
+    };
+    const render::Image a = once(), b = once();
+    EXPECT_EQ(a.rgba, b.rgba);
+}
+
+TEST(Render, BlendsBetweenTheLastTwoSteps) {
+    World world(loadScene("fig12-source.toml").world);
+    context();
+    render::Framebuffer target(kWidth, kHeight, 1);
+    render::Renderer renderer(world);
+    renderer.capture(world);
+    for (int k = 0; k < 3; ++k) world.step();  // a step early on, while the fiber moves fast
+    renderer.capture(world);
+    const auto drawAt = [&](double blend) {
+        target.bind();
+        renderer.draw(world, figure12Camera(), kWidth, kHeight, blend, world.time());
+        return fiberPixels(target.read());
+    };
+    const Blob older = drawAt(0.0), half = drawAt(0.5), newer = drawAt(1.0);
+    // The Source pushes the fiber left; halfway is between the two states.
+    EXPECT_LT(newer.meanX, older.meanX);
+    EXPECT_LT(half.meanX, older.meanX);
+    EXPECT_GT(half.meanX, newer.meanX);
+}
+
+TEST(Render, PngIsWrittenInFullOrNotAtAll) {
+    render::Image image;
+    image.width = 4;
+    image.height = 2;
+    image.rgba.assign(32, 200);
+    std::string error;
+    const auto folder = std::filesystem::temp_directory_path() / "anemone-render-test";
+    std::filesystem::create_directories(folder);
+    EXPECT_TRUE(render::writePng(image, folder / "ok.png", error)) << error;
+    EXPECT_GT(std::filesystem::file_size(folder / "ok.png"), 8u);
+    EXPECT_FALSE(render::writePng(image, folder / "missing" / "x.png", error));
+    EXPECT_FALSE(error.empty());
+    EXPECT_FALSE(std::filesystem::exists(folder / "missing"));
+}
+
+}  // namespace
+}  // namespace anemone
