@@ -1,0 +1,47 @@
+// Serves index.html and a .glb on 127.0.0.1, loads them in headless Chromium (three.js, WebGL2 via
+// SwiftShader), plays the animation, and writes screenshots at the start and the middle; exits 1
+// if the model does not load or nothing moves.
+//   npm install --prefix tools/gltf/three && node tools/gltf/three/three_check.mjs FILE.glb OUTDIR
+import fs from 'node:fs';
+import http from 'node:http';
+import os from 'node:os';
+import path from 'node:path';
+import { chromium } from 'playwright-core';
+
+const here = path.dirname(new URL(import.meta.url).pathname);
+const [glb, outDir] = process.argv.slice(2);
+const types = { '.html': 'text/html', '.js': 'text/javascript', '.glb': 'model/gltf-binary' };
+const server = http.createServer((req, res) => {
+  const url = req.url.split('?')[0];
+  const file = url === '/model.glb' ? glb : path.join(here, url === '/' ? 'index.html' : url);
+  fs.readFile(file, (err, data) => {
+    if (err) { res.writeHead(404); res.end(); return; }
+    res.writeHead(200, { 'Content-Type': types[path.extname(file)] ?? 'application/octet-stream' });
+    res.end(data);
+  });
+}).listen(0, '127.0.0.1');
+await new Promise((r) => server.once('listening', r));
+const port = server.address().port;
+const context = await chromium.launchPersistentContext(fs.mkdtempSync(path.join(os.tmpdir(), 'chromium-')), {
+  executablePath: '/usr/bin/chromium', headless: true, viewport: { width: 640, height: 480 },
+  args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
+         '--disable-component-update', '--disable-sync', '--no-first-run', '--disable-quic'] });
+const page = await context.newPage();
+page.on('pageerror', (e) => console.log('page error:', e.message));
+await page.goto(`http://127.0.0.1:${port}/index.html`);
+await page.waitForFunction(() => window.report !== undefined, null, { timeout: 60000 });
+const report = await page.evaluate(() => window.report);
+console.log('three.js:', JSON.stringify(report));
+fs.mkdirSync(outDir, { recursive: true });
+const shots = [];
+for (const t of [0, report.duration / 2]) {
+  const data = await page.evaluate((time) => window.shotAt(time), t);
+  const bytes = Buffer.from(data.split(',')[1], 'base64');
+  fs.writeFileSync(path.join(outDir, `three-${t.toFixed(2)}s.png`), bytes);
+  shots.push(bytes);
+}
+await context.close();
+server.close();
+const moved = !shots[0].equals(shots[1]);
+console.log(`frames at 0 s and ${(report.duration / 2).toFixed(2)} s differ: ${moved}`);
+process.exit(report.skinned > 0 && report.duration > 0 && moved ? 0 : 1);
