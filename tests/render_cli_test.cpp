@@ -22,7 +22,8 @@ std::string shell(const std::string& command, int* exitCode = nullptr) {
     if (pipe == nullptr) return output;
     std::array<char, 4096> buffer{};
     std::size_t n = 0;
-    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) output.append(buffer.data(), n);
+    while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+        output.append(buffer.data(), n);
     const int status = ::pclose(pipe);
     if (exitCode) *exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     return output;
@@ -67,7 +68,8 @@ TEST(RenderCli, WritesAnH264VideoWithTheFramesAsked) {
     EXPECT_NE(r.output.find("ms draw"), std::string::npos) << r.output;
     const std::string probe = shell(
         "ffprobe -v error -count_frames -show_entries stream=codec_name,width,height,"
-        "nb_read_frames -of default=nw=1 '" + out.string() + "'");
+        "nb_read_frames -of default=nw=1 '" +
+        out.string() + "'");
     EXPECT_NE(probe.find("codec_name=h264"), std::string::npos) << probe;
     EXPECT_NE(probe.find("width=160"), std::string::npos) << probe;
     EXPECT_NE(probe.find("nb_read_frames=12"), std::string::npos) << probe;
@@ -121,9 +123,9 @@ TEST(ExportCli, GlbPassesTheKhronosValidatorAndMatchesTheScene) {
     ASSERT_EQ(r.exitCode, 0) << r.output;
 
     int code = -1;
-    const std::string report = shell("node '" + (kSource / "tools/gltf/validate.mjs").string() +
-                                         "' '" + out.string() + "'",
-                                     &code);
+    const std::string report = shell(
+        "node '" + (kSource / "tools/gltf/validate.mjs").string() + "' '" + out.string() + "'",
+        &code);
     ASSERT_EQ(code, 0) << "the Khronos validator (npm ci --prefix tools/gltf) said:\n" << report;
     EXPECT_NE(report.find("errors=0 warnings=0"), std::string::npos) << report;
 
@@ -160,13 +162,13 @@ TEST(ExportCli, GlbPassesTheKhronosValidatorAndMatchesTheScene) {
 
 TEST(ExportCli, ReefPassesTheValidator) {
     const auto out = scratch("reef.glb");
-    const CliRun r = run("export " + scene("reef.toml") + " -o '" + out.string() +
-                         "' --duration 0.05 --fps 20");
+    const CliRun r =
+        run("export " + scene("reef.toml") + " -o '" + out.string() + "' --duration 0.05 --fps 20");
     ASSERT_EQ(r.exitCode, 0) << r.output;
     int code = -1;
-    const std::string report = shell("node '" + (kSource / "tools/gltf/validate.mjs").string() +
-                                         "' '" + out.string() + "'",
-                                     &code);
+    const std::string report = shell(
+        "node '" + (kSource / "tools/gltf/validate.mjs").string() + "' '" + out.string() + "'",
+        &code);
     EXPECT_EQ(code, 0) << report;
     EXPECT_NE(report.find("errors=0 warnings=0"), std::string::npos) << report;
 }
@@ -177,11 +179,11 @@ TEST(ViewCli, ScriptedDragMovesTheFishInTheScreenshot) {
     const auto still = scratch("view-still.png"), dragged = scratch("view-dragged.png");
     const auto view = [&](const std::filesystem::path& shot, const std::string& extra) {
         int code = -1;
-        const std::string output = shell(
-            fmt::format("xvfb-run -a -s '-screen 0 640x480x24' '{}' view '{}' --size 480x320 "
-                        "--hide-ui --screenshot '{}' --frames 24 {}",
-                        ANEMONE_CLI, sceneFile, shot.string(), extra),
-            &code);
+        const std::string output =
+            shell(fmt::format("xvfb-run -a -s '-screen 0 640x480x24' '{}' view '{}' --size 480x320 "
+                              "--hide-ui --screenshot '{}' --frames 24 {}",
+                              ANEMONE_CLI, sceneFile, shot.string(), extra),
+                  &code);
         EXPECT_EQ(code, 0) << output;
     };
     view(still, "");

@@ -275,3 +275,83 @@ TEST(Import, AMissingOrUnknownFileIsAnError) {
 
 }  // namespace
 }  // namespace anemone
+
+namespace anemone {
+namespace {
+
+std::string readText(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+// What the viewer saves: edits to the field, solver and camera survive a write and a read, and
+// the fibers (written as generators) come back the same.
+TEST(Scene, RewrittenSceneKeepsEditsAndEverythingElse) {
+    const std::filesystem::path file = kSource / "scenes/fig16-fish-pass.toml";
+    const std::string original = readText(file);
+    SceneLoadResult first = parseScene(original, file.string());
+    ASSERT_TRUE(first.scene);
+    Scene edited = *first.scene;
+    edited.world.field.singularities[0].kind = SingularityKind::Source;
+    edited.world.field.singularities[0].phiMax.set(12.5);
+    std::vector<Key<Vec3>> keys(edited.world.field.carriers[0].path.keys().begin(),
+                                edited.world.field.carriers[0].path.keys().end());
+    for (Key<Vec3>& k : keys) k.value.z += 10.0;
+    edited.world.field.carriers[0].path = Track<Vec3>(keys, Interpolation::Smooth);
+    edited.world.settings.solver.mode = SolverMode::Dynamic;
+    edited.world.settings.solver.relaxation = 0.25;
+    SceneCamera camera;
+    camera.position = Vec3(1, -200, 50);
+    camera.fovDegrees = 33;
+    edited.camera = camera;
+
+    std::string error;
+    const std::string text = rewriteScene(original, edited, error);
+    ASSERT_FALSE(text.empty()) << error;
+    SceneLoadResult second = parseScene(text, "rewritten.toml");
+    for (const Diagnostic& d : second.diagnostics) ADD_FAILURE() << d.format() << "\n" << text;
+    ASSERT_TRUE(second.scene);
+    const Scene& back = *second.scene;
+    EXPECT_EQ(back.world.field.singularities[0].kind, SingularityKind::Source);
+    EXPECT_EQ(back.world.field.singularities[0].phiMax.at(0.0), 12.5);
+    EXPECT_EQ(back.world.field.singularities[0].carrier, 0);
+    EXPECT_EQ(back.world.field.carriers[0].path.at(2.5),
+              edited.world.field.carriers[0].path.at(2.5));
+    EXPECT_EQ(back.world.field.carriers[0].look.length,
+              first.scene->world.field.carriers[0].look.length);
+    EXPECT_EQ(back.world.settings.solver.mode, SolverMode::Dynamic);
+    EXPECT_EQ(back.world.settings.solver.relaxation, 0.25);
+    ASSERT_TRUE(back.camera);
+    EXPECT_EQ(back.camera->position.at(0.0), Vec3(1, -200, 50));
+    EXPECT_EQ(back.camera->fovDegrees, 33.0);
+    ASSERT_EQ(back.world.fibers.size(), first.scene->world.fibers.size());
+    for (std::size_t f = 0; f < back.world.fibers.size(); ++f) {
+        EXPECT_EQ(back.world.fibers[f].restNodes, first.scene->world.fibers[f].restNodes);
+    }
+    const Singularity& current = back.world.field.singularities[1];
+    EXPECT_EQ(current.kind, SingularityKind::Directional);
+    ASSERT_EQ(current.waves.size(), 1u);
+    EXPECT_EQ(current.waves[0].period, 6.0);
+}
+
+TEST(Scene, CameraAndFishLooksAreRead) {
+    const SceneLoadResult r = parseScene(
+        "[camera]\nposition = { keys = [[0, 0, -2, 1], [4, 2, -2, 1]] }\ntarget = [0, 0, 0.5]\n"
+        "fov = 30\n[[carrier]]\nname = \"f\"\npath = [0, 0, 1]\nlength = 0.2\n"
+        "colour = [1, 0.5, 0]\n",
+        "camera.toml");
+    ASSERT_TRUE(r.scene) << (r.diagnostics.empty() ? "" : r.diagnostics[0].format());
+    ASSERT_TRUE(r.scene->camera);
+    EXPECT_EQ(r.scene->camera->position.at(2.0), Vec3(1, -2, 1));
+    EXPECT_EQ(r.scene->camera->target.at(0.0), Vec3(0, 0, 0.5));
+    EXPECT_EQ(r.scene->camera->fovDegrees, 30.0);
+    EXPECT_EQ(r.scene->world.field.carriers[0].look.length, 0.2);
+    EXPECT_EQ(r.scene->world.field.carriers[0].look.bodyColour, (Colour{1.0f, 0.5f, 0.0f}));
+    const SceneLoadResult bad = parseScene("[camera]\nfov = 200\n", "bad-camera.toml");
+    ASSERT_FALSE(bad.scene);
+    EXPECT_NE(bad.diagnostics[0].format().find("bad-camera.toml:2"), std::string::npos)
+        << bad.diagnostics[0].format();
+}
+
+}  // namespace
+}  // namespace anemone

@@ -137,5 +137,71 @@ TEST(Skin, ThePaperScenesTentaclesHave126720Vertices) {
     EXPECT_GT(glm::length(moving.positions[mesh.fibers[1].firstVertex + 9 * 8] - before), 1e-4f);
 }
 
+// The glTF export binds every vertex rigidly to its node's skin frame: moving the rest vertices
+// by each frame's motion must give the skin the builder makes for the bent shape, for all three
+// kinds of skin.
+TEST(Skin, EveryVertexMovesRigidlyWithItsNodesFrame) {
+    WorldDesc desc;
+    for (FiberLook::Skin kind :
+         {FiberLook::Skin::Tube, FiberLook::Skin::Column, FiberLook::Skin::Ribbon}) {
+        FiberDesc f = test::figure12Fiber({double(desc.fibers.size()) * 30.0, 0, 0});
+        f.look.skin = kind;
+        desc.fibers.push_back(f);
+    }
+    desc.field.singularities.push_back(
+        test::local(SingularityKind::Whirlwind, {20, 10, 80}, 20000.0, 10.0));
+    World world(desc);
+    SkinBuilder builder(world);
+    const Mesh rest = builder.build(world);
+    std::vector<std::vector<SkinFrame>> restFrames(world.fiberCount());
+    for (FiberId f = 0; f < world.fiberCount(); ++f) skinFrames(world, f, restFrames[f]);
+    for (int k = 0; k < 100; ++k) world.step();
+    Mesh bent = rest;
+    builder.update(world, bent);
+    const auto matrix = [](const SkinFrame& s) {
+        glm::dmat4 m(glm::dmat3(s.normal, s.binormal, s.tangent));
+        m[3] = glm::dvec4(s.position, 1.0);
+        return m;
+    };
+    std::vector<SkinFrame> now;
+    double worst = 0.0, moved = 0.0;
+    for (FiberId f = 0; f < world.fiberCount(); ++f) {
+        skinFrames(world, f, now);
+        const Mesh::Range& range = rest.fibers[f];
+        for (std::uint32_t v = 0; v < range.vertexCount; ++v) {
+            const int node =
+                vertexNode(world.fiberDesc(f).look.skin, world.nodeCount(f), 8, int(v));
+            const glm::dmat4 motion = matrix(now[std::size_t(node)]) *
+                                      glm::inverse(matrix(restFrames[f][std::size_t(node)]));
+            const Vec3 p =
+                Vec3(motion * glm::dvec4(Vec3(rest.positions[range.firstVertex + v]), 1.0));
+            worst = std::max(worst, glm::length(p - Vec3(bent.positions[range.firstVertex + v])));
+            moved = std::max(moved, glm::length(Vec3(bent.positions[range.firstVertex + v] -
+                                                     rest.positions[range.firstVertex + v])));
+        }
+    }
+    EXPECT_GT(moved, 20.0);  // the fibers did bend
+    EXPECT_LT(worst, 1e-4);  // float32 vertices of a 105-long fiber
+}
+
+TEST(Skin, VertexColoursFollowTheLook) {
+    FiberDesc f = test::figure12Fiber();
+    f.look.baseColour = {1.0f, 0.0f, 0.0f};
+    f.look.tipColour = {0.0f, 0.0f, 1.0f};
+    f.look.stripes = 4;
+    f.look.stripeColour = {0.0f, 1.0f, 0.0f};
+    World world;
+    world.addFiber(f);
+    SkinBuilder builder(world);
+    const Mesh mesh = builder.build(world);
+    const std::vector<glm::vec3> colours = vertexColours(world, mesh);
+    ASSERT_EQ(colours.size(), mesh.positions.size());
+    EXPECT_EQ(colours.front(), glm::vec3(1, 0, 0));  // the root ring: base
+    EXPECT_EQ(colours.back(), glm::vec3(0, 0, 1));   // the tip's dome: tip
+    int striped = 0;
+    for (const glm::vec3& c : colours) striped += c.y > 0.99f ? 1 : 0;
+    EXPECT_GT(striped, 8 * 4);  // a ring or more in each of the 4 bands
+}
+
 }  // namespace
 }  // namespace anemone::skin

@@ -126,8 +126,8 @@ std::string rewriteScene(std::string_view originalText, const Scene& scene, std:
                                             {"phase", w.phase}});
             }
             if (!waves.empty()) t.insert("waves", std::move(waves));
-            t.insert("altitude", toml::table{{"reference", s.altitude.reference},
-                                             {"gain", s.altitude.gain}});
+            t.insert("altitude",
+                     toml::table{{"reference", s.altitude.reference}, {"gain", s.altitude.gain}});
             t.insert("sway", toml::table{{"axis", vec3(s.sway.axis)},
                                          {"amplitude", s.sway.amplitude},
                                          {"period", s.sway.period},
