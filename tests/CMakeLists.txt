@@ -30,7 +30,14 @@ if(ANEMONE_BUILD_RENDER)
     ANEMONE_CLI="$<TARGET_FILE:anemone_cli>")
   add_dependencies(anemone_render_tests anemone_cli)
   anemone_strict_warnings(anemone_render_tests)
-  gtest_discover_tests(anemone_render_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  set(render_test_environment "")
+  if(ANEMONE_SANITIZE)
+    # Mesa's llvmpipe keeps a few hundred bytes of its JIT state until exit, in code LeakSanitizer
+    # cannot symbolise; leak checks stay on everywhere else, and ASan's memory checks stay on here.
+    set(render_test_environment ENVIRONMENT "ASAN_OPTIONS=detect_leaks=0")
+  endif()
+  gtest_discover_tests(anemone_render_tests DISCOVERY_TIMEOUT 60
+                       PROPERTIES TIMEOUT 300 ${render_test_environment})
 endif()
 
 # A tiny consumer built against an installed copy: find_package(anemone CONFIG) must work.

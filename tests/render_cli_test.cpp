@@ -160,10 +160,11 @@ TEST(ExportCli, GlbPassesTheKhronosValidatorAndMatchesTheScene) {
     EXPECT_EQ(model.animations[0].channels.size(), 2 * (joints + 1));
 }
 
-TEST(ExportCli, ReefPassesTheValidator) {
-    const auto out = scratch("reef.glb");
-    const CliRun r =
-        run("export " + scene("reef.toml") + " -o '" + out.string() + "' --duration 0.05 --fps 20");
+// Terrain, a rock, a foot column, tube tentacles, seagrass ribbons and a fish in one file.
+TEST(ExportCli, ASeascapeWithEveryKindOfMeshPassesTheValidator) {
+    const auto out = scratch("small-reef.glb");
+    const std::string sceneFile = (kSource / "tests/data/render/small-reef.toml").string();
+    const CliRun r = run("export '" + sceneFile + "' -o '" + out.string() + "' --duration 1");
     ASSERT_EQ(r.exitCode, 0) << r.output;
     int code = -1;
     const std::string report = shell(
@@ -171,6 +172,26 @@ TEST(ExportCli, ReefPassesTheValidator) {
         &code);
     EXPECT_EQ(code, 0) << report;
     EXPECT_NE(report.find("errors=0 warnings=0"), std::string::npos) << report;
+
+    SceneLoadResult loaded = loadSceneFile(sceneFile);
+    ASSERT_TRUE(loaded.scene);
+    World world(loaded.scene->world);
+    std::uint64_t vertices = 0, joints = 0;
+    for (FiberId f = 0; f < world.fiberCount(); ++f) {
+        vertices += skin::skinCounts(world.fiberDesc(f).look.skin, world.nodeCount(f), 8).vertices;
+        joints += std::uint64_t(world.nodeCount(f));
+    }
+    vertices += scenery::terrainMesh(*world.obstacles().terrain).positions.size() +
+                scenery::rockMesh(world.obstacles().rocks[0]).positions.size() +
+                scenery::fishMesh(world.field().carriers[0].look).positions.size();
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(report, m, std::regex("\"totalVertexCount\":(\\d+)")));
+    EXPECT_EQ(std::stoull(m[1]), vertices);
+    tinygltf::TinyGLTF io;
+    tinygltf::Model model;
+    std::string error, warning;
+    ASSERT_TRUE(io.LoadBinaryFromFile(&model, &error, &warning, out.string())) << error;
+    EXPECT_EQ(model.nodes.size(), joints + 2 * world.fiberCount() + 3);  // + terrain, rock, fish
 }
 
 // The viewer under Xvfb: 24 frames, the fish dragged 0.3 m to the right in the second quarter.
