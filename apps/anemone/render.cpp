@@ -224,8 +224,9 @@ void addRenderCommand(CLI::App& app) {
             target.bind();
             renderer.draw(world, cameraAt(o->camera, *scene, framing, time), width, height, blend,
                           time, options);
+            const auto readStart = Clock::now();
             image = target.read();
-            drawMs += renderer.timings().drawMs;
+            drawMs += renderer.timings().drawMs + 1e3 * secondsSince(readStart);
             const auto s = Clock::now();
             bool ok = true;
             if (video) {
@@ -262,7 +263,7 @@ void addRenderCommand(CLI::App& app) {
         const double total = secondsSince(started);
         fmt::print(
             "rendered {} frames in {:.2f} s ({:.2f} frames/s): per frame {:.2f} ms simulate "
-            "({} steps of {:g} s), {:.2f} ms skin, {:.2f} ms draw, {:.2f} ms {}\n",
+            "({} steps of {:g} s), {:.2f} ms skin, {:.2f} ms draw and read back, {:.2f} ms {}\n",
             drawn, total, drawn / total, 1e3 * simulateS / drawn, steps, dt, skinMs / drawn,
             drawMs / drawn, 1e3 * outputS / drawn, video ? "encode" : "PNG");
         fmt::print("wrote {}{}\n", o->out, o->poster.empty() ? "" : " and " + o->poster);

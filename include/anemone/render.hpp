@@ -97,7 +97,8 @@ struct DrawOptions {
 /// Milliseconds spent in the last capture() and draw().
 struct RenderTimings {
     double skinMs = 0.0;  ///< skin rebuild and upload
-    double drawMs = 0.0;  ///< issuing and finishing the draw (glFinish)
+    double drawMs = 0.0;  ///< issuing and finishing the draw (glFinish); with the Moment
+                          ///< colouring, also gathering the moments
 };
 
 struct RendererSettings {

@@ -203,6 +203,27 @@ struct Renderer::Impl {
     bool captured = false;
     std::vector<float> scalars;
     float scalarMax = 0.0f;
+    bool momentsStale = true;
+
+    // The transmitted moment per vertex (figure 11) of the world's current shape, for the Moment
+    // colouring; only when that colouring is drawn.
+    void updateMoments(const World& world) {
+        scalarMax = 0.0f;
+        for (FiberId f = 0; f < world.fiberCount(); ++f) {
+            const skin::Mesh::Range& range = mesh.fibers[f];
+            const int nodes = world.nodeCount(f);
+            const FiberLook::Skin kind = world.fiberDesc(f).look.skin;
+            for (std::uint32_t v = 0; v < range.vertexCount; ++v) {
+                const int node = skin::vertexNode(kind, nodes, ringVertices, int(v));
+                const auto moment = float(world.transmittedMoment(f, node));
+                scalars[range.firstVertex + v] = moment;
+                scalarMax = std::max(scalarMax, moment);
+            }
+        }
+        glNamedBufferSubData(fiberScalars, 0, GLsizeiptr(scalars.size() * sizeof(float)),
+                             scalars.data());
+        momentsStale = false;
+    }
 
     std::vector<GpuMesh> ground;     // terrain and rocks
     std::vector<GpuMesh> fish;       // per carrier (empty when not drawn)
@@ -304,21 +325,7 @@ void Renderer::capture(const World& world) {
     glVertexArrayVertexBuffer(d.fiberVao, 2, d.fiberNormals[1 - d.newer], 0, kVec3);
     glVertexArrayVertexBuffer(d.fiberVao, 3, d.fiberNormals[d.newer], 0, kVec3);
 
-    // The transmitted moment per vertex (figure 11), for the Moment colouring.
-    d.scalarMax = 0.0f;
-    for (FiberId f = 0; f < world.fiberCount(); ++f) {
-        const skin::Mesh::Range& range = d.mesh.fibers[f];
-        const int nodes = world.nodeCount(f);
-        const FiberLook::Skin kind = world.fiberDesc(f).look.skin;
-        for (std::uint32_t v = 0; v < range.vertexCount; ++v) {
-            const int node = skin::vertexNode(kind, nodes, d.ringVertices, int(v));
-            const auto moment = float(world.transmittedMoment(f, node));
-            d.scalars[range.firstVertex + v] = moment;
-            d.scalarMax = std::max(d.scalarMax, moment);
-        }
-    }
-    glNamedBufferSubData(d.fiberScalars, 0, GLsizeiptr(d.scalars.size() * sizeof(float)),
-                         d.scalars.data());
+    d.momentsStale = true;
     d.timings.skinMs = msSince(start);
 }
 
@@ -327,6 +334,7 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
     Impl& d = *impl_;
     if (!d.captured) capture(world);
     const auto start = Clock::now();
+    if (options.colouring == FiberColouring::Moment && d.momentsStale) d.updateMoments(world);
     double nearPlane = 0.0;
     const glm::mat4 vp = viewProjection(camera, double(width) / std::max(height, 1), nearPlane);
     const glm::vec3 eye(camera.position);

@@ -179,7 +179,7 @@ bool exportGltf(World& world, const GltfExportSettings& settings, const std::fil
     const Obstacles& obstacles = world.obstacles();
     if (obstacles.terrain) {
         const scenery::ColouredMesh ground = scenery::terrainMesh(*obstacles.terrain);
-        const glm::vec3 sand(0.6f, 0.54f, 0.42f);
+        const glm::vec3 sand(0.52f, 0.46f, 0.36f);
         tinygltf::Node node;
         node.name = "terrain";
         node.mesh = addColouredMesh(model, writer, ground, "terrain",

@@ -76,7 +76,7 @@ ColouredMesh terrainMesh(const Terrain& terrain, int stride) {
             // Sand with darker patches of silt.
             const float patch = glm::perlin(glm::vec2(float(x), float(y)) * 3.0f);
             const float grain = glm::perlin(glm::vec2(float(x), float(y)) * 25.0f);
-            mesh.colours.push_back(glm::vec3(0.60f, 0.54f, 0.42f) * (0.85f + 0.15f * patch) +
+            mesh.colours.push_back(glm::vec3(0.52f, 0.46f, 0.36f) * (0.85f + 0.15f * patch) +
                                    glm::vec3(0.03f) * grain);
         }
     }
