@@ -2,6 +2,7 @@
 add_library(anemone
   field/track.cpp
   field/field.cpp
+  field/culling.cpp
   fiber/fiber.cpp
   fiber/fiber_solver.cpp
   world/world.cpp

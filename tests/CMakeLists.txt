@@ -10,6 +10,7 @@ add_executable(anemone_tests
   model_test.cpp
   skin_test.cpp
   collision_test.cpp
+  culling_test.cpp
 )
 target_link_libraries(anemone_tests PRIVATE anemone::anemone anemone::scene GTest::gtest_main fmt::fmt)
 target_compile_definitions(anemone_tests PRIVATE

@@ -3,13 +3,30 @@
 
 #include <fmt/format.h>
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <thread>
 
 #include "common.hpp"
 
 namespace anemone::cli {
+namespace {
+
+// Resident memory now (Linux /proc/self/statm), bytes.
+double residentBytes() {
+    std::FILE* f = std::fopen("/proc/self/statm", "r");
+    if (f == nullptr) return 0.0;
+    long pages = 0, resident = 0;
+    const int read = std::fscanf(f, "%ld %ld", &pages, &resident);
+    std::fclose(f);
+    return read == 2 ? double(resident) * double(::sysconf(_SC_PAGESIZE)) : 0.0;
+}
+
+}  // namespace
 
 void addBenchCommand(CLI::App& app) {
     auto* cmd = app.add_subcommand(
@@ -23,6 +40,8 @@ void addBenchCommand(CLI::App& app) {
         double seconds = 0.5;
         std::string mode;
         bool allowUnknownKeys = false;
+        int meadow = 0, fish = 16, nodes = 10;
+        double cull = -1.0;
     };
     auto options = std::make_shared<Options>();
     cmd->add_option("scene", options->scene,
@@ -37,12 +56,29 @@ void addBenchCommand(CLI::App& app) {
         ->check(CLI::Range(0, 1024));
     cmd->add_option("--mode", options->mode, "Solver mode, overriding the scene's")
         ->check(CLI::IsMember({"paper", "dynamic"}));
+    auto* meadow =
+        cmd->add_option("--meadow", options->meadow,
+                        "Instead of a scene: a meadow of this many blades (100000 = 1M nodes) "
+                        "under a current and --fish fish (builders::meadowBenchmark)")
+            ->check(CLI::Range(1, 10000000));
+    cmd->add_option("--fish", options->fish, "With --meadow: fish, each carrying a singularity")
+        ->check(CLI::Range(0, 1000000))
+        ->needs(meadow);
+    cmd->add_option("--nodes", options->nodes, "With --meadow: nodes per blade")
+        ->check(CLI::Range(2, 1000))
+        ->needs(meadow);
+    cmd->add_option("--cull", options->cull,
+                    "Culling cut-off speed, m/s (0 = off), overriding the scene's cull_speed")
+        ->check(CLI::Range(0.0, 1e6));
     cmd->add_flag("--allow-unknown-keys", options->allowUnknownKeys,
                   "Report unknown keys as warnings only, instead of failing");
     cmd->callback([options] {
         WorldDesc desc;
         std::string name = "built-in paper scene";
-        if (!options->scene.empty()) {
+        if (options->meadow > 0) {
+            desc = builders::meadowBenchmark({options->meadow, options->nodes, options->fish, 1});
+            name = fmt::format("meadow of {} blades, {} fish", options->meadow, options->fish);
+        } else if (!options->scene.empty()) {
             auto scene = loadSceneOrReport(options->scene, options->allowUnknownKeys);
             if (!scene) {
                 exitCode() = kExitBadInput;
@@ -58,8 +94,12 @@ void addBenchCommand(CLI::App& app) {
             desc.settings.solver.mode =
                 options->mode == "dynamic" ? SolverMode::Dynamic : SolverMode::Paper;
         }
+        if (options->cull >= 0.0) desc.settings.solver.cullSpeed = options->cull;
+        const double residentBefore = residentBytes();
         World world(desc);
         const double dt = world.settings().solver.timeStep;
+        world.step(dt);
+        const double worldBytes = residentBytes() - residentBefore;
         using Clock = std::chrono::steady_clock;
         // Warm up, and size a repetition to about --seconds.
         auto start = Clock::now();
@@ -93,6 +133,16 @@ void addBenchCommand(CLI::App& app) {
             median, rates.size(), rates.front(), rates.back(), threads,
             desc.settings.solver.mode == SolverMode::Dynamic ? "dynamic" : "paper", name,
             world.totalNodeCount(), world.field().singularities.size(), steps);
+        rusage usage{};
+        ::getrusage(RUSAGE_SELF, &usage);
+        fmt::print(
+            "memory: the world takes {:.1f} MiB resident, {:.0f} bytes per node; peak resident "
+            "{:.1f} MiB (with the scene description); culling {}\n",
+            worldBytes / 1048576.0, worldBytes / double(world.totalNodeCount()),
+            double(usage.ru_maxrss) / 1024.0,
+            desc.settings.solver.cullSpeed > 0.0
+                ? fmt::format("at {:g} m/s", desc.settings.solver.cullSpeed)
+                : std::string("off"));
     });
 }
 

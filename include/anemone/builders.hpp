@@ -3,6 +3,7 @@
 
 #include <anemone/world.hpp>
 
+#include <cstdint>
 #include <limits>
 
 namespace anemone::builders {
@@ -25,5 +26,17 @@ void addFiberGrid(WorldDesc& desc, const FiberGrid& grid);
 /// (14,760 nodes), a current with a wave, and two fish swimming loops over them, one carrying a
 /// Source, one a Hole.
 [[nodiscard]] WorldDesc paperBenchmark();
+
+/// The performance issue's large scenes: a square meadow of `blades` seagrass blades of
+/// `nodeCount` nodes, 3 cm apart, 20 cm tall, under a current with a wave, and `fish` fish
+/// (each carrying a Hole or, every other one, a Source) swimming loops of their own over it at
+/// 25 cm. 100,000 blades of 10 nodes is the million-node meadow.
+struct MeadowBenchmark {
+    int blades = 100000;
+    int nodeCount = 10;
+    int fish = 16;
+    std::uint32_t seed = 1;
+};
+[[nodiscard]] WorldDesc meadowBenchmark(const MeadowBenchmark& params);
 
 }  // namespace anemone::builders

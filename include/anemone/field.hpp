@@ -131,6 +131,10 @@ struct FieldSnapshot {
         double amplitude = 0.0, angularFrequency = 0.0, phase = 0.0;
     };
     std::vector<FlatWave> waves;
+    /// Culling (SPEC 3.19), empty for the exact field: each local singularity's reach squared,
+    /// m^2. Its contribution is multiplied by a window that is 1 within half the reach and falls
+    /// smoothly (smoothstep in d^2) to 0 at the reach. Same order as radialX / whirlX.
+    std::vector<double> radialReach2, whirlReach2;
 
     [[nodiscard]] bool empty() const {
         return radialX.empty() && whirlX.empty() && directional.empty();
@@ -140,6 +144,9 @@ struct FieldSnapshot {
 /// V(p) from a snapshot (eq. 1). The scalar reference; solvers use the lane kernel, which computes
 /// the same terms.
 [[nodiscard]] Vec3 sampleVelocity(const FieldSnapshot& snapshot, Vec3 point);
+/// V(p) as the solver sees it with culling at `cullSpeed` m/s (SolverSettings::cullSpeed; 0 =
+/// the exact field): within 4 cullSpeed per local singularity of the exact one.
+[[nodiscard]] Vec3 sampleVelocity(const FieldSnapshot& snapshot, Vec3 point, double cullSpeed);
 
 /// The field: singularities and the carriers they ride on.
 class FlowField {

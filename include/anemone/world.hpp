@@ -52,6 +52,12 @@ struct SolverSettings {
     /// losses), >= 0.
     double structuralDamping = 0.1;
     int threads = 0;  ///< worker threads; 0 = all cores
+    /// Culling (SPEC 3.19, docs/performance.md), m/s; 0 = off: every singularity reaches every
+    /// node, the exact field. Above 0, a local singularity reaches as far as its nominal speed
+    /// |Phi| / d^2 stays above this; its contribution is windowed smoothly to zero between half
+    /// that reach and the reach, and blocks of fibers beyond it skip it. The field then differs
+    /// from the exact one by at most 4 cullSpeed per local singularity, and nothing pops.
+    double cullSpeed = 0.0;
 };
 
 struct WorldSettings {

@@ -19,6 +19,8 @@
 
 namespace anemone::detail {
 
+class CullIndex;
+
 inline constexpr int kLanes = 8;  // 8 doubles: one AVX-512 register, two AVX2 registers
 
 struct FiberBlock {
@@ -103,6 +105,8 @@ struct SolverConstants {
     Vec3 gravity{0, 0, -9.81};
     double structuralDamping = 0.1;        ///< Dynamic: damping ratio
     const Obstacles* obstacles = nullptr;  ///< terrain and rocks, or none
+    /// Culling of the pass's snapshot (SPEC 3.19), or none: the exact field.
+    const CullIndex* cull = nullptr;
 };
 
 /// The spring elongation T = e / (e . r) - r of a joint whose direction is e and rest direction r

@@ -27,8 +27,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "../core/vectorize.hpp"
+#include "../field/culling.hpp"
 #include "../field/field_kernels.hpp"
 #include "fiber_blocks.hpp"
 
@@ -242,11 +244,24 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
         s.rootAxisZ[lb + l] = az;
     }
 
-    // 1. The field at every node (eq. 1).
+    // 1. The field at every node (eq. 1); with culling, only the singularities that reach the
+    // block's bounds, windowed.
+    const FieldSnapshot* sampled = &field;
+    if (c.cull != nullptr) {
+        thread_local FieldSnapshot local;
+        Vec3 lo(std::numeric_limits<double>::infinity()), hi(-lo);
+        const std::size_t count = static_cast<std::size_t>(n) * W;
+        for (std::size_t k = base; k < base + count; ++k) {
+            lo = glm::min(lo, Vec3(s.posX[k], s.posY[k], s.posZ[k]));
+            hi = glm::max(hi, Vec3(s.posX[k], s.posY[k], s.posZ[k]));
+        }
+        c.cull->select(field, lo, hi, local);
+        sampled = &local;
+    }
     for (int i = 0; i < n; ++i) {
         const std::size_t o = base + static_cast<std::size_t>(i) * W;
-        sampleLanes<W>(field, &s.posX[o], &s.posY[o], &s.posZ[o], &s.velocityX[o], &s.velocityY[o],
-                       &s.velocityZ[o]);
+        sampleLanes<W>(*sampled, &s.posX[o], &s.posY[o], &s.posZ[o], &s.velocityX[o],
+                       &s.velocityY[o], &s.velocityZ[o]);
     }
 
     // 2. Top-to-root force pass. carryL = F_L(N_{i+1}), carryM = F_M(N_i); the sums are the mass

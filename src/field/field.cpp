@@ -8,6 +8,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "culling.hpp"
 #include "field_kernels.hpp"
 
 namespace anemone {
@@ -46,6 +47,15 @@ Vec3 whirlwindVelocity(Vec3 point, Vec3 center, Vec3 axis, double phi, double ph
     const Vec3 cp = point - center;
     const Vec3 w = glm::cross(cp, axis);
     return w * detail::whirlScale(glm::dot(cp, cp), glm::dot(w, w), phi, coreTerm(phi, phiMax));
+}
+
+Vec3 sampleVelocity(const FieldSnapshot& snapshot, Vec3 point, double cullSpeed) {
+    if (!(cullSpeed > 0.0)) return sampleVelocity(snapshot, point);
+    detail::CullIndex index;
+    index.build(snapshot, cullSpeed);
+    FieldSnapshot culled;
+    index.select(snapshot, point, point, culled);
+    return sampleVelocity(culled, point);
 }
 
 Vec3 sampleVelocity(const FieldSnapshot& snapshot, Vec3 point) {
@@ -94,9 +104,10 @@ FieldSnapshot FlowField::snapshot(double time) const {
 
 void FlowField::snapshot(double time, FieldSnapshot& out) const {
     out.time = time;
-    for (auto* v : {&out.radialX, &out.radialY, &out.radialZ, &out.radialPhi, &out.radialCore,
-                    &out.whirlX, &out.whirlY, &out.whirlZ, &out.whirlAxisX, &out.whirlAxisY,
-                    &out.whirlAxisZ, &out.whirlPhi, &out.whirlCore}) {
+    for (auto* v :
+         {&out.radialX, &out.radialY, &out.radialZ, &out.radialPhi, &out.radialCore, &out.whirlX,
+          &out.whirlY, &out.whirlZ, &out.whirlAxisX, &out.whirlAxisY, &out.whirlAxisZ,
+          &out.whirlPhi, &out.whirlCore, &out.radialReach2, &out.whirlReach2}) {
         v->clear();
     }
     out.directional.clear();

@@ -30,6 +30,14 @@ inline double altitudeFactor(double z, double reference, double gain) {
     return f > 0.0 ? f : 0.0;
 }
 
+/// The culling window (SPEC 3.19): 1 within half the reach, 0 at and beyond it, a smoothstep in
+/// d^2 between, so that nothing pops as a singularity's reach crosses a node.
+inline double cullWindow(double d2, double reach2) {
+    double t = (d2 - 0.25 * reach2) / (0.75 * reach2);
+    t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+    return 1.0 - t * t * (3.0 - 2.0 * t);
+}
+
 /// V at `lanes` points (SoA), eq. 1: the sum over every singularity of the snapshot. The loops
 /// run over singularities outside and points inside so that the inner loop vectorises.
 template <int kLanes>
@@ -38,9 +46,22 @@ inline void sampleLanes(const FieldSnapshot& s, const double* __restrict px,
                         double* __restrict vx, double* __restrict vy, double* __restrict vz) {
     ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) vx[l] = vy[l] = vz[l] = 0.0;
     const std::size_t nRadial = s.radialX.size();
+    const bool windowed = !s.radialReach2.empty() || !s.whirlReach2.empty();
     for (std::size_t j = 0; j < nRadial; ++j) {
         const double cx = s.radialX[j], cy = s.radialY[j], cz = s.radialZ[j];
         const double phi = s.radialPhi[j], core = s.radialCore[j];
+        if (windowed) {
+            const double reach2 = s.radialReach2[j];
+            ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
+                const double dx = px[l] - cx, dy = py[l] - cy, dz = pz[l] - cz;
+                const double d2 = dx * dx + dy * dy + dz * dz;
+                const double scale = radialScale(d2, phi, core) * cullWindow(d2, reach2);
+                vx[l] += scale * dx;
+                vy[l] += scale * dy;
+                vz[l] += scale * dz;
+            }
+            continue;
+        }
         ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
             const double dx = px[l] - cx, dy = py[l] - cy, dz = pz[l] - cz;
             const double scale = radialScale(dx * dx + dy * dy + dz * dz, phi, core);
@@ -54,12 +75,14 @@ inline void sampleLanes(const FieldSnapshot& s, const double* __restrict px,
         const double cx = s.whirlX[j], cy = s.whirlY[j], cz = s.whirlZ[j];
         const double rx = s.whirlAxisX[j], ry = s.whirlAxisY[j], rz = s.whirlAxisZ[j];
         const double phi = s.whirlPhi[j], core = s.whirlCore[j];
+        const double reach2 = windowed ? s.whirlReach2[j] : 0.0;
         ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
             const double dx = px[l] - cx, dy = py[l] - cy, dz = pz[l] - cz;
             // Cp x R
             const double wx = dy * rz - dz * ry, wy = dz * rx - dx * rz, wz = dx * ry - dy * rx;
-            const double scale =
-                whirlScale(dx * dx + dy * dy + dz * dz, wx * wx + wy * wy + wz * wz, phi, core);
+            const double d2 = dx * dx + dy * dy + dz * dz;
+            double scale = whirlScale(d2, wx * wx + wy * wy + wz * wz, phi, core);
+            if (windowed) scale *= cullWindow(d2, reach2);
             vx[l] += scale * wx;
             vy[l] += scale * wy;
             vz[l] += scale * wz;

@@ -938,6 +938,8 @@ Scene readScene(TableReader& root, std::string_view fileName) {
         settings.solver.structuralDamping =
             t.number("structural_damping", settings.solver.structuralDamping,
                      NumberRule::between(0.0, 100.0, ""));
+        settings.solver.cullSpeed =
+            t.number("cull_speed", settings.solver.cullSpeed, NumberRule::nonNegative("m/s"));
     });
     // The ground first: anemones, meadows and rocks stand on it.
     withTable(root, "terrain", [&](TableReader& t) { readTerrain(t, scene.world); });

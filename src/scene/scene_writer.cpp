@@ -76,6 +76,7 @@ std::string rewriteScene(std::string_view originalText, const Scene& scene, std:
     solver.insert("max_joint_turn", settings.solver.maxJointTurn);
     solver.insert("substeps", settings.solver.substeps);
     solver.insert("structural_damping", settings.solver.structuralDamping);
+    solver.insert("cull_speed", settings.solver.cullSpeed);
     document.insert_or_assign("solver", std::move(solver));
 
     toml::table fluid;

@@ -1,8 +1,10 @@
 // Scene builders shared by benchmarks, tests and examples.
 #include <anemone/builders.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <string>
 
 namespace anemone::builders {
 
@@ -74,6 +76,66 @@ WorldDesc paperBenchmark() {
         s.carrier = fish;
         s.phi = Track<double>(0.002);
         s.phiMax = Track<double>(0.5);
+        desc.field.singularities.push_back(s);
+    }
+    return desc;
+}
+
+WorldDesc meadowBenchmark(const MeadowBenchmark& params) {
+    WorldDesc desc;
+    desc.settings.fluid.density = 1025.0;
+    const int side = std::max(1, int(std::ceil(std::sqrt(double(params.blades)))));
+    constexpr double kSpacing = 0.03, kHeight = 0.2;
+    const int nodes = std::max(2, params.nodeCount);
+    const double half = 0.5 * (side - 1) * kSpacing;
+    desc.fibers.reserve(std::size_t(params.blades));
+    for (int k = 0; k < params.blades; ++k) {
+        const Vec3 root{(k % side) * kSpacing - half, (k / side) * kSpacing - half, 0.0};
+        FiberDesc f;
+        f.restNodes = straightNodes(root, Vec3{0, 0, 1}, nodes, kHeight / (nodes - 1));
+        f.radii = linearRadii(nodes, 0.002, 0.001);
+        f.stiffness = 3e5;
+        f.exponent = 2.0;
+        f.look.skin = FiberLook::Skin::Ribbon;
+        f.look.baseColour = {0.10f, 0.30f, 0.12f};
+        f.look.tipColour = {0.35f, 0.55f, 0.20f};
+        desc.fibers.push_back(std::move(f));
+    }
+    Singularity current;
+    current.kind = SingularityKind::Directional;
+    current.name = "current";
+    current.axis = Track<Vec3>(Vec3{1, 0.3, 0});
+    current.phi = Track<double>(0.08);
+    current.waves.push_back(Wave{0.04, 1.5, 5.0, Vec3{1, 0, 0}, 0.0});
+    desc.field.singularities.push_back(current);
+    // Fish on circles of their own, centres and radii spread over the meadow by a fixed LCG.
+    std::uint64_t state = params.seed * 6364136223846793005ull + 1442695040888963407ull;
+    const auto uniform = [&state] {
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        return double(state >> 11) * 0x1.0p-53;
+    };
+    for (int i = 0; i < params.fish; ++i) {
+        Carrier c;
+        c.name = "fish-" + std::to_string(i);
+        const Vec3 centre{(2 * uniform() - 1) * half, (2 * uniform() - 1) * half, 0.25};
+        const double radius = 0.3 + uniform() * std::max(0.3, half * 0.3);
+        const double period = 6.0 + 8.0 * uniform(), phase = 2.0 * std::numbers::pi * uniform();
+        const double turn = i % 2 == 0 ? 1.0 : -1.0;
+        std::vector<Key<Vec3>> keys;
+        for (int k = 0; k <= 8; ++k) {
+            const double a = phase + turn * 2.0 * std::numbers::pi * k / 8.0;
+            keys.push_back(
+                {period * k / 8.0, centre + Vec3{radius * std::cos(a), radius * std::sin(a), 0.0}});
+        }
+        c.path = Track<Vec3>(keys, Interpolation::Smooth, Extrapolation::Loop);
+        c.look.length = 0.12;
+        desc.field.carriers.push_back(c);
+        Singularity s;
+        s.kind = i % 2 == 0 ? SingularityKind::Hole : SingularityKind::Source;
+        s.name = c.name + (i % 2 == 0 ? "-hole" : "-source");
+        s.carrier = i;
+        s.phi = Track<double>(0.001);
+        s.phiMax = Track<double>(0.3);
         desc.field.singularities.push_back(s);
     }
     return desc;

@@ -17,6 +17,7 @@
 
 #include "../core/parallel.hpp"
 #include "../fiber/fiber_blocks.hpp"
+#include "../field/culling.hpp"
 
 namespace anemone {
 
@@ -43,6 +44,7 @@ struct World::Impl {
 
     double time = 0.0;
     std::vector<FieldSnapshot> snapshots;  // one per substep (Dynamic) or one (Paper); reused
+    std::vector<detail::CullIndex> culls;  // one per snapshot, with culling on
     SolverMode jointsHeldFor = SolverMode::Paper;  // which mode the joint state is current for
     std::unique_ptr<tbb::task_arena> arena;
 
@@ -366,14 +368,20 @@ StepReport World::step(double dt) {
             w.field.snapshot(t, w.snapshots[static_cast<std::size_t>(k)]);
         }
     }
+    const bool culling = solver.cullSpeed > 0.0;
+    w.culls.resize(culling ? w.snapshots.size() : 0);
+    for (std::size_t k = 0; k < w.culls.size(); ++k) {
+        w.culls[k].build(w.snapshots[k], solver.cullSpeed);
+    }
     std::fill(w.state.newBreak.begin(), w.state.newBreak.end(), -1);
     std::fill(w.state.clampHits.begin(), w.state.clampHits.end(), 0u);
     std::fill(w.state.guardHits.begin(), w.state.guardHits.end(), 0u);
     // 2. Every block of fibers, in parallel; anchored fibers after the fibers they ride on.
     // Blocks are sorted by level, so each level is a contiguous range.
     for (int pass = 0; pass < passes; ++pass) {
-        const FieldSnapshot& snapshot =
-            w.snapshots[std::min<std::size_t>(pass, w.snapshots.size() - 1)];
+        const std::size_t k = std::min<std::size_t>(pass, w.snapshots.size() - 1);
+        const FieldSnapshot& snapshot = w.snapshots[k];
+        constants.cull = culling ? &w.culls[k] : nullptr;
         std::size_t first = 0;
         for (int level = 0; level <= w.maxLevel; ++level) {
             std::size_t last = first;
