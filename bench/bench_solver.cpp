@@ -58,6 +58,29 @@ BENCHMARK(paperSceneSkin)
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 
+// The performance issue's million-node meadow (100,000 blades of 10 nodes) under a current and
+// range(0) fish; range(1) is the culling cut-off in mm/s (0 = the exact field).
+void meadow(benchmark::State& state) {
+    anemone::WorldDesc desc =
+        anemone::builders::meadowBenchmark({100000, 10, static_cast<int>(state.range(0)), 1});
+    desc.settings.solver.cullSpeed = static_cast<double>(state.range(1)) * 1e-3;
+    anemone::World world(desc);
+    world.step();
+    for (auto _ : state) {
+        world.step();
+    }
+    state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(world.totalNodeCount()));
+    state.counters["steps_per_second"] =
+        benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+}
+BENCHMARK(meadow)
+    ->Args({16, 0})
+    ->Args({16, 1})
+    ->Args({1000, 1})
+    ->ArgNames({"fish", "cull_mm_per_s"})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
 void fieldSnapshot(benchmark::State& state) {
     const anemone::WorldDesc desc = anemone::builders::paperBenchmark();
     anemone::FieldSnapshot snapshot;

@@ -97,14 +97,14 @@ TEST(Culling, FibersMoveAlmostAsWithTheExactField) {
     }
     for (FiberId f = 0; f < exact.fiberCount(); ++f) {
         const int top = exact.nodeCount(f) - 1;
-        moved = std::max(moved, glm::length(exact.nodePosition(f, top) -
-                                            exact.fiberDesc(f).restNodes.back()));
-        difference = std::max(difference, glm::length(exact.nodePosition(f, top) -
-                                                      culled.nodePosition(f, top)));
+        moved = std::max(
+            moved, glm::length(exact.nodePosition(f, top) - exact.fiberDesc(f).restNodes.back()));
+        difference = std::max(
+            difference, glm::length(exact.nodePosition(f, top) - culled.nodePosition(f, top)));
     }
-    EXPECT_GT(moved, 0.01);                // the fish and the current bend the blades
-    EXPECT_LT(difference, 0.1 * moved);    // culling changes the answer only a little
-    EXPECT_GT(difference, 0.0);            // ... but it did cut
+    EXPECT_GT(moved, 0.01);              // the fish and the current bend the blades
+    EXPECT_LT(difference, 0.1 * moved);  // culling changes the answer only a little
+    EXPECT_GT(difference, 0.0);          // ... but it did cut
 }
 
 TEST(Culling, SameBitsWithOneAndTwoThreads) {

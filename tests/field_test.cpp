@@ -107,6 +107,29 @@ TEST(Field, DirectionalWithWaveAltitudeAndSwayMatchesHandComputedValue) {
     EXPECT_NEAR(w.y, 2.0, 1e-15);
 }
 
+// The waves' cosine is a vectorised one (src/core/cosine.hpp); it must agree with libm to about
+// an ulp over phases from a fraction of a radian to beyond its reduction range (then libm).
+TEST(Field, WaveCosineAgreesWithLibmOverEveryPhase) {
+    FlowField field;
+    Singularity d;
+    d.kind = SingularityKind::Directional;
+    d.axis = Vec3{1, 0, 0};
+    d.phi = 0.0;
+    d.waves.push_back(Wave{1.0, 0.0, 2.0 * std::numbers::pi, Vec3{1, 0, 0}, 0.0});  // omega = 1
+    field.singularities.push_back(d);
+    double worst = 0.0;
+    for (double t : {0.0, 1e-9, 0.3, 0.785398, 1.5707963, 3.14159, 10.0, 123.456, 1e4, 98765.4321,
+                     999999.0, 1e6 + 0.5, 3e7, 1e12}) {
+        for (int k = 0; k < 200; ++k) {
+            const double time = t + k * 0.0137;
+            // intensity = cos(-omega t) along x
+            const double v = field.velocityAt({0, 0, 0}, time).x;
+            worst = std::max(worst, std::abs(v - std::cos(-time)));
+        }
+    }
+    EXPECT_LT(worst, 4e-16);
+}
+
 TEST(Field, EqualSourcesCancelAtTheirMidpoint) {
     FlowField field;
     field.singularities.push_back(local(SingularityKind::Source, {-1.5, 0.25, 2}, 7.0, 3.0));

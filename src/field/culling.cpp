@@ -72,10 +72,10 @@ void CullIndex::select(const FieldSnapshot& s, Vec3 lo, Vec3 hi, FieldSnapshot& 
     out.time = s.time;
     out.directional.assign(s.directional.begin(), s.directional.end());
     out.waves.assign(s.waves.begin(), s.waves.end());
-    for (auto* v : {&out.radialX, &out.radialY, &out.radialZ, &out.radialPhi, &out.radialCore,
-                    &out.radialReach2, &out.whirlX, &out.whirlY, &out.whirlZ, &out.whirlAxisX,
-                    &out.whirlAxisY, &out.whirlAxisZ, &out.whirlPhi, &out.whirlCore,
-                    &out.whirlReach2}) {
+    for (auto* v :
+         {&out.radialX, &out.radialY, &out.radialZ, &out.radialPhi, &out.radialCore,
+          &out.radialReach2, &out.whirlX, &out.whirlY, &out.whirlZ, &out.whirlAxisX,
+          &out.whirlAxisY, &out.whirlAxisZ, &out.whirlPhi, &out.whirlCore, &out.whirlReach2}) {
         v->clear();
     }
     // Every singularity in the cells the box, grown by the largest reach, overlaps; then the

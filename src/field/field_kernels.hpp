@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "../core/cosine.hpp"
 #include "../core/vectorize.hpp"
 
 namespace anemone::detail {
@@ -89,19 +90,31 @@ inline void sampleLanes(const FieldSnapshot& s, const double* __restrict px,
         }
     }
     for (const FieldSnapshot::Directional& d : s.directional) {
-        ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
-            double intensity = d.phi;
-            for (std::size_t w = d.firstWave; w < d.firstWave + d.waveCount; ++w) {
-                const FieldSnapshot::FlatWave& wave = s.waves[w];
-                const double arg = wave.wavevector.x * px[l] + wave.wavevector.y * py[l] +
-                                   wave.wavevector.z * pz[l] - wave.angularFrequency * s.time +
-                                   wave.phase;
-                intensity += wave.amplitude * std::cos(arg);
+        double intensity[kLanes];
+        ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) intensity[l] = d.phi;
+        for (std::size_t w = d.firstWave; w < d.firstWave + d.waveCount; ++w) {
+            const FieldSnapshot::FlatWave& wave = s.waves[w];
+            double arg[kLanes];
+            bool far = false;
+            ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
+                arg[l] = wave.wavevector.x * px[l] + wave.wavevector.y * py[l] +
+                         wave.wavevector.z * pz[l] - wave.angularFrequency * s.time + wave.phase;
+                far |= !(std::abs(arg[l]) <= kCosineRange);
             }
-            intensity *= altitudeFactor(pz[l], d.altitudeReference, d.altitudeGain);
-            vx[l] += intensity * d.direction.x;
-            vy[l] += intensity * d.direction.y;
-            vz[l] += intensity * d.direction.z;
+            if (far) {  // phases past the fast reduction's range (or not finite): libm
+                for (int l = 0; l < kLanes; ++l) intensity[l] += wave.amplitude * std::cos(arg[l]);
+                continue;
+            }
+            ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
+                intensity[l] += wave.amplitude * cosine(arg[l]);
+            }
+        }
+        ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
+            const double i =
+                intensity[l] * altitudeFactor(pz[l], d.altitudeReference, d.altitudeGain);
+            vx[l] += i * d.direction.x;
+            vy[l] += i * d.direction.y;
+            vz[l] += i * d.direction.z;
         }
     }
 }

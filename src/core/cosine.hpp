@@ -1,0 +1,42 @@
+// cos(x) that the compiler can vectorise: Cody-Waite reduction by pi/2 in three parts and
+// fdlibm's sine and cosine kernels on [-pi/4, pi/4], selected by the quadrant without branches.
+// Within 1 ulp or so of libm's cos for |x| <= kCosineRange; beyond that the reduction loses bits
+// and callers use std::cos (the waves' phases only get there after days of simulated time).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+namespace anemone::detail {
+
+inline constexpr double kCosineRange = 1.0e6;  // |q| < 2^20: q * (each part of pi/2) is exact
+
+inline double cosine(double x) {
+    const double q = std::floor(x * 0.636619772367581343076 + 0.5);  // nearest multiple of pi/2
+    // pi/2 = p1 + p2 + p3, each of 33 bits (fdlibm's pio2_1, pio2_2, pio2_3).
+    double r = x - q * 1.57079632673412561417e+00;
+    r -= q * 6.07710050630396597660e-11;
+    r -= q * 2.02226624871116645580e-21;
+    const double z = r * r;
+    const double sine =
+        r + r * z *
+                (-1.66666666666666324348e-01 +
+                 z * (8.33333333332248946124e-03 +
+                      z * (-1.98412698298579493134e-04 +
+                           z * (2.75573137070700676789e-06 +
+                                z * (-2.50507602534068634195e-08 + z * 1.58969099521155010221e-10)))));
+    const double cosineOfR =
+        1.0 - 0.5 * z +
+        z * z *
+            (4.16666666666666019037e-02 +
+             z * (-1.38888888888741095749e-03 +
+                  z * (2.48015872894767294178e-05 +
+                       z * (-2.75573143513906633035e-07 +
+                            z * (2.08757232129817482790e-09 + z * -1.13596475577881948265e-11)))));
+    // cos(r + q pi/2) for q mod 4 = 0, 1, 2, 3: cos r, -sin r, -cos r, sin r.
+    const auto quadrant = static_cast<std::int64_t>(q);
+    const double value = (quadrant & 1) ? sine : cosineOfR;
+    return ((quadrant + 1) & 2) ? -value : value;
+}
+
+}  // namespace anemone::detail
