@@ -2,10 +2,12 @@
 // continuously as a singularity's reach sweeps past (nothing pops), leaves the exact path alone
 // when off, and does not depend on the thread count.
 #include <anemone/anemone.hpp>
+#include <anemone/scene.hpp>
 
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
+#include <filesystem>
 #include <random>
 
 #include "test_scenes.hpp"
@@ -117,6 +119,34 @@ TEST(Culling, SameBitsWithOneAndTwoThreads) {
         for (int i = 0; i < one.nodeCount(f); ++i) {
             ASSERT_EQ(one.nodePosition(f, i), two.nodePosition(f, i)) << f << " " << i;
         }
+    }
+}
+
+// The exact path is the oracle: every shipped scene, culled at 1 mm/s, moves its fibers within
+// 10 % of their largest motion of the exact run (anchored tentacles, guided plants, contacts
+// and all). Scenes in paper units (Phi ~ 1e4) reach everything at that cut-off and match exactly.
+TEST(Culling, EveryShippedSceneStaysCloseToTheExactRun) {
+    for (const auto& entry : std::filesystem::directory_iterator(ANEMONE_SOURCE_DIR "/scenes")) {
+        if (entry.path().extension() != ".toml") continue;
+        SceneLoadResult loaded = loadSceneFile(entry.path());
+        ASSERT_TRUE(loaded.scene) << entry.path();
+        WorldDesc culledDesc = loaded.scene->world;
+        culledDesc.settings.solver.cullSpeed = 1e-3;
+        World exact(loaded.scene->world), culled(culledDesc);
+        for (int k = 0; k < 20; ++k) {
+            exact.step();
+            culled.step();
+        }
+        double moved = 0.0, difference = 0.0;
+        for (FiberId f = 0; f < exact.fiberCount(); ++f) {
+            for (int i = 0; i < exact.nodeCount(f); ++i) {
+                const Vec3 p = exact.nodePosition(f, i);
+                moved =
+                    std::max(moved, glm::length(p - exact.fiberDesc(f).restNodes[std::size_t(i)]));
+                difference = std::max(difference, glm::length(p - culled.nodePosition(f, i)));
+            }
+        }
+        EXPECT_LE(difference, 0.1 * moved) << entry.path().filename() << ": moved " << moved;
     }
 }
 
