@@ -14,6 +14,7 @@
 #include <glm/geometric.hpp>
 #include <glm/trigonometric.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -60,17 +61,44 @@ public:
         : options_(options), scene_(std::move(scene)), sceneText_(std::move(sceneText)) {
         std::snprintf(savePath_, sizeof savePath_, "%s", options.scene.c_str());
         showUi_ = !options.hideUi;
+        findGroups();
     }
 
     int run();
 
 private:
     // ---- simulation -------------------------------------------------------------------------
-    WorldDesc editedDesc() const {
+    // Fibers by FiberLook::group (a species' tentacles, its feet, seagrass...), each with its
+    // own K factor and n, edited in the species panel.
+    struct Group {
+        std::string name;
+        std::size_t fibers = 0;
+        double stiffnessScale = 1.0, exponent = -1.0;  // exponent < 0: each fiber's own
+        double originalExponent = 2.0;
+    };
+    void findGroups() {
+        for (const FiberDesc& f : scene_.world.fibers) {
+            const std::string name = f.look.group.empty() ? "fibers" : f.look.group;
+            auto it = std::find_if(groups_.begin(), groups_.end(),
+                                   [&](const Group& g) { return g.name == name; });
+            if (it == groups_.end()) {
+                groups_.push_back({name, 0, 1.0, -1.0, f.exponent});
+                it = groups_.end() - 1;
+            }
+            ++it->fibers;
+        }
+    }
+    Group& groupOf(const FiberDesc& f) {
+        const std::string name = f.look.group.empty() ? "fibers" : f.look.group;
+        return *std::find_if(groups_.begin(), groups_.end(),
+                             [&](const Group& g) { return g.name == name; });
+    }
+    WorldDesc editedDesc() {
         WorldDesc desc = scene_.world;
         for (FiberDesc& f : desc.fibers) {
-            f.stiffness *= stiffnessScale_;
-            if (exponent_ > 0.0) f.exponent = exponent_;
+            const Group& g = groupOf(f);
+            f.stiffness *= stiffnessScale_ * g.stiffnessScale;
+            if (g.exponent > 0.0) f.exponent = g.exponent;
         }
         return desc;
     }
@@ -223,7 +251,8 @@ private:
     double lastX_ = 0.0, lastY_ = 0.0;
     Vec3 target_{0};
     double yaw_ = 0.0, pitch_ = 0.5, distance_ = 2.0, fov_ = 40.0;
-    double stiffnessScale_ = 1.0, exponent_ = -1.0;
+    double stiffnessScale_ = 1.0;
+    std::vector<Group> groups_;
     char savePath_[1024] = {};
     std::string status_;
 };
@@ -359,15 +388,28 @@ void Viewer::drawPanels() {
         }
         rebuildNeeded |= ImGui::IsItemDeactivatedAfterEdit();
         float k = float(stiffnessScale_);
-        if (ImGui::SliderFloat("K x", &k, 0.05f, 20.0f, "%.2f", ImGuiSliderFlags_Logarithmic)) {
+        if (ImGui::SliderFloat("K x (all)", &k, 0.05f, 20.0f, "%.2f",
+                               ImGuiSliderFlags_Logarithmic)) {
             stiffnessScale_ = k;
         }
         rebuildNeeded |= ImGui::IsItemDeactivatedAfterEdit();
-        float n = float(exponent_ > 0.0 ? exponent_ : world_->fiberDesc(0).exponent);
-        if (world_->fiberCount() > 0 && ImGui::SliderFloat("n (all fibers)", &n, 0.5f, 6.0f)) {
-            exponent_ = n;
+    }
+    if (ImGui::CollapsingHeader("Species and plants", ImGuiTreeNodeFlags_DefaultOpen)) {
+        // K and n per group of fibers (eq. 11: k = r^n K), on top of the K factor above.
+        for (std::size_t i = 0; i < groups_.size(); ++i) {
+            Group& g = groups_[i];
+            ImGui::PushID(int(i));
+            ImGui::Text("%s (%zu)", g.name.c_str(), g.fibers);
+            float k = float(g.stiffnessScale);
+            if (ImGui::SliderFloat("K x", &k, 0.05f, 20.0f, "%.2f", ImGuiSliderFlags_Logarithmic)) {
+                g.stiffnessScale = k;
+            }
+            rebuildNeeded |= ImGui::IsItemDeactivatedAfterEdit();
+            float n = float(g.exponent > 0.0 ? g.exponent : g.originalExponent);
+            if (ImGui::SliderFloat("n", &n, 0.5f, 6.0f)) g.exponent = n;
+            rebuildNeeded |= ImGui::IsItemDeactivatedAfterEdit();
+            ImGui::PopID();
         }
-        rebuildNeeded |= ImGui::IsItemDeactivatedAfterEdit();
     }
     FlowField& field = scene_.world.field;
     if (ImGui::CollapsingHeader("Singularities", ImGuiTreeNodeFlags_DefaultOpen)) {

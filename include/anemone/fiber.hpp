@@ -27,6 +27,9 @@ struct FiberLook {
     int stripes = 0;  ///< bands along the fiber, 0 = a plain gradient from base to tip
     Colour stripeColour{1.0f, 1.0f, 1.0f};
     Colour discColour{0.5f, 0.1f, 0.1f};  ///< Column: the top disc
+    /// What the fiber is part of, for tools that edit fibers by kind (the viewer's species
+    /// panel): e.g. "actinia-fragacea tentacle", "seagrass blade"; empty = a plain fiber.
+    std::string group;
 };
 
 /// The description of one fiber, in its rest shape. Node 0 is the root.

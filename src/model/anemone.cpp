@@ -30,6 +30,7 @@ AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
     foot.look.tipColour = species.columnColour;
     foot.look.stripeColour = species.columnSpotColour;
     foot.look.discColour = species.discColour;
+    foot.look.group = species.name + " foot";
     out.foot = static_cast<FiberId>(world.fibers.size());
     world.fibers.push_back(std::move(foot));
     const Vec3 top = world.fibers.back().restNodes.back();
@@ -80,6 +81,7 @@ AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
         tentacle.look.tipColour = species.tentacleTipColour;
         tentacle.look.stripes = species.tentacleStripes;
         tentacle.look.stripeColour = species.stripeColour;
+        tentacle.look.group = species.name + " tentacle";
         world.fibers.push_back(std::move(tentacle));
     }
     return out;

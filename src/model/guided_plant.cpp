@@ -28,6 +28,7 @@ FiberDesc stem(const GuidedPlantParams& p, Vec3 root, double lean) {
     f.density = p.density;
     f.look.baseColour = p.baseColour;
     f.look.tipColour = p.tipColour;
+    f.look.group = "guided plant";
     return f;
 }
 

@@ -51,6 +51,7 @@ std::size_t addSeagrassMeadow(WorldDesc& world, const SeagrassParams& grass,
                 blade.look.skin = FiberLook::Skin::Ribbon;
                 blade.look.baseColour = grass.baseColour;
                 blade.look.tipColour = grass.tipColour;
+                blade.look.group = "seagrass blade";
                 world.fibers.push_back(std::move(blade));
                 ++blades;
             }

@@ -217,8 +217,10 @@ bool exportGltf(World& world, const GltfExportSettings& settings, const std::fil
             look.stripeColour[2], float(look.stripes), float(int(look.skin)), look.discColour[0]};
         auto [it, fresh] = materials.try_emplace(key, 0);
         if (fresh) {
-            it->second = addMaterial(model, fmt::format("fiber_look_{}", materials.size() - 1),
-                                     factor, look.skin == Skin::Ribbon ? 0.7 : 0.45);
+            const std::string name = look.group.empty()
+                                         ? fmt::format("fiber_look_{}", materials.size() - 1)
+                                         : look.group;
+            it->second = addMaterial(model, name, factor, look.skin == Skin::Ribbon ? 0.7 : 0.45);
         }
 
         std::vector<glm::vec3> positions(

@@ -99,6 +99,7 @@ WorldDesc meadowBenchmark(const MeadowBenchmark& params) {
         f.look.skin = FiberLook::Skin::Ribbon;
         f.look.baseColour = {0.10f, 0.30f, 0.12f};
         f.look.tipColour = {0.35f, 0.55f, 0.20f};
+        f.look.group = "meadow blade";
         desc.fibers.push_back(std::move(f));
     }
     Singularity current;
