@@ -81,7 +81,6 @@ struct FiberState {
     /// ones, built from the root by minimal rotations (twist-free, SPEC 3.14-3.15).
     std::vector<double> frameW, frameX, frameY, frameZ;
     std::vector<double> externalX, externalY, externalZ;     ///< host forces, N
-    std::vector<double> velocityX, velocityY, velocityZ;     ///< V(N_i) of the last step, m/s
     std::vector<double> moment;                              ///< |M(N_i)| = |F_T| L_i, N m
     std::vector<double> rootForceX, rootForceY, rootForceZ;  ///< per lane, N
     /// Dynamic mode: the joint as the spring elongation over length T = tan(a) * bend direction
@@ -107,6 +106,7 @@ struct SolverConstants {
     const Obstacles* obstacles = nullptr;  ///< terrain and rocks, or none
     /// Culling of the pass's snapshot (SPEC 3.19), or none: the exact field.
     const CullIndex* cull = nullptr;
+    bool externalForces = false;  ///< any host force set: otherwise the solver reads none
 };
 
 /// The spring elongation T = e / (e . r) - r of a joint whose direction is e and rest direction r

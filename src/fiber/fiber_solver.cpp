@@ -28,6 +28,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "../core/vectorize.hpp"
 #include "../field/culling.hpp"
@@ -213,6 +214,17 @@ void resolveContacts(const FiberBlock& block, const FiberModel& m, FiberState& s
     }
 }
 
+// Per-thread scratch of a pass, reused (no allocation once warmed up): the culled snapshot, the
+// flow at the block's nodes, and zeros standing for host forces when there are none.
+struct PassScratch {
+    FieldSnapshot culled;
+    std::vector<double> flow, noForce;
+};
+PassScratch& passScratch() {
+    thread_local PassScratch scratch;
+    return scratch;
+}
+
 template <DragModel kDrag, SolverMode kMode>
 void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
              const FieldSnapshot& field, double h, const SolverConstants& c) {
@@ -246,9 +258,10 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
 
     // 1. The field at every node (eq. 1); with culling, only the singularities that reach the
     // block's bounds, windowed.
+    PassScratch& scratch = passScratch();
     const FieldSnapshot* sampled = &field;
     if (c.cull != nullptr) {
-        thread_local FieldSnapshot local;
+        FieldSnapshot& local = scratch.culled;
         Vec3 lo(std::numeric_limits<double>::infinity()), hi(-lo);
         const std::size_t count = static_cast<std::size_t>(n) * W;
         for (std::size_t k = base; k < base + count; ++k) {
@@ -258,10 +271,29 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
         c.cull->select(field, lo, hi, local);
         sampled = &local;
     }
+    // The flow at the block's nodes lives only through this pass: a scratch of the thread's,
+    // indexed by slot - base, so the step streams no velocity arrays through memory.
+    std::vector<double>& flow = scratch.flow;
+    const std::size_t blockSlots = static_cast<std::size_t>(n) * W;
+    if (flow.size() < 3 * blockSlots) flow.resize(3 * blockSlots);
+    double* const velocityX = flow.data();
+    double* const velocityY = velocityX + blockSlots;
+    double* const velocityZ = velocityY + blockSlots;
     for (int i = 0; i < n; ++i) {
-        const std::size_t o = base + static_cast<std::size_t>(i) * W;
-        sampleLanes<W>(*sampled, &s.posX[o], &s.posY[o], &s.posZ[o], &s.velocityX[o],
-                       &s.velocityY[o], &s.velocityZ[o]);
+        const std::size_t k = static_cast<std::size_t>(i) * W;
+        sampleLanes<W>(*sampled, &s.posX[base + k], &s.posY[base + k], &s.posZ[base + k],
+                       velocityX + k, velocityY + k, velocityZ + k);
+    }
+    // Host forces: read only when the world has any (almost never), else zeros from the scratch.
+    const double *externalX = nullptr, *externalY = nullptr, *externalZ = nullptr;
+    if (c.externalForces) {
+        externalX = &s.externalX[base];
+        externalY = &s.externalY[base];
+        externalZ = &s.externalZ[base];
+    } else {
+        std::vector<double>& zeros = scratch.noForce;  // never written: stays zeros
+        if (zeros.size() < blockSlots) zeros.resize(blockSlots, 0.0);
+        externalX = externalY = externalZ = zeros.data();
     }
 
     // 2. Top-to-root force pass. carryL = F_L(N_{i+1}), carryM = F_M(N_i); the sums are the mass
@@ -298,15 +330,13 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
             const double length = m.length[o + l];
             // Net force (eq. 13).
             double fx, fy, fz, slope;
-            dragForce<kDrag>(c, m.dragArea[o + l], m.radius[o + l], s.velocityX[o + l],
-                             s.velocityY[o + l], s.velocityZ[o + l], fx, fy, fz, slope);
+            const std::size_t k = o - base + l;  // the slot within the block
+            dragForce<kDrag>(c, m.dragArea[o + l], m.radius[o + l], velocityX[k], velocityY[k],
+                             velocityZ[k], fx, fy, fz, slope);
             const double weight = m.buoyantMass[o + l];
-            fx = attached * (fx + weight * c.gravity.x + s.externalX[o + l]) + carryLX[l] +
-                 carryMX[l];
-            fy = attached * (fy + weight * c.gravity.y + s.externalY[o + l]) + carryLY[l] +
-                 carryMY[l];
-            fz = attached * (fz + weight * c.gravity.z + s.externalZ[o + l]) + carryLZ[l] +
-                 carryMZ[l];
+            fx = attached * (fx + weight * c.gravity.x + externalX[k]) + carryLX[l] + carryMX[l];
+            fy = attached * (fy + weight * c.gravity.y + externalY[k]) + carryLY[l] + carryMY[l];
+            fz = attached * (fz + weight * c.gravity.z + externalZ[k]) + carryLZ[l] + carryMZ[l];
             const bool finite = finite3(fx, fy, fz);
             guards[l] += finite ? 0u : 1u;
             fx = finite ? fx : 0.0;
@@ -440,12 +470,12 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
     // The root: what the chain carries plus the drag and weight at the root itself (SPEC 3.7).
     ANEMONE_LANES {
         double fx, fy, fz, slope;
-        dragForce<kDrag>(c, m.dragArea[base + l], m.radius[base + l], s.velocityX[base + l],
-                         s.velocityY[base + l], s.velocityZ[base + l], fx, fy, fz, slope);
+        dragForce<kDrag>(c, m.dragArea[base + l], m.radius[base + l], velocityX[l], velocityY[l],
+                         velocityZ[l], fx, fy, fz, slope);
         const double weight = m.buoyantMass[base + l];
-        fx += weight * c.gravity.x + s.externalX[base + l] + carryLX[l] + carryMX[l];
-        fy += weight * c.gravity.y + s.externalY[base + l] + carryLY[l] + carryMY[l];
-        fz += weight * c.gravity.z + s.externalZ[base + l] + carryLZ[l] + carryMZ[l];
+        fx += weight * c.gravity.x + externalX[l] + carryLX[l] + carryMX[l];
+        fy += weight * c.gravity.y + externalY[l] + carryLY[l] + carryMY[l];
+        fz += weight * c.gravity.z + externalZ[l] + carryLZ[l] + carryMZ[l];
         const bool finite = finite3(fx, fy, fz);
         guards[l] += finite ? 0u : 1u;
         s.rootForceX[lb + l] = finite ? fx : 0.0;
@@ -469,11 +499,11 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
     // 3. Rebuild root to top. Detached nodes drift with the flow at the break node's velocity.
     double gw[W], gx[W], gy[W], gz[W], px[W], py[W], pz[W], driftX[W], driftY[W], driftZ[W];
     for (int l = 0; l < W; ++l) {
-        const std::size_t b = base + static_cast<std::size_t>(std::min(brokenAt[l], n - 1)) * W + l;
-        const bool finite = finite3(s.velocityX[b], s.velocityY[b], s.velocityZ[b]);
-        driftX[l] = finite ? h * s.velocityX[b] : 0.0;
-        driftY[l] = finite ? h * s.velocityY[b] : 0.0;
-        driftZ[l] = finite ? h * s.velocityZ[b] : 0.0;
+        const std::size_t b = static_cast<std::size_t>(std::min(brokenAt[l], n - 1)) * W + l;
+        const bool finite = finite3(velocityX[b], velocityY[b], velocityZ[b]);
+        driftX[l] = finite ? h * velocityX[b] : 0.0;
+        driftY[l] = finite ? h * velocityY[b] : 0.0;
+        driftZ[l] = finite ? h * velocityZ[b] : 0.0;
     }
     ANEMONE_LANES {
         gw[l] = s.rootQw[lb + l];

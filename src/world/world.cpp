@@ -45,6 +45,7 @@ struct World::Impl {
     double time = 0.0;
     std::vector<FieldSnapshot> snapshots;  // one per substep (Dynamic) or one (Paper); reused
     std::vector<detail::CullIndex> culls;  // one per snapshot, with culling on
+    bool externalForces = false;           // a host force was set since the last clear
     SolverMode jointsHeldFor = SolverMode::Paper;  // which mode the joint state is current for
     std::unique_ptr<tbb::task_arena> arena;
 
@@ -128,11 +129,10 @@ void World::Impl::pack() {
     for (const detail::FiberBlock& block : model.blocks) maxLevel = std::max(maxLevel, block.level);
     state = {};
     for (auto* v :
-         {&state.posX,      &state.posY,      &state.posZ,      &state.localX,    &state.localY,
-          &state.localZ,    &state.frameW,    &state.frameX,    &state.frameY,    &state.frameZ,
-          &state.externalX, &state.externalY, &state.externalZ, &state.velocityX, &state.velocityY,
-          &state.velocityZ, &state.moment,    &state.tanX,      &state.tanY,      &state.tanZ,
-          &state.rateX,     &state.rateY,     &state.rateZ}) {
+         {&state.posX,      &state.posY,      &state.posZ,      &state.localX, &state.localY,
+          &state.localZ,    &state.frameW,    &state.frameX,    &state.frameY, &state.frameZ,
+          &state.externalX, &state.externalY, &state.externalZ, &state.moment, &state.tanX,
+          &state.tanY,      &state.tanZ,      &state.rateX,     &state.rateY,  &state.rateZ}) {
         v->assign(slotCount, 0.0);
     }
     for (auto* v : {&state.rootForceX, &state.rootForceY, &state.rootForceZ, &state.rootX,
@@ -333,6 +333,7 @@ StepReport World::step(double dt) {
     constants.mode = solver.mode;
     constants.drag = w.settings.fluid.drag;
     constants.density = w.settings.fluid.density;
+    constants.externalForces = w.externalForces;
     constants.viscosity = w.settings.fluid.viscosity;
     constants.gravity = w.settings.fluid.gravity;
     constants.structuralDamping = std::max(solver.structuralDamping, 0.0);
@@ -432,10 +433,12 @@ void World::setExternalForce(FiberId fiber, int node, Vec3 force) {
     impl_->state.externalX[o] = force.x;
     impl_->state.externalY[o] = force.y;
     impl_->state.externalZ[o] = force.z;
+    impl_->externalForces = true;
 }
 
 void World::clearExternalForces() {
     impl_->ensurePacked();
+    impl_->externalForces = false;
     for (auto* v : {&impl_->state.externalX, &impl_->state.externalY, &impl_->state.externalZ}) {
         std::fill(v->begin(), v->end(), 0.0);
     }
