@@ -115,29 +115,42 @@ TEST(RenderCli, AnExistingFileIsReplacedOnlyWhenTheRenderSucceeded) {
     EXPECT_EQ(text, "precious");
 }
 
-// The .glb of a scene with every kind of thing: fibers (tubes, a foot), terrain, a rock, a fish.
-TEST(ExportCli, GlbPassesTheKhronosValidatorAndMatchesTheScene) {
-    const auto out = scratch("marker.glb");
-    const std::string sceneFile = (kSource / "tests/data/render/marker-fish.toml").string();
-    const CliRun r = run("export '" + sceneFile + "' -o '" + out.string() + "' --duration 1.5");
-    ASSERT_EQ(r.exitCode, 0) << r.output;
-
+// Exports a scene to `out` and runs the Khronos validator on it; its report (which must say 0
+// errors and 0 warnings).
+std::string exportAndValidate(const std::string& sceneFile, const std::filesystem::path& out,
+                              const std::string& options) {
+    const CliRun r = run("export '" + sceneFile + "' -o '" + out.string() + "' " + options);
+    EXPECT_EQ(r.exitCode, 0) << r.output;
     int code = -1;
     const std::string report = shell(
         "node '" + (kSource / "tools/gltf/validate.mjs").string() + "' '" + out.string() + "'",
         &code);
-    ASSERT_EQ(code, 0) << "the Khronos validator (npm ci --prefix tools/gltf) said:\n" << report;
+    EXPECT_EQ(code, 0) << "the Khronos validator (npm ci --prefix tools/gltf) said:\n" << report;
     EXPECT_NE(report.find("errors=0 warnings=0"), std::string::npos) << report;
+    return report;
+}
 
-    // Expected counts from the scene itself.
-    SceneLoadResult loaded = loadSceneFile(sceneFile);
-    ASSERT_TRUE(loaded.scene);
-    World world(loaded.scene->world);
+// Skin vertices and nodes (one joint each) of every fiber of a world.
+std::pair<std::uint64_t, std::uint64_t> fiberSkinCounts(const World& world) {
     std::uint64_t vertices = 0, joints = 0;
     for (FiberId f = 0; f < world.fiberCount(); ++f) {
         vertices += skin::skinCounts(world.fiberDesc(f).look.skin, world.nodeCount(f), 8).vertices;
         joints += std::uint64_t(world.nodeCount(f));
     }
+    return {vertices, joints};
+}
+
+// The .glb of a scene with every kind of thing: fibers (tubes, a foot), terrain, a rock, a fish.
+TEST(ExportCli, GlbPassesTheKhronosValidatorAndMatchesTheScene) {
+    const auto out = scratch("marker.glb");
+    const std::string sceneFile = (kSource / "tests/data/render/marker-fish.toml").string();
+    const std::string report = exportAndValidate(sceneFile, out, "--duration 1.5");
+
+    // Expected counts from the scene itself.
+    SceneLoadResult loaded = loadSceneFile(sceneFile);
+    ASSERT_TRUE(loaded.scene);
+    World world(loaded.scene->world);
+    auto [vertices, joints] = fiberSkinCounts(world);
     const std::uint64_t fishVertices =
         scenery::fishMesh(world.field().carriers[0].look).positions.size();
     std::smatch m;
@@ -164,23 +177,12 @@ TEST(ExportCli, GlbPassesTheKhronosValidatorAndMatchesTheScene) {
 TEST(ExportCli, ASeascapeWithEveryKindOfMeshPassesTheValidator) {
     const auto out = scratch("small-reef.glb");
     const std::string sceneFile = (kSource / "tests/data/render/small-reef.toml").string();
-    const CliRun r = run("export '" + sceneFile + "' -o '" + out.string() + "' --duration 1");
-    ASSERT_EQ(r.exitCode, 0) << r.output;
-    int code = -1;
-    const std::string report = shell(
-        "node '" + (kSource / "tools/gltf/validate.mjs").string() + "' '" + out.string() + "'",
-        &code);
-    EXPECT_EQ(code, 0) << report;
-    EXPECT_NE(report.find("errors=0 warnings=0"), std::string::npos) << report;
+    const std::string report = exportAndValidate(sceneFile, out, "--duration 1");
 
     SceneLoadResult loaded = loadSceneFile(sceneFile);
     ASSERT_TRUE(loaded.scene);
     World world(loaded.scene->world);
-    std::uint64_t vertices = 0, joints = 0;
-    for (FiberId f = 0; f < world.fiberCount(); ++f) {
-        vertices += skin::skinCounts(world.fiberDesc(f).look.skin, world.nodeCount(f), 8).vertices;
-        joints += std::uint64_t(world.nodeCount(f));
-    }
+    auto [vertices, joints] = fiberSkinCounts(world);
     vertices += scenery::terrainMesh(*world.obstacles().terrain).positions.size() +
                 scenery::rockMesh(world.obstacles().rocks[0]).positions.size() +
                 scenery::fishMesh(world.field().carriers[0].look).positions.size();
