@@ -209,8 +209,9 @@ TEST(ViewCli, ScriptedDragMovesTheFishInTheScreenshot) {
                   &code);
         EXPECT_EQ(code, 0) << output;
     };
+    const auto saved = scratch("view-dragged.toml");
     view(still, "");
-    view(dragged, "--drag marker:0.3,0,0");
+    view(dragged, "--drag marker:0.3,0,0 --save '" + saved.string() + "'");
     const Png a = readPng(still), b = readPng(dragged);
     ASSERT_EQ(a.width, 480);
     ASSERT_EQ(b.width, 480);
@@ -221,6 +222,16 @@ TEST(ViewCli, ScriptedDragMovesTheFishInTheScreenshot) {
     // 0.3 m at 1.2 m with a 40 degree view is about 0.3 / (2 * 1.2 * tan 20) = 34 % of the
     // height: some 110 pixels.
     EXPECT_GT(xB - xA, 60.0) << xA << " -> " << xB;
+
+    // The saved scene has the fish where it was dragged, and loads with no diagnostics.
+    const SceneLoadResult original = loadSceneFile(sceneFile), edited = loadSceneFile(saved);
+    ASSERT_TRUE(edited.scene) << (edited.diagnostics.empty() ? "" : edited.diagnostics[0].format());
+    EXPECT_TRUE(edited.diagnostics.empty());
+    const Vec3 moved = edited.scene->world.field.carriers[0].path.at(0.0) -
+                       original.scene->world.field.carriers[0].path.at(0.0);
+    EXPECT_NEAR(moved.x, 0.3, 1e-9);
+    EXPECT_NEAR(moved.y, 0.0, 1e-9);
+    EXPECT_EQ(edited.scene->world.fibers.size(), original.scene->world.fibers.size());
 }
 
 }  // namespace

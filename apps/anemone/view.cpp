@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <numbers>
@@ -46,7 +47,7 @@ struct Selection {
 };
 
 struct Options {
-    std::string scene, screenshot, drag;
+    std::string scene, screenshot, drag, save;
     long long frames = 0;
     double fps = 30.0;
     int threads = 0;
@@ -59,7 +60,11 @@ class Viewer {
 public:
     Viewer(const Options& options, Scene scene, std::string sceneText)
         : options_(options), scene_(std::move(scene)), sceneText_(std::move(sceneText)) {
-        std::snprintf(savePath_, sizeof savePath_, "%s", options.scene.c_str());
+        // Saving next to the scene, not over it: the rewrite drops the original's comments.
+        std::filesystem::path save(options.scene);
+        save.replace_extension(".edited.toml");
+        if (!options.save.empty()) save = options.save;
+        std::snprintf(savePath_, sizeof savePath_, "%s", save.string().c_str());
         showUi_ = !options.hideUi;
         findGroups();
     }
@@ -622,6 +627,14 @@ int Viewer::run() {
                     fmt::print("wrote {} after {} frames (t = {:.3f} s)\n", options_.screenshot,
                                frame + 1, time_);
                 }
+                if (exit == kExitOk && !options_.save.empty()) {
+                    if (saveScene(error)) {
+                        fmt::print("saved the edited scene to {}\n", options_.save);
+                    } else {
+                        std::cerr << fmt::format("{}: error: {}\n", options_.save, error);
+                        exit = kExitFailure;
+                    }
+                }
                 break;
             }
             glfwSwapBuffers(window);
@@ -658,6 +671,10 @@ void addViewCommand(CLI::App& app) {
     cmd->add_option("--drag", o->drag,
                     "With --screenshot: NAME:DX,DY,DZ drags the fish or singularity NAME by this "
                     "offset (m) during the second quarter of the frames")
+        ->needs(shot);
+    cmd->add_option("--save", o->save,
+                    "With --screenshot: also save the edited scene there at the end (what the "
+                    "Save button writes)")
         ->needs(shot);
     cmd->add_flag("--hide-ui", o->hideUi, "Start with the panels hidden (H shows them)");
     cmd->add_option("--threads,-j", o->threads, "Worker threads (0 = all cores)")
