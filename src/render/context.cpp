@@ -15,7 +15,8 @@
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
-#include <system_error>
+
+#include "../core/replace_file.hpp"
 
 namespace anemone::render {
 
@@ -151,8 +152,7 @@ bool writePng(const Image& image, const std::filesystem::path& path, std::string
         error = "the PNG encoder failed";
         return false;
     }
-    std::filesystem::path temporary = path;
-    temporary += ".partial";
+    const std::filesystem::path temporary = detail::temporaryBeside(path);
     {
         std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
         if (!out) {
@@ -167,14 +167,7 @@ bool writePng(const Image& image, const std::filesystem::path& path, std::string
             return false;
         }
     }
-    std::error_code ec;
-    std::filesystem::rename(temporary, path, ec);
-    if (ec) {
-        error = ec.message();
-        std::filesystem::remove(temporary, ec);
-        return false;
-    }
-    return true;
+    return detail::replaceWith(temporary, path, error);
 }
 
 }  // namespace anemone::render

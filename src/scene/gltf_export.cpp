@@ -5,7 +5,6 @@
 
 #include <fmt/format.h>
 #include <tiny_gltf.h>
-#include <unistd.h>
 #include <glm/geometric.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/mat4x4.hpp>
@@ -15,6 +14,8 @@
 #include <cstring>
 #include <limits>
 #include <map>
+
+#include "../core/replace_file.hpp"
 
 namespace anemone {
 namespace {
@@ -384,8 +385,7 @@ bool exportGltf(World& world, const GltfExportSettings& settings, const std::fil
     stats.keyInterval = double(every) * dt;
     stats.duration = times.back() - times.front();
 
-    std::filesystem::path temporary = path;
-    temporary += fmt::format(".tmp-{}.glb", ::getpid());
+    const std::filesystem::path temporary = detail::temporaryBeside(path, ".glb");
     tinygltf::TinyGLTF io;
     if (!io.WriteGltfSceneToFile(&model, temporary.string(), true, true, false, true)) {
         std::error_code ec;
@@ -395,13 +395,7 @@ bool exportGltf(World& world, const GltfExportSettings& settings, const std::fil
     }
     std::error_code ec;
     stats.bytes = std::filesystem::file_size(temporary, ec);
-    std::filesystem::rename(temporary, path, ec);
-    if (ec) {
-        error = ec.message();
-        std::filesystem::remove(temporary, ec);
-        return false;
-    }
-    return true;
+    return detail::replaceWith(temporary, path, error);
 }
 
 }  // namespace anemone
