@@ -20,8 +20,8 @@ inline std::filesystem::path temporaryBeside(const std::filesystem::path& target
 }
 
 /// Renames `temporary` onto `target`; on failure removes `temporary` and says why in `error`.
-inline bool replaceWith(const std::filesystem::path& temporary,
-                        const std::filesystem::path& target, std::string& error) {
+inline bool replaceWith(const std::filesystem::path& temporary, const std::filesystem::path& target,
+                        std::string& error) {
     std::error_code ec;
     std::filesystem::rename(temporary, target, ec);
     if (!ec) return true;
