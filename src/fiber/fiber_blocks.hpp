@@ -85,6 +85,7 @@ struct FiberState {
     std::vector<double> rootForceX, rootForceY, rootForceZ;  ///< per lane, N
     /// Dynamic mode: the joint as the spring elongation over length T = tan(a) * bend direction
     /// (u / L of eq. 10), in node i-1's frame, perpendicular to the rest direction, and its rate.
+    /// Empty until the dynamic mode first runs (World::Impl::jointsToSpringElongations).
     std::vector<double> tanX, tanY, tanZ, rateX, rateY, rateZ;
     /// Per lane: the first detached node (nodeCount while whole), and the node that broke in the
     /// last step (-1 if none).

@@ -128,11 +128,9 @@ void World::Impl::pack() {
     maxLevel = 0;
     for (const detail::FiberBlock& block : model.blocks) maxLevel = std::max(maxLevel, block.level);
     state = {};
-    for (auto* v :
-         {&state.posX,      &state.posY,      &state.posZ,      &state.localX, &state.localY,
-          &state.localZ,    &state.frameW,    &state.frameX,    &state.frameY, &state.frameZ,
-          &state.externalX, &state.externalY, &state.externalZ, &state.moment, &state.tanX,
-          &state.tanY,      &state.tanZ,      &state.rateX,     &state.rateY,  &state.rateZ}) {
+    for (auto* v : {&state.posX, &state.posY, &state.posZ, &state.localX, &state.localY,
+                    &state.localZ, &state.frameW, &state.frameX, &state.frameY, &state.frameZ,
+                    &state.externalX, &state.externalY, &state.externalZ, &state.moment}) {
         v->assign(slotCount, 0.0);
     }
     for (auto* v : {&state.rootForceX, &state.rootForceY, &state.rootForceZ, &state.rootX,
@@ -220,6 +218,12 @@ void World::Impl::pack() {
 }
 
 void World::Impl::jointsToSpringElongations() {
+    // The dynamic mode's joint state exists only once that mode runs: a paper-mode world never
+    // pays its 48 bytes per node.
+    for (auto* v :
+         {&state.tanX, &state.tanY, &state.tanZ, &state.rateX, &state.rateY, &state.rateZ}) {
+        v->resize(model.slotCount());
+    }
     for (std::size_t o = 0; o < model.slotCount(); ++o) {
         const Vec3 t = detail::springElongation({state.localX[o], state.localY[o], state.localZ[o]},
                                                 {model.restX[o], model.restY[o], model.restZ[o]});
