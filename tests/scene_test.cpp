@@ -273,12 +273,6 @@ TEST(Import, AMissingOrUnknownFileIsAnError) {
         << allMessages(r);
 }
 
-}  // namespace
-}  // namespace anemone
-
-namespace anemone {
-namespace {
-
 std::string readText(const std::filesystem::path& path) {
     std::ifstream in(path, std::ios::binary);
     return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};

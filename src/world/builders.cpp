@@ -7,6 +7,51 @@
 #include <string>
 
 namespace anemone::builders {
+namespace {
+
+// A current along `direction` with one travelling wave.
+Singularity waveCurrent(Vec3 direction, double speed, const Wave& wave) {
+    Singularity current;
+    current.kind = SingularityKind::Directional;
+    current.name = "current";
+    current.axis = Track<Vec3>(direction);
+    current.phi = Track<double>(speed);
+    current.waves.push_back(wave);
+    return current;
+}
+
+// A fish circling `centre` on a smooth loop of 8 keys, a turn every `period` s starting at angle
+// `phase` (counter-clockwise for turn = 1, clockwise for -1), carrying one local singularity.
+struct CirclingFish {
+    std::string name;
+    Vec3 centre{0, 0, 0};
+    double radius = 0.5, period = 8.0, phase = 0.0, turn = 1.0;
+    SingularityKind kind = SingularityKind::Hole;
+    double phi = 0.001, phiMax = 0.3;
+    double length = -1.0;  ///< Carrier::Look::length (negative: automatic)
+};
+void addCirclingFish(WorldDesc& desc, const CirclingFish& fish) {
+    Carrier c;
+    c.name = fish.name;
+    std::vector<Key<Vec3>> keys;
+    for (int k = 0; k <= 8; ++k) {
+        const double a = fish.phase + fish.turn * 2.0 * std::numbers::pi * k / 8.0;
+        keys.push_back({fish.period * k / 8.0, fish.centre + Vec3{fish.radius * std::cos(a),
+                                                                  fish.radius * std::sin(a), 0.0}});
+    }
+    c.path = Track<Vec3>(keys, Interpolation::Smooth, Extrapolation::Loop);
+    c.look.length = fish.length;
+    desc.field.carriers.push_back(c);
+    Singularity s;
+    s.kind = fish.kind;
+    s.name = c.name + (fish.kind == SingularityKind::Source ? "-source" : "-hole");
+    s.carrier = static_cast<int>(desc.field.carriers.size() - 1);
+    s.phi = Track<double>(fish.phi);
+    s.phiMax = Track<double>(fish.phiMax);
+    desc.field.singularities.push_back(s);
+}
+
+}  // namespace
 
 void addFiberGrid(WorldDesc& desc, const FiberGrid& grid) {
     for (int ix = 0; ix < grid.countX; ++ix) {
@@ -51,33 +96,13 @@ WorldDesc paperBenchmark() {
         }
     }
     // A gentle current along x with a travelling wave.
-    Singularity current;
-    current.kind = SingularityKind::Directional;
-    current.name = "current";
-    current.axis = Track<Vec3>(Vec3{1, 0, 0});
-    current.phi = Track<double>(0.15);
-    current.waves.push_back(Wave{0.05, 2.0, 4.0, Vec3{1, 0, 0}, 0.0});
-    desc.field.singularities.push_back(current);
+    desc.field.singularities.push_back(
+        waveCurrent(Vec3{1, 0, 0}, 0.15, Wave{0.05, 2.0, 4.0, Vec3{1, 0, 0}, 0.0}));
     // Two fish swimming loops over the field, one carrying a Source, one a Hole.
-    for (int fish = 0; fish < 2; ++fish) {
-        Carrier c;
-        c.name = fish == 0 ? "clownfish" : "tang";
-        std::vector<Key<Vec3>> keys;
-        const double period = fish == 0 ? 8.0 : 11.0, r = fish == 0 ? 0.5 : 0.7;
-        for (int k = 0; k <= 8; ++k) {
-            const double a = 2.0 * std::numbers::pi * k / 8.0 * (fish == 0 ? 1.0 : -1.0);
-            keys.push_back({period * k / 8.0, Vec3{r * std::cos(a), r * std::sin(a), 0.15}});
-        }
-        c.path = Track<Vec3>(keys, Interpolation::Smooth, Extrapolation::Loop);
-        desc.field.carriers.push_back(c);
-        Singularity s;
-        s.kind = fish == 0 ? SingularityKind::Source : SingularityKind::Hole;
-        s.name = c.name + (fish == 0 ? "-source" : "-hole");
-        s.carrier = fish;
-        s.phi = Track<double>(0.002);
-        s.phiMax = Track<double>(0.5);
-        desc.field.singularities.push_back(s);
-    }
+    addCirclingFish(desc, {"clownfish", Vec3{0, 0, 0.15}, 0.5, 8.0, 0.0, 1.0,
+                           SingularityKind::Source, 0.002, 0.5});
+    addCirclingFish(
+        desc, {"tang", Vec3{0, 0, 0.15}, 0.7, 11.0, 0.0, -1.0, SingularityKind::Hole, 0.002, 0.5});
     return desc;
 }
 
@@ -102,13 +127,8 @@ WorldDesc meadowBenchmark(const MeadowBenchmark& params) {
         f.look.group = "meadow blade";
         desc.fibers.push_back(std::move(f));
     }
-    Singularity current;
-    current.kind = SingularityKind::Directional;
-    current.name = "current";
-    current.axis = Track<Vec3>(Vec3{1, 0.3, 0});
-    current.phi = Track<double>(0.08);
-    current.waves.push_back(Wave{0.04, 1.5, 5.0, Vec3{1, 0, 0}, 0.0});
-    desc.field.singularities.push_back(current);
+    desc.field.singularities.push_back(
+        waveCurrent(Vec3{1, 0.3, 0}, 0.08, Wave{0.04, 1.5, 5.0, Vec3{1, 0, 0}, 0.0}));
     // Fish on circles of their own, centres and radii spread over the meadow by a fixed LCG.
     std::uint64_t state = params.seed * 6364136223846793005ull + 1442695040888963407ull;
     const auto uniform = [&state] {
@@ -116,28 +136,16 @@ WorldDesc meadowBenchmark(const MeadowBenchmark& params) {
         return double(state >> 11) * 0x1.0p-53;
     };
     for (int i = 0; i < params.fish; ++i) {
-        Carrier c;
-        c.name = "fish-" + std::to_string(i);
-        const Vec3 centre{(2 * uniform() - 1) * half, (2 * uniform() - 1) * half, 0.25};
-        const double radius = 0.3 + uniform() * std::max(0.3, half * 0.3);
-        const double period = 6.0 + 8.0 * uniform(), phase = 2.0 * std::numbers::pi * uniform();
-        const double turn = i % 2 == 0 ? 1.0 : -1.0;
-        std::vector<Key<Vec3>> keys;
-        for (int k = 0; k <= 8; ++k) {
-            const double a = phase + turn * 2.0 * std::numbers::pi * k / 8.0;
-            keys.push_back(
-                {period * k / 8.0, centre + Vec3{radius * std::cos(a), radius * std::sin(a), 0.0}});
-        }
-        c.path = Track<Vec3>(keys, Interpolation::Smooth, Extrapolation::Loop);
-        c.look.length = 0.12;
-        desc.field.carriers.push_back(c);
-        Singularity s;
-        s.kind = i % 2 == 0 ? SingularityKind::Hole : SingularityKind::Source;
-        s.name = c.name + (i % 2 == 0 ? "-hole" : "-source");
-        s.carrier = i;
-        s.phi = Track<double>(0.001);
-        s.phiMax = Track<double>(0.3);
-        desc.field.singularities.push_back(s);
+        CirclingFish fish;
+        fish.name = "fish-" + std::to_string(i);
+        fish.centre = Vec3{(2 * uniform() - 1) * half, (2 * uniform() - 1) * half, 0.25};
+        fish.radius = 0.3 + uniform() * std::max(0.3, half * 0.3);
+        fish.period = 6.0 + 8.0 * uniform();
+        fish.phase = 2.0 * std::numbers::pi * uniform();
+        fish.turn = i % 2 == 0 ? 1.0 : -1.0;
+        fish.kind = i % 2 == 0 ? SingularityKind::Hole : SingularityKind::Source;
+        fish.length = 0.12;
+        addCirclingFish(desc, fish);
     }
     return desc;
 }
