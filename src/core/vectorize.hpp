@@ -5,7 +5,7 @@
 #if defined(__clang__)
 #define ANEMONE_INDEPENDENT_ITERATIONS _Pragma("clang loop vectorize(assume_safety)")
 #elif defined(__GNUC__)
-#define ANEMONE_INDEPENDENT_ITERATIONS _Pragma("GCC ivdep")
+#define ANEMONE_INDEPENDENT_ITERATIONS _Pragma("GCC ivdep") _Pragma("GCC unroll 1")
 #else
 #define ANEMONE_INDEPENDENT_ITERATIONS
 #endif

@@ -95,13 +95,15 @@ inline void sampleLanes(const FieldSnapshot& s, const double* __restrict px,
         for (std::size_t w = d.firstWave; w < d.firstWave + d.waveCount; ++w) {
             const FieldSnapshot::FlatWave& wave = s.waves[w];
             double arg[kLanes];
-            bool far = false;
+            const double kx = wave.wavevector.x, ky = wave.wavevector.y, kz = wave.wavevector.z;
+            const double shift = wave.phase - wave.angularFrequency * s.time;
+            // A count, not a flag: an integer sum reduction vectorises, a boolean one does not.
+            int far = 0;
             ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
-                arg[l] = wave.wavevector.x * px[l] + wave.wavevector.y * py[l] +
-                         wave.wavevector.z * pz[l] - wave.angularFrequency * s.time + wave.phase;
-                far |= !(std::abs(arg[l]) <= kCosineRange);
+                arg[l] = kx * px[l] + ky * py[l] + kz * pz[l] + shift;
+                far += std::abs(arg[l]) <= kCosineRange ? 0 : 1;
             }
-            if (far) {  // phases past the fast reduction's range (or not finite): libm
+            if (far != 0) {  // phases past the fast reduction's range (or not finite): libm
                 for (int l = 0; l < kLanes; ++l) intensity[l] += wave.amplitude * std::cos(arg[l]);
                 continue;
             }
