@@ -5,6 +5,7 @@ add_library(anemone
   field/culling.cpp
   fiber/fiber.cpp
   fiber/fiber_solver.cpp
+  fiber/packing.cpp
   world/world.cpp
   world/builders.cpp
   model/phyllotaxis.cpp

@@ -38,7 +38,7 @@ void addBenchCommand(CLI::App& app) {
         std::string scene;
         int repetitions = 5, threads = 0;
         double seconds = 0.5;
-        std::string mode;
+        std::string mode, precision;
         bool allowUnknownKeys = false;
         int meadow = 0, fish = 16, nodes = 10;
         double cull = -1.0;
@@ -70,6 +70,10 @@ void addBenchCommand(CLI::App& app) {
     cmd->add_option("--cull", options->cull,
                     "Culling cut-off speed, m/s (0 = off), overriding the scene's cull_speed")
         ->check(CLI::Range(0.0, 1e6));
+    cmd->add_option("--precision", options->precision,
+                    "Solver arithmetic, overriding the scene's: double (the reference) or single "
+                    "(the fast path)")
+        ->check(CLI::IsMember({"double", "single"}));
     cmd->add_flag("--allow-unknown-keys", options->allowUnknownKeys,
                   "Report unknown keys as warnings only, instead of failing");
     cmd->callback([options] {
@@ -95,6 +99,11 @@ void addBenchCommand(CLI::App& app) {
                 options->mode == "dynamic" ? SolverMode::Dynamic : SolverMode::Paper;
         }
         if (options->cull >= 0.0) desc.settings.solver.cullSpeed = options->cull;
+        if (!options->precision.empty()) {
+            desc.settings.solver.precision =
+                options->precision == "single" ? Precision::Single : Precision::Double;
+        }
+        const bool single = desc.settings.solver.precision == Precision::Single;
         const double residentBefore = residentBytes();
         World world(desc);
         const double dt = world.settings().solver.timeStep;
@@ -127,11 +136,12 @@ void addBenchCommand(CLI::App& app) {
                                 ? options->threads
                                 : static_cast<int>(std::thread::hardware_concurrency());
         fmt::print(
-            "{:.4g} node-steps/s (median of {}; min {:.4g}, max {:.4g}; {} threads; {} mode; {}: "
+            "{:.4g} node-steps/s (median of {}; min {:.4g}, max {:.4g}; {} threads; {} mode, {}; {}: "
             "{} nodes, "
             "{} singularities, {} steps per repetition)\n",
             median, rates.size(), rates.front(), rates.back(), threads,
-            desc.settings.solver.mode == SolverMode::Dynamic ? "dynamic" : "paper", name,
+            desc.settings.solver.mode == SolverMode::Dynamic ? "dynamic" : "paper",
+            single ? "single precision" : "double precision", name,
             world.totalNodeCount(), world.field().singularities.size(), steps);
         rusage usage{};
         ::getrusage(RUSAGE_SELF, &usage);

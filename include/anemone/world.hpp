@@ -28,6 +28,16 @@ enum class SolverMode {
     Dynamic,
 };
 
+/// The solver's arithmetic (decision 0007, docs/performance.md).
+enum class Precision {
+    Double,  ///< the reference: double precision, 8 fibers per SIMD block
+    /// The fast path: float, 16 fibers per block, the same equations. Node positions are kept
+    /// relative to each fiber's root, so a segment's length holds to float precision (~1e-7 of
+    /// the fiber's size) wherever the fiber stands; shapes follow the double path to about 1e-4
+    /// of a fiber's length (a test on every shipped scene).
+    Single,
+};
+
 struct FluidSettings {
     double density = 1025.0;     ///< rho, kg/m^3 (sea water; the paper used 1000)
     double viscosity = 1.15e-3;  ///< mu, N s/m^2 (only the quadratic drag uses it)
@@ -58,6 +68,9 @@ struct SolverSettings {
     /// that reach and the reach, and blocks of fibers beyond it skip it. The field then differs
     /// from the exact one by at most 4 cullSpeed per local singularity, and nothing pops.
     double cullSpeed = 0.0;
+    /// Double: the reference; Single: about twice as fast, for games (fixed when the world first
+    /// steps or is read).
+    Precision precision = Precision::Double;
 };
 
 struct WorldSettings {

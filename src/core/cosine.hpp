@@ -2,6 +2,7 @@
 // fdlibm's sine and cosine kernels on [-pi/4, pi/4], selected by the quadrant without branches.
 // Within 1 ulp or so of libm's cos for |x| <= kCosineRange; beyond that the reduction loses bits
 // and callers use std::cos (the waves' phases only get there after days of simulated time).
+// A float version below serves the fast path.
 #pragma once
 
 #include <cmath>
@@ -10,6 +11,9 @@
 namespace anemone::detail {
 
 inline constexpr double kCosineRange = 1.0e6;  // |q| < 2^20: q * (each part of pi/2) is exact
+/// The float version's range: |q| < 2^13, so that q times the 8-bit first part of pi/2 is exact.
+inline constexpr double kCosineRangeFloat = 8192.0;
+inline constexpr double kPi = 3.14159265358979323846;
 
 inline double cosine(double x) {
     const double q = std::floor(x * 0.636619772367581343076 + 0.5);  // nearest multiple of pi/2
@@ -37,6 +41,24 @@ inline double cosine(double x) {
     // cos(r + q pi/2) for q mod 4 = 0, 1, 2, 3: cos r, -sin r, -cos r, sin r.
     const auto quadrant = static_cast<std::int64_t>(q);
     const double value = (quadrant & 1) ? sine : cosineOfR;
+    return ((quadrant + 1) & 2) ? -value : value;
+}
+
+/// The same in float for the fast path (decision 0007): Cephes' reduction by pi/2 in three parts
+/// and its single-precision kernels; within 2 ulp of the exact cosine for |x| <= 8192 (a test).
+inline float cosine(float x) {
+    const float q = std::floor(x * 0.636619772f + 0.5f);
+    float r = x - q * 1.5703125f;
+    r -= q * 4.837512969970703125e-4f;
+    r -= q * 7.54978995489188216e-8f;
+    const float z = r * r;
+    const float sine =
+        r + r * z * (-1.6666654611e-1f + z * (8.3321608736e-3f + z * -1.9515295891e-4f));
+    const float cosineOfR =
+        1.0f - 0.5f * z +
+        z * z * (4.166664568298827e-2f + z * (-1.388731625493765e-3f + z * 2.443315711809948e-5f));
+    const auto quadrant = static_cast<std::int32_t>(q);
+    const float value = (quadrant & 1) ? sine : cosineOfR;
     return ((quadrant + 1) & 2) ? -value : value;
 }
 

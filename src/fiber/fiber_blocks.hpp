@@ -5,6 +5,11 @@
 // so that the inner loop of every stage runs over kLanes fibers at the same node, contiguous in
 // memory (structure of arrays). Unused lanes of a partly filled block repeat lane 0's fiber; their
 // results are never read. Threads split the blocks, never one chain.
+//
+// The layout exists in two precisions (decision 0007): double, the reference, 8 lanes; and float,
+// the fast path, 16 lanes. Both are 64 bytes of one array per node of a block. Node positions are
+// stored relative to the fiber's root, so that float keeps a segment's length to its own
+// precision however far from the origin the fiber stands.
 #pragma once
 
 #include <anemone/world.hpp>
@@ -21,11 +26,14 @@ namespace anemone::detail {
 
 class CullIndex;
 
-inline constexpr int kLanes = 8;  // 8 doubles: one AVX-512 register, two AVX2 registers
+/// Lanes per block: 64 bytes of one array (8 doubles, 16 floats).
+template <class Real>
+inline constexpr int kLanesOf = static_cast<int>(64 / sizeof(Real));
 
-struct FiberBlock {
+template <int kWidth>
+struct FiberBlockT {
     std::size_t base = 0;      ///< first slot of node 0
-    std::size_t laneBase = 0;  ///< first entry of the per-lane arrays (block index * kLanes)
+    std::size_t laneBase = 0;  ///< first entry of the per-lane arrays (block index * kWidth)
     /// 0 for fibers rooted in the world; 1 + the parent's level for fibers anchored on another
     /// fiber's node. Levels are stepped in order, so a parent has always moved first.
     int level = 0;
@@ -33,66 +41,113 @@ struct FiberBlock {
     bool interpolated = false;
     int nodeCount = 0;
     int activeLanes = 0;
-    std::array<FiberId, kLanes> fibers{};  ///< fibers[l] for l < activeLanes
+    std::array<FiberId, kWidth> fibers{};  ///< fibers[l] for l < activeLanes
 };
 
 /// What a fiber is: constant once packed. Per-slot arrays (nslot x 1), per-lane arrays
 /// (nblock * kLanes x 1).
-struct FiberModel {
-    std::vector<FiberBlock> blocks;
+template <class Real>
+struct FiberModelT {
+    static constexpr int kLanes = kLanesOf<Real>;
+    std::vector<FiberBlockT<kLanes>> blocks;
     // Rest direction of the segment N_{i-1}N_i in the fiber's root frame (unit). Node 0 holds
     // segment 1's, the root's axis.
-    std::vector<double> restX, restY, restZ;
-    std::vector<double> length;     ///< L_i, m; node 0 holds L_1 (SPEC 3.7)
-    std::vector<double> radius;     ///< r_i, m
-    std::vector<double> bendForce;  ///< k_i L_i = r_i^n K L_i, N (eq. 10-11)
-    std::vector<double> dragArea;   ///< A_i = 1/2 rho L_i r_i, kg/m (eq. 9); node 0 uses L_1
+    std::vector<Real> restX, restY, restZ;
+    std::vector<Real> length;     ///< L_i, m; node 0 holds L_1 (SPEC 3.7)
+    std::vector<Real> radius;     ///< r_i, m
+    std::vector<Real> bendForce;  ///< k_i L_i = r_i^n K L_i, N (eq. 10-11)
+    std::vector<Real> dragArea;   ///< A_i = 1/2 rho L_i r_i, kg/m (eq. 9); node 0 uses L_1
     /// (rho_fiber - rho_fluid) pi r_i^2 L_i, kg: times gravity, the node's weight less buoyancy.
-    std::vector<double> buoyantMass;
+    std::vector<Real> buoyantMass;
     /// (rho_fiber + rho_fluid) pi r_i^2 L_i, kg: the node's mass plus the added mass of the water
     /// it drags along (a cylinder moving across its axis). Dynamic mode.
-    std::vector<double> nodeMass;
+    std::vector<Real> nodeMass;
     // Anchoring (SPEC 3.16), per lane: the slot of the node the root rides on (-1: fixed in the
-    // world), and the root's offset from it in that node's rest frame, m.
-    std::vector<std::int64_t> anchorSlot;
-    std::vector<double> anchorOffsetX, anchorOffsetY, anchorOffsetZ;
-    std::vector<double> breakingForceSquared;  ///< per lane, N^2 (infinity = never breaks)
+    // world) and that fiber's lane, and the root's offset from it in that node's rest frame, m.
+    std::vector<std::int64_t> anchorSlot, anchorLane;
+    std::vector<Real> anchorOffsetX, anchorOffsetY, anchorOffsetZ;
+    std::vector<Real> breakingForceSquared;  ///< per lane, N^2 (infinity = never breaks)
     /// Interpolated lanes: the slots of node 0 of up to kGuides guides and their weights
     /// (nlane * kGuides); a weight of 0 marks an unused guide.
     static constexpr int kGuides = 4;
     std::vector<std::int64_t> guideSlot;
-    std::vector<double> guideWeight;
+    std::vector<Real> guideWeight;
     bool breakingEnabled = false;  ///< any finite threshold
 
     [[nodiscard]] std::size_t slotCount() const { return length.size(); }
 };
 
 /// What changes every step. Per-slot arrays unless marked per lane.
-struct FiberState {
+template <class Real>
+struct FiberStateT {
     // Per lane: root position (m) and orientation (unit quaternion w, x, y, z), and the root's axis
     // in the world (the orientation applied to node 0's rest direction). Constant for a root fixed
     // in the world; carried by the parent node for an anchored one.
-    std::vector<double> rootX, rootY, rootZ, rootQw, rootQx, rootQy, rootQz;
-    std::vector<double> rootAxisX, rootAxisY, rootAxisZ;
-    std::vector<double> posX, posY, posZ;  ///< node positions, world, m
+    std::vector<Real> rootX, rootY, rootZ, rootQw, rootQx, rootQy, rootQz;
+    std::vector<Real> rootAxisX, rootAxisY, rootAxisZ;
+    /// Node positions relative to the fiber's root (root + pos is the world position), m.
+    std::vector<Real> posX, posY, posZ;
     /// Direction of segment i in the frame of node i-1 (unit): the joint's state (SPEC 3.2).
-    std::vector<double> localX, localY, localZ;
+    std::vector<Real> localX, localY, localZ;
     /// Frame G_i of node i (unit quaternion): maps the rest shape's directions to the current
     /// ones, built from the root by minimal rotations (twist-free, SPEC 3.14-3.15).
-    std::vector<double> frameW, frameX, frameY, frameZ;
-    std::vector<double> externalX, externalY, externalZ;     ///< host forces, N
-    std::vector<double> moment;                              ///< |M(N_i)| = |F_T| L_i, N m
-    std::vector<double> rootForceX, rootForceY, rootForceZ;  ///< per lane, N
+    std::vector<Real> frameW, frameX, frameY, frameZ;
+    std::vector<Real> externalX, externalY, externalZ;     ///< host forces, N
+    std::vector<Real> moment;                              ///< |M(N_i)| = |F_T| L_i, N m
+    std::vector<Real> rootForceX, rootForceY, rootForceZ;  ///< per lane, N
     /// Dynamic mode: the joint as the spring elongation over length T = tan(a) * bend direction
     /// (u / L of eq. 10), in node i-1's frame, perpendicular to the rest direction, and its rate.
-    /// Empty until the dynamic mode first runs (World::Impl::jointsToSpringElongations).
-    std::vector<double> tanX, tanY, tanZ, rateX, rateY, rateZ;
+    /// Empty until the dynamic mode first runs (jointsToSpringElongations).
+    std::vector<Real> tanX, tanY, tanZ, rateX, rateY, rateZ;
     /// Per lane: the first detached node (nodeCount while whole), and the node that broke in the
     /// last step (-1 if none).
     std::vector<int> brokenAt, newBreak;
     /// Per lane: how often a ceiling or a non-finite guard fired in the last step.
     std::vector<std::uint32_t> clampHits, guardHits;
 };
+
+/// Where a fiber sits in a packing.
+struct LaneSlot {
+    std::uint32_t block = 0;
+    int lane = 0;
+};
+
+/// The packed fibers in one precision: model, state, and every fiber's place.
+template <class Real>
+struct Packing {
+    static constexpr int kLanes = kLanesOf<Real>;
+    FiberModelT<Real> model;
+    FiberStateT<Real> state;
+    std::vector<LaneSlot> slots;  ///< per fiber
+    int maxLevel = 0;             ///< deepest anchoring level of any block
+
+    [[nodiscard]] std::size_t lane(FiberId fiber) const {
+        const LaneSlot& s = slots.at(fiber);
+        return model.blocks[s.block].laneBase + static_cast<std::size_t>(s.lane);
+    }
+    /// Throws std::out_of_range for a node past the fiber's.
+    [[nodiscard]] std::size_t slot(FiberId fiber, int node) const;
+    /// The node's world position.
+    [[nodiscard]] Vec3 position(std::size_t slot, std::size_t lane) const {
+        return {static_cast<double>(state.rootX[lane]) + static_cast<double>(state.posX[slot]),
+                static_cast<double>(state.rootY[lane]) + static_cast<double>(state.posY[slot]),
+                static_cast<double>(state.rootZ[lane]) + static_cast<double>(state.posZ[slot])};
+    }
+};
+
+/// Groups fibers by node count (ties by id, so the layout never depends on anything but the
+/// fibers) and fills blocks of kLanes lanes, every fiber at rest.
+template <class Real>
+void pack(std::span<const FiberDesc> fibers, double fluidDensity, Packing<Real>& out);
+
+/// Dynamic mode keeps each joint as T = local / (local . rest) - rest, at rest rate. Allocates
+/// those arrays the first time.
+template <class Real>
+void jointsToSpringElongations(Packing<Real>& packing);
+
+using FiberBlock = FiberBlockT<kLanesOf<double>>;
+using FiberModel = FiberModelT<double>;
+using FiberState = FiberStateT<double>;
 
 struct SolverConstants {
     SolverMode mode = SolverMode::Paper;
@@ -127,13 +182,16 @@ inline Vec3 springElongation(Vec3 e, Vec3 r) {
 /// pass per snapshot (Paper: `iterations` passes at the step's time; Dynamic: one per substep).
 /// `passDuration` is the time the pass covers (s): the Dynamic substep, and the drift of detached
 /// pieces. Counters and breaks accumulate in the state until the world collects them.
-void stepBlock(const FiberBlock& block, const FiberModel& model, FiberState& state,
-               const FieldSnapshot& snapshot, double passDuration,
+template <class Real>
+void stepBlock(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& model,
+               FiberStateT<Real>& state, const FieldSnapshot& snapshot, double passDuration,
                const SolverConstants& constants);
 
 /// Bends an interpolated block as the weighted blend of its guides' bends: each joint's spring
 /// elongation T = local / (local . rest) - rest is blended, then the fiber is rebuilt from its root
 /// with its own rest directions and lengths (so its lengths stay exact too).
-void interpolateBlock(const FiberBlock& block, const FiberModel& model, FiberState& state);
+template <class Real>
+void interpolateBlock(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& model,
+                      FiberStateT<Real>& state);
 
 }  // namespace anemone::detail

@@ -28,6 +28,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 #include "../core/vectorize.hpp"
@@ -38,44 +39,53 @@
 namespace anemone::detail {
 namespace {
 
-constexpr int W = kLanes;
-
-// The lane loops: 8 fibers at the same node, independent of each other.
+// The lane loops: kLanes fibers at the same node, independent of each other. Every kernel below
+// is written once for a scalar type Real (double: the reference; float: the fast path, decision
+// 0007); literals are Real(...) so that float code never widens to double.
 #define ANEMONE_LANES ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < W; ++l)
 
 // v rotated by the unit quaternion (w, x, y, z): v + 2w (u x v) + 2 u x (u x v).
-inline void rotate(double qw, double qx, double qy, double qz, double vx, double vy, double vz,
-                   double& ox, double& oy, double& oz) {
-    const double tx = 2.0 * (qy * vz - qz * vy);
-    const double ty = 2.0 * (qz * vx - qx * vz);
-    const double tz = 2.0 * (qx * vy - qy * vx);
+template <class Real>
+inline void rotate(Real qw, Real qx, Real qy, Real qz, Real vx, Real vy, Real vz, Real& ox,
+                   Real& oy, Real& oz) {
+    const Real tx = Real(2) * (qy * vz - qz * vy);
+    const Real ty = Real(2) * (qz * vx - qx * vz);
+    const Real tz = Real(2) * (qx * vy - qy * vx);
     ox = vx + qw * tx + (qy * tz - qz * ty);
     oy = vy + qw * ty + (qz * tx - qx * tz);
     oz = vz + qw * tz + (qx * ty - qy * tx);
 }
 
+template <class Real>
 struct Rotation {
-    double w, x, y, z;
+    Real w, x, y, z;
 };
 
-// Stores node o's position and frame (the scalar paths: contacts, interpolation).
-inline void storeNode(FiberState& s, std::size_t o, Vec3 p, Rotation g) {
-    s.posX[o] = p.x;
-    s.posY[o] = p.y;
-    s.posZ[o] = p.z;
+// Stores node o's position (relative to the root) and frame (the scalar paths: contacts,
+// interpolation).
+template <class Real>
+inline void storeNode(FiberStateT<Real>& s, std::size_t o, Vec3 p, Rotation<Real> g) {
+    s.posX[o] = static_cast<Real>(p.x);
+    s.posY[o] = static_cast<Real>(p.y);
+    s.posZ[o] = static_cast<Real>(p.z);
     s.frameW[o] = g.w;
     s.frameX[o] = g.x;
     s.frameY[o] = g.y;
     s.frameZ[o] = g.z;
 }
 
+// The smallest positive normal number: keeps the minimal rotation's w off zero at 180 degrees.
+template <class Real>
+inline constexpr Real kTiny = std::numeric_limits<Real>::min();
+
 // G * minimalRotation(r -> e): the frame of node i from the frame G of node i-1, turned by the
 // joint (r the rest direction, e the joint's direction, r.e > -1), twist-free.
-inline Rotation advanceFrame(Rotation g, double rx, double ry, double rz, double ex, double ey,
-                             double ez) {
-    double qw = std::max(1.0 + rx * ex + ry * ey + rz * ez, 1e-300);
-    double qx = ry * ez - rz * ey, qy = rz * ex - rx * ez, qz = rx * ey - ry * ex;
-    const double invQ = 1.0 / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
+template <class Real>
+inline Rotation<Real> advanceFrame(Rotation<Real> g, Real rx, Real ry, Real rz, Real ex, Real ey,
+                                   Real ez) {
+    Real qw = std::max(Real(1) + rx * ex + ry * ey + rz * ez, kTiny<Real>);
+    Real qx = ry * ez - rz * ey, qy = rz * ex - rx * ez, qz = rx * ey - ry * ex;
+    const Real invQ = Real(1) / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
     qw *= invQ;
     qx *= invQ;
     qy *= invQ;
@@ -85,10 +95,11 @@ inline Rotation advanceFrame(Rotation g, double rx, double ry, double rz, double
 }
 
 // Drag at a node (eq. 9 linear, or eq. 6-8 quadratic), N, and its slope dF/dv across the flow
-// (kg/s), the damping the drag gives a node moving through still water.
-template <DragModel kDrag>
-inline void dragForce(const SolverConstants& c, double area, double radius, double vx, double vy,
-                      double vz, double& fx, double& fy, double& fz, double& slope) {
+// (kg/s), the damping the drag gives a node moving through still water. `reynoldsPerSpeedRadius`
+// is rho * 2 / mu.
+template <DragModel kDrag, class Real>
+inline void dragForce(Real reynoldsPerSpeedRadius, Real area, Real radius, Real vx, Real vy,
+                      Real vz, Real& fx, Real& fy, Real& fz, Real& slope) {
     if constexpr (kDrag == DragModel::Linear) {
         fx = area * vx;
         fy = area * vy;
@@ -96,10 +107,10 @@ inline void dragForce(const SolverConstants& c, double area, double radius, doub
         slope = area;
     } else {
         // 1/2 rho |V|^2 L 2r C_D V/|V| = 2 A C_D |V| V, Re = rho |V| 2r / mu (eq. 8, corrected).
-        const double speed = std::sqrt(vx * vx + vy * vy + vz * vz);
-        const double reynolds = c.density * speed * 2.0 * radius / c.viscosity;
-        const double dragCoefficient = reynolds < 5e5 ? 1.2 : 0.5;  // eq. 7
-        const double scale = 2.0 * area * dragCoefficient * speed;
+        const Real speed = std::sqrt(vx * vx + vy * vy + vz * vz);
+        const Real reynolds = reynoldsPerSpeedRadius * speed * radius;
+        const Real dragCoefficient = reynolds < Real(5e5) ? Real(1.2) : Real(0.5);  // eq. 7
+        const Real scale = Real(2) * area * dragCoefficient * speed;
         fx = scale * vx;
         fy = scale * vy;
         fz = scale * vz;
@@ -108,22 +119,26 @@ inline void dragForce(const SolverConstants& c, double area, double radius, doub
 }
 
 // Ceiling of tan(a) and of the spring elongation T: keeps every cosine, sine and product finite
-// for any force; a joint there is bent 90 degrees to within 1e-100 rad.
-constexpr double kMaxTangent = 1e100;
+// for any force (its square stays finite); a joint there is bent 90 degrees to within 1e-18 rad.
+template <class Real>
+inline constexpr Real kMaxTangent = std::is_same_v<Real, float> ? Real(1e18) : Real(1e100);
 
 // x - x is 0 for a finite x and NaN otherwise: a finiteness test that vectorises.
-inline bool finite3(double x, double y, double z) {
-    return (x - x) == 0.0 && (y - y) == 0.0 && (z - z) == 0.0;
+template <class Real>
+inline bool finite3(Real x, Real y, Real z) {
+    return (x - x) == Real(0) && (y - y) == Real(0) && (z - z) == Real(0);
 }
 
 // Keeps every attached node outside the obstacles (the paper's future work on rocks), without
 // changing a segment's length: from the first node found inside, the chain is rebuilt with each
 // node that would be inside pushed out along the obstacle's outward direction and its segment
 // turned to reach it; the joint's state is set to the turned direction (an inelastic contact: the
-// dynamic mode's joint rate is cleared). Scalar, and only for the lanes that touch something.
-template <SolverMode kMode>
-void resolveContacts(const FiberBlock& block, const FiberModel& m, FiberState& s,
-                     const Obstacles& obstacles) {
+// dynamic mode's joint rate is cleared). Scalar, in double, and only for the lanes that touch
+// something.
+template <SolverMode kMode, class Real>
+void resolveContacts(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& m,
+                     FiberStateT<Real>& s, const Obstacles& obstacles) {
+    constexpr int W = kLanesOf<Real>;
     const std::size_t base = block.base, lb = block.laneBase;
     const int n = block.nodeCount;
     for (int l = 0; l < W; ++l) {
@@ -131,38 +146,43 @@ void resolveContacts(const FiberBlock& block, const FiberModel& m, FiberState& s
         auto slot = [&](int i) {
             return base + static_cast<std::size_t>(i) * W + static_cast<std::size_t>(l);
         };
+        const Vec3 root{s.rootX[lb + l], s.rootY[lb + l], s.rootZ[lb + l]};
+        auto position = [&](std::size_t o) { return Vec3{s.posX[o], s.posY[o], s.posZ[o]}; };
         Vec3 outward;
         int first = -1;
         for (int i = 1; i < end && first < 0; ++i) {
-            const std::size_t o = slot(i);
-            if (obstacles.signedDistance({s.posX[o], s.posY[o], s.posZ[o]}, outward) < 0.0)
-                first = i;
+            if (obstacles.signedDistance(root + position(slot(i)), outward) < 0.0) first = i;
         }
         if (first < 0) continue;
         const std::size_t start = slot(first - 1);
-        Vec3 p{s.posX[start], s.posY[start], s.posZ[start]};
-        Rotation g{s.frameW[start], s.frameX[start], s.frameY[start], s.frameZ[start]};
+        Vec3 p = position(start);  // relative to the root, as stored
+        Rotation<Real> g{s.frameW[start], s.frameX[start], s.frameY[start], s.frameZ[start]};
         for (int i = first; i < end; ++i) {
             const std::size_t o = slot(i);
             const Vec3 r{m.restX[o], m.restY[o], m.restZ[o]};
             const double length = m.length[o];
-            Vec3 e{s.localX[o], s.localY[o], s.localZ[o]}, d;
-            rotate(g.w, g.x, g.y, g.z, e.x, e.y, e.z, d.x, d.y, d.z);
+            Real ex = s.localX[o], ey = s.localY[o], ez = s.localZ[o];
+            Real rdx, rdy, rdz;
+            rotate(g.w, g.x, g.y, g.z, ex, ey, ez, rdx, rdy, rdz);
+            Vec3 d{rdx, rdy, rdz};
             Vec3 q = p + length * d;
-            bool moved = false;
-            if (obstacles.signedDistance(q, outward) < 0.0) {
+            if (obstacles.signedDistance(root + q, outward) < 0.0) {
                 // Turn the segment, on the sphere of radius L around the node below (outside
                 // already), from its direction towards the obstacle's outward direction there,
                 // by bisection to the first direction that is outside (1e-6 of the segment past
                 // the surface).
                 Vec3 away;
-                (void)obstacles.signedDistance(p, away);
+                (void)obstacles.signedDistance(root + p, away);
                 const double clearance = 1e-6 * length;
+                auto outside = [&](Vec3 direction) {
+                    return obstacles.signedDistance(root + p + length * direction, outward) >=
+                           clearance;
+                };
                 // The outward direction of a rough rock can point into a bump: then try leaning
                 // it up, then straight up.
                 for (const Vec3 candidate :
                      {away, glm::normalize(away + Vec3{0, 0, 1}), Vec3{0, 0, 1}, -d}) {
-                    if (obstacles.signedDistance(p + length * candidate, outward) >= clearance) {
+                    if (outside(candidate)) {
                         away = candidate;
                         break;
                     }
@@ -173,41 +193,39 @@ void resolveContacts(const FiberBlock& block, const FiberModel& m, FiberState& s
                     return norm > 1e-12 ? blend / norm : away;
                 };
                 double lo = 0.0, hi = 1.0;
-                if (obstacles.signedDistance(p + length * away, outward) >= clearance) {
+                if (outside(away)) {
                     for (int k = 0; k < 30; ++k) {  // 2^-30 of the turn
                         const double mid = 0.5 * (lo + hi);
-                        (obstacles.signedDistance(p + length * direction(mid), outward) < clearance
-                             ? lo
-                             : hi) = mid;
+                        (outside(direction(mid)) ? hi : lo) = mid;
                     }
                 }
                 d = direction(hi);
-                q = p + length * d;
-                moved = true;
-            }
-            if (moved) {
-                rotate(g.w, -g.x, -g.y, -g.z, d.x, d.y, d.z, e.x, e.y, e.z);
-                // A contact may turn a joint past 90 degrees from its rest direction (a fiber
-                // wrapping over a rock), up to 170 (the minimal rotation from the rest direction
-                // is defined short of 180).
+                // The joint's new direction in the parent's frame. A contact may turn a joint
+                // past 90 degrees from its rest direction (a fiber wrapping over a rock), up to
+                // 170 (the minimal rotation from the rest direction is defined short of 180).
+                Real lx, ly, lz;
+                rotate(g.w, -g.x, -g.y, -g.z, static_cast<Real>(d.x), static_cast<Real>(d.y),
+                       static_cast<Real>(d.z), lx, ly, lz);
+                Vec3 e{lx, ly, lz};
                 const double along = glm::dot(e, r);
-                if (along < -0.985) e = glm::normalize(e + (-0.985 - along) * r);
-                s.localX[o] = e.x;
-                s.localY[o] = e.y;
-                s.localZ[o] = e.z;
-                rotate(g.w, g.x, g.y, g.z, e.x, e.y, e.z, d.x, d.y, d.z);
-                q = p + length * d;
+                if (along < -0.985) e = e + (-0.985 - along) * r;
+                e = glm::normalize(e);
+                ex = s.localX[o] = static_cast<Real>(e.x);
+                ey = s.localY[o] = static_cast<Real>(e.y);
+                ez = s.localZ[o] = static_cast<Real>(e.z);
+                rotate(g.w, g.x, g.y, g.z, ex, ey, ez, rdx, rdy, rdz);
+                q = p + length * Vec3{rdx, rdy, rdz};
                 if constexpr (kMode == SolverMode::Dynamic) {
                     // Past 90 degrees the joint is held saturated in the contact's direction;
                     // the next pass's contacts turn it on.
-                    const Vec3 t = springElongation(e, r);
-                    s.tanX[o] = t.x;
-                    s.tanY[o] = t.y;
-                    s.tanZ[o] = t.z;
-                    s.rateX[o] = s.rateY[o] = s.rateZ[o] = 0.0;
+                    const Vec3 t = springElongation(Vec3{ex, ey, ez}, r);
+                    s.tanX[o] = static_cast<Real>(t.x);
+                    s.tanY[o] = static_cast<Real>(t.y);
+                    s.tanZ[o] = static_cast<Real>(t.z);
+                    s.rateX[o] = s.rateY[o] = s.rateZ[o] = Real(0);
                 }
             }
-            g = advanceFrame(g, r.x, r.y, r.z, e.x, e.y, e.z);
+            g = advanceFrame(g, m.restX[o], m.restY[o], m.restZ[o], ex, ey, ez);
             storeNode(s, o, q, g);
             p = q;
         }
@@ -216,37 +234,56 @@ void resolveContacts(const FiberBlock& block, const FiberModel& m, FiberState& s
 
 // Per-thread scratch of a pass, reused (no allocation once warmed up): the culled snapshot, the
 // flow at the block's nodes, and zeros standing for host forces when there are none.
+template <class Real>
 struct PassScratch {
     FieldSnapshot culled;
-    std::vector<double> flow, noForce;
+    std::vector<Real> flow, noForce;
 };
-PassScratch& passScratch() {
-    thread_local PassScratch scratch;
+template <class Real>
+PassScratch<Real>& passScratch() {
+    thread_local PassScratch<Real> scratch;
     return scratch;
 }
 
-template <DragModel kDrag, SolverMode kMode>
-void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
-             const FieldSnapshot& field, double h, const SolverConstants& c) {
+template <DragModel kDrag, SolverMode kMode, class Real>
+void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& m,
+             FiberStateT<Real>& s, const FieldSnapshot& field, double passDuration,
+             const SolverConstants& c) {
+    constexpr int W = kLanesOf<Real>;
     const std::size_t base = block.base;
     const int n = block.nodeCount;
     const std::size_t lb = block.laneBase;
-    const double w = c.relaxation;
+    const Real w = static_cast<Real>(c.relaxation);
+    const Real h = static_cast<Real>(passDuration);
+    const Real maxTurnChord = static_cast<Real>(c.maxTurnChord);
+    const Real gravityX = static_cast<Real>(c.gravity.x), gravityY = static_cast<Real>(c.gravity.y),
+               gravityZ = static_cast<Real>(c.gravity.z);
+    const Real reynoldsPerSpeedRadius = static_cast<Real>(c.density * 2.0 / c.viscosity);
+    const Real structuralDamping = static_cast<Real>(c.structuralDamping);
     const int* brokenAt = &s.brokenAt[lb];
 
-    // 0. Anchored roots ride on their parent node, turned by its frame (SPEC 3.16).
+    // 0. Anchored roots ride on their parent node, turned by its frame (SPEC 3.16). A detached
+    // piece keeps its world position: it moves back by as much as its root moved.
+    Real rootShiftX[W] = {}, rootShiftY[W] = {}, rootShiftZ[W] = {};
     for (int l = 0; l < W; ++l) {
         const std::int64_t parent = m.anchorSlot[lb + l];
         if (parent < 0) continue;
         const auto p = static_cast<std::size_t>(parent);
-        const double qw = s.frameW[p], qx = s.frameX[p], qy = s.frameY[p], qz = s.frameZ[p];
-        double ox, oy, oz, ax, ay, az;
+        const auto parentLane = static_cast<std::size_t>(m.anchorLane[lb + l]);
+        const Real qw = s.frameW[p], qx = s.frameX[p], qy = s.frameY[p], qz = s.frameZ[p];
+        Real ox, oy, oz, ax, ay, az;
         rotate(qw, qx, qy, qz, m.anchorOffsetX[lb + l], m.anchorOffsetY[lb + l],
                m.anchorOffsetZ[lb + l], ox, oy, oz);
         rotate(qw, qx, qy, qz, m.restX[base + l], m.restY[base + l], m.restZ[base + l], ax, ay, az);
-        s.rootX[lb + l] = s.posX[p] + ox;
-        s.rootY[lb + l] = s.posY[p] + oy;
-        s.rootZ[lb + l] = s.posZ[p] + oz;
+        const Real x = s.rootX[parentLane] + s.posX[p] + ox;
+        const Real y = s.rootY[parentLane] + s.posY[p] + oy;
+        const Real z = s.rootZ[parentLane] + s.posZ[p] + oz;
+        rootShiftX[l] = x - s.rootX[lb + l];
+        rootShiftY[l] = y - s.rootY[lb + l];
+        rootShiftZ[l] = z - s.rootZ[lb + l];
+        s.rootX[lb + l] = x;
+        s.rootY[lb + l] = y;
+        s.rootZ[lb + l] = z;
         s.rootQw[lb + l] = qw;
         s.rootQx[lb + l] = qx;
         s.rootQy[lb + l] = qy;
@@ -255,52 +292,64 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
         s.rootAxisY[lb + l] = ay;
         s.rootAxisZ[lb + l] = az;
     }
+    const Real* rootX = &s.rootX[lb];
+    const Real* rootY = &s.rootY[lb];
+    const Real* rootZ = &s.rootZ[lb];
 
     // 1. The field at every node (eq. 1); with culling, only the singularities that reach the
     // block's bounds, windowed.
-    PassScratch& scratch = passScratch();
+    PassScratch<Real>& scratch = passScratch<Real>();
     const FieldSnapshot* sampled = &field;
     if (c.cull != nullptr) {
         FieldSnapshot& local = scratch.culled;
         Vec3 lo(std::numeric_limits<double>::infinity()), hi(-lo);
-        const std::size_t count = static_cast<std::size_t>(n) * W;
-        for (std::size_t k = base; k < base + count; ++k) {
-            lo = glm::min(lo, Vec3(s.posX[k], s.posY[k], s.posZ[k]));
-            hi = glm::max(hi, Vec3(s.posX[k], s.posY[k], s.posZ[k]));
+        for (int i = 0; i < n; ++i) {
+            const std::size_t o = base + static_cast<std::size_t>(i) * W;
+            for (int l = 0; l < W; ++l) {
+                const Vec3 p{rootX[l] + s.posX[o + l], rootY[l] + s.posY[o + l],
+                             rootZ[l] + s.posZ[o + l]};
+                lo = glm::min(lo, p);
+                hi = glm::max(hi, p);
+            }
         }
         c.cull->select(field, lo, hi, local);
         sampled = &local;
     }
     // The flow at the block's nodes lives only through this pass: a scratch of the thread's,
     // indexed by slot - base, so the step streams no velocity arrays through memory.
-    std::vector<double>& flow = scratch.flow;
+    std::vector<Real>& flow = scratch.flow;
     const std::size_t blockSlots = static_cast<std::size_t>(n) * W;
     if (flow.size() < 3 * blockSlots) flow.resize(3 * blockSlots);
-    double* const velocityX = flow.data();
-    double* const velocityY = velocityX + blockSlots;
-    double* const velocityZ = velocityY + blockSlots;
+    Real* const velocityX = flow.data();
+    Real* const velocityY = velocityX + blockSlots;
+    Real* const velocityZ = velocityY + blockSlots;
     for (int i = 0; i < n; ++i) {
         const std::size_t k = static_cast<std::size_t>(i) * W;
-        sampleLanes<W>(*sampled, &s.posX[base + k], &s.posY[base + k], &s.posZ[base + k],
-                       velocityX + k, velocityY + k, velocityZ + k);
+        Real atX[W], atY[W], atZ[W];  // world positions
+        ANEMONE_LANES {
+            atX[l] = rootX[l] + s.posX[base + k + l];
+            atY[l] = rootY[l] + s.posY[base + k + l];
+            atZ[l] = rootZ[l] + s.posZ[base + k + l];
+        }
+        sampleLanes<W>(*sampled, atX, atY, atZ, velocityX + k, velocityY + k, velocityZ + k);
     }
     // Host forces: read only when the world has any (almost never), else zeros from the scratch.
-    const double *externalX = nullptr, *externalY = nullptr, *externalZ = nullptr;
+    const Real *externalX = nullptr, *externalY = nullptr, *externalZ = nullptr;
     if (c.externalForces) {
         externalX = &s.externalX[base];
         externalY = &s.externalY[base];
         externalZ = &s.externalZ[base];
     } else {
-        std::vector<double>& zeros = scratch.noForce;  // never written: stays zeros
-        if (zeros.size() < blockSlots) zeros.resize(blockSlots, 0.0);
+        std::vector<Real>& zeros = scratch.noForce;  // never written: stays zeros
+        if (zeros.size() < blockSlots) zeros.resize(blockSlots, Real(0));
         externalX = externalY = externalZ = zeros.data();
     }
 
     // 2. Top-to-root force pass. carryL = F_L(N_{i+1}), carryM = F_M(N_i); the sums are the mass
     // and drag slope of the attached nodes above (Dynamic).
-    double carryLX[W] = {}, carryLY[W] = {}, carryLZ[W] = {};
-    double carryMX[W] = {}, carryMY[W] = {}, carryMZ[W] = {};
-    double massAbove[W] = {}, slopeAbove[W] = {};
+    Real carryLX[W] = {}, carryLY[W] = {}, carryLZ[W] = {};
+    Real carryMX[W] = {}, carryMY[W] = {}, carryMZ[W] = {};
+    Real massAbove[W] = {}, slopeAbove[W] = {};
     int breakCandidate[W];
     unsigned clamps[W] = {}, guards[W] = {};
     ANEMONE_LANES breakCandidate[l] = brokenAt[l];
@@ -309,7 +358,7 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
         const std::size_t op = o - W;  // node i-1
         // Direction of segment i-1, N_{i-2}N_{i-1} / L_{i-1}; the root's virtual segment is its
         // rest axis, with L_1 stored at the root (SPEC 3.7).
-        double parentX[W], parentY[W], parentZ[W];
+        Real parentX[W], parentY[W], parentZ[W];
         if (i == 1) {
             ANEMONE_LANES {
                 parentX[l] = s.rootAxisX[lb + l];
@@ -319,146 +368,147 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
         } else {
             const std::size_t opp = op - W;  // node i-2
             ANEMONE_LANES {
-                const double invParent = 1.0 / m.length[op + l];
+                const Real invParent = Real(1) / m.length[op + l];
                 parentX[l] = (s.posX[op + l] - s.posX[opp + l]) * invParent;
                 parentY[l] = (s.posY[op + l] - s.posY[opp + l]) * invParent;
                 parentZ[l] = (s.posZ[op + l] - s.posZ[opp + l]) * invParent;
             }
         }
         ANEMONE_LANES {
-            const double attached = i < brokenAt[l] ? 1.0 : 0.0;
-            const double length = m.length[o + l];
+            const Real attached = i < brokenAt[l] ? Real(1) : Real(0);
+            const Real length = m.length[o + l];
             // Net force (eq. 13).
-            double fx, fy, fz, slope;
+            Real fx, fy, fz, slope;
             const std::size_t k = o - base + l;  // the slot within the block
-            dragForce<kDrag>(c, m.dragArea[o + l], m.radius[o + l], velocityX[k], velocityY[k],
-                             velocityZ[k], fx, fy, fz, slope);
-            const double weight = m.buoyantMass[o + l];
-            fx = attached * (fx + weight * c.gravity.x + externalX[k]) + carryLX[l] + carryMX[l];
-            fy = attached * (fy + weight * c.gravity.y + externalY[k]) + carryLY[l] + carryMY[l];
-            fz = attached * (fz + weight * c.gravity.z + externalZ[k]) + carryLZ[l] + carryMZ[l];
+            dragForce<kDrag>(reynoldsPerSpeedRadius, m.dragArea[o + l], m.radius[o + l],
+                             velocityX[k], velocityY[k], velocityZ[k], fx, fy, fz, slope);
+            const Real weight = m.buoyantMass[o + l];
+            fx = attached * (fx + weight * gravityX + externalX[k]) + carryLX[l] + carryMX[l];
+            fy = attached * (fy + weight * gravityY + externalY[k]) + carryLY[l] + carryMY[l];
+            fz = attached * (fz + weight * gravityZ + externalZ[k]) + carryLZ[l] + carryMZ[l];
             const bool finite = finite3(fx, fy, fz);
             guards[l] += finite ? 0u : 1u;
-            fx = finite ? fx : 0.0;
-            fy = finite ? fy : 0.0;
-            fz = finite ? fz : 0.0;
+            fx = finite ? fx : Real(0);
+            fy = finite ? fy : Real(0);
+            fz = finite ? fz : Real(0);
             // The force carried to the node breaks a whole fiber above a threshold (section 4.3);
             // going down, the lowest node over the threshold wins. A fiber breaks once: the
             // stump stays.
-            const double force2 = fx * fx + fy * fy + fz * fz;
-            const double threshold2 = m.breakingForceSquared[lb + l];
+            const Real force2 = fx * fx + fy * fy + fz * fz;
+            const Real threshold2 = m.breakingForceSquared[lb + l];
             breakCandidate[l] =
                 ((brokenAt[l] == n) & (force2 > threshold2)) ? i : breakCandidate[l];
 
             // Current segment direction d = N_{i-1}N_i / L_i.
-            const double invLength = 1.0 / length;
-            const double dx = (s.posX[o + l] - s.posX[op + l]) * invLength;
-            const double dy = (s.posY[o + l] - s.posY[op + l]) * invLength;
-            const double dz = (s.posZ[o + l] - s.posZ[op + l]) * invLength;
+            const Real invLength = Real(1) / length;
+            const Real dx = (s.posX[o + l] - s.posX[op + l]) * invLength;
+            const Real dy = (s.posY[o + l] - s.posY[op + l]) * invLength;
+            const Real dz = (s.posZ[o + l] - s.posZ[op + l]) * invLength;
 
             // F = F_L + F_T.
-            const double along = fx * dx + fy * dy + fz * dz;
-            const double lx = along * dx, ly = along * dy, lz = along * dz;
-            const double tx = fx - lx, ty = fy - ly, tz = fz - lz;
-            const double transverse = std::sqrt(tx * tx + ty * ty + tz * tz);
+            const Real along = fx * dx + fy * dy + fz * dz;
+            const Real lx = along * dx, ly = along * dy, lz = along * dz;
+            const Real tx = fx - lx, ty = fy - ly, tz = fz - lz;
+            const Real transverse = std::sqrt(tx * tx + ty * ty + tz * tz);
 
             // Bending, eq. 10: tan a = |F_T| / (k L).
-            const double rawTangent = transverse / m.bendForce[o + l];
-            clamps[l] += rawTangent > kMaxTangent ? 1u : 0u;
-            const double tangent = std::min(rawTangent, kMaxTangent);
+            const Real rawTangent = transverse / m.bendForce[o + l];
+            clamps[l] += rawTangent > kMaxTangent<Real> ? 1u : 0u;
+            const Real tangent = std::min(rawTangent, kMaxTangent<Real>);
 
             // F_T in the parent's frame (inverse rotation by G_{i-1}), then its unit part across
             // the rest direction r: T_target = tan a * that (SPEC 3.3).
-            double gx, gy, gz;
+            Real gx, gy, gz;
             rotate(s.frameW[op + l], -s.frameX[op + l], -s.frameY[op + l], -s.frameZ[op + l], tx,
                    ty, tz, gx, gy, gz);
-            const double rx = m.restX[o + l], ry = m.restY[o + l], rz = m.restZ[o + l];
-            const double gr = gx * rx + gy * ry + gz * rz;
-            const double bx = gx - gr * rx, by = gy - gr * ry, bz = gz - gr * rz;
-            const double bNorm = std::sqrt(bx * bx + by * by + bz * bz);
-            const double toward = bNorm > 0.0 ? tangent / bNorm : 0.0;
-            const double targetX = toward * bx, targetY = toward * by, targetZ = toward * bz;
+            const Real rx = m.restX[o + l], ry = m.restY[o + l], rz = m.restZ[o + l];
+            const Real gr = gx * rx + gy * ry + gz * rz;
+            const Real bx = gx - gr * rx, by = gy - gr * ry, bz = gz - gr * rz;
+            const Real bNorm = std::sqrt(bx * bx + by * by + bz * bz);
+            const Real toward = bNorm > Real(0) ? tangent / bNorm : Real(0);
+            const Real targetX = toward * bx, targetY = toward * by, targetZ = toward * bz;
 
-            double ex, ey, ez;
+            Real ex, ey, ez;
             if constexpr (kMode == SolverMode::Paper) {
                 // Relaxed update of the joint (SPEC 3.13) between unit directions; both lie within
                 // 90 degrees of r, so the blend never vanishes.
                 // cos(a) (r + T) is the unit target; with no direction to bend in, r itself.
-                const double unit = bNorm > 0.0 ? 1.0 / std::sqrt(1.0 + tangent * tangent) : 1.0;
-                const double oldX = s.localX[o + l], oldY = s.localY[o + l], oldZ = s.localZ[o + l];
-                double stepX = w * (unit * (rx + targetX) - oldX);
-                double stepY = w * (unit * (ry + targetY) - oldY);
-                double stepZ = w * (unit * (rz + targetZ) - oldZ);
+                const Real unit =
+                    bNorm > Real(0) ? Real(1) / std::sqrt(Real(1) + tangent * tangent) : Real(1);
+                const Real oldX = s.localX[o + l], oldY = s.localY[o + l], oldZ = s.localZ[o + l];
+                const Real stepX = w * (unit * (rx + targetX) - oldX);
+                const Real stepY = w * (unit * (ry + targetY) - oldY);
+                const Real stepZ = w * (unit * (rz + targetZ) - oldZ);
                 // A joint turns at most maxTurn per pass (the chord of that angle): under a
                 // saturating load every joint would otherwise jump towards 90 degrees at once and
                 // the chain curl up into a folded fixed point.
-                const double chord = std::sqrt(stepX * stepX + stepY * stepY + stepZ * stepZ);
-                const double limit = chord > c.maxTurnChord ? c.maxTurnChord / chord : 1.0;
+                const Real chord = std::sqrt(stepX * stepX + stepY * stepY + stepZ * stepZ);
+                const Real limit = chord > maxTurnChord ? maxTurnChord / chord : Real(1);
                 ex = oldX + limit * stepX;
                 ey = oldY + limit * stepY;
                 ez = oldZ + limit * stepZ;
                 // A joint a contact turned past 90 degrees comes back through a blend that could
                 // vanish; it then restarts from the target.
-                const double blend2 = ex * ex + ey * ey + ez * ez;
-                ex = blend2 > 1e-12 ? ex : rx + targetX;
-                ey = blend2 > 1e-12 ? ey : ry + targetY;
-                ez = blend2 > 1e-12 ? ez : rz + targetZ;
+                const Real blend2 = ex * ex + ey * ey + ez * ez;
+                ex = blend2 > Real(1e-12) ? ex : rx + targetX;
+                ey = blend2 > Real(1e-12) ? ey : ry + targetY;
+                ez = blend2 > Real(1e-12) ? ez : rz + targetZ;
             } else {
                 // Backward Euler on m T'' = k (T_t - T) - c T': with w2 = k / m and
                 // g = c / m, T'_new = (T' + h w2 (T_t - T)) / (1 + h g + h^2 w2).
                 massAbove[l] += attached * m.nodeMass[o + l];
                 slopeAbove[l] += attached * slope;
-                const double w2 = m.bendForce[o + l] / (length * massAbove[l]);
-                const double gamma =
-                    slopeAbove[l] / massAbove[l] + 2.0 * c.structuralDamping * std::sqrt(w2);
-                const double denominator = 1.0 + h * gamma + h * h * w2;
-                double jx = s.tanX[o + l], jy = s.tanY[o + l], jz = s.tanZ[o + l];
-                double vx = (s.rateX[o + l] + h * w2 * (targetX - jx)) / denominator;
-                double vy = (s.rateY[o + l] + h * w2 * (targetY - jy)) / denominator;
-                double vz = (s.rateZ[o + l] + h * w2 * (targetZ - jz)) / denominator;
+                const Real w2 = m.bendForce[o + l] / (length * massAbove[l]);
+                const Real gamma =
+                    slopeAbove[l] / massAbove[l] + Real(2) * structuralDamping * std::sqrt(w2);
+                const Real denominator = Real(1) + h * gamma + h * h * w2;
+                Real jx = s.tanX[o + l], jy = s.tanY[o + l], jz = s.tanZ[o + l];
+                const Real vx = (s.rateX[o + l] + h * w2 * (targetX - jx)) / denominator;
+                const Real vy = (s.rateY[o + l] + h * w2 * (targetY - jy)) / denominator;
+                const Real vz = (s.rateZ[o + l] + h * w2 * (targetZ - jz)) / denominator;
                 jx += h * vx;
                 jy += h * vy;
                 jz += h * vz;
                 // Keep T across r, and under the ceiling.
-                const double jr = jx * rx + jy * ry + jz * rz;
+                const Real jr = jx * rx + jy * ry + jz * rz;
                 jx -= jr * rx;
                 jy -= jr * ry;
                 jz -= jr * rz;
-                const double jNorm = std::sqrt(jx * jx + jy * jy + jz * jz);
-                clamps[l] += jNorm > kMaxTangent ? 1u : 0u;
-                const double shrink = jNorm > kMaxTangent ? kMaxTangent / jNorm : 1.0;
+                const Real jNorm = std::sqrt(jx * jx + jy * jy + jz * jz);
+                clamps[l] += jNorm > kMaxTangent<Real> ? 1u : 0u;
+                const Real shrink = jNorm > kMaxTangent<Real> ? kMaxTangent<Real> / jNorm : Real(1);
                 jx *= shrink;
                 jy *= shrink;
                 jz *= shrink;
                 // A detached joint keeps its state.
-                s.tanX[o + l] = attached > 0.0 ? jx : s.tanX[o + l];
-                s.tanY[o + l] = attached > 0.0 ? jy : s.tanY[o + l];
-                s.tanZ[o + l] = attached > 0.0 ? jz : s.tanZ[o + l];
-                s.rateX[o + l] = attached > 0.0 ? vx : s.rateX[o + l];
-                s.rateY[o + l] = attached > 0.0 ? vy : s.rateY[o + l];
-                s.rateZ[o + l] = attached > 0.0 ? vz : s.rateZ[o + l];
+                s.tanX[o + l] = attached > Real(0) ? jx : s.tanX[o + l];
+                s.tanY[o + l] = attached > Real(0) ? jy : s.tanY[o + l];
+                s.tanZ[o + l] = attached > Real(0) ? jz : s.tanZ[o + l];
+                s.rateX[o + l] = attached > Real(0) ? vx : s.rateX[o + l];
+                s.rateY[o + l] = attached > Real(0) ? vy : s.rateY[o + l];
+                s.rateZ[o + l] = attached > Real(0) ? vz : s.rateZ[o + l];
                 ex = rx + jx;
                 ey = ry + jy;
                 ez = rz + jz;
             }
-            const double invE = 1.0 / std::sqrt(ex * ex + ey * ey + ez * ez);
-            s.localX[o + l] = attached > 0.0 ? ex * invE : s.localX[o + l];
-            s.localY[o + l] = attached > 0.0 ? ey * invE : s.localY[o + l];
-            s.localZ[o + l] = attached > 0.0 ? ez * invE : s.localZ[o + l];
+            const Real invE = Real(1) / std::sqrt(ex * ex + ey * ey + ez * ez);
+            s.localX[o + l] = attached > Real(0) ? ex * invE : s.localX[o + l];
+            s.localY[o + l] = attached > Real(0) ? ey * invE : s.localY[o + l];
+            s.localZ[o + l] = attached > Real(0) ? ez * invE : s.localZ[o + l];
 
             // Moment M = L (d x F_T) (SPEC 3.4) and the force it transmits, eq. 12:
             // |M| / L_{i-1} * unit(N_{i-1}N_{i-2} x M), N_{i-1}N_{i-2} = -parent.
-            const double mx = length * (dy * tz - dz * ty);
-            const double my = length * (dz * tx - dx * tz);
-            const double mz = length * (dx * ty - dy * tx);
-            const double momentNorm = length * transverse;
+            const Real mx = length * (dy * tz - dz * ty);
+            const Real my = length * (dz * tx - dx * tz);
+            const Real mz = length * (dx * ty - dy * tx);
+            const Real momentNorm = length * transverse;
             s.moment[o + l] = momentNorm;
-            const double px = parentX[l], py = parentY[l], pz = parentZ[l];
-            const double cx = -(py * mz - pz * my);
-            const double cy = -(pz * mx - px * mz);
-            const double cz = -(px * my - py * mx);
-            const double cNorm = std::sqrt(cx * cx + cy * cy + cz * cz);
-            const double scaleM = cNorm > 0.0 ? (momentNorm / m.length[op + l]) / cNorm : 0.0;
+            const Real px = parentX[l], py = parentY[l], pz = parentZ[l];
+            const Real cx = -(py * mz - pz * my);
+            const Real cy = -(pz * mx - px * mz);
+            const Real cz = -(px * my - py * mx);
+            const Real cNorm = std::sqrt(cx * cx + cy * cy + cz * cz);
+            const Real scaleM = cNorm > Real(0) ? (momentNorm / m.length[op + l]) / cNorm : Real(0);
             carryMX[l] = scaleM * cx;
             carryMY[l] = scaleM * cy;
             carryMZ[l] = scaleM * cz;
@@ -469,22 +519,22 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
     }
     // The root: what the chain carries plus the drag and weight at the root itself (SPEC 3.7).
     ANEMONE_LANES {
-        double fx, fy, fz, slope;
-        dragForce<kDrag>(c, m.dragArea[base + l], m.radius[base + l], velocityX[l], velocityY[l],
-                         velocityZ[l], fx, fy, fz, slope);
-        const double weight = m.buoyantMass[base + l];
-        fx += weight * c.gravity.x + externalX[l] + carryLX[l] + carryMX[l];
-        fy += weight * c.gravity.y + externalY[l] + carryLY[l] + carryMY[l];
-        fz += weight * c.gravity.z + externalZ[l] + carryLZ[l] + carryMZ[l];
+        Real fx, fy, fz, slope;
+        dragForce<kDrag>(reynoldsPerSpeedRadius, m.dragArea[base + l], m.radius[base + l],
+                         velocityX[l], velocityY[l], velocityZ[l], fx, fy, fz, slope);
+        const Real weight = m.buoyantMass[base + l];
+        fx += weight * gravityX + externalX[l] + carryLX[l] + carryMX[l];
+        fy += weight * gravityY + externalY[l] + carryLY[l] + carryMY[l];
+        fz += weight * gravityZ + externalZ[l] + carryLZ[l] + carryMZ[l];
         const bool finite = finite3(fx, fy, fz);
         guards[l] += finite ? 0u : 1u;
-        s.rootForceX[lb + l] = finite ? fx : 0.0;
-        s.rootForceY[lb + l] = finite ? fy : 0.0;
-        s.rootForceZ[lb + l] = finite ? fz : 0.0;
-        s.moment[base + l] = 0.0;
-        const double force2 = finite ? fx * fx + fy * fy + fz * fz : 0.0;
+        s.rootForceX[lb + l] = finite ? fx : Real(0);
+        s.rootForceY[lb + l] = finite ? fy : Real(0);
+        s.rootForceZ[lb + l] = finite ? fz : Real(0);
+        s.moment[base + l] = Real(0);
+        const Real force2 = finite ? fx * fx + fy * fy + fz * fz : Real(0);
         // Over the threshold at the root: everything above it detaches.
-        const double threshold2 = m.breakingForceSquared[lb + l];
+        const Real threshold2 = m.breakingForceSquared[lb + l];
         breakCandidate[l] = ((brokenAt[l] == n) & (force2 > threshold2)) ? 1 : breakCandidate[l];
     }
     for (int l = 0; l < W; ++l) {
@@ -496,23 +546,24 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
         }
     }
 
-    // 3. Rebuild root to top. Detached nodes drift with the flow at the break node's velocity.
-    double gw[W], gx[W], gy[W], gz[W], px[W], py[W], pz[W], driftX[W], driftY[W], driftZ[W];
+    // 3. Rebuild root to top, relative to the root. Detached nodes drift with the flow at the
+    // break node's velocity.
+    Real gw[W], gx[W], gy[W], gz[W], px[W], py[W], pz[W], driftX[W], driftY[W], driftZ[W];
     for (int l = 0; l < W; ++l) {
         const std::size_t b = static_cast<std::size_t>(std::min(brokenAt[l], n - 1)) * W + l;
         const bool finite = finite3(velocityX[b], velocityY[b], velocityZ[b]);
-        driftX[l] = finite ? h * velocityX[b] : 0.0;
-        driftY[l] = finite ? h * velocityY[b] : 0.0;
-        driftZ[l] = finite ? h * velocityZ[b] : 0.0;
+        driftX[l] = (finite ? h * velocityX[b] : Real(0)) - rootShiftX[l];
+        driftY[l] = (finite ? h * velocityY[b] : Real(0)) - rootShiftY[l];
+        driftZ[l] = (finite ? h * velocityZ[b] : Real(0)) - rootShiftZ[l];
     }
     ANEMONE_LANES {
         gw[l] = s.rootQw[lb + l];
         gx[l] = s.rootQx[lb + l];
         gy[l] = s.rootQy[lb + l];
         gz[l] = s.rootQz[lb + l];
-        px[l] = s.posX[base + l] = s.rootX[lb + l];
-        py[l] = s.posY[base + l] = s.rootY[lb + l];
-        pz[l] = s.posZ[base + l] = s.rootZ[lb + l];
+        px[l] = s.posX[base + l] = Real(0);
+        py[l] = s.posY[base + l] = Real(0);
+        pz[l] = s.posZ[base + l] = Real(0);
         s.frameW[base + l] = gw[l];
         s.frameX[base + l] = gx[l];
         s.frameY[base + l] = gy[l];
@@ -522,18 +573,19 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
         const std::size_t o = base + static_cast<std::size_t>(i) * W;
         ANEMONE_LANES {
             const bool attached = i < brokenAt[l];
-            const double ex = s.localX[o + l], ey = s.localY[o + l], ez = s.localZ[o + l];
-            double dx, dy, dz;
+            const Real ex = s.localX[o + l], ey = s.localY[o + l], ez = s.localZ[o + l];
+            Real dx, dy, dz;
             rotate(gw[l], gx[l], gy[l], gz[l], ex, ey, ez, dx, dy, dz);
-            const double length = m.length[o + l];
+            const Real length = m.length[o + l];
             px[l] += length * dx;
             py[l] += length * dy;
             pz[l] += length * dz;
             s.posX[o + l] = attached ? px[l] : s.posX[o + l] + driftX[l];
             s.posY[o + l] = attached ? py[l] : s.posY[o + l] + driftY[l];
             s.posZ[o + l] = attached ? pz[l] : s.posZ[o + l] + driftZ[l];
-            const Rotation g = advanceFrame({gw[l], gx[l], gy[l], gz[l]}, m.restX[o + l],
-                                            m.restY[o + l], m.restZ[o + l], ex, ey, ez);
+            const Rotation<Real> g = advanceFrame(Rotation<Real>{gw[l], gx[l], gy[l], gz[l]},
+                                                  m.restX[o + l], m.restY[o + l], m.restZ[o + l],
+                                                  ex, ey, ez);
             gw[l] = g.w;
             gx[l] = g.x;
             gy[l] = g.y;
@@ -551,8 +603,9 @@ void runPass(const FiberBlock& block, const FiberModel& m, FiberState& s,
 
 }  // namespace
 
-void stepBlock(const FiberBlock& block, const FiberModel& model, FiberState& state,
-               const FieldSnapshot& snapshot, double passDuration,
+template <class Real>
+void stepBlock(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& model,
+               FiberStateT<Real>& state, const FieldSnapshot& snapshot, double passDuration,
                const SolverConstants& constants) {
     const bool linear = constants.drag == DragModel::Linear;
     if (constants.mode == SolverMode::Paper) {
@@ -568,25 +621,27 @@ void stepBlock(const FiberBlock& block, const FiberModel& model, FiberState& sta
     }
 }
 
-void interpolateBlock(const FiberBlock& block, const FiberModel& m, FiberState& s) {
+template <class Real>
+void interpolateBlock(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& m,
+                      FiberStateT<Real>& s) {
+    constexpr int W = kLanesOf<Real>;
+    constexpr int kGuides = FiberModelT<Real>::kGuides;
     const std::size_t base = block.base, lb = block.laneBase;
     for (int l = 0; l < block.activeLanes; ++l) {
         const std::size_t lane = lb + static_cast<std::size_t>(l);
-        Rotation g{s.rootQw[lane], s.rootQx[lane], s.rootQy[lane], s.rootQz[lane]};
-        Vec3 p{s.rootX[lane], s.rootY[lane], s.rootZ[lane]};
+        Rotation<Real> g{s.rootQw[lane], s.rootQx[lane], s.rootQy[lane], s.rootQz[lane]};
+        Vec3 p{0, 0, 0};  // relative to the root
         storeNode(s, base + static_cast<std::size_t>(l), p, g);
         for (int i = 1; i < block.nodeCount; ++i) {
             const std::size_t o =
                 base + static_cast<std::size_t>(i) * W + static_cast<std::size_t>(l);
             Vec3 bend{0, 0, 0};
-            for (int k = 0; k < FiberModel::kGuides; ++k) {
-                const double weight =
-                    m.guideWeight[lane * FiberModel::kGuides + static_cast<std::size_t>(k)];
+            for (int k = 0; k < kGuides; ++k) {
+                const std::size_t at = lane * kGuides + static_cast<std::size_t>(k);
+                const double weight = m.guideWeight[at];
                 if (weight == 0.0) continue;
-                const auto guide =
-                    static_cast<std::size_t>(
-                        m.guideSlot[lane * FiberModel::kGuides + static_cast<std::size_t>(k)]) +
-                    static_cast<std::size_t>(i) * W;
+                const auto guide = static_cast<std::size_t>(m.guideSlot[at]) +
+                                   static_cast<std::size_t>(i) * W;
                 const Vec3 e{s.localX[guide], s.localY[guide], s.localZ[guide]},
                     r{m.restX[guide], m.restY[guide], m.restZ[guide]};
                 bend += weight * springElongation(e, r);
@@ -594,16 +649,28 @@ void interpolateBlock(const FiberBlock& block, const FiberModel& m, FiberState& 
             const Vec3 r{m.restX[o], m.restY[o], m.restZ[o]};
             bend -= glm::dot(bend, r) * r;  // across this fiber's own rest direction
             const Vec3 e = glm::normalize(r + bend);
-            s.localX[o] = e.x;
-            s.localY[o] = e.y;
-            s.localZ[o] = e.z;
-            Vec3 d;
-            rotate(g.w, g.x, g.y, g.z, e.x, e.y, e.z, d.x, d.y, d.z);
-            p += m.length[o] * d;
-            g = advanceFrame(g, r.x, r.y, r.z, e.x, e.y, e.z);
+            const Real ex = static_cast<Real>(e.x), ey = static_cast<Real>(e.y),
+                       ez = static_cast<Real>(e.z);
+            s.localX[o] = ex;
+            s.localY[o] = ey;
+            s.localZ[o] = ez;
+            Real dx, dy, dz;
+            rotate(g.w, g.x, g.y, g.z, ex, ey, ez, dx, dy, dz);
+            p += static_cast<double>(m.length[o]) * Vec3{dx, dy, dz};
+            g = advanceFrame(g, m.restX[o], m.restY[o], m.restZ[o], ex, ey, ez);
             storeNode(s, o, p, g);
         }
     }
 }
+
+#define ANEMONE_INSTANTIATE(Real)                                                              \
+    template void stepBlock<Real>(const FiberBlockT<kLanesOf<Real>>&, const FiberModelT<Real>&, \
+                                  FiberStateT<Real>&, const FieldSnapshot&, double,             \
+                                  const SolverConstants&);                                      \
+    template void interpolateBlock<Real>(const FiberBlockT<kLanesOf<Real>>&,                    \
+                                         const FiberModelT<Real>&, FiberStateT<Real>&);
+ANEMONE_INSTANTIATE(double)
+ANEMONE_INSTANTIATE(float)
+#undef ANEMONE_INSTANTIATE
 
 }  // namespace anemone::detail

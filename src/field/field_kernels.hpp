@@ -5,6 +5,7 @@
 #include <anemone/field.hpp>
 
 #include <cmath>
+#include <type_traits>
 
 #include "../core/cosine.hpp"
 #include "../core/vectorize.hpp"
@@ -13,50 +14,60 @@ namespace anemone::detail {
 
 /// eq. 2 written as V = s * Cp: s = Phi / ((|Phi|/Phi_max + d^2) d), with core = |Phi|/Phi_max
 /// (SPEC 3.8). Zero at the centre, where the direction is undefined (SPEC 3.9).
-inline double radialScale(double d2, double phi, double core) {
-    const double denominator = (core + d2) * std::sqrt(d2);
-    return denominator > 0.0 ? phi / denominator : 0.0;
+template <class Real>
+inline Real radialScale(Real d2, Real phi, Real core) {
+    const Real denominator = (core + d2) * std::sqrt(d2);
+    return denominator > Real(0) ? phi / denominator : Real(0);
 }
 
 /// eq. 4 written as V = s * (Cp x R): the magnitude uses d = |Cp| (SPEC 3.10), the direction
 /// |Cp x R|. Zero on the axis.
-inline double whirlScale(double d2, double crossNorm2, double phi, double core) {
-    const double denominator = (core + d2) * std::sqrt(crossNorm2);
-    return denominator > 0.0 ? phi / denominator : 0.0;
+template <class Real>
+inline Real whirlScale(Real d2, Real crossNorm2, Real phi, Real core) {
+    const Real denominator = (core + d2) * std::sqrt(crossNorm2);
+    return denominator > Real(0) ? phi / denominator : Real(0);
 }
 
 /// eq. 5's intensity Phi(p, t) without the waves: the altitude factor max(0, 1 + g (z - z0)).
-inline double altitudeFactor(double z, double reference, double gain) {
-    const double f = 1.0 + gain * (z - reference);
-    return f > 0.0 ? f : 0.0;
+template <class Real>
+inline Real altitudeFactor(Real z, Real reference, Real gain) {
+    const Real f = Real(1) + gain * (z - reference);
+    return f > Real(0) ? f : Real(0);
 }
 
 /// The culling window (SPEC 3.19): 1 within half the reach, 0 at and beyond it, a smoothstep in
 /// d^2 between, so that nothing pops as a singularity's reach crosses a node.
-inline double cullWindow(double d2, double reach2) {
-    double t = (d2 - 0.25 * reach2) / (0.75 * reach2);
-    t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
-    return 1.0 - t * t * (3.0 - 2.0 * t);
+template <class Real>
+inline Real cullWindow(Real d2, Real reach2) {
+    Real t = (d2 - Real(0.25) * reach2) / (Real(0.75) * reach2);
+    t = t < Real(0) ? Real(0) : (t > Real(1) ? Real(1) : t);
+    return Real(1) - t * t * (Real(3) - Real(2) * t);
 }
 
 /// V at `lanes` points (SoA), eq. 1: the sum over every singularity of the snapshot. The loops
 /// run over singularities outside and points inside so that the inner loop vectorises.
-template <int kLanes>
-inline void sampleLanes(const FieldSnapshot& s, const double* __restrict px,
-                        const double* __restrict py, const double* __restrict pz,
-                        double* __restrict vx, double* __restrict vy, double* __restrict vz) {
-    ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) vx[l] = vy[l] = vz[l] = 0.0;
+/// V at `lanes` points (SoA), eq. 1: the sum over every singularity of the snapshot. The loops
+/// run over singularities outside and points inside so that the inner loop vectorises. In float
+/// (the fast path) the snapshot's values are rounded to float once per singularity, and a wave's
+/// time-dependent phase is reduced modulo 2 pi in double first, so that float only ever sees the
+/// phase across the scene, not the one accumulated over hours of simulated time.
+template <int kLanes, class Real>
+inline void sampleLanes(const FieldSnapshot& s, const Real* __restrict px, const Real* __restrict py,
+                        const Real* __restrict pz, Real* __restrict vx, Real* __restrict vy,
+                        Real* __restrict vz) {
+    auto real = [](double v) { return static_cast<Real>(v); };
+    ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) vx[l] = vy[l] = vz[l] = Real(0);
     const std::size_t nRadial = s.radialX.size();
     const bool windowed = !s.radialReach2.empty() || !s.whirlReach2.empty();
     for (std::size_t j = 0; j < nRadial; ++j) {
-        const double cx = s.radialX[j], cy = s.radialY[j], cz = s.radialZ[j];
-        const double phi = s.radialPhi[j], core = s.radialCore[j];
+        const Real cx = real(s.radialX[j]), cy = real(s.radialY[j]), cz = real(s.radialZ[j]);
+        const Real phi = real(s.radialPhi[j]), core = real(s.radialCore[j]);
         if (windowed) {
-            const double reach2 = s.radialReach2[j];
+            const Real reach2 = real(s.radialReach2[j]);
             ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
-                const double dx = px[l] - cx, dy = py[l] - cy, dz = pz[l] - cz;
-                const double d2 = dx * dx + dy * dy + dz * dz;
-                const double scale = radialScale(d2, phi, core) * cullWindow(d2, reach2);
+                const Real dx = px[l] - cx, dy = py[l] - cy, dz = pz[l] - cz;
+                const Real d2 = dx * dx + dy * dy + dz * dz;
+                const Real scale = radialScale(d2, phi, core) * cullWindow(d2, reach2);
                 vx[l] += scale * dx;
                 vy[l] += scale * dy;
                 vz[l] += scale * dz;
@@ -64,8 +75,8 @@ inline void sampleLanes(const FieldSnapshot& s, const double* __restrict px,
             continue;
         }
         ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
-            const double dx = px[l] - cx, dy = py[l] - cy, dz = pz[l] - cz;
-            const double scale = radialScale(dx * dx + dy * dy + dz * dz, phi, core);
+            const Real dx = px[l] - cx, dy = py[l] - cy, dz = pz[l] - cz;
+            const Real scale = radialScale(dx * dx + dy * dy + dz * dz, phi, core);
             vx[l] += scale * dx;
             vy[l] += scale * dy;
             vz[l] += scale * dz;
@@ -73,50 +84,56 @@ inline void sampleLanes(const FieldSnapshot& s, const double* __restrict px,
     }
     const std::size_t nWhirl = s.whirlX.size();
     for (std::size_t j = 0; j < nWhirl; ++j) {
-        const double cx = s.whirlX[j], cy = s.whirlY[j], cz = s.whirlZ[j];
-        const double rx = s.whirlAxisX[j], ry = s.whirlAxisY[j], rz = s.whirlAxisZ[j];
-        const double phi = s.whirlPhi[j], core = s.whirlCore[j];
-        const double reach2 = windowed ? s.whirlReach2[j] : 0.0;
+        const Real cx = real(s.whirlX[j]), cy = real(s.whirlY[j]), cz = real(s.whirlZ[j]);
+        const Real rx = real(s.whirlAxisX[j]), ry = real(s.whirlAxisY[j]),
+                   rz = real(s.whirlAxisZ[j]);
+        const Real phi = real(s.whirlPhi[j]), core = real(s.whirlCore[j]);
+        const Real reach2 = windowed ? real(s.whirlReach2[j]) : Real(0);
         ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
-            const double dx = px[l] - cx, dy = py[l] - cy, dz = pz[l] - cz;
+            const Real dx = px[l] - cx, dy = py[l] - cy, dz = pz[l] - cz;
             // Cp x R
-            const double wx = dy * rz - dz * ry, wy = dz * rx - dx * rz, wz = dx * ry - dy * rx;
-            const double d2 = dx * dx + dy * dy + dz * dz;
-            double scale = whirlScale(d2, wx * wx + wy * wy + wz * wz, phi, core);
+            const Real wx = dy * rz - dz * ry, wy = dz * rx - dx * rz, wz = dx * ry - dy * rx;
+            const Real d2 = dx * dx + dy * dy + dz * dz;
+            Real scale = whirlScale(d2, wx * wx + wy * wy + wz * wz, phi, core);
             if (windowed) scale *= cullWindow(d2, reach2);
             vx[l] += scale * wx;
             vy[l] += scale * wy;
             vz[l] += scale * wz;
         }
     }
+    constexpr double kRange = std::is_same_v<Real, float> ? kCosineRangeFloat : kCosineRange;
     for (const FieldSnapshot::Directional& d : s.directional) {
-        double intensity[kLanes];
-        ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) intensity[l] = d.phi;
+        Real intensity[kLanes];
+        ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) intensity[l] = real(d.phi);
         for (std::size_t w = d.firstWave; w < d.firstWave + d.waveCount; ++w) {
             const FieldSnapshot::FlatWave& wave = s.waves[w];
-            double arg[kLanes];
-            const double kx = wave.wavevector.x, ky = wave.wavevector.y, kz = wave.wavevector.z;
-            const double shift = wave.phase - wave.angularFrequency * s.time;
+            Real arg[kLanes];
+            const Real kx = real(wave.wavevector.x), ky = real(wave.wavevector.y),
+                       kz = real(wave.wavevector.z), amplitude = real(wave.amplitude);
+            double shift = wave.phase - wave.angularFrequency * s.time;
+            if constexpr (std::is_same_v<Real, float>) shift = std::remainder(shift, 2 * kPi);
+            const Real phase = real(shift);
             // A count, not a flag: an integer sum reduction vectorises, a boolean one does not.
             int far = 0;
             ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
-                arg[l] = kx * px[l] + ky * py[l] + kz * pz[l] + shift;
-                far += std::abs(arg[l]) <= kCosineRange ? 0 : 1;
+                arg[l] = kx * px[l] + ky * py[l] + kz * pz[l] + phase;
+                far += std::abs(arg[l]) <= Real(kRange) ? 0 : 1;
             }
             if (far != 0) {  // phases past the fast reduction's range (or not finite): libm
-                for (int l = 0; l < kLanes; ++l) intensity[l] += wave.amplitude * std::cos(arg[l]);
+                for (int l = 0; l < kLanes; ++l) intensity[l] += amplitude * std::cos(arg[l]);
                 continue;
             }
             ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
-                intensity[l] += wave.amplitude * cosine(arg[l]);
+                intensity[l] += amplitude * cosine(arg[l]);
             }
         }
+        const Real reference = real(d.altitudeReference), gain = real(d.altitudeGain);
+        const Real ux = real(d.direction.x), uy = real(d.direction.y), uz = real(d.direction.z);
         ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
-            const double i =
-                intensity[l] * altitudeFactor(pz[l], d.altitudeReference, d.altitudeGain);
-            vx[l] += i * d.direction.x;
-            vy[l] += i * d.direction.y;
-            vz[l] += i * d.direction.z;
+            const Real i = intensity[l] * altitudeFactor(pz[l], reference, gain);
+            vx[l] += i * ux;
+            vy[l] += i * uy;
+            vz[l] += i * uz;
         }
     }
 }

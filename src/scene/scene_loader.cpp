@@ -940,6 +940,8 @@ Scene readScene(TableReader& root, std::string_view fileName) {
                      NumberRule::between(0.0, 100.0, ""));
         settings.solver.cullSpeed =
             t.number("cull_speed", settings.solver.cullSpeed, NumberRule::nonNegative("m/s"));
+        settings.solver.precision =
+            static_cast<Precision>(t.choice("precision", {"double", "single"}).value_or(0));
     });
     // The ground first: anemones, meadows and rocks stand on it.
     withTable(root, "terrain", [&](TableReader& t) { readTerrain(t, scene.world); });

@@ -77,6 +77,8 @@ std::string rewriteScene(std::string_view originalText, const Scene& scene, std:
     solver.insert("substeps", settings.solver.substeps);
     solver.insert("structural_damping", settings.solver.structuralDamping);
     solver.insert("cull_speed", settings.solver.cullSpeed);
+    solver.insert("precision",
+                  settings.solver.precision == Precision::Single ? "single" : "double");
     document.insert_or_assign("solver", std::move(solver));
 
     toml::table fluid;

@@ -1,0 +1,195 @@
+// Packing: fibers into blocks of lanes, in either precision (fiber_blocks.hpp).
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+#include <stdexcept>
+
+#include "fiber_blocks.hpp"
+
+namespace anemone::detail {
+
+template <class Real>
+std::size_t Packing<Real>::slot(FiberId fiber, int node) const {
+    const LaneSlot& s = slots.at(fiber);
+    const auto& b = model.blocks[s.block];
+    if (node < 0 || node >= b.nodeCount) throw std::out_of_range("node index out of range");
+    return b.base + static_cast<std::size_t>(node) * kLanes + static_cast<std::size_t>(s.lane);
+}
+
+template <class Real>
+void pack(std::span<const FiberDesc> fibers, double density, Packing<Real>& out) {
+    constexpr int kLanes = Packing<Real>::kLanes;
+    using Model = FiberModelT<Real>;
+    auto real = [](double v) { return static_cast<Real>(v); };
+    // Level: 0 for a root fixed in the world, 1 + the anchor's level otherwise (anchors are added
+    // before the fibers that ride on them, so one pass in id order is enough).
+    std::vector<int> level(fibers.size(), 0);
+    for (std::size_t f = 0; f < fibers.size(); ++f) {
+        if (fibers[f].anchorFiber >= 0)
+            level[f] = level[static_cast<std::size_t>(fibers[f].anchorFiber)] + 1;
+        for (FiberId g : fibers[f].guides) level[f] = std::max(level[f], level[g] + 1);
+    }
+    std::vector<FiberId> order(fibers.size());
+    std::iota(order.begin(), order.end(), FiberId{0});
+    std::stable_sort(order.begin(), order.end(), [&](FiberId a, FiberId b) {
+        if (level[a] != level[b]) return level[a] < level[b];
+        if (fibers[a].guides.empty() != fibers[b].guides.empty()) return fibers[a].guides.empty();
+        return fibers[a].restNodes.size() < fibers[b].restNodes.size();
+    });
+
+    Model& model = out.model;
+    FiberStateT<Real>& state = out.state;
+    model = {};
+    out.slots.assign(fibers.size(), {});
+    std::size_t slotCount = 0;
+    for (std::size_t k = 0; k < order.size();) {
+        FiberBlockT<kLanes> block;
+        block.nodeCount = static_cast<int>(fibers[order[k]].restNodes.size());
+        block.level = level[order[k]];
+        block.interpolated = !fibers[order[k]].guides.empty();
+        block.base = slotCount;
+        block.laneBase = model.blocks.size() * kLanes;
+        while (k < order.size() && block.activeLanes < kLanes && level[order[k]] == block.level &&
+               fibers[order[k]].guides.empty() != block.interpolated &&
+               static_cast<int>(fibers[order[k]].restNodes.size()) == block.nodeCount) {
+            out.slots[order[k]] = {static_cast<std::uint32_t>(model.blocks.size()),
+                                   block.activeLanes};
+            block.fibers[static_cast<std::size_t>(block.activeLanes++)] = order[k++];
+        }
+        slotCount += static_cast<std::size_t>(block.nodeCount) * kLanes;
+        model.blocks.push_back(block);
+    }
+    const std::size_t laneCount = model.blocks.size() * kLanes;
+
+    for (auto* v : {&model.restX, &model.restY, &model.restZ, &model.length, &model.radius,
+                    &model.bendForce, &model.dragArea, &model.buoyantMass, &model.nodeMass}) {
+        v->assign(slotCount, Real(0));
+    }
+    for (auto* v : {&model.anchorOffsetX, &model.anchorOffsetY, &model.anchorOffsetZ,
+                    &model.breakingForceSquared}) {
+        v->assign(laneCount, Real(0));
+    }
+    model.anchorSlot.assign(laneCount, -1);
+    model.anchorLane.assign(laneCount, -1);
+    model.guideSlot.assign(laneCount * Model::kGuides, 0);
+    model.guideWeight.assign(laneCount * Model::kGuides, Real(0));
+    out.maxLevel = 0;
+    for (const auto& block : model.blocks) out.maxLevel = std::max(out.maxLevel, block.level);
+    state = {};
+    for (auto* v : {&state.posX, &state.posY, &state.posZ, &state.localX, &state.localY,
+                    &state.localZ, &state.frameW, &state.frameX, &state.frameY, &state.frameZ,
+                    &state.externalX, &state.externalY, &state.externalZ, &state.moment}) {
+        v->assign(slotCount, Real(0));
+    }
+    for (auto* v : {&state.rootForceX, &state.rootForceY, &state.rootForceZ, &state.rootX,
+                    &state.rootY, &state.rootZ, &state.rootQw, &state.rootQx, &state.rootQy,
+                    &state.rootQz, &state.rootAxisX, &state.rootAxisY, &state.rootAxisZ}) {
+        v->assign(laneCount, Real(0));
+    }
+    state.brokenAt.assign(laneCount, 0);
+    state.newBreak.assign(laneCount, -1);
+    state.clampHits.assign(laneCount, 0);
+    state.guardHits.assign(laneCount, 0);
+
+    for (const auto& block : model.blocks) {
+        for (int lane = 0; lane < kLanes; ++lane) {
+            // Padding lanes repeat lane 0's fiber; their results are never read.
+            const FiberDesc& f =
+                fibers[block.fibers[static_cast<std::size_t>(lane < block.activeLanes ? lane : 0)]];
+            const std::size_t laneIndex = block.laneBase + static_cast<std::size_t>(lane);
+            state.rootX[laneIndex] = real(f.restNodes[0].x);
+            state.rootY[laneIndex] = real(f.restNodes[0].y);
+            state.rootZ[laneIndex] = real(f.restNodes[0].z);
+            state.rootQw[laneIndex] = Real(1);  // at rest every frame is the world's
+            double weightSum = 0.0;
+            for (double wgt : f.guideWeights) weightSum += wgt;
+            for (std::size_t k = 0; k < f.guides.size() && lane < block.activeLanes; ++k) {
+                const std::size_t at = laneIndex * Model::kGuides + k;
+                model.guideSlot[at] = static_cast<std::int64_t>(out.slot(f.guides[k], 0));
+                model.guideWeight[at] = real(f.guideWeights[k] / weightSum);
+            }
+            if (f.anchorFiber >= 0) {
+                const auto anchor = static_cast<FiberId>(f.anchorFiber);
+                const FiberDesc& parent = fibers[anchor];
+                const int node = f.anchorNode >= 0 ? f.anchorNode
+                                                   : static_cast<int>(parent.restNodes.size()) - 1;
+                const Vec3 offset =
+                    f.restNodes[0] - parent.restNodes[static_cast<std::size_t>(node)];
+                model.anchorSlot[laneIndex] = static_cast<std::int64_t>(out.slot(anchor, node));
+                model.anchorLane[laneIndex] = static_cast<std::int64_t>(out.lane(anchor));
+                model.anchorOffsetX[laneIndex] = real(offset.x);
+                model.anchorOffsetY[laneIndex] = real(offset.y);
+                model.anchorOffsetZ[laneIndex] = real(offset.z);
+            }
+            model.breakingForceSquared[laneIndex] = real(f.breakingForce * f.breakingForce);
+            if (lane < block.activeLanes && std::isfinite(f.breakingForce))
+                model.breakingEnabled = true;
+            state.brokenAt[laneIndex] = block.nodeCount;
+            const double fiberDensity = f.density > 0.0 ? f.density : density;
+            for (int i = 0; i < block.nodeCount; ++i) {
+                const std::size_t o = block.base + static_cast<std::size_t>(i) * kLanes +
+                                      static_cast<std::size_t>(lane);
+                const std::size_t segment = static_cast<std::size_t>(std::max(i, 1));
+                const Vec3 along = f.restNodes[segment] - f.restNodes[segment - 1];
+                const double length = glm::length(along);
+                const Vec3 rest = along / length;
+                const double radius = f.radii[static_cast<std::size_t>(i)];
+                model.restX[o] = real(rest.x);
+                model.restY[o] = real(rest.y);
+                model.restZ[o] = real(rest.z);
+                model.length[o] = real(length);
+                model.radius[o] = real(radius);
+                // eq. 11: k_i = r_i^n K, segment N_{i-1}N_i uses its upper node's radius
+                // (SPEC 3.6).
+                model.bendForce[o] = real(std::pow(radius, f.exponent) * f.stiffness * length);
+                model.dragArea[o] = real(0.5 * density * length * radius);  // eq. 9
+                const double volume = std::numbers::pi * radius * radius * length;
+                model.buoyantMass[o] = real((fiberDensity - density) * volume);
+                model.nodeMass[o] = real((fiberDensity + density) * volume);  // with added mass
+                const Vec3 offset = f.restNodes[static_cast<std::size_t>(i)] - f.restNodes[0];
+                state.posX[o] = real(offset.x);
+                state.posY[o] = real(offset.y);
+                state.posZ[o] = real(offset.z);
+                state.localX[o] = real(rest.x);  // at rest every joint sits in its rest direction
+                state.localY[o] = real(rest.y);
+                state.localZ[o] = real(rest.z);
+                state.frameW[o] = Real(1);
+                if (i == 0) {
+                    state.rootAxisX[laneIndex] = real(rest.x);
+                    state.rootAxisY[laneIndex] = real(rest.y);
+                    state.rootAxisZ[laneIndex] = real(rest.z);
+                }
+            }
+        }
+    }
+}
+
+template <class Real>
+void jointsToSpringElongations(Packing<Real>& packing) {
+    // The dynamic mode's joint state exists only once that mode runs: a paper-mode world never
+    // pays its 6 numbers per node.
+    FiberStateT<Real>& state = packing.state;
+    const FiberModelT<Real>& model = packing.model;
+    for (auto* v :
+         {&state.tanX, &state.tanY, &state.tanZ, &state.rateX, &state.rateY, &state.rateZ}) {
+        v->resize(model.slotCount());
+    }
+    for (std::size_t o = 0; o < model.slotCount(); ++o) {
+        const Vec3 t = springElongation({state.localX[o], state.localY[o], state.localZ[o]},
+                                        {model.restX[o], model.restY[o], model.restZ[o]});
+        state.tanX[o] = static_cast<Real>(t.x);
+        state.tanY[o] = static_cast<Real>(t.y);
+        state.tanZ[o] = static_cast<Real>(t.z);
+        state.rateX[o] = state.rateY[o] = state.rateZ[o] = Real(0);
+    }
+}
+
+template struct Packing<double>;
+template struct Packing<float>;
+template void pack(std::span<const FiberDesc>, double, Packing<double>&);
+template void pack(std::span<const FiberDesc>, double, Packing<float>&);
+template void jointsToSpringElongations(Packing<double>&);
+template void jointsToSpringElongations(Packing<float>&);
+
+}  // namespace anemone::detail
