@@ -129,6 +129,9 @@ struct FieldSnapshot {
     struct FlatWave {
         Vec3 wavevector{0, 0, 0};  ///< rad/m
         double amplitude = 0.0, angularFrequency = 0.0, phase = 0.0;
+        /// phase - angularFrequency * time at the snapshot's time, rad, and the same reduced to
+        /// [-pi, pi] (what the float solver uses: the phase across the scene stays small).
+        double phaseNow = 0.0, phaseNowWrapped = 0.0;
     };
     std::vector<FlatWave> waves;
     /// Culling (SPEC 3.19), empty for the exact field: each local singularity's reach squared,

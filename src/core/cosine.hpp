@@ -13,7 +13,6 @@ namespace anemone::detail {
 inline constexpr double kCosineRange = 1.0e6;  // |q| < 2^20: q * (each part of pi/2) is exact
 /// The float version's range: |q| < 2^13, so that q times the 8-bit first part of pi/2 is exact.
 inline constexpr double kCosineRangeFloat = 8192.0;
-inline constexpr double kPi = 3.14159265358979323846;
 
 inline double cosine(double x) {
     const double q = std::floor(x * 0.636619772367581343076 + 0.5);  // nearest multiple of pi/2

@@ -353,12 +353,25 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
     int breakCandidate[W];
     unsigned clamps[W] = {}, guards[W] = {};
     ANEMONE_LANES breakCandidate[l] = brokenAt[l];
+    // Current segment direction d = N_{i-1}N_i / L_i: at node i it is the parent direction found
+    // at node i+1, so each is computed once.
+    Real dirX[W], dirY[W], dirZ[W];
+    if (n >= 2) {
+        const std::size_t o = base + static_cast<std::size_t>(n - 1) * W;
+        ANEMONE_LANES {
+            const Real invLength = Real(1) / m.length[o + l];
+            dirX[l] = (s.posX[o + l] - s.posX[o - W + l]) * invLength;
+            dirY[l] = (s.posY[o + l] - s.posY[o - W + l]) * invLength;
+            dirZ[l] = (s.posZ[o + l] - s.posZ[o - W + l]) * invLength;
+        }
+    }
     for (int i = n - 1; i >= 1; --i) {
         const std::size_t o = base + static_cast<std::size_t>(i) * W;
         const std::size_t op = o - W;  // node i-1
         // Direction of segment i-1, N_{i-2}N_{i-1} / L_{i-1}; the root's virtual segment is its
         // rest axis, with L_1 stored at the root (SPEC 3.7).
-        Real parentX[W], parentY[W], parentZ[W];
+        Real parentX[W], parentY[W], parentZ[W], invParent[W];
+        ANEMONE_LANES invParent[l] = Real(1) / m.length[op + l];
         if (i == 1) {
             ANEMONE_LANES {
                 parentX[l] = s.rootAxisX[lb + l];
@@ -368,10 +381,9 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
         } else {
             const std::size_t opp = op - W;  // node i-2
             ANEMONE_LANES {
-                const Real invParent = Real(1) / m.length[op + l];
-                parentX[l] = (s.posX[op + l] - s.posX[opp + l]) * invParent;
-                parentY[l] = (s.posY[op + l] - s.posY[opp + l]) * invParent;
-                parentZ[l] = (s.posZ[op + l] - s.posZ[opp + l]) * invParent;
+                parentX[l] = (s.posX[op + l] - s.posX[opp + l]) * invParent[l];
+                parentY[l] = (s.posY[op + l] - s.posY[opp + l]) * invParent[l];
+                parentZ[l] = (s.posZ[op + l] - s.posZ[opp + l]) * invParent[l];
             }
         }
         ANEMONE_LANES {
@@ -399,11 +411,7 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
             breakCandidate[l] =
                 ((brokenAt[l] == n) & (force2 > threshold2)) ? i : breakCandidate[l];
 
-            // Current segment direction d = N_{i-1}N_i / L_i.
-            const Real invLength = Real(1) / length;
-            const Real dx = (s.posX[o + l] - s.posX[op + l]) * invLength;
-            const Real dy = (s.posY[o + l] - s.posY[op + l]) * invLength;
-            const Real dz = (s.posZ[o + l] - s.posZ[op + l]) * invLength;
+            const Real dx = dirX[l], dy = dirY[l], dz = dirZ[l];
 
             // F = F_L + F_T.
             const Real along = fx * dx + fy * dy + fz * dz;
@@ -508,13 +516,16 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
             const Real cy = -(pz * mx - px * mz);
             const Real cz = -(px * my - py * mx);
             const Real cNorm = std::sqrt(cx * cx + cy * cy + cz * cz);
-            const Real scaleM = cNorm > Real(0) ? (momentNorm / m.length[op + l]) / cNorm : Real(0);
+            const Real scaleM = cNorm > Real(0) ? momentNorm * invParent[l] / cNorm : Real(0);
             carryMX[l] = scaleM * cx;
             carryMY[l] = scaleM * cy;
             carryMZ[l] = scaleM * cz;
             carryLX[l] = lx;  // F_L passed down as the same world vector (SPEC 3.5)
             carryLY[l] = ly;
             carryLZ[l] = lz;
+            dirX[l] = px;  // node i-1's segment direction
+            dirY[l] = py;
+            dirZ[l] = pz;
         }
     }
     // The root: what the chain carries plus the drag and weight at the root itself (SPEC 3.7).

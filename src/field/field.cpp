@@ -170,6 +170,8 @@ void FlowField::snapshot(double time, FieldSnapshot& out) const {
                                           normalizedOr(w.direction, Vec3{1, 0, 0});
                     }
                     if (w.period > 0.0) flat.angularFrequency = 2.0 * std::numbers::pi / w.period;
+                    flat.phaseNow = flat.phase - flat.angularFrequency * time;
+                    flat.phaseNowWrapped = std::remainder(flat.phaseNow, 2.0 * std::numbers::pi);
                     out.waves.push_back(flat);
                 }
                 d.waveCount = s.waves.size();

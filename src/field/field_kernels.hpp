@@ -49,8 +49,8 @@ inline Real cullWindow(Real d2, Real reach2) {
 /// V at `lanes` points (SoA), eq. 1: the sum over every singularity of the snapshot. The loops
 /// run over singularities outside and points inside so that the inner loop vectorises. In float
 /// (the fast path) the snapshot's values are rounded to float once per singularity, and a wave's
-/// time-dependent phase is reduced modulo 2 pi in double first, so that float only ever sees the
-/// phase across the scene, not the one accumulated over hours of simulated time.
+/// time-dependent phase is the snapshot's, reduced modulo 2 pi in double, so that float only ever
+/// sees the phase across the scene, not the one accumulated over hours of simulated time.
 template <int kLanes, class Real>
 inline void sampleLanes(const FieldSnapshot& s, const Real* __restrict px, const Real* __restrict py,
                         const Real* __restrict pz, Real* __restrict vx, Real* __restrict vy,
@@ -110,9 +110,8 @@ inline void sampleLanes(const FieldSnapshot& s, const Real* __restrict px, const
             Real arg[kLanes];
             const Real kx = real(wave.wavevector.x), ky = real(wave.wavevector.y),
                        kz = real(wave.wavevector.z), amplitude = real(wave.amplitude);
-            double shift = wave.phase - wave.angularFrequency * s.time;
-            if constexpr (std::is_same_v<Real, float>) shift = std::remainder(shift, 2 * kPi);
-            const Real phase = real(shift);
+            const Real phase =
+                real(std::is_same_v<Real, float> ? wave.phaseNowWrapped : wave.phaseNow);
             // A count, not a flag: an integer sum reduction vectorises, a boolean one does not.
             int far = 0;
             ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
