@@ -136,13 +136,14 @@ void addBenchCommand(CLI::App& app) {
                                 ? options->threads
                                 : static_cast<int>(std::thread::hardware_concurrency());
         fmt::print(
-            "{:.4g} node-steps/s (median of {}; min {:.4g}, max {:.4g}; {} threads; {} mode, {}; {}: "
+            "{:.4g} node-steps/s (median of {}; min {:.4g}, max {:.4g}; {} threads; {} mode, {}; "
+            "{}: "
             "{} nodes, "
             "{} singularities, {} steps per repetition)\n",
             median, rates.size(), rates.front(), rates.back(), threads,
             desc.settings.solver.mode == SolverMode::Dynamic ? "dynamic" : "paper",
-            single ? "single precision" : "double precision", name,
-            world.totalNodeCount(), world.field().singularities.size(), steps);
+            single ? "single precision" : "double precision", name, world.totalNodeCount(),
+            world.field().singularities.size(), steps);
         rusage usage{};
         ::getrusage(RUSAGE_SELF, &usage);
         fmt::print(

@@ -594,9 +594,9 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
             s.posX[o + l] = attached ? px[l] : s.posX[o + l] + driftX[l];
             s.posY[o + l] = attached ? py[l] : s.posY[o + l] + driftY[l];
             s.posZ[o + l] = attached ? pz[l] : s.posZ[o + l] + driftZ[l];
-            const Rotation<Real> g = advanceFrame(Rotation<Real>{gw[l], gx[l], gy[l], gz[l]},
-                                                  m.restX[o + l], m.restY[o + l], m.restZ[o + l],
-                                                  ex, ey, ez);
+            const Rotation<Real> g =
+                advanceFrame(Rotation<Real>{gw[l], gx[l], gy[l], gz[l]}, m.restX[o + l],
+                             m.restY[o + l], m.restZ[o + l], ex, ey, ez);
             gw[l] = g.w;
             gx[l] = g.x;
             gy[l] = g.y;
@@ -651,8 +651,8 @@ void interpolateBlock(const FiberBlockT<kLanesOf<Real>>& block, const FiberModel
                 const std::size_t at = lane * kGuides + static_cast<std::size_t>(k);
                 const double weight = m.guideWeight[at];
                 if (weight == 0.0) continue;
-                const auto guide = static_cast<std::size_t>(m.guideSlot[at]) +
-                                   static_cast<std::size_t>(i) * W;
+                const auto guide =
+                    static_cast<std::size_t>(m.guideSlot[at]) + static_cast<std::size_t>(i) * W;
                 const Vec3 e{s.localX[guide], s.localY[guide], s.localZ[guide]},
                     r{m.restX[guide], m.restY[guide], m.restZ[guide]};
                 bend += weight * springElongation(e, r);
@@ -674,7 +674,7 @@ void interpolateBlock(const FiberBlockT<kLanesOf<Real>>& block, const FiberModel
     }
 }
 
-#define ANEMONE_INSTANTIATE(Real)                                                              \
+#define ANEMONE_INSTANTIATE(Real)                                                               \
     template void stepBlock<Real>(const FiberBlockT<kLanesOf<Real>>&, const FiberModelT<Real>&, \
                                   FiberStateT<Real>&, const FieldSnapshot&, double,             \
                                   const SolverConstants&);                                      \

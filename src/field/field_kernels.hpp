@@ -52,9 +52,9 @@ inline Real cullWindow(Real d2, Real reach2) {
 /// time-dependent phase is the snapshot's, reduced modulo 2 pi in double, so that float only ever
 /// sees the phase across the scene, not the one accumulated over hours of simulated time.
 template <int kLanes, class Real>
-inline void sampleLanes(const FieldSnapshot& s, const Real* __restrict px, const Real* __restrict py,
-                        const Real* __restrict pz, Real* __restrict vx, Real* __restrict vy,
-                        Real* __restrict vz) {
+inline void sampleLanes(const FieldSnapshot& s, const Real* __restrict px,
+                        const Real* __restrict py, const Real* __restrict pz, Real* __restrict vx,
+                        Real* __restrict vy, Real* __restrict vz) {
     auto real = [](double v) { return static_cast<Real>(v); };
     ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) vx[l] = vy[l] = vz[l] = Real(0);
     const std::size_t nRadial = s.radialX.size();

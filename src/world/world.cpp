@@ -324,7 +324,8 @@ void World::copyNodePositions(FiberId fiber, std::span<Vec3> out) const {
     }
     impl_->visit([&](const auto& p) {
         const std::size_t lane = p.lane(fiber);
-        for (int i = 0; i < n; ++i) out[static_cast<std::size_t>(i)] = p.position(p.slot(fiber, i), lane);
+        for (int i = 0; i < n; ++i)
+            out[static_cast<std::size_t>(i)] = p.position(p.slot(fiber, i), lane);
     });
 }
 
@@ -379,8 +380,8 @@ double World::maxSegmentLengthError() const {
                 // Segments still attached to the root; a broken-off piece drifts rigidly, where
                 // its lengths are only as exact as its distance from the root allows.
                 for (int i = 1; i < std::min(b.nodeCount, broken); ++i) {
-                    const std::size_t o = b.base + static_cast<std::size_t>(i) * kLanes +
-                                          static_cast<std::size_t>(l);
+                    const std::size_t o =
+                        b.base + static_cast<std::size_t>(i) * kLanes + static_cast<std::size_t>(l);
                     const std::size_t q = o - kLanes;
                     const double dx = double(p.state.posX[o]) - double(p.state.posX[q]);
                     const double dy = double(p.state.posY[o]) - double(p.state.posY[q]);
