@@ -8,9 +8,15 @@
 
 namespace {
 
+anemone::Precision precision(std::int64_t single) {
+    return single != 0 ? anemone::Precision::Single : anemone::Precision::Double;
+}
+
+// The paper's scene: range(0) threads, range(1) 1 for the float fast path.
 void paperScene(benchmark::State& state) {
     anemone::WorldDesc desc = anemone::builders::paperBenchmark();
     desc.settings.solver.threads = static_cast<int>(state.range(0));
+    desc.settings.solver.precision = precision(state.range(1));
     anemone::World world(desc);
     for (int i = 0; i < 5; ++i) world.step();
     for (auto _ : state) {
@@ -20,9 +26,8 @@ void paperScene(benchmark::State& state) {
     state.counters["nodes"] = static_cast<double>(world.totalNodeCount());
 }
 BENCHMARK(paperScene)
-    ->Arg(1)
-    ->Arg(2)
-    ->ArgName("threads")
+    ->ArgsProduct({{1, 2}, {0, 1}})
+    ->ArgNames({"threads", "single"})
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 
@@ -59,11 +64,13 @@ BENCHMARK(paperSceneSkin)
     ->Unit(benchmark::kMicrosecond);
 
 // The performance issue's million-node meadow (100,000 blades of 10 nodes) under a current and
-// range(0) fish; range(1) is the culling cut-off in mm/s (0 = the exact field).
+// range(0) fish; range(1) is the culling cut-off in mm/s (0 = the exact field); range(2) 1 for the
+// float fast path.
 void meadow(benchmark::State& state) {
     anemone::WorldDesc desc =
         anemone::builders::meadowBenchmark({100000, 10, static_cast<int>(state.range(0)), 1});
     desc.settings.solver.cullSpeed = static_cast<double>(state.range(1)) * 1e-3;
+    desc.settings.solver.precision = precision(state.range(2));
     anemone::World world(desc);
     world.step();
     for (auto _ : state) {
@@ -74,10 +81,13 @@ void meadow(benchmark::State& state) {
         benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(meadow)
-    ->Args({16, 0})
-    ->Args({16, 1})
-    ->Args({1000, 1})
-    ->ArgNames({"fish", "cull_mm_per_s"})
+    ->Args({16, 0, 0})
+    ->Args({16, 1, 0})
+    ->Args({1000, 10, 0})
+    ->Args({16, 0, 1})
+    ->Args({16, 1, 1})
+    ->Args({1000, 10, 1})
+    ->ArgNames({"fish", "cull_mm_per_s", "single"})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
