@@ -267,16 +267,31 @@ WorldDesc extremeScene(Sweep& s, double& dt) {
     return desc;
 }
 
-// Finite positions, fixed roots, lengths kept; returns a description of the first failure.
-std::string checkRun(std::uint64_t seed) {
+// Finite positions, fixed roots, lengths kept; returns a description of the first failure. In
+// single precision a root is where its position rounded to float puts it, and a segment's length
+// holds to float's precision at the segment's distance from the root: the error of segment i is
+// about 6e-8 (L_1 + ... + L_i) / L_i, 6e-8 i for even segments.
+std::string checkRun(std::uint64_t seed, Precision precision = Precision::Double) {
     Sweep s(seed);
     double dt = 0.05;
     WorldDesc desc = extremeScene(s, dt);
+    desc.settings.solver.precision = precision;
+    const bool single = precision == Precision::Single;
     World world(desc);
     const int steps = s.integer(3, 12);
     for (int k = 0; k < steps; ++k) world.step(dt);
+    double reachOverSegment = 1.0;  // largest (L_1 + ... + L_i) / L_i of any fiber
     for (FiberId f = 0; f < world.fiberCount(); ++f) {
-        if (world.nodePosition(f, 0) != desc.fibers[f].restNodes[0]) return "the root moved";
+        const std::vector<Vec3>& rest = desc.fibers[f].restNodes;
+        double reach = 0.0;
+        for (std::size_t i = 1; i < rest.size(); ++i) {
+            const double length = glm::length(rest[i] - rest[i - 1]);
+            reach += length;
+            reachOverSegment = std::max(reachOverSegment, reach / length);
+        }
+        Vec3 restRoot = desc.fibers[f].restNodes[0];
+        if (single) restRoot = Vec3(glm::vec3(restRoot));
+        if (world.nodePosition(f, 0) != restRoot) return "the root moved";
         for (int i = 0; i < world.nodeCount(f); ++i) {
             const Vec3 p = world.nodePosition(f, i);
             if (!std::isfinite(p.x + p.y + p.z)) return "non-finite position";
@@ -290,8 +305,9 @@ std::string checkRun(std::uint64_t seed) {
         if (!obstacles.empty() &&
             obstacles.signedDistance(desc.fibers[f].restNodes[0], outward) > 0.0) {
             for (int i = 1; i < std::min(world.nodeCount(f), world.brokenAt(f)); ++i) {
+                // In float a node is where its position rounded to float puts it.
                 if (obstacles.signedDistance(world.nodePosition(f, i), outward) <
-                    -1e-9 * (1.0 + glm::length(world.nodePosition(f, i)))) {
+                    -(single ? 5e-7 : 1e-9) * (1.0 + glm::length(world.nodePosition(f, i)))) {
                     return "node " + std::to_string(i) + " of fiber " + std::to_string(f) +
                            " inside an obstacle";
                 }
@@ -299,7 +315,7 @@ std::string checkRun(std::uint64_t seed) {
         }
     }
     const double error = world.maxSegmentLengthError();
-    if (!(error < 1e-9)) {
+    if (!(error < (single ? 2.5e-7 * reachOverSegment : 1e-9))) {
         bool broken = false;
         for (FiberId f = 0; f < world.fiberCount(); ++f)
             broken = broken || world.brokenAt(f) < world.nodeCount(f);
@@ -317,6 +333,22 @@ TEST(Sweep, RandomExtremeScenesStayFiniteAndKeepTheirLengths) {
     int failures = 0;
     for (int c = 0; c < cases; ++c) {
         const std::string problem = checkRun(static_cast<std::uint64_t>(c) * 7919u + 17u);
+        if (!problem.empty()) {
+            ADD_FAILURE() << "case " << c << ": " << problem;
+            if (++failures > 10) break;
+        }
+    }
+    RecordProperty("cases", cases);
+}
+
+// The same sweep on the float fast path (decision 0007): it cannot explode either.
+TEST(Sweep, RandomExtremeScenesStayFiniteAndKeepTheirLengthsInSinglePrecision) {
+    const char* env = std::getenv("ANEMONE_SWEEP_CASES");
+    const int cases = env ? std::atoi(env) : 300;
+    int failures = 0;
+    for (int c = 0; c < cases; ++c) {
+        const std::string problem =
+            checkRun(static_cast<std::uint64_t>(c) * 7919u + 17u, Precision::Single);
         if (!problem.empty()) {
             ADD_FAILURE() << "case " << c << ": " << problem;
             if (++failures > 10) break;

@@ -562,10 +562,11 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
     Real gw[W], gx[W], gy[W], gz[W], px[W], py[W], pz[W], driftX[W], driftY[W], driftZ[W];
     for (int l = 0; l < W; ++l) {
         const std::size_t b = static_cast<std::size_t>(std::min(brokenAt[l], n - 1)) * W + l;
-        const bool finite = finite3(velocityX[b], velocityY[b], velocityZ[b]);
-        driftX[l] = (finite ? h * velocityX[b] : Real(0)) - rootShiftX[l];
-        driftY[l] = (finite ? h * velocityY[b] : Real(0)) - rootShiftY[l];
-        driftZ[l] = (finite ? h * velocityZ[b] : Real(0)) - rootShiftZ[l];
+        const Real x = h * velocityX[b], y = h * velocityY[b], z = h * velocityZ[b];
+        const bool finite = finite3(x, y, z);
+        driftX[l] = (finite ? x : Real(0)) - rootShiftX[l];
+        driftY[l] = (finite ? y : Real(0)) - rootShiftY[l];
+        driftZ[l] = (finite ? z : Real(0)) - rootShiftZ[l];
     }
     ANEMONE_LANES {
         gw[l] = s.rootQw[lb + l];
@@ -591,9 +592,14 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
             px[l] += length * dx;
             py[l] += length * dy;
             pz[l] += length * dz;
-            s.posX[o + l] = attached ? px[l] : s.posX[o + l] + driftX[l];
-            s.posY[o + l] = attached ? py[l] : s.posY[o + l] + driftY[l];
-            s.posZ[o + l] = attached ? pz[l] : s.posZ[o + l] + driftZ[l];
+            // A detached piece that a flow past Real's range would carry to infinity stops.
+            const Real driftedX = s.posX[o + l] + driftX[l];
+            const Real driftedY = s.posY[o + l] + driftY[l];
+            const Real driftedZ = s.posZ[o + l] + driftZ[l];
+            const bool drifts = finite3(driftedX, driftedY, driftedZ);
+            s.posX[o + l] = attached ? px[l] : (drifts ? driftedX : s.posX[o + l]);
+            s.posY[o + l] = attached ? py[l] : (drifts ? driftedY : s.posY[o + l]);
+            s.posZ[o + l] = attached ? pz[l] : (drifts ? driftedZ : s.posZ[o + l]);
             const Rotation<Real> g =
                 advanceFrame(Rotation<Real>{gw[l], gx[l], gy[l], gz[l]}, m.restX[o + l],
                              m.restY[o + l], m.restZ[o + l], ex, ey, ez);

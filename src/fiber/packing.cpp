@@ -1,6 +1,7 @@
 // Packing: fibers into blocks of lanes, in either precision (fiber_blocks.hpp).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <numeric>
 #include <stdexcept>
@@ -22,6 +23,14 @@ void pack(std::span<const FiberDesc> fibers, double density, Packing<Real>& out)
     constexpr int kLanes = Packing<Real>::kLanes;
     using Model = FiberModelT<Real>;
     auto real = [](double v) { return static_cast<Real>(v); };
+    // A quantity the solver divides by, rounded into Real's normal range: in float a very soft or
+    // very thin fiber's k L (1e-45 N, say) would round to 0 and 0 / 0 would poison the joint.
+    // At the smallest normal number such a joint is already fully bent by any force, which is
+    // what the exact value would give.
+    auto positive = [](double v) {
+        return static_cast<Real>(std::clamp(v, double(std::numeric_limits<Real>::min()),
+                                            double(std::numeric_limits<Real>::max())));
+    };
     // Level: 0 for a root fixed in the world, 1 + the anchor's level otherwise (anchors are added
     // before the fibers that ride on them, so one pass in id order is enough).
     std::vector<int> level(fibers.size(), 0);
@@ -138,15 +147,15 @@ void pack(std::span<const FiberDesc> fibers, double density, Packing<Real>& out)
                 model.restX[o] = real(rest.x);
                 model.restY[o] = real(rest.y);
                 model.restZ[o] = real(rest.z);
-                model.length[o] = real(length);
+                model.length[o] = positive(length);
                 model.radius[o] = real(radius);
                 // eq. 11: k_i = r_i^n K, segment N_{i-1}N_i uses its upper node's radius
                 // (SPEC 3.6).
-                model.bendForce[o] = real(std::pow(radius, f.exponent) * f.stiffness * length);
+                model.bendForce[o] = positive(std::pow(radius, f.exponent) * f.stiffness * length);
                 model.dragArea[o] = real(0.5 * density * length * radius);  // eq. 9
                 const double volume = std::numbers::pi * radius * radius * length;
                 model.buoyantMass[o] = real((fiberDensity - density) * volume);
-                model.nodeMass[o] = real((fiberDensity + density) * volume);  // with added mass
+                model.nodeMass[o] = positive((fiberDensity + density) * volume);  // + added mass
                 const Vec3 offset = f.restNodes[static_cast<std::size_t>(i)] - f.restNodes[0];
                 state.posX[o] = real(offset.x);
                 state.posY[o] = real(offset.y);
