@@ -12,13 +12,14 @@ add_executable(anemone_tests
   collision_test.cpp
   culling_test.cpp
   precision_test.cpp
+  packing_test.cpp
 )
 target_link_libraries(anemone_tests PRIVATE anemone::anemone anemone::scene GTest::gtest_main fmt::fmt)
 target_compile_definitions(anemone_tests PRIVATE
   ANEMONE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   ANEMONE_CLI="$<TARGET_FILE:anemone_cli>")
 add_dependencies(anemone_tests anemone_cli)
-# precision_test.cpp checks one internal kernel (the float cosine) directly.
+# precision_test.cpp and packing_test.cpp check internals (the float cosine, the packing).
 target_include_directories(anemone_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
 anemone_strict_warnings(anemone_tests)
 gtest_discover_tests(anemone_tests DISCOVERY_TIMEOUT 60)

@@ -32,7 +32,10 @@ inline constexpr int kLanesOf = static_cast<int>(64 / sizeof(Real));
 
 template <int kWidth>
 struct FiberBlockT {
-    std::size_t base = 0;      ///< first slot of node 0
+    std::size_t base = 0;  ///< first slot of node 0 in the state
+    /// First entry of node 0 in the model's per-node arrays. Blocks of identical fibers (same
+    /// shape relative to the root, radii, stiffness: a grid, a benchmark meadow) share one.
+    std::size_t modelBase = 0;
     std::size_t laneBase = 0;  ///< first entry of the per-lane arrays (block index * kWidth)
     /// 0 for fibers rooted in the world; 1 + the parent's level for fibers anchored on another
     /// fiber's node. Levels are stepped in order, so a parent has always moved first.
@@ -44,8 +47,8 @@ struct FiberBlockT {
     std::array<FiberId, kWidth> fibers{};  ///< fibers[l] for l < activeLanes
 };
 
-/// What a fiber is: constant once packed. Per-slot arrays (nslot x 1), per-lane arrays
-/// (nblock * kLanes x 1).
+/// What a fiber is: constant once packed. Per-node arrays indexed from a block's modelBase
+/// (shared by identical blocks), per-lane arrays (nblock * kLanes x 1).
 template <class Real>
 struct FiberModelT {
     static constexpr int kLanes = kLanesOf<Real>;
@@ -67,14 +70,12 @@ struct FiberModelT {
     std::vector<std::int64_t> anchorSlot, anchorLane;
     std::vector<Real> anchorOffsetX, anchorOffsetY, anchorOffsetZ;
     std::vector<Real> breakingForceSquared;  ///< per lane, N^2 (infinity = never breaks)
-    /// Interpolated lanes: the slots of node 0 of up to kGuides guides and their weights
-    /// (nlane * kGuides); a weight of 0 marks an unused guide.
+    /// Interpolated lanes: the state slots and model entries of node 0 of up to kGuides guides
+    /// and their weights (nlane * kGuides); a weight of 0 marks an unused guide.
     static constexpr int kGuides = 4;
-    std::vector<std::int64_t> guideSlot;
+    std::vector<std::int64_t> guideSlot, guideModelSlot;
     std::vector<Real> guideWeight;
     bool breakingEnabled = false;  ///< any finite threshold
-
-    [[nodiscard]] std::size_t slotCount() const { return length.size(); }
 };
 
 /// What changes every step. Per-slot arrays unless marked per lane.

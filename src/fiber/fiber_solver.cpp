@@ -146,6 +146,9 @@ void resolveContacts(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT
         auto slot = [&](int i) {
             return base + static_cast<std::size_t>(i) * W + static_cast<std::size_t>(l);
         };
+        auto modelSlot = [&](int i) {
+            return block.modelBase + static_cast<std::size_t>(i) * W + static_cast<std::size_t>(l);
+        };
         const Vec3 root{s.rootX[lb + l], s.rootY[lb + l], s.rootZ[lb + l]};
         auto position = [&](std::size_t o) { return Vec3{s.posX[o], s.posY[o], s.posZ[o]}; };
         Vec3 outward;
@@ -158,9 +161,9 @@ void resolveContacts(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT
         Vec3 p = position(start);  // relative to the root, as stored
         Rotation<Real> g{s.frameW[start], s.frameX[start], s.frameY[start], s.frameZ[start]};
         for (int i = first; i < end; ++i) {
-            const std::size_t o = slot(i);
-            const Vec3 r{m.restX[o], m.restY[o], m.restZ[o]};
-            const double length = m.length[o];
+            const std::size_t o = slot(i), mo = modelSlot(i);
+            const Vec3 r{m.restX[mo], m.restY[mo], m.restZ[mo]};
+            const double length = m.length[mo];
             Real ex = s.localX[o], ey = s.localY[o], ez = s.localZ[o];
             Real rdx, rdy, rdz;
             rotate(g.w, g.x, g.y, g.z, ex, ey, ez, rdx, rdy, rdz);
@@ -225,7 +228,7 @@ void resolveContacts(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT
                     s.rateX[o] = s.rateY[o] = s.rateZ[o] = Real(0);
                 }
             }
-            g = advanceFrame(g, m.restX[o], m.restY[o], m.restZ[o], ex, ey, ez);
+            g = advanceFrame(g, m.restX[mo], m.restY[mo], m.restZ[mo], ex, ey, ez);
             storeNode(s, o, q, g);
             p = q;
         }
@@ -250,7 +253,7 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
              FiberStateT<Real>& s, const FieldSnapshot& field, double passDuration,
              const SolverConstants& c) {
     constexpr int W = kLanesOf<Real>;
-    const std::size_t base = block.base;
+    const std::size_t base = block.base, modelBase = block.modelBase;
     const int n = block.nodeCount;
     const std::size_t lb = block.laneBase;
     const Real w = static_cast<Real>(c.relaxation);
@@ -274,7 +277,8 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
         Real ox, oy, oz, ax, ay, az;
         rotate(qw, qx, qy, qz, m.anchorOffsetX[lb + l], m.anchorOffsetY[lb + l],
                m.anchorOffsetZ[lb + l], ox, oy, oz);
-        rotate(qw, qx, qy, qz, m.restX[base + l], m.restY[base + l], m.restZ[base + l], ax, ay, az);
+        rotate(qw, qx, qy, qz, m.restX[modelBase + l], m.restY[modelBase + l],
+               m.restZ[modelBase + l], ax, ay, az);
         const Real x = s.rootX[parentLane] + s.posX[p] + ox;
         const Real y = s.rootY[parentLane] + s.posY[p] + oy;
         const Real z = s.rootZ[parentLane] + s.posZ[p] + oz;
@@ -358,8 +362,9 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
     Real dirX[W], dirY[W], dirZ[W];
     if (n >= 2) {
         const std::size_t o = base + static_cast<std::size_t>(n - 1) * W;
+        const std::size_t mo = modelBase + static_cast<std::size_t>(n - 1) * W;
         ANEMONE_LANES {
-            const Real invLength = Real(1) / m.length[o + l];
+            const Real invLength = Real(1) / m.length[mo + l];
             dirX[l] = (s.posX[o + l] - s.posX[o - W + l]) * invLength;
             dirY[l] = (s.posY[o + l] - s.posY[o - W + l]) * invLength;
             dirZ[l] = (s.posZ[o + l] - s.posZ[o - W + l]) * invLength;
@@ -368,10 +373,11 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
     for (int i = n - 1; i >= 1; --i) {
         const std::size_t o = base + static_cast<std::size_t>(i) * W;
         const std::size_t op = o - W;  // node i-1
+        const std::size_t mo = modelBase + static_cast<std::size_t>(i) * W, mop = mo - W;
         // Direction of segment i-1, N_{i-2}N_{i-1} / L_{i-1}; the root's virtual segment is its
         // rest axis, with L_1 stored at the root (SPEC 3.7).
         Real parentX[W], parentY[W], parentZ[W], invParent[W];
-        ANEMONE_LANES invParent[l] = Real(1) / m.length[op + l];
+        ANEMONE_LANES invParent[l] = Real(1) / m.length[mop + l];
         if (i == 1) {
             ANEMONE_LANES {
                 parentX[l] = s.rootAxisX[lb + l];
@@ -388,13 +394,13 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
         }
         ANEMONE_LANES {
             const Real attached = i < brokenAt[l] ? Real(1) : Real(0);
-            const Real length = m.length[o + l];
+            const Real length = m.length[mo + l];
             // Net force (eq. 13).
             Real fx, fy, fz, slope;
             const std::size_t k = o - base + l;  // the slot within the block
-            dragForce<kDrag>(reynoldsPerSpeedRadius, m.dragArea[o + l], m.radius[o + l],
+            dragForce<kDrag>(reynoldsPerSpeedRadius, m.dragArea[mo + l], m.radius[mo + l],
                              velocityX[k], velocityY[k], velocityZ[k], fx, fy, fz, slope);
-            const Real weight = m.buoyantMass[o + l];
+            const Real weight = m.buoyantMass[mo + l];
             fx = attached * (fx + weight * gravityX + externalX[k]) + carryLX[l] + carryMX[l];
             fy = attached * (fy + weight * gravityY + externalY[k]) + carryLY[l] + carryMY[l];
             fz = attached * (fz + weight * gravityZ + externalZ[k]) + carryLZ[l] + carryMZ[l];
@@ -420,7 +426,7 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
             const Real transverse = std::sqrt(tx * tx + ty * ty + tz * tz);
 
             // Bending, eq. 10: tan a = |F_T| / (k L).
-            const Real rawTangent = transverse / m.bendForce[o + l];
+            const Real rawTangent = transverse / m.bendForce[mo + l];
             clamps[l] += rawTangent > kMaxTangent<Real> ? 1u : 0u;
             const Real tangent = std::min(rawTangent, kMaxTangent<Real>);
 
@@ -429,7 +435,7 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
             Real gx, gy, gz;
             rotate(s.frameW[op + l], -s.frameX[op + l], -s.frameY[op + l], -s.frameZ[op + l], tx,
                    ty, tz, gx, gy, gz);
-            const Real rx = m.restX[o + l], ry = m.restY[o + l], rz = m.restZ[o + l];
+            const Real rx = m.restX[mo + l], ry = m.restY[mo + l], rz = m.restZ[mo + l];
             const Real gr = gx * rx + gy * ry + gz * rz;
             const Real bx = gx - gr * rx, by = gy - gr * ry, bz = gz - gr * rz;
             const Real bNorm = std::sqrt(bx * bx + by * by + bz * bz);
@@ -464,9 +470,9 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
             } else {
                 // Backward Euler on m T'' = k (T_t - T) - c T': with w2 = k / m and
                 // g = c / m, T'_new = (T' + h w2 (T_t - T)) / (1 + h g + h^2 w2).
-                massAbove[l] += attached * m.nodeMass[o + l];
+                massAbove[l] += attached * m.nodeMass[mo + l];
                 slopeAbove[l] += attached * slope;
-                const Real w2 = m.bendForce[o + l] / (length * massAbove[l]);
+                const Real w2 = m.bendForce[mo + l] / (length * massAbove[l]);
                 const Real gamma =
                     slopeAbove[l] / massAbove[l] + Real(2) * structuralDamping * std::sqrt(w2);
                 const Real denominator = Real(1) + h * gamma + h * h * w2;
@@ -531,9 +537,9 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
     // The root: what the chain carries plus the drag and weight at the root itself (SPEC 3.7).
     ANEMONE_LANES {
         Real fx, fy, fz, slope;
-        dragForce<kDrag>(reynoldsPerSpeedRadius, m.dragArea[base + l], m.radius[base + l],
+        dragForce<kDrag>(reynoldsPerSpeedRadius, m.dragArea[modelBase + l], m.radius[modelBase + l],
                          velocityX[l], velocityY[l], velocityZ[l], fx, fy, fz, slope);
-        const Real weight = m.buoyantMass[base + l];
+        const Real weight = m.buoyantMass[modelBase + l];
         fx += weight * gravityX + externalX[l] + carryLX[l] + carryMX[l];
         fy += weight * gravityY + externalY[l] + carryLY[l] + carryMY[l];
         fz += weight * gravityZ + externalZ[l] + carryLZ[l] + carryMZ[l];
@@ -583,12 +589,13 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
     }
     for (int i = 1; i < n; ++i) {
         const std::size_t o = base + static_cast<std::size_t>(i) * W;
+        const std::size_t mo = modelBase + static_cast<std::size_t>(i) * W;
         ANEMONE_LANES {
             const bool attached = i < brokenAt[l];
             const Real ex = s.localX[o + l], ey = s.localY[o + l], ez = s.localZ[o + l];
             Real dx, dy, dz;
             rotate(gw[l], gx[l], gy[l], gz[l], ex, ey, ez, dx, dy, dz);
-            const Real length = m.length[o + l];
+            const Real length = m.length[mo + l];
             px[l] += length * dx;
             py[l] += length * dy;
             pz[l] += length * dz;
@@ -601,8 +608,8 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
             s.posY[o + l] = attached ? py[l] : (drifts ? driftedY : s.posY[o + l]);
             s.posZ[o + l] = attached ? pz[l] : (drifts ? driftedZ : s.posZ[o + l]);
             const Rotation<Real> g =
-                advanceFrame(Rotation<Real>{gw[l], gx[l], gy[l], gz[l]}, m.restX[o + l],
-                             m.restY[o + l], m.restZ[o + l], ex, ey, ez);
+                advanceFrame(Rotation<Real>{gw[l], gx[l], gy[l], gz[l]}, m.restX[mo + l],
+                             m.restY[mo + l], m.restZ[mo + l], ex, ey, ez);
             gw[l] = g.w;
             gx[l] = g.x;
             gy[l] = g.y;
@@ -652,6 +659,8 @@ void interpolateBlock(const FiberBlockT<kLanesOf<Real>>& block, const FiberModel
         for (int i = 1; i < block.nodeCount; ++i) {
             const std::size_t o =
                 base + static_cast<std::size_t>(i) * W + static_cast<std::size_t>(l);
+            const std::size_t mo =
+                block.modelBase + static_cast<std::size_t>(i) * W + static_cast<std::size_t>(l);
             Vec3 bend{0, 0, 0};
             for (int k = 0; k < kGuides; ++k) {
                 const std::size_t at = lane * kGuides + static_cast<std::size_t>(k);
@@ -663,7 +672,7 @@ void interpolateBlock(const FiberBlockT<kLanesOf<Real>>& block, const FiberModel
                     r{m.restX[guide], m.restY[guide], m.restZ[guide]};
                 bend += weight * springElongation(e, r);
             }
-            const Vec3 r{m.restX[o], m.restY[o], m.restZ[o]};
+            const Vec3 r{m.restX[mo], m.restY[mo], m.restZ[mo]};
             bend -= glm::dot(bend, r) * r;  // across this fiber's own rest direction
             const Vec3 e = glm::normalize(r + bend);
             const Real ex = static_cast<Real>(e.x), ey = static_cast<Real>(e.y),
@@ -673,8 +682,8 @@ void interpolateBlock(const FiberBlockT<kLanesOf<Real>>& block, const FiberModel
             s.localZ[o] = ez;
             Real dx, dy, dz;
             rotate(g.w, g.x, g.y, g.z, ex, ey, ez, dx, dy, dz);
-            p += static_cast<double>(m.length[o]) * Vec3{dx, dy, dz};
-            g = advanceFrame(g, m.restX[o], m.restY[o], m.restZ[o], ex, ey, ez);
+            p += static_cast<double>(m.length[mo]) * Vec3{dx, dy, dz};
+            g = advanceFrame(g, m.restX[mo], m.restY[mo], m.restZ[mo], ex, ey, ez);
             storeNode(s, o, p, g);
         }
     }

@@ -1,10 +1,14 @@
 // Packing: fibers into blocks of lanes, in either precision (fiber_blocks.hpp).
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <numeric>
 #include <stdexcept>
+#include <type_traits>
+#include <unordered_map>
 
 #include "fiber_blocks.hpp"
 
@@ -17,6 +21,67 @@ std::size_t Packing<Real>::slot(FiberId fiber, int node) const {
     if (node < 0 || node >= b.nodeCount) throw std::out_of_range("node index out of range");
     return b.base + static_cast<std::size_t>(node) * kLanes + static_cast<std::size_t>(s.lane);
 }
+
+namespace {
+
+// The model's per-node arrays, in the order a block's slice is compared and copied.
+template <class Real>
+std::array<std::vector<Real>*, 9> perNodeArrays(FiberModelT<Real>& m) {
+    return {&m.restX,     &m.restY,    &m.restZ,       &m.length,  &m.radius,
+            &m.bendForce, &m.dragArea, &m.buoyantMass, &m.nodeMass};
+}
+
+// Blocks whose model slices are equal, value for value, keep one copy: the model arrays then
+// hold one slice per distinct block (a meadow of identical blades: one), so a step streams only
+// the state and the shared slice stays in cache.
+template <class Real>
+void shareIdenticalBlocks(FiberModelT<Real>& model) {
+    constexpr int kLanes = FiberModelT<Real>::kLanes;
+    auto arrays = perNodeArrays(model);
+    std::array<std::vector<Real>, 9> shared;
+    std::unordered_map<std::uint64_t, std::vector<std::size_t>> byHash;  // hash -> modelBases
+    for (auto& block : model.blocks) {
+        const std::size_t size = static_cast<std::size_t>(block.nodeCount) * kLanes;
+        std::uint64_t hash = 1469598103934665603ull ^ size;  // FNV-1a over the slice's bits
+        for (const std::vector<Real>* a : arrays) {
+            for (std::size_t k = 0; k < size; ++k) {
+                hash ^= std::bit_cast<
+                    std::conditional_t<sizeof(Real) == 8, std::uint64_t, std::uint32_t>>(
+                    (*a)[block.base + k]);
+                hash *= 1099511628211ull;
+            }
+        }
+        auto equalTo = [&](std::size_t candidate) {
+            for (std::size_t a = 0; a < arrays.size(); ++a) {
+                if (!std::equal(arrays[a]->begin() + std::ptrdiff_t(block.base),
+                                arrays[a]->begin() + std::ptrdiff_t(block.base + size),
+                                shared[a].begin() + std::ptrdiff_t(candidate)))
+                    return false;
+            }
+            return true;
+        };
+        std::vector<std::size_t>& candidates = byHash[hash];
+        const auto found = std::find_if(candidates.begin(), candidates.end(), [&](std::size_t c) {
+            return c + size <= shared[0].size() && equalTo(c);
+        });
+        if (found != candidates.end()) {
+            block.modelBase = *found;
+            continue;
+        }
+        block.modelBase = shared[0].size();
+        candidates.push_back(block.modelBase);
+        for (std::size_t a = 0; a < arrays.size(); ++a) {
+            shared[a].insert(shared[a].end(), arrays[a]->begin() + std::ptrdiff_t(block.base),
+                             arrays[a]->begin() + std::ptrdiff_t(block.base + size));
+        }
+    }
+    for (std::size_t a = 0; a < arrays.size(); ++a) {
+        shared[a].shrink_to_fit();
+        arrays[a]->swap(shared[a]);
+    }
+}
+
+}  // namespace
 
 template <class Real>
 void pack(std::span<const FiberDesc> fibers, double density, Packing<Real>& out) {
@@ -57,7 +122,7 @@ void pack(std::span<const FiberDesc> fibers, double density, Packing<Real>& out)
         block.nodeCount = static_cast<int>(fibers[order[k]].restNodes.size());
         block.level = level[order[k]];
         block.interpolated = !fibers[order[k]].guides.empty();
-        block.base = slotCount;
+        block.base = block.modelBase = slotCount;
         block.laneBase = model.blocks.size() * kLanes;
         while (k < order.size() && block.activeLanes < kLanes && level[order[k]] == block.level &&
                fibers[order[k]].guides.empty() != block.interpolated &&
@@ -82,6 +147,7 @@ void pack(std::span<const FiberDesc> fibers, double density, Packing<Real>& out)
     model.anchorSlot.assign(laneCount, -1);
     model.anchorLane.assign(laneCount, -1);
     model.guideSlot.assign(laneCount * Model::kGuides, 0);
+    model.guideModelSlot.assign(laneCount * Model::kGuides, 0);
     model.guideWeight.assign(laneCount * Model::kGuides, Real(0));
     out.maxLevel = 0;
     for (const auto& block : model.blocks) out.maxLevel = std::max(out.maxLevel, block.level);
@@ -172,6 +238,18 @@ void pack(std::span<const FiberDesc> fibers, double density, Packing<Real>& out)
             }
         }
     }
+    shareIdenticalBlocks(model);
+    for (const auto& block : model.blocks) {
+        for (int lane = 0; lane < block.activeLanes; ++lane) {
+            const FiberDesc& f = fibers[block.fibers[static_cast<std::size_t>(lane)]];
+            const std::size_t laneIndex = block.laneBase + static_cast<std::size_t>(lane);
+            for (std::size_t k = 0; k < f.guides.size(); ++k) {
+                const LaneSlot& guide = out.slots[f.guides[k]];
+                model.guideModelSlot[laneIndex * Model::kGuides + k] = static_cast<std::int64_t>(
+                    model.blocks[guide.block].modelBase + static_cast<std::size_t>(guide.lane));
+            }
+        }
+    }
 }
 
 template <class Real>
@@ -182,15 +260,19 @@ void jointsToSpringElongations(Packing<Real>& packing) {
     const FiberModelT<Real>& model = packing.model;
     for (auto* v :
          {&state.tanX, &state.tanY, &state.tanZ, &state.rateX, &state.rateY, &state.rateZ}) {
-        v->resize(model.slotCount());
+        v->resize(state.posX.size());
     }
-    for (std::size_t o = 0; o < model.slotCount(); ++o) {
-        const Vec3 t = springElongation({state.localX[o], state.localY[o], state.localZ[o]},
-                                        {model.restX[o], model.restY[o], model.restZ[o]});
-        state.tanX[o] = static_cast<Real>(t.x);
-        state.tanY[o] = static_cast<Real>(t.y);
-        state.tanZ[o] = static_cast<Real>(t.z);
-        state.rateX[o] = state.rateY[o] = state.rateZ[o] = Real(0);
+    for (const auto& block : model.blocks) {
+        const std::size_t size = static_cast<std::size_t>(block.nodeCount) * Packing<Real>::kLanes;
+        for (std::size_t k = 0; k < size; ++k) {
+            const std::size_t o = block.base + k, mo = block.modelBase + k;
+            const Vec3 t = springElongation({state.localX[o], state.localY[o], state.localZ[o]},
+                                            {model.restX[mo], model.restY[mo], model.restZ[mo]});
+            state.tanX[o] = static_cast<Real>(t.x);
+            state.tanY[o] = static_cast<Real>(t.y);
+            state.tanZ[o] = static_cast<Real>(t.z);
+            state.rateX[o] = state.rateY[o] = state.rateZ[o] = Real(0);
+        }
     }
 }
 

@@ -387,7 +387,9 @@ double World::maxSegmentLengthError() const {
                     const double dy = double(p.state.posY[o]) - double(p.state.posY[q]);
                     const double dz = double(p.state.posZ[o]) - double(p.state.posZ[q]);
                     const double length = std::sqrt(dx * dx + dy * dy + dz * dz);
-                    const double rest = p.model.length[o];
+                    const double rest =
+                        p.model.length[b.modelBase + static_cast<std::size_t>(i) * kLanes +
+                                       static_cast<std::size_t>(l)];
                     worst = std::max(worst, std::abs(length - rest) / rest);
                 }
             }
