@@ -248,7 +248,9 @@ PassScratch<Real>& passScratch() {
     return scratch;
 }
 
-template <DragModel kDrag, SolverMode kMode, class Real>
+// kBreaking: some fiber of the world has a finite breaking force. Without, every node stays
+// attached and the pass skips the breaking test and the drift of detached pieces.
+template <DragModel kDrag, SolverMode kMode, bool kBreaking, class Real>
 void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& m,
              FiberStateT<Real>& s, const FieldSnapshot& field, double passDuration,
              const SolverConstants& c) {
@@ -393,7 +395,7 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
             }
         }
         ANEMONE_LANES {
-            const Real attached = i < brokenAt[l] ? Real(1) : Real(0);
+            const Real attached = (!kBreaking || i < brokenAt[l]) ? Real(1) : Real(0);
             const Real length = m.length[mo + l];
             // Net force (eq. 13).
             Real fx, fy, fz, slope;
@@ -412,10 +414,12 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
             // The force carried to the node breaks a whole fiber above a threshold (section 4.3);
             // going down, the lowest node over the threshold wins. A fiber breaks once: the
             // stump stays.
-            const Real force2 = fx * fx + fy * fy + fz * fz;
-            const Real threshold2 = m.breakingForceSquared[lb + l];
-            breakCandidate[l] =
-                ((brokenAt[l] == n) & (force2 > threshold2)) ? i : breakCandidate[l];
+            if constexpr (kBreaking) {
+                const Real force2 = fx * fx + fy * fy + fz * fz;
+                const Real threshold2 = m.breakingForceSquared[lb + l];
+                breakCandidate[l] =
+                    ((brokenAt[l] == n) & (force2 > threshold2)) ? i : breakCandidate[l];
+            }
 
             const Real dx = dirX[l], dy = dirY[l], dz = dirZ[l];
 
@@ -549,10 +553,13 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
         s.rootForceY[lb + l] = finite ? fy : Real(0);
         s.rootForceZ[lb + l] = finite ? fz : Real(0);
         s.moment[base + l] = Real(0);
-        const Real force2 = finite ? fx * fx + fy * fy + fz * fz : Real(0);
-        // Over the threshold at the root: everything above it detaches.
-        const Real threshold2 = m.breakingForceSquared[lb + l];
-        breakCandidate[l] = ((brokenAt[l] == n) & (force2 > threshold2)) ? 1 : breakCandidate[l];
+        if constexpr (kBreaking) {
+            const Real force2 = finite ? fx * fx + fy * fy + fz * fz : Real(0);
+            // Over the threshold at the root: everything above it detaches.
+            const Real threshold2 = m.breakingForceSquared[lb + l];
+            breakCandidate[l] =
+                ((brokenAt[l] == n) & (force2 > threshold2)) ? 1 : breakCandidate[l];
+        }
     }
     for (int l = 0; l < W; ++l) {
         s.clampHits[lb + l] += clamps[l];
@@ -565,8 +572,9 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
 
     // 3. Rebuild root to top, relative to the root. Detached nodes drift with the flow at the
     // break node's velocity.
-    Real gw[W], gx[W], gy[W], gz[W], px[W], py[W], pz[W], driftX[W], driftY[W], driftZ[W];
-    for (int l = 0; l < W; ++l) {
+    Real gw[W], gx[W], gy[W], gz[W], px[W], py[W], pz[W];
+    Real driftX[W] = {}, driftY[W] = {}, driftZ[W] = {};
+    for (int l = 0; l < (kBreaking ? W : 0); ++l) {
         const std::size_t b = static_cast<std::size_t>(std::min(brokenAt[l], n - 1)) * W + l;
         const Real x = h * velocityX[b], y = h * velocityY[b], z = h * velocityZ[b];
         const bool finite = finite3(x, y, z);
@@ -591,7 +599,7 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
         const std::size_t o = base + static_cast<std::size_t>(i) * W;
         const std::size_t mo = modelBase + static_cast<std::size_t>(i) * W;
         ANEMONE_LANES {
-            const bool attached = i < brokenAt[l];
+            const bool attached = !kBreaking || i < brokenAt[l];
             const Real ex = s.localX[o + l], ey = s.localY[o + l], ez = s.localZ[o + l];
             Real dx, dy, dz;
             rotate(gw[l], gx[l], gy[l], gz[l], ex, ey, ez, dx, dy, dz);
@@ -631,17 +639,18 @@ template <class Real>
 void stepBlock(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& model,
                FiberStateT<Real>& state, const FieldSnapshot& snapshot, double passDuration,
                const SolverConstants& constants) {
+    auto run = [&]<DragModel kDrag, SolverMode kMode>() {
+        model.breakingEnabled
+            ? runPass<kDrag, kMode, true>(block, model, state, snapshot, passDuration, constants)
+            : runPass<kDrag, kMode, false>(block, model, state, snapshot, passDuration, constants);
+    };
     const bool linear = constants.drag == DragModel::Linear;
     if (constants.mode == SolverMode::Paper) {
-        linear ? runPass<DragModel::Linear, SolverMode::Paper>(block, model, state, snapshot,
-                                                               passDuration, constants)
-               : runPass<DragModel::Quadratic, SolverMode::Paper>(block, model, state, snapshot,
-                                                                  passDuration, constants);
+        linear ? run.template operator()<DragModel::Linear, SolverMode::Paper>()
+               : run.template operator()<DragModel::Quadratic, SolverMode::Paper>();
     } else {
-        linear ? runPass<DragModel::Linear, SolverMode::Dynamic>(block, model, state, snapshot,
-                                                                 passDuration, constants)
-               : runPass<DragModel::Quadratic, SolverMode::Dynamic>(block, model, state, snapshot,
-                                                                    passDuration, constants);
+        linear ? run.template operator()<DragModel::Linear, SolverMode::Dynamic>()
+               : run.template operator()<DragModel::Quadratic, SolverMode::Dynamic>();
     }
 }
 
