@@ -12,7 +12,6 @@
 #include <cmath>
 #include <mutex>
 #include <numbers>
-#include <numeric>
 #include <stdexcept>
 
 #include "../core/parallel.hpp"
@@ -55,11 +54,6 @@ struct World::Impl {
     template <class F>
     decltype(auto) visit(F&& f) {
         ensurePacked();
-        return settings.solver.precision == Precision::Single ? f(fast) : f(exact);
-    }
-    template <class F>
-    decltype(auto) visit(F&& f) const {
-        const_cast<Impl*>(this)->ensurePacked();
         return settings.solver.precision == Precision::Single ? f(fast) : f(exact);
     }
 
