@@ -67,5 +67,37 @@ TEST(Packing, SharingChangesNoResult) {
     }
 }
 
+// An interpolated fiber reads its guide's rest directions from the guide's model slice: with
+// slices shared before it (identical blades packed first), a fiber guided by one curved guide of
+// weight 1, with the same rest shape, bends exactly as the guide does.
+TEST(Packing, AGuidedFiberReadsItsGuidesRestShapeFromTheSharedModel) {
+    for (Precision precision : {Precision::Double, Precision::Single}) {
+        WorldDesc desc;
+        desc.settings.solver.precision = precision;
+        for (int i = 0; i < 40; ++i) desc.fibers.push_back(blade({0.05 * i, 0, 0}, 0.3));
+        FiberDesc curved = blade({0, 1, 0}, 0.3);
+        for (std::size_t i = 1; i < curved.restNodes.size(); ++i) {
+            curved.restNodes[i].x += 0.002 * double(i * i);  // a curved rest shape
+        }
+        desc.fibers.push_back(curved);
+        const auto guide = static_cast<FiberId>(desc.fibers.size() - 1);
+        FiberDesc guided = curved;
+        for (Vec3& p : guided.restNodes) p.y += 0.5;
+        guided.guides = {guide};
+        guided.guideWeights = {1.0};
+        desc.fibers.push_back(guided);
+        desc.field.singularities.push_back(test::current({1, 0.4, 0}, 0.2));
+        World world(desc);
+        for (int k = 0; k < 20; ++k) world.step();
+        const auto follower = static_cast<FiberId>(guide + 1);
+        for (int i = 0; i < world.nodeCount(guide); ++i) {
+            const Vec3 a = world.nodePosition(guide, i) - desc.fibers[guide].restNodes[0];
+            const Vec3 b = world.nodePosition(follower, i) - desc.fibers[follower].restNodes[0];
+            EXPECT_LT(glm::length(a - b), 1e-5) << "node " << i << " precision " << int(precision);
+        }
+        EXPECT_GT(glm::length(world.nodePosition(guide, 9) - curved.restNodes[9]), 1e-3);
+    }
+}
+
 }  // namespace
 }  // namespace anemone

@@ -675,10 +675,11 @@ void interpolateBlock(const FiberBlockT<kLanesOf<Real>>& block, const FiberModel
                 const std::size_t at = lane * kGuides + static_cast<std::size_t>(k);
                 const double weight = m.guideWeight[at];
                 if (weight == 0.0) continue;
-                const auto guide =
-                    static_cast<std::size_t>(m.guideSlot[at]) + static_cast<std::size_t>(i) * W;
+                const std::size_t step = static_cast<std::size_t>(i) * W;
+                const auto guide = static_cast<std::size_t>(m.guideSlot[at]) + step;
+                const auto guideModel = static_cast<std::size_t>(m.guideModelSlot[at]) + step;
                 const Vec3 e{s.localX[guide], s.localY[guide], s.localZ[guide]},
-                    r{m.restX[guide], m.restY[guide], m.restZ[guide]};
+                    r{m.restX[guideModel], m.restY[guideModel], m.restZ[guideModel]};
                 bend += weight * springElongation(e, r);
             }
             const Vec3 r{m.restX[mo], m.restY[mo], m.restZ[mo]};
