@@ -267,8 +267,16 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
     const Real structuralDamping = static_cast<Real>(c.structuralDamping);
     const int* brokenAt = &s.brokenAt[lb];
 
-    // 0. Anchored roots ride on their parent node, turned by its frame (SPEC 3.16). A detached
-    // piece keeps its world position: it moves back by as much as its root moved.
+    // 0. Anchored roots ride on their parent node, turned by its frame (SPEC 3.16). The nodes
+    // are still where the last rebuild put them, relative to the root as it was then: the field
+    // is sampled there (`origin`), and a detached piece keeps its world position by moving back
+    // as much as its root moved.
+    Real originX[W], originY[W], originZ[W];
+    ANEMONE_LANES {
+        originX[l] = s.rootX[lb + l];
+        originY[l] = s.rootY[lb + l];
+        originZ[l] = s.rootZ[lb + l];
+    }
     Real rootShiftX[W] = {}, rootShiftY[W] = {}, rootShiftZ[W] = {};
     for (int l = 0; l < W; ++l) {
         const std::int64_t parent = m.anchorSlot[lb + l];
@@ -298,10 +306,6 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
         s.rootAxisY[lb + l] = ay;
         s.rootAxisZ[lb + l] = az;
     }
-    const Real* rootX = &s.rootX[lb];
-    const Real* rootY = &s.rootY[lb];
-    const Real* rootZ = &s.rootZ[lb];
-
     // 1. The field at every node (eq. 1); with culling, only the singularities that reach the
     // block's bounds, windowed.
     PassScratch<Real>& scratch = passScratch<Real>();
@@ -312,8 +316,8 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
         for (int i = 0; i < n; ++i) {
             const std::size_t o = base + static_cast<std::size_t>(i) * W;
             for (int l = 0; l < W; ++l) {
-                const Vec3 p{rootX[l] + s.posX[o + l], rootY[l] + s.posY[o + l],
-                             rootZ[l] + s.posZ[o + l]};
+                const Vec3 p{originX[l] + s.posX[o + l], originY[l] + s.posY[o + l],
+                             originZ[l] + s.posZ[o + l]};
                 lo = glm::min(lo, p);
                 hi = glm::max(hi, p);
             }
@@ -333,9 +337,9 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
         const std::size_t k = static_cast<std::size_t>(i) * W;
         Real atX[W], atY[W], atZ[W];  // world positions
         ANEMONE_LANES {
-            atX[l] = rootX[l] + s.posX[base + k + l];
-            atY[l] = rootY[l] + s.posY[base + k + l];
-            atZ[l] = rootZ[l] + s.posZ[base + k + l];
+            atX[l] = originX[l] + s.posX[base + k + l];
+            atY[l] = originY[l] + s.posY[base + k + l];
+            atZ[l] = originZ[l] + s.posZ[base + k + l];
         }
         sampleLanes<W>(*sampled, atX, atY, atZ, velocityX + k, velocityY + k, velocityZ + k);
     }
