@@ -13,6 +13,7 @@ add_executable(anemone_tests
   culling_test.cpp
   precision_test.cpp
   packing_test.cpp
+  regression_test.cpp
 )
 target_link_libraries(anemone_tests PRIVATE anemone::anemone anemone::scene GTest::gtest_main fmt::fmt)
 target_compile_definitions(anemone_tests PRIVATE
