@@ -271,7 +271,7 @@ WorldDesc extremeScene(Sweep& s, double& dt) {
 // single precision a root is where its position rounded to float puts it, and a segment's length
 // holds to float's precision at the segment's distance from the root: the error of segment i is
 // about 6e-8 (L_1 + ... + L_i) / L_i, 6e-8 i for even segments.
-std::string checkRun(std::uint64_t seed, Precision precision = Precision::Double) {
+std::string checkRun(std::uint64_t seed, Precision precision) {
     Sweep s(seed);
     double dt = 0.05;
     WorldDesc desc = extremeScene(s, dt);
@@ -326,35 +326,29 @@ std::string checkRun(std::uint64_t seed, Precision precision = Precision::Double
     return {};
 }
 
-TEST(Sweep, RandomExtremeScenesStayFiniteAndKeepTheirLengths) {
-    // A few hundred cases here; ANEMONE_SWEEP_CASES=10000 for the long run.
-    const char* env = std::getenv("ANEMONE_SWEEP_CASES");
-    const int cases = env ? std::atoi(env) : 300;
-    int failures = 0;
-    for (int c = 0; c < cases; ++c) {
-        const std::string problem = checkRun(static_cast<std::uint64_t>(c) * 7919u + 17u);
-        if (!problem.empty()) {
-            ADD_FAILURE() << "case " << c << ": " << problem;
-            if (++failures > 10) break;
-        }
-    }
-    RecordProperty("cases", cases);
-}
-
-// The same sweep on the float fast path (decision 0007): it cannot explode either.
-TEST(Sweep, RandomExtremeScenesStayFiniteAndKeepTheirLengthsInSinglePrecision) {
+// A few hundred cases in CI; ANEMONE_SWEEP_CASES=10000 for the long run.
+void sweep(Precision precision) {
     const char* env = std::getenv("ANEMONE_SWEEP_CASES");
     const int cases = env ? std::atoi(env) : 300;
     int failures = 0;
     for (int c = 0; c < cases; ++c) {
         const std::string problem =
-            checkRun(static_cast<std::uint64_t>(c) * 7919u + 17u, Precision::Single);
+            checkRun(static_cast<std::uint64_t>(c) * 7919u + 17u, precision);
         if (!problem.empty()) {
             ADD_FAILURE() << "case " << c << ": " << problem;
             if (++failures > 10) break;
         }
     }
-    RecordProperty("cases", cases);
+    ::testing::Test::RecordProperty("cases", cases);
+}
+
+TEST(Sweep, RandomExtremeScenesStayFiniteAndKeepTheirLengths) {
+    sweep(Precision::Double);
+}
+
+// The same sweep on the float fast path (decision 0007): it cannot explode either.
+TEST(Sweep, RandomExtremeScenesStayFiniteAndKeepTheirLengthsInSinglePrecision) {
+    sweep(Precision::Single);
 }
 
 // ---- long run
