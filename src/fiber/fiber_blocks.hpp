@@ -71,7 +71,8 @@ struct FiberModelT {
     std::vector<Real> anchorOffsetX, anchorOffsetY, anchorOffsetZ;
     std::vector<Real> breakingForceSquared;  ///< per lane, N^2 (infinity = never breaks)
     /// Interpolated lanes: the state slots and model entries of node 0 of up to kGuides guides
-    /// and their weights (nlane * kGuides); a weight of 0 marks an unused guide.
+    /// and their weights (nlane * kGuides, empty when no fiber is interpolated); a weight of 0
+    /// marks an unused guide.
     static constexpr int kGuides = 4;
     std::vector<std::int64_t> guideSlot, guideModelSlot;
     std::vector<Real> guideWeight;

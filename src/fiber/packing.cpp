@@ -146,9 +146,13 @@ void pack(std::span<const FiberDesc> fibers, double density, Packing<Real>& out)
     }
     model.anchorSlot.assign(laneCount, -1);
     model.anchorLane.assign(laneCount, -1);
-    model.guideSlot.assign(laneCount * Model::kGuides, 0);
-    model.guideModelSlot.assign(laneCount * Model::kGuides, 0);
-    model.guideWeight.assign(laneCount * Model::kGuides, Real(0));
+    // The guide tables exist only where some fiber is interpolated (figure 18).
+    const bool guided = std::any_of(fibers.begin(), fibers.end(),
+                                    [](const FiberDesc& f) { return !f.guides.empty(); });
+    const std::size_t guideEntries = guided ? laneCount * Model::kGuides : 0;
+    model.guideSlot.assign(guideEntries, 0);
+    model.guideModelSlot.assign(guideEntries, 0);
+    model.guideWeight.assign(guideEntries, Real(0));
     out.maxLevel = 0;
     for (const auto& block : model.blocks) out.maxLevel = std::max(out.maxLevel, block.level);
     state = {};
