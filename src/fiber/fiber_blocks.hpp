@@ -1,10 +1,12 @@
 // The solver's data layout: fibers of one node count packed side by side in SIMD lanes.
 //
-// Lane l of block b is one fiber; every per-node array is indexed
+// Lane l of block b is one fiber; every per-node array of the state is indexed
 //     block.base + node * kLanes + lane
-// so that the inner loop of every stage runs over kLanes fibers at the same node, contiguous in
-// memory (structure of arrays). Unused lanes of a partly filled block repeat lane 0's fiber; their
-// results are never read. Threads split the blocks, never one chain.
+// and every per-node array of the model block.modelBase + node * kLanes + lane (blocks of
+// identical fibers share one model slice), so that the inner loop of every stage runs over kLanes
+// fibers at the same node, contiguous in memory (structure of arrays). Unused lanes of a partly
+// filled block repeat lane 0's fiber; their results are never read. Threads split the blocks, never
+// one chain.
 //
 // The layout exists in two precisions (decision 0007): double, the reference, 8 lanes; and float,
 // the fast path, 16 lanes. Both are 64 bytes of one array per node of a block. Node positions are
