@@ -136,10 +136,7 @@ void pack(std::span<const FiberDesc> fibers, double density, Packing<Real>& out)
     }
     const std::size_t laneCount = model.blocks.size() * kLanes;
 
-    for (auto* v : {&model.restX, &model.restY, &model.restZ, &model.length, &model.radius,
-                    &model.bendForce, &model.dragArea, &model.buoyantMass, &model.nodeMass}) {
-        v->assign(slotCount, Real(0));
-    }
+    for (std::vector<Real>* v : perNodeArrays(model)) v->assign(slotCount, Real(0));
     for (auto* v : {&model.anchorOffsetX, &model.anchorOffsetY, &model.anchorOffsetZ,
                     &model.breakingForceSquared}) {
         v->assign(laneCount, Real(0));
