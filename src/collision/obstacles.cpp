@@ -22,8 +22,13 @@ glm::dvec3 seedOffset(std::uint32_t seed) {
 
 double Terrain::heightAt(double x, double y) const {
     if (countX < 1 || countY < 1) return 0.0;
-    const double fx = std::clamp((x - origin.x) / cellSize, 0.0, double(countX - 1));
-    const double fy = std::clamp((y - origin.y) / cellSize, 0.0, double(countY - 1));
+    // A NaN coordinate reads the corner cell: clamp would pass it through, and the cast to int
+    // of a NaN is undefined.
+    auto cell = [](double f, int count) {
+        return std::isnan(f) ? 0.0 : std::clamp(f, 0.0, double(count - 1));
+    };
+    const double fx = cell((x - origin.x) / cellSize, countX);
+    const double fy = cell((y - origin.y) / cellSize, countY);
     const int ix = std::min(static_cast<int>(fx), countX - 2 < 0 ? 0 : countX - 2);
     const int iy = std::min(static_cast<int>(fy), countY - 2 < 0 ? 0 : countY - 2);
     const int jx = std::min(ix + 1, countX - 1), jy = std::min(iy + 1, countY - 1);

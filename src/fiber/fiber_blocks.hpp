@@ -58,9 +58,11 @@ struct FiberModelT {
     // Rest direction of the segment N_{i-1}N_i in the fiber's root frame (unit). Node 0 holds
     // segment 1's, the root's axis.
     std::vector<Real> restX, restY, restZ;
-    std::vector<Real> length;     ///< L_i, m; node 0 holds L_1 (SPEC 3.7)
-    std::vector<Real> radius;     ///< r_i, m
-    std::vector<Real> bendForce;  ///< k_i L_i = r_i^n K L_i, N (eq. 10-11)
+    std::vector<Real> length;         ///< L_i, m; node 0 holds L_1 (SPEC 3.7)
+    std::vector<Real> inverseLength;  ///< 1 / L_i, 1/m: the pass multiplies, never divides
+    std::vector<Real> radius;         ///< r_i, m
+    /// 1 / (k_i L_i) = 1 / (r_i^n K L_i), 1/N: tan a_i per newton across the segment (eq. 10-11)
+    std::vector<Real> bendCompliance;
     std::vector<Real> dragArea;   ///< A_i = 1/2 rho L_i r_i, kg/m (eq. 9); node 0 uses L_1
     /// (rho_fiber - rho_fluid) pi r_i^2 L_i, kg: times gravity, the node's weight less buoyancy.
     std::vector<Real> buoyantMass;

@@ -236,11 +236,12 @@ void resolveContacts(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT
 }
 
 // Per-thread scratch of a pass, reused (no allocation once warmed up): the culled snapshot, the
-// flow at the block's nodes, and zeros standing for host forces when there are none.
+// flow at the block's nodes, F_T at them (and the drag slopes, Dynamic), and zeros standing for
+// host forces when there are none.
 template <class Real>
 struct PassScratch {
     FieldSnapshot culled;
-    std::vector<Real> flow, noForce;
+    std::vector<Real> flow, across, noForce;
 };
 template <class Real>
 PassScratch<Real>& passScratch() {
@@ -355,11 +356,22 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
         externalX = externalY = externalZ = zeros.data();
     }
 
-    // 2. Top-to-root force pass. carryL = F_L(N_{i+1}), carryM = F_M(N_i); the sums are the mass
-    // and drag slope of the attached nodes above (Dynamic).
+    // 2. Top-to-root force pass, in two loops. The first follows the chain: a node's net force
+    // needs the forces the node above passes down (F_L and F_M, eq. 12-13), so it does only what
+    // the next node needs and keeps F_T; one node's dependency chain there is about 60 cycles
+    // long. The second bends every joint from its F_T: nothing there depends on another node, so
+    // the processor overlaps the nodes freely (docs/performance.md). carryL = F_L(N_{i+1}),
+    // carryM = F_M(N_i).
+    std::vector<Real>& across = scratch.across;
+    const std::size_t acrossSize = (kMode == SolverMode::Dynamic ? 5 : 4) * blockSlots;
+    if (across.size() < acrossSize) across.resize(acrossSize);
+    Real* const acrossX = across.data();  // F_T / |F_T|
+    Real* const acrossY = acrossX + blockSlots;
+    Real* const acrossZ = acrossY + blockSlots;
+    Real* const acrossNorm = acrossZ + blockSlots;  // |F_T|
+    Real* const dragSlope = acrossNorm + blockSlots;  // Dynamic only
     Real carryLX[W] = {}, carryLY[W] = {}, carryLZ[W] = {};
     Real carryMX[W] = {}, carryMY[W] = {}, carryMZ[W] = {};
-    Real massAbove[W] = {}, slopeAbove[W] = {};
     int breakCandidate[W];
     unsigned clamps[W] = {}, guards[W] = {};
     ANEMONE_LANES breakCandidate[l] = brokenAt[l];
@@ -370,10 +382,9 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
         const std::size_t o = base + static_cast<std::size_t>(n - 1) * W;
         const std::size_t mo = modelBase + static_cast<std::size_t>(n - 1) * W;
         ANEMONE_LANES {
-            const Real invLength = Real(1) / m.length[mo + l];
-            dirX[l] = (s.posX[o + l] - s.posX[o - W + l]) * invLength;
-            dirY[l] = (s.posY[o + l] - s.posY[o - W + l]) * invLength;
-            dirZ[l] = (s.posZ[o + l] - s.posZ[o - W + l]) * invLength;
+            dirX[l] = (s.posX[o + l] - s.posX[o - W + l]) * m.inverseLength[mo + l];
+            dirY[l] = (s.posY[o + l] - s.posY[o - W + l]) * m.inverseLength[mo + l];
+            dirZ[l] = (s.posZ[o + l] - s.posZ[o - W + l]) * m.inverseLength[mo + l];
         }
     }
     for (int i = n - 1; i >= 1; --i) {
@@ -382,8 +393,7 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
         const std::size_t mo = modelBase + static_cast<std::size_t>(i) * W, mop = mo - W;
         // Direction of segment i-1, N_{i-2}N_{i-1} / L_{i-1}; the root's virtual segment is its
         // rest axis, with L_1 stored at the root (SPEC 3.7).
-        Real parentX[W], parentY[W], parentZ[W], invParent[W];
-        ANEMONE_LANES invParent[l] = Real(1) / m.length[mop + l];
+        Real parentX[W], parentY[W], parentZ[W];
         if (i == 1) {
             ANEMONE_LANES {
                 parentX[l] = s.rootAxisX[lb + l];
@@ -393,19 +403,19 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
         } else {
             const std::size_t opp = op - W;  // node i-2
             ANEMONE_LANES {
-                parentX[l] = (s.posX[op + l] - s.posX[opp + l]) * invParent[l];
-                parentY[l] = (s.posY[op + l] - s.posY[opp + l]) * invParent[l];
-                parentZ[l] = (s.posZ[op + l] - s.posZ[opp + l]) * invParent[l];
+                parentX[l] = (s.posX[op + l] - s.posX[opp + l]) * m.inverseLength[mop + l];
+                parentY[l] = (s.posY[op + l] - s.posY[opp + l]) * m.inverseLength[mop + l];
+                parentZ[l] = (s.posZ[op + l] - s.posZ[opp + l]) * m.inverseLength[mop + l];
             }
         }
         ANEMONE_LANES {
             const Real attached = (!kBreaking || i < brokenAt[l]) ? Real(1) : Real(0);
-            const Real length = m.length[mo + l];
             // Net force (eq. 13).
             Real fx, fy, fz, slope;
             const std::size_t k = o - base + l;  // the slot within the block
             dragForce<kDrag>(reynoldsPerSpeedRadius, m.dragArea[mo + l], m.radius[mo + l],
                              velocityX[k], velocityY[k], velocityZ[k], fx, fy, fz, slope);
+            if constexpr (kMode == SolverMode::Dynamic) dragSlope[k] = attached * slope;
             const Real weight = m.buoyantMass[mo + l];
             fx = attached * (fx + weight * gravityX + externalX[k]) + carryLX[l] + carryMX[l];
             fy = attached * (fy + weight * gravityY + externalY[k]) + carryLY[l] + carryMY[l];
@@ -425,29 +435,74 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
                     ((brokenAt[l] == n) & (force2 > threshold2)) ? i : breakCandidate[l];
             }
 
+            // F = F_L + F_T, F_L passed down as the same world vector (SPEC 3.5).
             const Real dx = dirX[l], dy = dirY[l], dz = dirZ[l];
-
-            // F = F_L + F_T.
             const Real along = fx * dx + fy * dy + fz * dz;
-            const Real lx = along * dx, ly = along * dy, lz = along * dz;
-            const Real tx = fx - lx, ty = fy - ly, tz = fz - lz;
+            const Real tx = fx - along * dx, ty = fy - along * dy, tz = fz - along * dz;
             const Real transverse = std::sqrt(tx * tx + ty * ty + tz * tz);
+            // The joint pass takes F_T's direction as a unit vector, so that it finds the bend's
+            // direction at any scale of force (a 1e-21 N force on a fiber 1e38 times as soft).
+            const Real inverseTransverse =
+                transverse >= kTiny<Real> ? Real(1) / transverse : Real(0);
+            acrossX[k] = tx * inverseTransverse;
+            acrossY[k] = ty * inverseTransverse;
+            acrossZ[k] = tz * inverseTransverse;
+            acrossNorm[k] = transverse;
+            carryLX[l] = along * dx;
+            carryLY[l] = along * dy;
+            carryLZ[l] = along * dz;
+
+            // The force the moment M = L (d x F_T) (SPEC 3.4) transmits, eq. 12:
+            // |M| / L_{i-1} * unit(N_{i-1}N_{i-2} x M), N_{i-1}N_{i-2} = -p. Since F_T = F - (F.d) d,
+            // -p x (d x F_T) = (p.d) F - (p.F) d =: c, straight from F, and |M| = L |F_T|, so the
+            // force is (L / L_{i-1}) (|F_T| / |c|) c.
+            const Real px = parentX[l], py = parentY[l], pz = parentZ[l];
+            const Real pd = px * dx + py * dy + pz * dz, pf = px * fx + py * fy + pz * fz;
+            const Real cx = pd * fx - pf * dx, cy = pd * fy - pf * dy, cz = pd * fz - pf * dz;
+            const Real c2 = cx * cx + cy * cy + cz * cz;
+            // Not sqrt(|F_T|^2 / |c|^2): that ratio overflows for a nearly vanishing c.
+            const Real ratio = c2 > Real(0) ? transverse / std::sqrt(c2) : Real(0);
+            const Real scaleM = m.length[mo + l] * m.inverseLength[mop + l] * ratio;
+            carryMX[l] = scaleM * cx;
+            carryMY[l] = scaleM * cy;
+            carryMZ[l] = scaleM * cz;
+            dirX[l] = px;  // node i-1's segment direction
+            dirY[l] = py;
+            dirZ[l] = pz;
+        }
+    }
+
+    // Every joint from its F_T. Dynamic sums the mass and drag slope of the attached nodes above
+    // each joint, top down.
+    Real massAbove[W] = {}, slopeAbove[W] = {};
+    for (int i = n - 1; i >= 1; --i) {
+        const std::size_t o = base + static_cast<std::size_t>(i) * W;
+        const std::size_t op = o - W;  // node i-1
+        const std::size_t mo = modelBase + static_cast<std::size_t>(i) * W;
+        ANEMONE_LANES {
+            const Real attached = (!kBreaking || i < brokenAt[l]) ? Real(1) : Real(0);
+            const std::size_t k = o - base + l;
+            const Real transverse = acrossNorm[k];
+            const Real length = m.length[mo + l];
+            s.moment[o + l] = length * transverse;  // |M(N_i)|
 
             // Bending, eq. 10: tan a = |F_T| / (k L).
-            const Real rawTangent = transverse / m.bendForce[mo + l];
+            const Real rawTangent = transverse * m.bendCompliance[mo + l];
             clamps[l] += rawTangent > kMaxTangent<Real> ? 1u : 0u;
             const Real tangent = std::min(rawTangent, kMaxTangent<Real>);
 
-            // F_T in the parent's frame (inverse rotation by G_{i-1}), then its unit part across
-            // the rest direction r: T_target = tan a * that (SPEC 3.3).
+            // F_T's direction in the parent's frame (inverse rotation by G_{i-1}), then its unit
+            // part across the rest direction r: T_target = tan a * that (SPEC 3.3). Within
+            // 1e-20 rad of r, F_T has no direction across it (and tan a / |b| would overflow).
             Real gx, gy, gz;
-            rotate(s.frameW[op + l], -s.frameX[op + l], -s.frameY[op + l], -s.frameZ[op + l], tx,
-                   ty, tz, gx, gy, gz);
+            rotate(s.frameW[op + l], -s.frameX[op + l], -s.frameY[op + l], -s.frameZ[op + l],
+                   acrossX[k], acrossY[k], acrossZ[k], gx, gy, gz);
             const Real rx = m.restX[mo + l], ry = m.restY[mo + l], rz = m.restZ[mo + l];
             const Real gr = gx * rx + gy * ry + gz * rz;
             const Real bx = gx - gr * rx, by = gy - gr * ry, bz = gz - gr * rz;
             const Real bNorm = std::sqrt(bx * bx + by * by + bz * bz);
-            const Real toward = bNorm > Real(0) ? tangent / bNorm : Real(0);
+            const bool bends = bNorm > Real(1e-20);
+            const Real toward = bends ? tangent / bNorm : Real(0);
             const Real targetX = toward * bx, targetY = toward * by, targetZ = toward * bz;
 
             Real ex, ey, ez;
@@ -456,7 +511,7 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
                 // 90 degrees of r, so the blend never vanishes.
                 // cos(a) (r + T) is the unit target; with no direction to bend in, r itself.
                 const Real unit =
-                    bNorm > Real(0) ? Real(1) / std::sqrt(Real(1) + tangent * tangent) : Real(1);
+                    bends ? Real(1) / std::sqrt(Real(1) + tangent * tangent) : Real(1);
                 const Real oldX = s.localX[o + l], oldY = s.localY[o + l], oldZ = s.localZ[o + l];
                 const Real stepX = w * (unit * (rx + targetX) - oldX);
                 const Real stepY = w * (unit * (ry + targetY) - oldY);
@@ -479,8 +534,8 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
                 // Backward Euler on m T'' = k (T_t - T) - c T': with w2 = k / m and
                 // g = c / m, T'_new = (T' + h w2 (T_t - T)) / (1 + h g + h^2 w2).
                 massAbove[l] += attached * m.nodeMass[mo + l];
-                slopeAbove[l] += attached * slope;
-                const Real w2 = m.bendForce[mo + l] / (length * massAbove[l]);
+                slopeAbove[l] += dragSlope[k];
+                const Real w2 = Real(1) / (m.bendCompliance[mo + l] * length * massAbove[l]);
                 const Real gamma =
                     slopeAbove[l] / massAbove[l] + Real(2) * structuralDamping * std::sqrt(w2);
                 const Real denominator = Real(1) + h * gamma + h * h * w2;
@@ -517,29 +572,6 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
             s.localX[o + l] = attached > Real(0) ? ex * invE : s.localX[o + l];
             s.localY[o + l] = attached > Real(0) ? ey * invE : s.localY[o + l];
             s.localZ[o + l] = attached > Real(0) ? ez * invE : s.localZ[o + l];
-
-            // Moment M = L (d x F_T) (SPEC 3.4) and the force it transmits, eq. 12:
-            // |M| / L_{i-1} * unit(N_{i-1}N_{i-2} x M), N_{i-1}N_{i-2} = -parent.
-            const Real mx = length * (dy * tz - dz * ty);
-            const Real my = length * (dz * tx - dx * tz);
-            const Real mz = length * (dx * ty - dy * tx);
-            const Real momentNorm = length * transverse;
-            s.moment[o + l] = momentNorm;
-            const Real px = parentX[l], py = parentY[l], pz = parentZ[l];
-            const Real cx = -(py * mz - pz * my);
-            const Real cy = -(pz * mx - px * mz);
-            const Real cz = -(px * my - py * mx);
-            const Real cNorm = std::sqrt(cx * cx + cy * cy + cz * cz);
-            const Real scaleM = cNorm > Real(0) ? momentNorm * invParent[l] / cNorm : Real(0);
-            carryMX[l] = scaleM * cx;
-            carryMY[l] = scaleM * cy;
-            carryMZ[l] = scaleM * cz;
-            carryLX[l] = lx;  // F_L passed down as the same world vector (SPEC 3.5)
-            carryLY[l] = ly;
-            carryLZ[l] = lz;
-            dirX[l] = px;  // node i-1's segment direction
-            dirY[l] = py;
-            dirZ[l] = pz;
         }
     }
     // The root: what the chain carries plus the drag and weight at the root itself (SPEC 3.7).

@@ -26,9 +26,9 @@ namespace {
 
 // The model's per-node arrays, in the order a block's slice is compared and copied.
 template <class Real>
-std::array<std::vector<Real>*, 9> perNodeArrays(FiberModelT<Real>& m) {
-    return {&m.restX,     &m.restY,    &m.restZ,       &m.length,  &m.radius,
-            &m.bendForce, &m.dragArea, &m.buoyantMass, &m.nodeMass};
+std::array<std::vector<Real>*, 10> perNodeArrays(FiberModelT<Real>& m) {
+    return {&m.restX,  &m.restY,          &m.restZ,    &m.length,      &m.inverseLength,
+            &m.radius, &m.bendCompliance, &m.dragArea, &m.buoyantMass, &m.nodeMass};
 }
 
 // Blocks whose model slices are equal, value for value, keep one copy: the model arrays then
@@ -38,7 +38,7 @@ template <class Real>
 void shareIdenticalBlocks(FiberModelT<Real>& model) {
     constexpr int kLanes = FiberModelT<Real>::kLanes;
     auto arrays = perNodeArrays(model);
-    std::array<std::vector<Real>, 9> shared;
+    std::array<std::vector<Real>, 10> shared;
     std::unordered_map<std::uint64_t, std::vector<std::size_t>> byHash;  // hash -> modelBases
     for (auto& block : model.blocks) {
         const std::size_t size = static_cast<std::size_t>(block.nodeCount) * kLanes;
@@ -92,10 +92,14 @@ void pack(std::span<const FiberDesc> fibers, double density, Packing<Real>& out)
     // very thin fiber's k L (1e-45 N, say) would round to 0 and 0 / 0 would poison the joint.
     // At the smallest normal number such a joint is already fully bent by any force, which is
     // what the exact value would give.
-    auto positive = [](double v) {
-        return static_cast<Real>(std::clamp(v, double(std::numeric_limits<Real>::min()),
-                                            double(std::numeric_limits<Real>::max())));
+    auto inRange = [](double v) {
+        return std::clamp(v, double(std::numeric_limits<Real>::min()),
+                          double(std::numeric_limits<Real>::max()));
     };
+    auto positive = [&](double v) { return static_cast<Real>(inRange(v)); };
+    // The solver multiplies by the reciprocals of lengths and of k L: 1 / positive(v), which
+    // stays in Real's normal range too.
+    auto reciprocal = [&](double v) { return positive(1.0 / inRange(v)); };
     // Level: 0 for a root fixed in the world, 1 + the anchor's level otherwise (anchors are added
     // before the fibers that ride on them, so one pass in id order is enough).
     std::vector<int> level(fibers.size(), 0);
@@ -215,10 +219,12 @@ void pack(std::span<const FiberDesc> fibers, double density, Packing<Real>& out)
                 model.restY[o] = real(rest.y);
                 model.restZ[o] = real(rest.z);
                 model.length[o] = positive(length);
+                model.inverseLength[o] = reciprocal(length);
                 model.radius[o] = real(radius);
                 // eq. 11: k_i = r_i^n K, segment N_{i-1}N_i uses its upper node's radius
                 // (SPEC 3.6).
-                model.bendForce[o] = positive(std::pow(radius, f.exponent) * f.stiffness * length);
+                model.bendCompliance[o] =
+                    reciprocal(std::pow(radius, f.exponent) * f.stiffness * length);
                 model.dragArea[o] = real(0.5 * density * length * radius);  // eq. 9
                 const double volume = std::numbers::pi * radius * radius * length;
                 model.buoyantMass[o] = real((fiberDensity - density) * volume);
