@@ -236,12 +236,12 @@ void resolveContacts(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT
 }
 
 // Per-thread scratch of a pass, reused (no allocation once warmed up): the culled snapshot, the
-// flow at the block's nodes, F_T at them (and the drag slopes, Dynamic), and zeros standing for
-// host forces when there are none.
+// flow at the block's nodes, the joints' targets there (and the drag slopes, Dynamic), and zeros
+// standing for host forces when there are none.
 template <class Real>
 struct PassScratch {
     FieldSnapshot culled;
-    std::vector<Real> flow, across, noForce;
+    std::vector<Real> flow, bend, noForce;
 };
 template <class Real>
 PassScratch<Real>& passScratch() {
@@ -357,19 +357,19 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
     }
 
     // 2. Top-to-root force pass, in two loops. The first follows the chain: a node's net force
-    // needs the forces the node above passes down (F_L and F_M, eq. 12-13), so it does only what
-    // the next node needs and keeps F_T; one node's dependency chain there is about 60 cycles
-    // long. The second bends every joint from its F_T: nothing there depends on another node, so
-    // the processor overlaps the nodes freely (docs/performance.md). carryL = F_L(N_{i+1}),
-    // carryM = F_M(N_i).
-    std::vector<Real>& across = scratch.across;
-    const std::size_t acrossSize = (kMode == SolverMode::Dynamic ? 5 : 4) * blockSlots;
-    if (across.size() < acrossSize) across.resize(acrossSize);
-    Real* const acrossX = across.data();  // F_T / |F_T|
-    Real* const acrossY = acrossX + blockSlots;
-    Real* const acrossZ = acrossY + blockSlots;
-    Real* const acrossNorm = acrossZ + blockSlots;  // |F_T|
-    Real* const dragSlope = acrossNorm + blockSlots;  // Dynamic only
+    // needs the forces the node above passes down (F_L and F_M, eq. 12-13). The second moves the
+    // joints, which nothing else in the pass reads: its iterations are independent, so the
+    // processor overlaps them instead of waiting, node after node, on one long chain of roots
+    // and divisions (docs/performance.md). carryL = F_L(N_{i+1}), carryM = F_M(N_i).
+    std::vector<Real>& bend = scratch.bend;
+    const std::size_t bendSize = (kMode == SolverMode::Dynamic ? 4 : 3) * blockSlots;
+    if (bend.size() < bendSize) bend.resize(bendSize);
+    // Paper: the joint's target direction in the parent's frame, cos(a) (r + T) (unit).
+    // Dynamic: the target spring elongation T, and the drag slope.
+    Real* const targetX = bend.data();
+    Real* const targetY = targetX + blockSlots;
+    Real* const targetZ = targetY + blockSlots;
+    Real* const dragSlope = targetZ + blockSlots;
     Real carryLX[W] = {}, carryLY[W] = {}, carryLZ[W] = {};
     Real carryMX[W] = {}, carryMY[W] = {}, carryMZ[W] = {};
     int breakCandidate[W];
@@ -440,14 +440,6 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
             const Real along = fx * dx + fy * dy + fz * dz;
             const Real tx = fx - along * dx, ty = fy - along * dy, tz = fz - along * dz;
             const Real transverse = std::sqrt(tx * tx + ty * ty + tz * tz);
-            // The joint pass takes F_T's direction as a unit vector, so that it finds the bend's
-            // direction at any scale of force (a 1e-21 N force on a fiber 1e38 times as soft).
-            const Real inverseTransverse =
-                transverse >= kTiny<Real> ? Real(1) / transverse : Real(0);
-            acrossX[k] = tx * inverseTransverse;
-            acrossY[k] = ty * inverseTransverse;
-            acrossZ[k] = tz * inverseTransverse;
-            acrossNorm[k] = transverse;
             carryLX[l] = along * dx;
             carryLY[l] = along * dy;
             carryLZ[l] = along * dz;
@@ -455,84 +447,100 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
             // The force the moment M = L (d x F_T) (SPEC 3.4) transmits, eq. 12:
             // |M| / L_{i-1} * unit(N_{i-1}N_{i-2} x M), N_{i-1}N_{i-2} = -p. Since F_T = F - (F.d) d,
             // -p x (d x F_T) = (p.d) F - (p.F) d =: c, straight from F, and |M| = L |F_T|, so the
-            // force is (L / L_{i-1}) (|F_T| / |c|) c.
+            // force is (L / L_{i-1}) (|F_T| / |c|) c. (Not sqrt(|F_T|^2 / |c|^2): that overflows
+            // for a nearly vanishing c.)
+            const Real length = m.length[mo + l];
             const Real px = parentX[l], py = parentY[l], pz = parentZ[l];
             const Real pd = px * dx + py * dy + pz * dz, pf = px * fx + py * fy + pz * fz;
             const Real cx = pd * fx - pf * dx, cy = pd * fy - pf * dy, cz = pd * fz - pf * dz;
             const Real c2 = cx * cx + cy * cy + cz * cz;
-            // Not sqrt(|F_T|^2 / |c|^2): that ratio overflows for a nearly vanishing c.
             const Real ratio = c2 > Real(0) ? transverse / std::sqrt(c2) : Real(0);
-            const Real scaleM = m.length[mo + l] * m.inverseLength[mop + l] * ratio;
+            const Real scaleM = length * m.inverseLength[mop + l] * ratio;
             carryMX[l] = scaleM * cx;
             carryMY[l] = scaleM * cy;
             carryMZ[l] = scaleM * cz;
             dirX[l] = px;  // node i-1's segment direction
             dirY[l] = py;
             dirZ[l] = pz;
-        }
-    }
-
-    // Every joint from its F_T. Dynamic sums the mass and drag slope of the attached nodes above
-    // each joint, top down.
-    Real massAbove[W] = {}, slopeAbove[W] = {};
-    for (int i = n - 1; i >= 1; --i) {
-        const std::size_t o = base + static_cast<std::size_t>(i) * W;
-        const std::size_t op = o - W;  // node i-1
-        const std::size_t mo = modelBase + static_cast<std::size_t>(i) * W;
-        ANEMONE_LANES {
-            const Real attached = (!kBreaking || i < brokenAt[l]) ? Real(1) : Real(0);
-            const std::size_t k = o - base + l;
-            const Real transverse = acrossNorm[k];
-            const Real length = m.length[mo + l];
             s.moment[o + l] = length * transverse;  // |M(N_i)|
 
-            // Bending, eq. 10: tan a = |F_T| / (k L).
+            // Off the chain from here: the joint's target. Bending, eq. 10: tan a = |F_T| / (k L).
             const Real rawTangent = transverse * m.bendCompliance[mo + l];
             clamps[l] += rawTangent > kMaxTangent<Real> ? 1u : 0u;
             const Real tangent = std::min(rawTangent, kMaxTangent<Real>);
-
             // F_T's direction in the parent's frame (inverse rotation by G_{i-1}), then its unit
-            // part across the rest direction r: T_target = tan a * that (SPEC 3.3). Within
-            // 1e-20 rad of r, F_T has no direction across it (and tan a / |b| would overflow).
+            // part across the rest direction r: T_target = tan a * that (SPEC 3.3). F_T is taken
+            // as a unit vector, so that the bend's direction is found at any scale of force (a
+            // 1e-21 N force on a fiber 1e38 times as soft); within 1e-20 rad of r, F_T has no
+            // direction across it (and tan a / |b| would overflow).
+            const Real inverseTransverse =
+                transverse >= kTiny<Real> ? Real(1) / transverse : Real(0);
             Real gx, gy, gz;
             rotate(s.frameW[op + l], -s.frameX[op + l], -s.frameY[op + l], -s.frameZ[op + l],
-                   acrossX[k], acrossY[k], acrossZ[k], gx, gy, gz);
+                   tx * inverseTransverse, ty * inverseTransverse, tz * inverseTransverse, gx, gy,
+                   gz);
             const Real rx = m.restX[mo + l], ry = m.restY[mo + l], rz = m.restZ[mo + l];
             const Real gr = gx * rx + gy * ry + gz * rz;
             const Real bx = gx - gr * rx, by = gy - gr * ry, bz = gz - gr * rz;
             const Real bNorm = std::sqrt(bx * bx + by * by + bz * bz);
             const bool bends = bNorm > Real(1e-20);
             const Real toward = bends ? tangent / bNorm : Real(0);
-            const Real targetX = toward * bx, targetY = toward * by, targetZ = toward * bz;
-
-            Real ex, ey, ez;
             if constexpr (kMode == SolverMode::Paper) {
-                // Relaxed update of the joint (SPEC 3.13) between unit directions; both lie within
-                // 90 degrees of r, so the blend never vanishes.
                 // cos(a) (r + T) is the unit target; with no direction to bend in, r itself.
                 const Real unit =
                     bends ? Real(1) / std::sqrt(Real(1) + tangent * tangent) : Real(1);
+                targetX[k] = unit * (rx + toward * bx);
+                targetY[k] = unit * (ry + toward * by);
+                targetZ[k] = unit * (rz + toward * bz);
+            } else {
+                targetX[k] = toward * bx;
+                targetY[k] = toward * by;
+                targetZ[k] = toward * bz;
+            }
+        }
+    }
+
+    // The joints. Dynamic sums the mass and drag slope of the attached nodes above each joint,
+    // top down.
+    const Real maxTurnChord2 = maxTurnChord * maxTurnChord;
+    Real massAbove[W] = {}, slopeAbove[W] = {};
+    for (int i = n - 1; i >= 1; --i) {
+        const std::size_t o = base + static_cast<std::size_t>(i) * W;
+        const std::size_t mo = modelBase + static_cast<std::size_t>(i) * W;
+        ANEMONE_LANES {
+            const Real attached = (!kBreaking || i < brokenAt[l]) ? Real(1) : Real(0);
+            const std::size_t k = o - base + l;
+            Real ex, ey, ez, e2;
+            if constexpr (kMode == SolverMode::Paper) {
+                // Relaxed update of the joint (SPEC 3.13) between unit directions; both lie within
+                // 90 degrees of r, so the blend never vanishes.
+                const Real toX = targetX[k], toY = targetY[k], toZ = targetZ[k];
                 const Real oldX = s.localX[o + l], oldY = s.localY[o + l], oldZ = s.localZ[o + l];
-                const Real stepX = w * (unit * (rx + targetX) - oldX);
-                const Real stepY = w * (unit * (ry + targetY) - oldY);
-                const Real stepZ = w * (unit * (rz + targetZ) - oldZ);
+                const Real stepX = w * (toX - oldX), stepY = w * (toY - oldY),
+                           stepZ = w * (toZ - oldZ);
                 // A joint turns at most maxTurn per pass (the chord of that angle): under a
                 // saturating load every joint would otherwise jump towards 90 degrees at once and
-                // the chain curl up into a folded fixed point.
-                const Real chord = std::sqrt(stepX * stepX + stepY * stepY + stepZ * stepZ);
-                const Real limit = chord > maxTurnChord ? maxTurnChord / chord : Real(1);
-                ex = oldX + limit * stepX;
-                ey = oldY + limit * stepY;
-                ez = oldZ + limit * stepZ;
+                // the chain curl up into a folded fixed point. Only the direction is kept, so
+                // old + (maxTurnChord / chord) step is taken as chord old + maxTurnChord step.
+                const Real chord2 = stepX * stepX + stepY * stepY + stepZ * stepZ;
+                const bool limited = chord2 > maxTurnChord2;
+                const Real oldScale = limited ? std::sqrt(chord2) : Real(1);
+                const Real stepScale = limited ? maxTurnChord : Real(1);
+                ex = oldScale * oldX + stepScale * stepX;
+                ey = oldScale * oldY + stepScale * stepY;
+                ez = oldScale * oldZ + stepScale * stepZ;
                 // A joint a contact turned past 90 degrees comes back through a blend that could
                 // vanish; it then restarts from the target.
                 const Real blend2 = ex * ex + ey * ey + ez * ez;
-                ex = blend2 > Real(1e-12) ? ex : rx + targetX;
-                ey = blend2 > Real(1e-12) ? ey : ry + targetY;
-                ez = blend2 > Real(1e-12) ? ez : rz + targetZ;
+                const bool vanishes = !(blend2 > Real(1e-12) * oldScale * oldScale);
+                ex = vanishes ? toX : ex;
+                ey = vanishes ? toY : ey;
+                ez = vanishes ? toZ : ez;
+                e2 = vanishes ? toX * toX + toY * toY + toZ * toZ : blend2;
             } else {
                 // Backward Euler on m T'' = k (T_t - T) - c T': with w2 = k / m and
                 // g = c / m, T'_new = (T' + h w2 (T_t - T)) / (1 + h g + h^2 w2).
+                const Real length = m.length[mo + l];
                 massAbove[l] += attached * m.nodeMass[mo + l];
                 slopeAbove[l] += dragSlope[k];
                 const Real w2 = Real(1) / (m.bendCompliance[mo + l] * length * massAbove[l]);
@@ -540,13 +548,14 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
                     slopeAbove[l] / massAbove[l] + Real(2) * structuralDamping * std::sqrt(w2);
                 const Real denominator = Real(1) + h * gamma + h * h * w2;
                 Real jx = s.tanX[o + l], jy = s.tanY[o + l], jz = s.tanZ[o + l];
-                const Real vx = (s.rateX[o + l] + h * w2 * (targetX - jx)) / denominator;
-                const Real vy = (s.rateY[o + l] + h * w2 * (targetY - jy)) / denominator;
-                const Real vz = (s.rateZ[o + l] + h * w2 * (targetZ - jz)) / denominator;
+                const Real vx = (s.rateX[o + l] + h * w2 * (targetX[k] - jx)) / denominator;
+                const Real vy = (s.rateY[o + l] + h * w2 * (targetY[k] - jy)) / denominator;
+                const Real vz = (s.rateZ[o + l] + h * w2 * (targetZ[k] - jz)) / denominator;
                 jx += h * vx;
                 jy += h * vy;
                 jz += h * vz;
                 // Keep T across r, and under the ceiling.
+                const Real rx = m.restX[mo + l], ry = m.restY[mo + l], rz = m.restZ[mo + l];
                 const Real jr = jx * rx + jy * ry + jz * rz;
                 jx -= jr * rx;
                 jy -= jr * ry;
@@ -567,8 +576,9 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
                 ex = rx + jx;
                 ey = ry + jy;
                 ez = rz + jz;
+                e2 = ex * ex + ey * ey + ez * ez;
             }
-            const Real invE = Real(1) / std::sqrt(ex * ex + ey * ey + ez * ez);
+            const Real invE = Real(1) / std::sqrt(e2);
             s.localX[o + l] = attached > Real(0) ? ex * invE : s.localX[o + l];
             s.localY[o + l] = attached > Real(0) ? ey * invE : s.localY[o + l];
             s.localZ[o + l] = attached > Real(0) ? ez * invE : s.localZ[o + l];
