@@ -356,17 +356,22 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
         externalX = externalY = externalZ = zeros.data();
     }
 
-    // 2. Top-to-root force pass, in two loops. The first follows the chain: a node's net force
-    // needs the forces the node above passes down (F_L and F_M, eq. 12-13). The second moves the
-    // joints, which nothing else in the pass reads: its iterations are independent, so the
-    // processor overlaps them instead of waiting, node after node, on one long chain of roots
-    // and divisions (docs/performance.md). carryL = F_L(N_{i+1}), carryM = F_M(N_i).
+    // 2. Top-to-root force pass, in three loops. The first follows the chain: a node's net force
+    // needs the forces the node above passes down (F_L and F_M, eq. 12-13), and it does nothing
+    // else but keep F_T. The others find each joint's target and move the joint, which nothing
+    // else in the pass reads: their iterations are independent, so the processor overlaps them
+    // instead of waiting, node after node, on one long chain of roots and divisions
+    // (docs/performance.md). carryL = F_L(N_{i+1}), carryM = F_M(N_i).
     std::vector<Real>& bend = scratch.bend;
-    const std::size_t bendSize = (kMode == SolverMode::Dynamic ? 4 : 3) * blockSlots;
+    const std::size_t bendSize = (kMode == SolverMode::Dynamic ? 8 : 7) * blockSlots;
     if (bend.size() < bendSize) bend.resize(bendSize);
+    Real* const acrossX = bend.data();  // F_T / |F_T|
+    Real* const acrossY = acrossX + blockSlots;
+    Real* const acrossZ = acrossY + blockSlots;
+    Real* const acrossNorm = acrossZ + blockSlots;  // |F_T|
     // Paper: the joint's target direction in the parent's frame, cos(a) (r + T) (unit).
     // Dynamic: the target spring elongation T, and the drag slope.
-    Real* const targetX = bend.data();
+    Real* const targetX = acrossNorm + blockSlots;
     Real* const targetY = targetX + blockSlots;
     Real* const targetZ = targetY + blockSlots;
     Real* const dragSlope = targetZ + blockSlots;
@@ -463,22 +468,35 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
             dirY[l] = py;
             dirZ[l] = pz;
             s.moment[o + l] = length * transverse;  // |M(N_i)|
+            // F_T for the targets, as |F_T| and a unit vector, so that the bend's direction is
+            // found at any scale of force (a 1e-21 N force on a fiber 1e38 times as soft).
+            const Real inverseTransverse =
+                transverse >= kTiny<Real> ? Real(1) / transverse : Real(0);
+            acrossX[k] = tx * inverseTransverse;
+            acrossY[k] = ty * inverseTransverse;
+            acrossZ[k] = tz * inverseTransverse;
+            acrossNorm[k] = transverse;
+        }
+    }
 
-            // Off the chain from here: the joint's target. Bending, eq. 10: tan a = |F_T| / (k L).
+    // The joints' targets: independent from node to node.
+    for (int i = n - 1; i >= 1; --i) {
+        const std::size_t o = base + static_cast<std::size_t>(i) * W;
+        const std::size_t op = o - W;  // node i-1
+        const std::size_t mo = modelBase + static_cast<std::size_t>(i) * W;
+        ANEMONE_LANES {
+            const std::size_t k = o - base + l;
+            const Real transverse = acrossNorm[k];
+            // Bending, eq. 10: tan a = |F_T| / (k L).
             const Real rawTangent = transverse * m.bendCompliance[mo + l];
             clamps[l] += rawTangent > kMaxTangent<Real> ? 1u : 0u;
             const Real tangent = std::min(rawTangent, kMaxTangent<Real>);
             // F_T's direction in the parent's frame (inverse rotation by G_{i-1}), then its unit
-            // part across the rest direction r: T_target = tan a * that (SPEC 3.3). F_T is taken
-            // as a unit vector, so that the bend's direction is found at any scale of force (a
-            // 1e-21 N force on a fiber 1e38 times as soft); within 1e-20 rad of r, F_T has no
-            // direction across it (and tan a / |b| would overflow).
-            const Real inverseTransverse =
-                transverse >= kTiny<Real> ? Real(1) / transverse : Real(0);
+            // part across the rest direction r: T_target = tan a * that (SPEC 3.3). Within
+            // 1e-20 rad of r, F_T has no direction across it (and tan a / |b| would overflow).
             Real gx, gy, gz;
             rotate(s.frameW[op + l], -s.frameX[op + l], -s.frameY[op + l], -s.frameZ[op + l],
-                   tx * inverseTransverse, ty * inverseTransverse, tz * inverseTransverse, gx, gy,
-                   gz);
+                   acrossX[k], acrossY[k], acrossZ[k], gx, gy, gz);
             const Real rx = m.restX[mo + l], ry = m.restY[mo + l], rz = m.restZ[mo + l];
             const Real gr = gx * rx + gy * ry + gz * rz;
             const Real bx = gx - gr * rx, by = gy - gr * ry, bz = gz - gr * rz;
