@@ -334,16 +334,30 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
     Real* const velocityX = flow.data();
     Real* const velocityY = velocityX + blockSlots;
     Real* const velocityZ = velocityY + blockSlots;
-    for (int i = 0; i < n; ++i) {
-        const std::size_t k = static_cast<std::size_t>(i) * W;
-        Real atX[W], atY[W], atZ[W];  // world positions
-        ANEMONE_LANES {
-            atX[l] = originX[l] + s.posX[base + k + l];
-            atY[l] = originY[l] + s.posY[base + k + l];
-            atZ[l] = originZ[l] + s.posZ[base + k + l];
+    // Several nodes a call: each singularity's constants are then read once for more points.
+    auto sampleNodes = [&]<int kNodes>(int first) {
+        constexpr int kPoints = kNodes * W;
+        const std::size_t k = static_cast<std::size_t>(first) * W;
+        Real atX[kPoints], atY[kPoints], atZ[kPoints];  // world positions
+        for (int j = 0; j < kNodes; ++j) {
+            const std::size_t o = base + k + static_cast<std::size_t>(j) * W;
+            Real* const x = atX + j * W;
+            Real* const y = atY + j * W;
+            Real* const z = atZ + j * W;
+            ANEMONE_LANES {
+                x[l] = originX[l] + s.posX[o + l];
+                y[l] = originY[l] + s.posY[o + l];
+                z[l] = originZ[l] + s.posZ[o + l];
+            }
         }
-        sampleLanes<W>(*sampled, atX, atY, atZ, velocityX + k, velocityY + k, velocityZ + k);
-    }
+        sampleLanes<kPoints>(*sampled, atX, atY, atZ, velocityX + k, velocityY + k,
+                             velocityZ + k);
+    };
+    constexpr int kNodesPerSample = 4;
+    int sampledNodes = 0;
+    for (; sampledNodes + kNodesPerSample <= n; sampledNodes += kNodesPerSample)
+        sampleNodes.template operator()<kNodesPerSample>(sampledNodes);
+    for (; sampledNodes < n; ++sampledNodes) sampleNodes.template operator()<1>(sampledNodes);
     // Host forces: read only when the world has any (almost never), else zeros from the scratch.
     const Real *externalX = nullptr, *externalY = nullptr, *externalZ = nullptr;
     if (c.externalForces) {
