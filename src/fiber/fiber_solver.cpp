@@ -334,7 +334,8 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
     Real* const velocityX = flow.data();
     Real* const velocityY = velocityX + blockSlots;
     Real* const velocityZ = velocityY + blockSlots;
-    // Several nodes a call: each singularity's constants are then read once for more points.
+    // Several nodes a call (8, 4, 2, 1: any count in at most log2 + 1 calls): each singularity's
+    // constants are then read once for up to 128 points.
     auto sampleNodes = [&]<int kNodes>(int first) {
         constexpr int kPoints = kNodes * W;
         const std::size_t k = static_cast<std::size_t>(first) * W;
@@ -353,11 +354,17 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
         sampleLanes<kPoints>(*sampled, atX, atY, atZ, velocityX + k, velocityY + k,
                              velocityZ + k);
     };
-    constexpr int kNodesPerSample = 4;
     int sampledNodes = 0;
-    for (; sampledNodes + kNodesPerSample <= n; sampledNodes += kNodesPerSample)
-        sampleNodes.template operator()<kNodesPerSample>(sampledNodes);
-    for (; sampledNodes < n; ++sampledNodes) sampleNodes.template operator()<1>(sampledNodes);
+    for (; sampledNodes + 8 <= n; sampledNodes += 8) sampleNodes.template operator()<8>(sampledNodes);
+    if (sampledNodes + 4 <= n) {
+        sampleNodes.template operator()<4>(sampledNodes);
+        sampledNodes += 4;
+    }
+    if (sampledNodes + 2 <= n) {
+        sampleNodes.template operator()<2>(sampledNodes);
+        sampledNodes += 2;
+    }
+    if (sampledNodes < n) sampleNodes.template operator()<1>(sampledNodes);
     // Host forces: read only when the world has any (almost never), else zeros from the scratch.
     const Real *externalX = nullptr, *externalY = nullptr, *externalZ = nullptr;
     if (c.externalForces) {
