@@ -78,20 +78,30 @@ inline void storeNode(FiberStateT<Real>& s, std::size_t o, Vec3 p, Rotation<Real
 template <class Real>
 inline constexpr Real kTiny = std::numeric_limits<Real>::min();
 
-// G * minimalRotation(r -> e): the frame of node i from the frame G of node i-1, turned by the
-// joint (r the rest direction, e the joint's direction, r.e > -1), twist-free.
+// The joint's turn, minimalRotation(r -> e) (r the rest direction, e the joint's direction,
+// r.e > -1): the shortest rotation taking r to e, so twist-free.
+template <class Real>
+inline Rotation<Real> minimalRotation(Real rx, Real ry, Real rz, Real ex, Real ey, Real ez) {
+    const Real qw = std::max(Real(1) + rx * ex + ry * ey + rz * ez, kTiny<Real>);
+    const Real qx = ry * ez - rz * ey, qy = rz * ex - rx * ez, qz = rx * ey - ry * ex;
+    const Real invQ = Real(1) / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
+    return {qw * invQ, qx * invQ, qy * invQ, qz * invQ};
+}
+
+// g * q: the frame of node i from the frame g of node i-1 and the turn q of joint i.
+template <class Real>
+inline Rotation<Real> compose(Rotation<Real> g, Rotation<Real> q) {
+    return {g.w * q.w - g.x * q.x - g.y * q.y - g.z * q.z,
+            g.w * q.x + g.x * q.w + g.y * q.z - g.z * q.y,
+            g.w * q.y - g.x * q.z + g.y * q.w + g.z * q.x,
+            g.w * q.z + g.x * q.y - g.y * q.x + g.z * q.w};
+}
+
+// The frame of node i from the frame g of node i-1, turned by the joint.
 template <class Real>
 inline Rotation<Real> advanceFrame(Rotation<Real> g, Real rx, Real ry, Real rz, Real ex, Real ey,
                                    Real ez) {
-    Real qw = std::max(Real(1) + rx * ex + ry * ey + rz * ez, kTiny<Real>);
-    Real qx = ry * ez - rz * ey, qy = rz * ex - rx * ez, qz = rx * ey - ry * ex;
-    const Real invQ = Real(1) / std::sqrt(qw * qw + qx * qx + qy * qy + qz * qz);
-    qw *= invQ;
-    qx *= invQ;
-    qy *= invQ;
-    qz *= invQ;
-    return {g.w * qw - g.x * qx - g.y * qy - g.z * qz, g.w * qx + g.x * qw + g.y * qz - g.z * qy,
-            g.w * qy - g.x * qz + g.y * qw + g.z * qx, g.w * qz + g.x * qy - g.y * qx + g.z * qw};
+    return compose(g, minimalRotation(rx, ry, rz, ex, ey, ez));
 }
 
 // Drag at a node (eq. 9 linear, or eq. 6-8 quadratic), N, and its slope dF/dv across the flow
@@ -680,11 +690,32 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
         s.frameY[base + l] = gy[l];
         s.frameZ[base + l] = gz[l];
     }
+    // Every joint's turn first, independent from node to node (the force pass's scratch is free
+    // again); the chain from the root then only composes and rotates.
+    Real* const turnW = bend.data();
+    Real* const turnX = turnW + blockSlots;
+    Real* const turnY = turnX + blockSlots;
+    Real* const turnZ = turnY + blockSlots;
+    for (int i = 1; i < n; ++i) {
+        const std::size_t o = base + static_cast<std::size_t>(i) * W;
+        const std::size_t mo = modelBase + static_cast<std::size_t>(i) * W;
+        ANEMONE_LANES {
+            const std::size_t k = o - base + l;
+            const Rotation<Real> q = minimalRotation(m.restX[mo + l], m.restY[mo + l],
+                                                     m.restZ[mo + l], s.localX[o + l],
+                                                     s.localY[o + l], s.localZ[o + l]);
+            turnW[k] = q.w;
+            turnX[k] = q.x;
+            turnY[k] = q.y;
+            turnZ[k] = q.z;
+        }
+    }
     for (int i = 1; i < n; ++i) {
         const std::size_t o = base + static_cast<std::size_t>(i) * W;
         const std::size_t mo = modelBase + static_cast<std::size_t>(i) * W;
         ANEMONE_LANES {
             const bool attached = !kBreaking || i < brokenAt[l];
+            const std::size_t k = o - base + l;
             const Real ex = s.localX[o + l], ey = s.localY[o + l], ez = s.localZ[o + l];
             Real dx, dy, dz;
             rotate(gw[l], gx[l], gy[l], gz[l], ex, ey, ez, dx, dy, dz);
@@ -700,9 +731,8 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
             s.posX[o + l] = attached ? px[l] : (drifts ? driftedX : s.posX[o + l]);
             s.posY[o + l] = attached ? py[l] : (drifts ? driftedY : s.posY[o + l]);
             s.posZ[o + l] = attached ? pz[l] : (drifts ? driftedZ : s.posZ[o + l]);
-            const Rotation<Real> g =
-                advanceFrame(Rotation<Real>{gw[l], gx[l], gy[l], gz[l]}, m.restX[mo + l],
-                             m.restY[mo + l], m.restZ[mo + l], ex, ey, ez);
+            const Rotation<Real> g = compose(Rotation<Real>{gw[l], gx[l], gy[l], gz[l]},
+                                             {turnW[k], turnX[k], turnY[k], turnZ[k]});
             gw[l] = g.w;
             gx[l] = g.x;
             gy[l] = g.y;
