@@ -39,7 +39,8 @@ struct LimitScene {
     float restX[kNodes], restY[kNodes], restZ[kNodes], length[kNodes], compliance[kNodes],
         dragArea[kNodes], weight[kNodes];
     float currentX = 0.15f, currentY = 0.0f, currentZ = 0.0f;
-    Singularity radial[2] = {{0.3f, 0.2f, 0.15f, 0.002f, 0.5f}, {-0.3f, -0.2f, 0.15f, -0.002f, 0.5f}};
+    Singularity radial[2] = {{0.3f, 0.2f, 0.15f, 0.002f, 0.5f},
+                             {-0.3f, -0.2f, 0.15f, -0.002f, 0.5f}};
 
     explicit LimitScene(std::size_t fibers) : blocks((fibers + kLanes - 1) / kLanes) {
         const std::size_t slots = blocks * kNodes * kLanes;

@@ -63,7 +63,7 @@ struct FiberModelT {
     std::vector<Real> radius;         ///< r_i, m
     /// 1 / (k_i L_i) = 1 / (r_i^n K L_i), 1/N: tan a_i per newton across the segment (eq. 10-11)
     std::vector<Real> bendCompliance;
-    std::vector<Real> dragArea;   ///< A_i = 1/2 rho L_i r_i, kg/m (eq. 9); node 0 uses L_1
+    std::vector<Real> dragArea;  ///< A_i = 1/2 rho L_i r_i, kg/m (eq. 9); node 0 uses L_1
     /// (rho_fiber - rho_fluid) pi r_i^2 L_i, kg: times gravity, the node's weight less buoyancy.
     std::vector<Real> buoyantMass;
     /// (rho_fiber + rho_fluid) pi r_i^2 L_i, kg: the node's mass plus the added mass of the water

@@ -361,11 +361,11 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
                 z[l] = originZ[l] + s.posZ[o + l];
             }
         }
-        sampleLanes<kPoints>(*sampled, atX, atY, atZ, velocityX + k, velocityY + k,
-                             velocityZ + k);
+        sampleLanes<kPoints>(*sampled, atX, atY, atZ, velocityX + k, velocityY + k, velocityZ + k);
     };
     int sampledNodes = 0;
-    for (; sampledNodes + 8 <= n; sampledNodes += 8) sampleNodes.template operator()<8>(sampledNodes);
+    for (; sampledNodes + 8 <= n; sampledNodes += 8)
+        sampleNodes.template operator()<8>(sampledNodes);
     if (sampledNodes + 4 <= n) {
         sampleNodes.template operator()<4>(sampledNodes);
         sampledNodes += 4;
@@ -406,109 +406,124 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
     Real* const targetY = targetX + blockSlots;
     Real* const targetZ = targetY + blockSlots;
     Real* const dragSlope = targetZ + blockSlots;
-    Real carryLX[W] = {}, carryLY[W] = {}, carryLZ[W] = {};
-    Real carryMX[W] = {}, carryMY[W] = {}, carryMZ[W] = {};
+    Real carryLX[W], carryLY[W], carryLZ[W], carryMX[W], carryMY[W], carryMZ[W];
     int breakCandidate[W];
-    unsigned clamps[W] = {}, guards[W] = {};
-    ANEMONE_LANES breakCandidate[l] = brokenAt[l];
-    // Current segment direction d = N_{i-1}N_i / L_i: at node i it is the parent direction found
-    // at node i+1, so each is computed once.
-    Real dirX[W], dirY[W], dirZ[W];
-    if (n >= 2) {
-        const std::size_t o = base + static_cast<std::size_t>(n - 1) * W;
-        const std::size_t mo = modelBase + static_cast<std::size_t>(n - 1) * W;
+    unsigned clamps[W] = {}, guards[W];
+    // kGuard: a net force that is not finite (a NaN or an infinity, which would otherwise reach
+    // every node below) is replaced by zero, and counted. Without, it is only counted.
+    auto chain = [&]<bool kGuard>() {
         ANEMONE_LANES {
-            dirX[l] = (s.posX[o + l] - s.posX[o - W + l]) * m.inverseLength[mo + l];
-            dirY[l] = (s.posY[o + l] - s.posY[o - W + l]) * m.inverseLength[mo + l];
-            dirZ[l] = (s.posZ[o + l] - s.posZ[o - W + l]) * m.inverseLength[mo + l];
+            carryLX[l] = carryLY[l] = carryLZ[l] = carryMX[l] = carryMY[l] = carryMZ[l] = Real(0);
+            breakCandidate[l] = brokenAt[l];
+            guards[l] = 0u;
         }
-    }
-    for (int i = n - 1; i >= 1; --i) {
-        const std::size_t o = base + static_cast<std::size_t>(i) * W;
-        const std::size_t op = o - W;  // node i-1
-        const std::size_t mo = modelBase + static_cast<std::size_t>(i) * W, mop = mo - W;
-        // Direction of segment i-1, N_{i-2}N_{i-1} / L_{i-1}; the root's virtual segment is its
-        // rest axis, with L_1 stored at the root (SPEC 3.7).
-        Real parentX[W], parentY[W], parentZ[W];
-        if (i == 1) {
+        // Current segment direction d = N_{i-1}N_i / L_i: at node i it is the parent direction
+        // found at node i+1, so each is computed once.
+        Real dirX[W], dirY[W], dirZ[W];
+        if (n >= 2) {
+            const std::size_t o = base + static_cast<std::size_t>(n - 1) * W;
+            const std::size_t mo = modelBase + static_cast<std::size_t>(n - 1) * W;
             ANEMONE_LANES {
-                parentX[l] = s.rootAxisX[lb + l];
-                parentY[l] = s.rootAxisY[lb + l];
-                parentZ[l] = s.rootAxisZ[lb + l];
+                dirX[l] = (s.posX[o + l] - s.posX[o - W + l]) * m.inverseLength[mo + l];
+                dirY[l] = (s.posY[o + l] - s.posY[o - W + l]) * m.inverseLength[mo + l];
+                dirZ[l] = (s.posZ[o + l] - s.posZ[o - W + l]) * m.inverseLength[mo + l];
             }
-        } else {
-            const std::size_t opp = op - W;  // node i-2
+        }
+        for (int i = n - 1; i >= 1; --i) {
+            const std::size_t o = base + static_cast<std::size_t>(i) * W;
+            const std::size_t op = o - W;  // node i-1
+            const std::size_t mo = modelBase + static_cast<std::size_t>(i) * W, mop = mo - W;
+            // Direction of segment i-1, N_{i-2}N_{i-1} / L_{i-1}; the root's virtual segment is its
+            // rest axis, with L_1 stored at the root (SPEC 3.7).
+            Real parentX[W], parentY[W], parentZ[W];
+            if (i == 1) {
+                ANEMONE_LANES {
+                    parentX[l] = s.rootAxisX[lb + l];
+                    parentY[l] = s.rootAxisY[lb + l];
+                    parentZ[l] = s.rootAxisZ[lb + l];
+                }
+            } else {
+                const std::size_t opp = op - W;  // node i-2
+                ANEMONE_LANES {
+                    parentX[l] = (s.posX[op + l] - s.posX[opp + l]) * m.inverseLength[mop + l];
+                    parentY[l] = (s.posY[op + l] - s.posY[opp + l]) * m.inverseLength[mop + l];
+                    parentZ[l] = (s.posZ[op + l] - s.posZ[opp + l]) * m.inverseLength[mop + l];
+                }
+            }
             ANEMONE_LANES {
-                parentX[l] = (s.posX[op + l] - s.posX[opp + l]) * m.inverseLength[mop + l];
-                parentY[l] = (s.posY[op + l] - s.posY[opp + l]) * m.inverseLength[mop + l];
-                parentZ[l] = (s.posZ[op + l] - s.posZ[opp + l]) * m.inverseLength[mop + l];
+                const Real attached = (!kBreaking || i < brokenAt[l]) ? Real(1) : Real(0);
+                // Net force (eq. 13).
+                Real fx, fy, fz, slope;
+                const std::size_t k = o - base + l;  // the slot within the block
+                dragForce<kDrag>(reynoldsPerSpeedRadius, m.dragArea[mo + l], m.radius[mo + l],
+                                 velocityX[k], velocityY[k], velocityZ[k], fx, fy, fz, slope);
+                if constexpr (kMode == SolverMode::Dynamic) dragSlope[k] = attached * slope;
+                const Real weight = m.buoyantMass[mo + l];
+                fx = attached * (fx + weight * gravityX + externalX[k]) + carryLX[l] + carryMX[l];
+                fy = attached * (fy + weight * gravityY + externalY[k]) + carryLY[l] + carryMY[l];
+                fz = attached * (fz + weight * gravityZ + externalZ[k]) + carryLZ[l] + carryMZ[l];
+                const bool finite = finite3(fx, fy, fz);
+                guards[l] += finite ? 0u : 1u;
+                if constexpr (kGuard) {
+                    fx = finite ? fx : Real(0);
+                    fy = finite ? fy : Real(0);
+                    fz = finite ? fz : Real(0);
+                }
+                // The force carried to the node breaks a whole fiber above a threshold
+                // (section 4.3); going down, the lowest node over the threshold wins. A fiber
+                // breaks once: the stump stays.
+                if constexpr (kBreaking) {
+                    const Real force2 = fx * fx + fy * fy + fz * fz;
+                    const Real threshold2 = m.breakingForceSquared[lb + l];
+                    breakCandidate[l] =
+                        ((brokenAt[l] == n) & (force2 > threshold2)) ? i : breakCandidate[l];
+                }
+
+                // F = F_L + F_T, F_L passed down as the same world vector (SPEC 3.5).
+                const Real dx = dirX[l], dy = dirY[l], dz = dirZ[l];
+                const Real along = fx * dx + fy * dy + fz * dz;
+                const Real tx = fx - along * dx, ty = fy - along * dy, tz = fz - along * dz;
+                const Real transverse = std::sqrt(tx * tx + ty * ty + tz * tz);
+                carryLX[l] = along * dx;
+                carryLY[l] = along * dy;
+                carryLZ[l] = along * dz;
+
+                // The force the moment M = L (d x F_T) (SPEC 3.4) transmits, eq. 12:
+                // |M| / L_{i-1} * unit(N_{i-1}N_{i-2} x M), N_{i-1}N_{i-2} = -p. Since F_T = F -
+                // (F.d) d, -p x (d x F_T) = (p.d) F - (p.F) d =: c, straight from F, and |M| = L
+                // |F_T|, so the force is (L / L_{i-1}) (|F_T| / |c|) c. (Not sqrt(|F_T|^2 / |c|^2):
+                // that overflows for a nearly vanishing c.)
+                const Real length = m.length[mo + l];
+                const Real px = parentX[l], py = parentY[l], pz = parentZ[l];
+                const Real pd = px * dx + py * dy + pz * dz, pf = px * fx + py * fy + pz * fz;
+                const Real cx = pd * fx - pf * dx, cy = pd * fy - pf * dy, cz = pd * fz - pf * dz;
+                const Real c2 = cx * cx + cy * cy + cz * cz;
+                const Real ratio = c2 > Real(0) ? transverse / std::sqrt(c2) : Real(0);
+                const Real scaleM = length * m.inverseLength[mop + l] * ratio;
+                carryMX[l] = scaleM * cx;
+                carryMY[l] = scaleM * cy;
+                carryMZ[l] = scaleM * cz;
+                dirX[l] = px;  // node i-1's segment direction
+                dirY[l] = py;
+                dirZ[l] = pz;
+                s.moment[o + l] = length * transverse;  // |M(N_i)|
+                // F_T for the targets, as |F_T| and a unit vector, so that the bend's direction is
+                // found at any scale of force (a 1e-21 N force on a fiber 1e38 times as soft).
+                const Real inverseTransverse =
+                    transverse >= kTiny<Real> ? Real(1) / transverse : Real(0);
+                acrossX[k] = tx * inverseTransverse;
+                acrossY[k] = ty * inverseTransverse;
+                acrossZ[k] = tz * inverseTransverse;
+                acrossNorm[k] = transverse;
             }
         }
-        ANEMONE_LANES {
-            const Real attached = (!kBreaking || i < brokenAt[l]) ? Real(1) : Real(0);
-            // Net force (eq. 13).
-            Real fx, fy, fz, slope;
-            const std::size_t k = o - base + l;  // the slot within the block
-            dragForce<kDrag>(reynoldsPerSpeedRadius, m.dragArea[mo + l], m.radius[mo + l],
-                             velocityX[k], velocityY[k], velocityZ[k], fx, fy, fz, slope);
-            if constexpr (kMode == SolverMode::Dynamic) dragSlope[k] = attached * slope;
-            const Real weight = m.buoyantMass[mo + l];
-            fx = attached * (fx + weight * gravityX + externalX[k]) + carryLX[l] + carryMX[l];
-            fy = attached * (fy + weight * gravityY + externalY[k]) + carryLY[l] + carryMY[l];
-            fz = attached * (fz + weight * gravityZ + externalZ[k]) + carryLZ[l] + carryMZ[l];
-            const bool finite = finite3(fx, fy, fz);
-            guards[l] += finite ? 0u : 1u;
-            fx = finite ? fx : Real(0);
-            fy = finite ? fy : Real(0);
-            fz = finite ? fz : Real(0);
-            // The force carried to the node breaks a whole fiber above a threshold (section 4.3);
-            // going down, the lowest node over the threshold wins. A fiber breaks once: the
-            // stump stays.
-            if constexpr (kBreaking) {
-                const Real force2 = fx * fx + fy * fy + fz * fz;
-                const Real threshold2 = m.breakingForceSquared[lb + l];
-                breakCandidate[l] =
-                    ((brokenAt[l] == n) & (force2 > threshold2)) ? i : breakCandidate[l];
-            }
-
-            // F = F_L + F_T, F_L passed down as the same world vector (SPEC 3.5).
-            const Real dx = dirX[l], dy = dirY[l], dz = dirZ[l];
-            const Real along = fx * dx + fy * dy + fz * dz;
-            const Real tx = fx - along * dx, ty = fy - along * dy, tz = fz - along * dz;
-            const Real transverse = std::sqrt(tx * tx + ty * ty + tz * tz);
-            carryLX[l] = along * dx;
-            carryLY[l] = along * dy;
-            carryLZ[l] = along * dz;
-
-            // The force the moment M = L (d x F_T) (SPEC 3.4) transmits, eq. 12:
-            // |M| / L_{i-1} * unit(N_{i-1}N_{i-2} x M), N_{i-1}N_{i-2} = -p. Since F_T = F - (F.d) d,
-            // -p x (d x F_T) = (p.d) F - (p.F) d =: c, straight from F, and |M| = L |F_T|, so the
-            // force is (L / L_{i-1}) (|F_T| / |c|) c. (Not sqrt(|F_T|^2 / |c|^2): that overflows
-            // for a nearly vanishing c.)
-            const Real length = m.length[mo + l];
-            const Real px = parentX[l], py = parentY[l], pz = parentZ[l];
-            const Real pd = px * dx + py * dy + pz * dz, pf = px * fx + py * fy + pz * fz;
-            const Real cx = pd * fx - pf * dx, cy = pd * fy - pf * dy, cz = pd * fz - pf * dz;
-            const Real c2 = cx * cx + cy * cy + cz * cz;
-            const Real ratio = c2 > Real(0) ? transverse / std::sqrt(c2) : Real(0);
-            const Real scaleM = length * m.inverseLength[mop + l] * ratio;
-            carryMX[l] = scaleM * cx;
-            carryMY[l] = scaleM * cy;
-            carryMZ[l] = scaleM * cz;
-            dirX[l] = px;  // node i-1's segment direction
-            dirY[l] = py;
-            dirZ[l] = pz;
-            s.moment[o + l] = length * transverse;  // |M(N_i)|
-            // F_T for the targets, as |F_T| and a unit vector, so that the bend's direction is
-            // found at any scale of force (a 1e-21 N force on a fiber 1e38 times as soft).
-            const Real inverseTransverse =
-                transverse >= kTiny<Real> ? Real(1) / transverse : Real(0);
-            acrossX[k] = tx * inverseTransverse;
-            acrossY[k] = ty * inverseTransverse;
-            acrossZ[k] = tz * inverseTransverse;
-            acrossNorm[k] = transverse;
-        }
-    }
+    };
+    // The net forces are almost always finite: the chain runs without the guard on its critical
+    // path, and once more with it where some force was not.
+    chain.template operator()<false>();
+    unsigned nonFinite = 0;
+    ANEMONE_LANES nonFinite += guards[l];
+    if (nonFinite != 0) chain.template operator()<true>();
 
     // The joints' targets: independent from node to node.
     for (int i = n - 1; i >= 1; --i) {
@@ -701,9 +716,9 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
         const std::size_t mo = modelBase + static_cast<std::size_t>(i) * W;
         ANEMONE_LANES {
             const std::size_t k = o - base + l;
-            const Rotation<Real> q = minimalRotation(m.restX[mo + l], m.restY[mo + l],
-                                                     m.restZ[mo + l], s.localX[o + l],
-                                                     s.localY[o + l], s.localZ[o + l]);
+            const Rotation<Real> q =
+                minimalRotation(m.restX[mo + l], m.restY[mo + l], m.restZ[mo + l], s.localX[o + l],
+                                s.localY[o + l], s.localZ[o + l]);
             turnW[k] = q.w;
             turnX[k] = q.x;
             turnY[k] = q.y;
