@@ -269,8 +269,10 @@ WorldDesc extremeScene(Sweep& s, double& dt) {
 
 // Finite positions, fixed roots, lengths kept; returns a description of the first failure. In
 // single precision a root is where its position rounded to float puts it, and a segment's length
-// holds to float's precision at the segment's distance from the root: the error of segment i is
-// about 6e-8 (L_1 + ... + L_i) / L_i, 6e-8 i for even segments.
+// holds to float's precision at the segment's distance from the root, about 6e-8 (L_1 + ... +
+// L_i) / L_i for segment i (6e-8 i for even segments), plus the few ulp by which its direction, a
+// unit vector turned by its frame, both unit to a few ulp, misses unit length (measured: up to
+// 6.5 ulp, 3.9e-7, on a segment next to the root).
 std::string checkRun(std::uint64_t seed, Precision precision) {
     Sweep s(seed);
     double dt = 0.05;
@@ -315,7 +317,7 @@ std::string checkRun(std::uint64_t seed, Precision precision) {
         }
     }
     const double error = world.maxSegmentLengthError();
-    if (!(error < (single ? 2.5e-7 * reachOverSegment : 1e-9))) {
+    if (!(error < (single ? 6e-8 * (8.0 + 4.0 * reachOverSegment) : 1e-9))) {
         bool broken = false;
         for (FiberId f = 0; f < world.fiberCount(); ++f)
             broken = broken || world.brokenAt(f) < world.nodeCount(f);
