@@ -1,6 +1,9 @@
 // Collisions: fiber nodes never end up inside a rock or the terrain, and lengths stay exact.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "test_scenes.hpp"
 
 namespace anemone {
@@ -108,6 +111,18 @@ TEST(Collision, PerlinTerrainAndRocksAreDeterministicAndVaried) {
     EXPECT_GT(largest - smallest, 0.1);
     EXPECT_GE(smallest, 0.7 - 1e-12);
     EXPECT_LE(largest, 1.3 + 1e-12);
+}
+
+// The height is read from the grid's cells: a NaN or infinite coordinate must still read a cell
+// (std::clamp passes a NaN through and its cast to int is undefined; the sweep crashed there once).
+TEST(Collision, TerrainHeightAtANonFiniteCoordinateReadsAnEdgeCell) {
+    const Terrain t = makePerlinTerrain(TerrainParams{});
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    const double inf = std::numeric_limits<double>::infinity();
+    EXPECT_EQ(t.heightAt(nan, nan), t.heights.front());
+    EXPECT_EQ(t.heightAt(-inf, -inf), t.heights.front());
+    EXPECT_EQ(t.heightAt(inf, inf), t.heights.back());
+    EXPECT_TRUE(std::isfinite(t.heightAt(nan, 0.0)));
 }
 
 }  // namespace
