@@ -391,8 +391,8 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
     // needs the forces the node above passes down (F_L and F_M, eq. 12-13), and it does nothing
     // else but keep F_T. The others find each joint's target and move the joint, which nothing
     // else in the pass reads: their iterations are independent, so the processor overlaps them
-    // instead of waiting, node after node, on one long chain of roots and divisions
-    // (docs/performance.md). carryL = F_L(N_{i+1}), carryM = F_M(N_i).
+    // instead of waiting, node after node, on one long chain of roots and divisions (decision
+    // 0008). carryL = F_L(N_{i+1}), carryM = F_M(N_i).
     std::vector<Real>& bend = scratch.bend;
     const std::size_t bendSize = (kMode == SolverMode::Dynamic ? 8 : 7) * blockSlots;
     if (bend.size() < bendSize) bend.resize(bendSize);
