@@ -66,14 +66,15 @@ void fmaThroughput() {
 }
 
 // 8 independent chains of (add, op): the divider's throughput, not its latency, is the bound.
-template <class Vector, class Op, class Add>
-void dividerThroughput(const char* name, Vector start, Vector offset, Op op, Add add) {
+// (__m256 and __m512 are GCC vector types: + adds lane by lane.)
+template <class Vector, class Op>
+void dividerThroughput(const char* name, Vector start, Vector offset, Op op) {
     const long n = 2'500'000;
     Vector v[8];
     for (auto& x : v) x = start;
     const double t = seconds([&] {
         for (long i = 0; i < n; ++i) {
-            for (auto& x : v) x = op(add(x, offset));
+            for (auto& x : v) x = op(x + offset);
         }
         asm volatile("" : : "m"(v));
     });
@@ -87,13 +88,14 @@ void forkJoin() {
         probeSink = x;
     };
     const double perIteration = seconds([&] { work(10'000'000); }) / 1e7;
-    const long perBlock = static_cast<long>(60e-6 / perIteration / 93);  // 60 us of work a step
+    constexpr int kBlocks = 93;  // the paper scene's blocks of 16 fibers
+    const long perBlock = static_cast<long>(60e-6 / perIteration / kBlocks);  // 60 us a step
     tbb::task_arena arena(2);
     const int steps = 20'000;
     const double t = seconds([&] {
         for (int s = 0; s < steps; ++s) {
             arena.execute([&] {
-                tbb::parallel_for(tbb::blocked_range<int>(0, 93, 1),
+                tbb::parallel_for(tbb::blocked_range<int>(0, kBlocks, 1),
                                   [&](const tbb::blocked_range<int>& r) {
                                       for (int b = r.begin(); b != r.end(); ++b) work(perBlock);
                                   });
@@ -110,20 +112,14 @@ void forkJoin() {
 int main() {
     fmaThroughput();
     const __m256 c8 = _mm256_set1_ps(1e-4f);
-    auto add8 = [](__m256 a, __m256 b) { return _mm256_add_ps(a, b); };
-    dividerThroughput(
-        "sqrt, 256-bit", _mm256_set1_ps(2.0f), c8, [](__m256 x) { return _mm256_sqrt_ps(x); },
-        add8);
-    dividerThroughput(
-        "div, 256-bit", _mm256_set1_ps(2.0f), c8, [c8](__m256 x) { return _mm256_div_ps(c8, x); },
-        add8);
+    dividerThroughput("sqrt, 256-bit", _mm256_set1_ps(2.0f), c8,
+                      [](__m256 x) { return _mm256_sqrt_ps(x); });
+    dividerThroughput("div, 256-bit", _mm256_set1_ps(2.0f), c8,
+                      [c8](__m256 x) { return _mm256_div_ps(c8, x); });
     const __m512 c16 = _mm512_set1_ps(1e-4f);
-    auto add16 = [](__m512 a, __m512 b) { return _mm512_add_ps(a, b); };
-    dividerThroughput(
-        "sqrt, 512-bit", _mm512_set1_ps(2.0f), c16, [](__m512 x) { return _mm512_sqrt_ps(x); },
-        add16);
-    dividerThroughput(
-        "div, 512-bit", _mm512_set1_ps(2.0f), c16,
-        [c16](__m512 x) { return _mm512_div_ps(c16, x); }, add16);
+    dividerThroughput("sqrt, 512-bit", _mm512_set1_ps(2.0f), c16,
+                      [](__m512 x) { return _mm512_sqrt_ps(x); });
+    dividerThroughput("div, 512-bit", _mm512_set1_ps(2.0f), c16,
+                      [c16](__m512 x) { return _mm512_div_ps(c16, x); });
     forkJoin();
 }
