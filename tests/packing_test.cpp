@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdint>
+
 #include "fiber/fiber_blocks.hpp"
 #include "test_scenes.hpp"
 
@@ -38,6 +40,33 @@ void expectSharedSlices() {
 TEST(Packing, IdenticalFibersShareOneModelSliceInBothPrecisions) {
     expectSharedSlices<double>();
     expectSharedSlices<float>();
+}
+
+// Every block's row of an array (kLanes values, 64 bytes) fills exactly one cache line: the
+// arrays start on a line, so no row straddles two and neighbouring blocks never share one.
+template <class Real>
+void expectRowsOnCacheLines() {
+    std::vector<FiberDesc> fibers;
+    for (int i = 0; i < 40; ++i) fibers.push_back(blade({0.05 * i, 0, 0}, 0.3 + 0.001 * i));
+    detail::Packing<Real> packing;
+    detail::pack(std::span<const FiberDesc>(fibers), 1025.0, packing);
+    const auto onLine = [](const auto& array) {
+        return reinterpret_cast<std::uintptr_t>(array.data()) % detail::kCacheLine == 0;
+    };
+    const detail::FiberStateT<Real>& s = packing.state;
+    const detail::FiberModelT<Real>& m = packing.model;
+    for (const auto* array : {&s.posX, &s.posY, &s.posZ, &s.localX, &s.frameW, &s.moment,
+                              &s.rootForceX, &m.length, &m.restX, &m.bendCompliance}) {
+        EXPECT_TRUE(onLine(*array));
+    }
+    EXPECT_TRUE(onLine(s.brokenAt));
+    EXPECT_TRUE(onLine(s.guardHits));
+    EXPECT_EQ(sizeof(Real) * detail::Packing<Real>::kLanes, detail::kCacheLine);
+}
+
+TEST(Packing, EveryBlockRowFillsOneCacheLine) {
+    expectRowsOnCacheLines<double>();
+    expectRowsOnCacheLines<float>();
 }
 
 // A fiber among 63 identical ones (shared slices) moves exactly as it does alone.

@@ -24,6 +24,8 @@
 #include <span>
 #include <vector>
 
+#include "../core/cache_line.hpp"
+
 namespace anemone::detail {
 
 class CullIndex;
@@ -57,29 +59,29 @@ struct FiberModelT {
     std::vector<FiberBlockT<kLanes>> blocks;
     // Rest direction of the segment N_{i-1}N_i in the fiber's root frame (unit). Node 0 holds
     // segment 1's, the root's axis.
-    std::vector<Real> restX, restY, restZ;
-    std::vector<Real> length;         ///< L_i, m; node 0 holds L_1 (SPEC 3.7)
-    std::vector<Real> inverseLength;  ///< 1 / L_i, 1/m: the pass multiplies, never divides
-    std::vector<Real> radius;         ///< r_i, m
+    LaneArray<Real> restX, restY, restZ;
+    LaneArray<Real> length;         ///< L_i, m; node 0 holds L_1 (SPEC 3.7)
+    LaneArray<Real> inverseLength;  ///< 1 / L_i, 1/m: the pass multiplies, never divides
+    LaneArray<Real> radius;         ///< r_i, m
     /// 1 / (k_i L_i) = 1 / (r_i^n K L_i), 1/N: tan a_i per newton across the segment (eq. 10-11)
-    std::vector<Real> bendCompliance;
-    std::vector<Real> dragArea;  ///< A_i = 1/2 rho L_i r_i, kg/m (eq. 9); node 0 uses L_1
+    LaneArray<Real> bendCompliance;
+    LaneArray<Real> dragArea;  ///< A_i = 1/2 rho L_i r_i, kg/m (eq. 9); node 0 uses L_1
     /// (rho_fiber - rho_fluid) pi r_i^2 L_i, kg: times gravity, the node's weight less buoyancy.
-    std::vector<Real> buoyantMass;
+    LaneArray<Real> buoyantMass;
     /// (rho_fiber + rho_fluid) pi r_i^2 L_i, kg: the node's mass plus the added mass of the water
     /// it drags along (a cylinder moving across its axis). Dynamic mode.
-    std::vector<Real> nodeMass;
+    LaneArray<Real> nodeMass;
     // Anchoring (SPEC 3.16), per lane: the slot of the node the root rides on (-1: fixed in the
     // world) and that fiber's lane, and the root's offset from it in that node's rest frame, m.
-    std::vector<std::int64_t> anchorSlot, anchorLane;
-    std::vector<Real> anchorOffsetX, anchorOffsetY, anchorOffsetZ;
-    std::vector<Real> breakingForceSquared;  ///< per lane, N^2 (infinity = never breaks)
+    LaneArray<std::int64_t> anchorSlot, anchorLane;
+    LaneArray<Real> anchorOffsetX, anchorOffsetY, anchorOffsetZ;
+    LaneArray<Real> breakingForceSquared;  ///< per lane, N^2 (infinity = never breaks)
     /// Interpolated lanes: the state slots and model entries of node 0 of up to kGuides guides
     /// and their weights (nlane * kGuides, empty when no fiber is interpolated); a weight of 0
     /// marks an unused guide.
     static constexpr int kGuides = 4;
     std::vector<std::int64_t> guideSlot, guideModelSlot;
-    std::vector<Real> guideWeight;
+    LaneArray<Real> guideWeight;
     bool breakingEnabled = false;  ///< any finite threshold
 };
 
@@ -89,27 +91,27 @@ struct FiberStateT {
     // Per lane: root position (m) and orientation (unit quaternion w, x, y, z), and the root's axis
     // in the world (the orientation applied to node 0's rest direction). Constant for a root fixed
     // in the world; carried by the parent node for an anchored one.
-    std::vector<Real> rootX, rootY, rootZ, rootQw, rootQx, rootQy, rootQz;
-    std::vector<Real> rootAxisX, rootAxisY, rootAxisZ;
+    LaneArray<Real> rootX, rootY, rootZ, rootQw, rootQx, rootQy, rootQz;
+    LaneArray<Real> rootAxisX, rootAxisY, rootAxisZ;
     /// Node positions relative to the fiber's root (root + pos is the world position), m.
-    std::vector<Real> posX, posY, posZ;
+    LaneArray<Real> posX, posY, posZ;
     /// Direction of segment i in the frame of node i-1 (unit): the joint's state (SPEC 3.2).
-    std::vector<Real> localX, localY, localZ;
+    LaneArray<Real> localX, localY, localZ;
     /// Frame G_i of node i (unit quaternion): maps the rest shape's directions to the current
     /// ones, built from the root by minimal rotations (twist-free, SPEC 3.14-3.15).
-    std::vector<Real> frameW, frameX, frameY, frameZ;
-    std::vector<Real> externalX, externalY, externalZ;     ///< host forces, N
-    std::vector<Real> moment;                              ///< |M(N_i)| = |F_T| L_i, N m
-    std::vector<Real> rootForceX, rootForceY, rootForceZ;  ///< per lane, N
+    LaneArray<Real> frameW, frameX, frameY, frameZ;
+    LaneArray<Real> externalX, externalY, externalZ;     ///< host forces, N
+    LaneArray<Real> moment;                              ///< |M(N_i)| = |F_T| L_i, N m
+    LaneArray<Real> rootForceX, rootForceY, rootForceZ;  ///< per lane, N
     /// Dynamic mode: the joint as the spring elongation over length T = tan(a) * bend direction
     /// (u / L of eq. 10), in node i-1's frame, perpendicular to the rest direction, and its rate.
     /// Empty until the dynamic mode first runs (jointsToSpringElongations).
-    std::vector<Real> tanX, tanY, tanZ, rateX, rateY, rateZ;
+    LaneArray<Real> tanX, tanY, tanZ, rateX, rateY, rateZ;
     /// Per lane: the first detached node (nodeCount while whole), and the node that broke in the
     /// last step (-1 if none).
-    std::vector<int> brokenAt, newBreak;
+    LaneArray<int> brokenAt, newBreak;
     /// Per lane: how often a ceiling or a non-finite guard fired in the last step.
-    std::vector<std::uint32_t> clampHits, guardHits;
+    LaneArray<std::uint32_t> clampHits, guardHits;
 };
 
 /// Where a fiber sits in a packing.

@@ -251,7 +251,7 @@ void resolveContacts(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT
 template <class Real>
 struct PassScratch {
     FieldSnapshot culled;
-    std::vector<Real> flow, bend, noForce;
+    LaneArray<Real> flow, bend, noForce;
 };
 template <class Real>
 PassScratch<Real>& passScratch() {
@@ -338,7 +338,7 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
     }
     // The flow at the block's nodes lives only through this pass: a scratch of the thread's,
     // indexed by slot - base, so the step streams no velocity arrays through memory.
-    std::vector<Real>& flow = scratch.flow;
+    LaneArray<Real>& flow = scratch.flow;
     const std::size_t blockSlots = static_cast<std::size_t>(n) * W;
     if (flow.size() < 3 * blockSlots) flow.resize(3 * blockSlots);
     Real* const velocityX = flow.data();
@@ -382,7 +382,7 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
         externalY = &s.externalY[base];
         externalZ = &s.externalZ[base];
     } else {
-        std::vector<Real>& zeros = scratch.noForce;  // never written: stays zeros
+        LaneArray<Real>& zeros = scratch.noForce;  // never written: stays zeros
         if (zeros.size() < blockSlots) zeros.resize(blockSlots, Real(0));
         externalX = externalY = externalZ = zeros.data();
     }
@@ -393,7 +393,7 @@ void runPass(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& 
     // else in the pass reads: their iterations are independent, so the processor overlaps them
     // instead of waiting, node after node, on one long chain of roots and divisions (decision
     // 0008). carryL = F_L(N_{i+1}), carryM = F_M(N_i).
-    std::vector<Real>& bend = scratch.bend;
+    LaneArray<Real>& bend = scratch.bend;
     const std::size_t bendSize = (kMode == SolverMode::Dynamic ? 8 : 7) * blockSlots;
     if (bend.size() < bendSize) bend.resize(bendSize);
     Real* const acrossX = bend.data();  // F_T / |F_T|

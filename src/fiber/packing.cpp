@@ -26,7 +26,7 @@ namespace {
 
 // The model's per-node arrays, in the order a block's slice is compared and copied.
 template <class Real>
-std::array<std::vector<Real>*, 10> perNodeArrays(FiberModelT<Real>& m) {
+std::array<LaneArray<Real>*, 10> perNodeArrays(FiberModelT<Real>& m) {
     return {&m.restX,  &m.restY,          &m.restZ,    &m.length,      &m.inverseLength,
             &m.radius, &m.bendCompliance, &m.dragArea, &m.buoyantMass, &m.nodeMass};
 }
@@ -38,12 +38,12 @@ template <class Real>
 void shareIdenticalBlocks(FiberModelT<Real>& model) {
     constexpr int kLanes = FiberModelT<Real>::kLanes;
     auto arrays = perNodeArrays(model);
-    std::array<std::vector<Real>, 10> shared;
+    std::array<LaneArray<Real>, 10> shared;
     std::unordered_map<std::uint64_t, std::vector<std::size_t>> byHash;  // hash -> modelBases
     for (auto& block : model.blocks) {
         const std::size_t size = static_cast<std::size_t>(block.nodeCount) * kLanes;
         std::uint64_t hash = 1469598103934665603ull ^ size;  // FNV-1a over the slice's bits
-        for (const std::vector<Real>* a : arrays) {
+        for (const LaneArray<Real>* a : arrays) {
             for (std::size_t k = 0; k < size; ++k) {
                 hash ^= std::bit_cast<
                     std::conditional_t<sizeof(Real) == 8, std::uint64_t, std::uint32_t>>(
@@ -140,7 +140,7 @@ void pack(std::span<const FiberDesc> fibers, double density, Packing<Real>& out)
     }
     const std::size_t laneCount = model.blocks.size() * kLanes;
 
-    for (std::vector<Real>* v : perNodeArrays(model)) v->assign(slotCount, Real(0));
+    for (LaneArray<Real>* v : perNodeArrays(model)) v->assign(slotCount, Real(0));
     for (auto* v : {&model.anchorOffsetX, &model.anchorOffsetY, &model.anchorOffsetZ,
                     &model.breakingForceSquared}) {
         v->assign(laneCount, Real(0));
