@@ -22,10 +22,10 @@ struct CacheLineAllocator {
     template <class U>
     constexpr CacheLineAllocator(const CacheLineAllocator<U>& /*other*/) noexcept {}
     [[nodiscard]] T* allocate(std::size_t n) {
-        return static_cast<T*>(::operator new(n * sizeof(T), std::align_val_t{kCacheLine}));
+        return static_cast<T*>(::operator new (n * sizeof(T), std::align_val_t{kCacheLine}));
     }
     void deallocate(T* p, std::size_t /*n*/) noexcept {
-        ::operator delete(p, std::align_val_t{kCacheLine});
+        ::operator delete (p, std::align_val_t{kCacheLine});
     }
     template <class U>
     bool operator==(const CacheLineAllocator<U>& /*other*/) const noexcept {
