@@ -9,7 +9,8 @@
 // one chain.
 //
 // The layout exists in two precisions (decision 0007): double, the reference, 8 lanes; and float,
-// the fast path, 16 lanes. Both are 64 bytes of one array per node of a block. Node positions are
+// the fast path, 16 lanes. Both are 64 bytes of one array per node of a block, and every array
+// starts on a cache line (LaneArray), so that such a row is exactly one line. Node positions are
 // stored relative to the fiber's root, so that float keeps a segment's length to its own
 // precision however far from the origin the fiber stands.
 #pragma once
@@ -81,7 +82,7 @@ struct FiberModelT {
     /// marks an unused guide.
     static constexpr int kGuides = 4;
     std::vector<std::int64_t> guideSlot, guideModelSlot;
-    LaneArray<Real> guideWeight;
+    std::vector<Real> guideWeight;
     bool breakingEnabled = false;  ///< any finite threshold
 };
 
