@@ -35,6 +35,9 @@ add_library(anemone_scene
   scene/scene_reader.cpp
   scene/scene_loader.cpp
   scene/skeleton_import.cpp
+  scene/input_file.cpp
+  scene/toml_nesting.cpp
+  scene/scene_cost.cpp
   scene/scene_writer.cpp
   scene/gltf_export.cpp
 )

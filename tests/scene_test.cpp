@@ -164,7 +164,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "expected an array of 3 radii (one per node, m), got 2 values"},
         BadFile{"out-of-range-relaxation.toml", 2, 14, "solver.relaxation",
                 "1.5 is out of range; expected a number > 0 and <= 1"},
-        BadFile{"deep-nesting.toml", 1, 0, "", "not valid TOML"},
+        BadFile{"deep-nesting.toml", 1, 69, "", "nest more than 64 levels deep"},
         BadFile{"collapsed-segments.toml", 2, 1, "fiber_grid[0]",
                 "fiber 0 of this table: segment 1 (nodes 0 and 1) has zero length"},
         BadFile{"unknown-species.toml", 2, 11, "anemone[0].species",
@@ -181,7 +181,7 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(Scene, AMissingFileAndATooLargeFileAreRejected) {
     const SceneLoadResult missing = loadSceneFile("/nonexistent/scene.toml");
     ASSERT_EQ(missing.diagnostics.size(), 1u);
-    EXPECT_NE(missing.diagnostics[0].format().find("no such file"), std::string::npos);
+    EXPECT_NE(missing.diagnostics[0].format().find("does not exist (looked for "), std::string::npos);
 
     const auto big = std::filesystem::temp_directory_path() / "anemone-too-large.toml";
     { std::ofstream(big) << "# big\n"; }
@@ -264,7 +264,7 @@ TEST(Import, AMissingOrUnknownFileIsAnError) {
     SceneLoadResult r =
         parseScene("[[import]]\nfile = \"nope.obj\"\nradius = 0.01\n", "/tmp/scene.toml");
     ASSERT_TRUE(r.hasErrors());
-    EXPECT_NE(allMessages(r).find("\"nope.obj\" does not exist (looked for /tmp/nope.obj)"),
+    EXPECT_NE(allMessages(r).find("\"nope.obj\": does not exist (looked for /tmp/nope.obj)"),
               std::string::npos)
         << allMessages(r);
     r = parseScene("[[import]]\nfile = \"plant.fbx\"\nradius = 0.01\n", "/tmp/scene.toml");

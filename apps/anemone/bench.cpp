@@ -39,7 +39,7 @@ void addBenchCommand(CLI::App& app) {
         int repetitions = 5, threads = 0;
         double seconds = 0.5;
         std::string mode, precision;
-        bool allowUnknownKeys = false;
+        SceneFlags sceneFlags;
         int meadow = 0, fish = 16, nodes = 10;
         double cull = -1.0;
     };
@@ -47,35 +47,34 @@ void addBenchCommand(CLI::App& app) {
     cmd->add_option("scene", options->scene,
                     "Scene file (.toml); default: the built-in paper scene");
     cmd->add_option("--repetitions,-r", options->repetitions, "Timed repetitions")
-        ->check(CLI::Range(1, 1000))
+        ->check(numberIn(1, 1000))
         ->capture_default_str();
     cmd->add_option("--seconds", options->seconds, "Target duration of one repetition, s")
-        ->check(CLI::Range(0.001, 600.0))
+        ->check(numberIn(0.001, 600.0))
         ->capture_default_str();
     cmd->add_option("--threads,-j", options->threads, "Worker threads (0 = all cores)")
-        ->check(CLI::Range(0, 1024));
+        ->check(numberIn(0, 1024));
     cmd->add_option("--mode", options->mode, "Solver mode, overriding the scene's")
         ->check(CLI::IsMember({"paper", "dynamic"}));
     auto* meadow =
         cmd->add_option("--meadow", options->meadow,
                         "Instead of a scene: a meadow of this many blades (100000 = 1M nodes) "
                         "under a current and --fish fish (builders::meadowBenchmark)")
-            ->check(CLI::Range(1, 10000000));
+            ->check(numberIn(1, 10000000));
     cmd->add_option("--fish", options->fish, "With --meadow: fish, each carrying a singularity")
-        ->check(CLI::Range(0, 1000000))
+        ->check(numberIn(0, 1000000))
         ->needs(meadow);
     cmd->add_option("--nodes", options->nodes, "With --meadow: nodes per blade")
-        ->check(CLI::Range(2, 1000))
+        ->check(numberIn(2, 1000))
         ->needs(meadow);
     cmd->add_option("--cull", options->cull,
                     "Culling cut-off speed, m/s (0 = off), overriding the scene's cull_speed")
-        ->check(CLI::Range(0.0, 1e6));
+        ->check(numberIn(0.0, 1e6));
     cmd->add_option("--precision", options->precision,
                     "Solver arithmetic, overriding the scene's: double (the reference) or single "
                     "(the fast path)")
         ->check(CLI::IsMember({"double", "single"}));
-    cmd->add_flag("--allow-unknown-keys", options->allowUnknownKeys,
-                  "Report unknown keys as warnings only, instead of failing");
+    addSceneFlags(*cmd, options->sceneFlags);
     cmd->callback([options] {
         WorldDesc desc;
         std::string name = "built-in paper scene";
@@ -83,7 +82,7 @@ void addBenchCommand(CLI::App& app) {
             desc = builders::meadowBenchmark({options->meadow, options->nodes, options->fish, 1});
             name = fmt::format("meadow of {} blades, {} fish", options->meadow, options->fish);
         } else if (!options->scene.empty()) {
-            auto scene = loadSceneOrReport(options->scene, options->allowUnknownKeys);
+            auto scene = loadSceneOrReport(options->scene, options->sceneFlags);
             if (!scene) {
                 exitCode() = kExitBadInput;
                 return;

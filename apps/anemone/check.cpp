@@ -15,14 +15,13 @@ void addCheckCommand(CLI::App& app) {
                                    "exit 0, or print diagnostics and exit 2");
     struct Options {
         std::string scene;
-        bool allowUnknownKeys = false;
+        SceneFlags sceneFlags;
     };
     auto options = std::make_shared<Options>();
     cmd->add_option("scene", options->scene, "Scene file (.toml)")->required();
-    cmd->add_flag("--allow-unknown-keys", options->allowUnknownKeys,
-                  "Report unknown keys as warnings only, instead of failing");
+    addSceneFlags(*cmd, options->sceneFlags);
     cmd->callback([options] {
-        const auto scene = loadSceneOrReport(options->scene, options->allowUnknownKeys);
+        const auto scene = loadSceneOrReport(options->scene, options->sceneFlags);
         if (!scene) {
             exitCode() = kExitBadInput;
             return;
@@ -38,12 +37,17 @@ void addCheckCommand(CLI::App& app) {
         std::array<int, 4> kinds{};
         for (const Singularity& s : scene->world.field.singularities)
             ++kinds[static_cast<int>(s.kind)];
+        const SceneCost cost = estimateCost(scene->world);
+        const double steps = scene->duration / scene->world.settings.solver.timeStep;
         fmt::print(
             "{}: ok: {} fibers, {} nodes, {} singularities ({} sources, {} holes, {} whirlwinds, "
-            "{} directional), {} carriers, duration {:g} s; skin {} vertices, {} triangles\n",
+            "{} directional), {} carriers, duration {:g} s; skin {} vertices, {} triangles; "
+            "estimated run: {} MiB, {:.3g} node updates a step, {:.3g} steps\n",
             options->scene, scene->world.fibers.size(), nodes,
             scene->world.field.singularities.size(), kinds[0], kinds[1], kinds[2], kinds[3],
-            scene->world.field.carriers.size(), scene->duration, vertices, triangles);
+            scene->world.field.carriers.size(), scene->duration, vertices, triangles,
+            (cost.memoryBytes + (1u << 20) - 1) >> 20, cost.nodeUpdatesPerStep, steps);
+        warnIfLong(options->scene, scene->world, steps);
     });
 }
 

@@ -3,7 +3,12 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
 #include <iostream>
+
+#include "core/replace_file.hpp"
 
 namespace anemone::cli {
 
@@ -12,8 +17,75 @@ int& exitCode() {
     return code;
 }
 
-std::optional<Scene> loadSceneOrReport(const std::string& path, bool allowUnknownKeys) {
-    SceneLoadResult result = loadSceneFile(path);
+namespace {
+
+/// "512M", "8G", "1.5G", "100000000": bytes.
+std::optional<std::uint64_t> parseBytes(const std::string& text) {
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    double scale = 1.0;
+    if (end && *end) {
+        const char unit = static_cast<char>(std::toupper(static_cast<unsigned char>(*end)));
+        scale = unit == 'K' ? 0x1p10 : unit == 'M' ? 0x1p20 : unit == 'G' ? 0x1p30 : unit == 'T' ? 0x1p40 : 0.0;
+        ++end;
+        if (*end == 'B' || *end == 'b') ++end;
+    }
+    const double bytes = value * scale;
+    if (end == text.c_str() || *end || !std::isfinite(bytes) || !(bytes >= 1 << 20) || bytes > 0x1p60)
+        return std::nullopt;
+    return static_cast<std::uint64_t>(bytes);
+}
+
+}  // namespace
+
+void addSceneFlags(CLI::App& command, SceneFlags& flags) {
+    command.add_flag("--allow-unknown-keys", flags.allowUnknownKeys,
+                     "Report unknown keys as warnings only, instead of failing");
+    command.add_flag("--allow-outside-files", flags.load.allowOutsideFiles,
+                     "Let [[import]] files, and a glTF's buffers, lie outside the folder of the "
+                     "file that names them");
+    command
+        .add_option_function<std::string>(
+            "--max-memory",
+            [&flags](const std::string& text) { flags.load.memoryBudget = *parseBytes(text); },
+            fmt::format("Refuse scenes estimated to need more memory than this (e.g. 2G, 512M; "
+                        "default half of this machine's, {} MiB)",
+                        defaultMemoryBudget() >> 20))
+        ->check([](const std::string& text) -> std::string {
+            return parseBytes(text) ? "" : "expected a size of at least 1M, e.g. 512M or 8G";
+        });
+}
+
+CLI::Validator numberIn(double min, double max) {
+    return CLI::Validator(
+        [min, max](std::string& text) -> std::string {
+            char* end = nullptr;
+            const double v = std::strtod(text.c_str(), &end);
+            if (end == text.c_str() || *end || !std::isfinite(v))
+                return fmt::format("expected a finite number, got '{}'", text);
+            if (v < min || v > max)
+                return fmt::format("{} is out of range; expected {:g} to {:g}", text, min, max);
+            return "";
+        },
+        fmt::format("NUMBER in [{:g} - {:g}]", min, max));
+}
+
+void warnIfLong(const std::string& scene, const WorldDesc& world, double steps) {
+    // A generous rate for this solver on one core (docs/performance.md measures 1e8 to 2.5e8
+    // node-steps/s on two): a warning means hours on any machine.
+    constexpr double kNodeUpdatesPerSecond = 1e8;
+    const double updates = steps * estimateCost(world).nodeUpdatesPerStep;
+    const double hours = updates / kNodeUpdatesPerSecond / 3600.0;
+    if (hours < 1.0) return;
+    std::cerr << fmt::format(
+        "{}: warning: {:.3g} steps are {:.3g} node updates: about {:.3g} hours or more; a "
+        "larger time_step, fewer substeps or a shorter run is faster\n",
+        scene, steps, updates, hours);
+}
+
+std::optional<Scene> loadSceneOrReport(const std::string& path, const SceneFlags& flags) {
+    const bool allowUnknownKeys = flags.allowUnknownKeys;
+    SceneLoadResult result = loadSceneFile(path, flags.load);
     for (const Diagnostic& d : result.diagnostics) std::cerr << d.format() << '\n';
     if (result.hasErrors()) return std::nullopt;
     if (result.hasUnknownKeys() && !allowUnknownKeys) {
@@ -26,17 +98,15 @@ std::optional<Scene> loadSceneOrReport(const std::string& path, bool allowUnknow
     return std::move(result.scene);
 }
 
-AtomicOutputFile::AtomicOutputFile(std::filesystem::path target) : target_(std::move(target)) {
-    temporary_ = target_;
-    temporary_ += fmt::format(".tmp-{}", ::getpid());
+AtomicOutputFile::AtomicOutputFile(std::filesystem::path target)
+    : target_(std::move(target)), temporary_(detail::temporaryBeside(target_)) {
     stream_.open(temporary_, std::ios::binary | std::ios::trunc);
 }
 
 AtomicOutputFile::~AtomicOutputFile() {
     if (committed_) return;
     stream_.close();
-    std::error_code ec;
-    std::filesystem::remove(temporary_, ec);
+    detail::discardTemporary(temporary_);
 }
 
 bool AtomicOutputFile::commit(std::string& error) {
@@ -46,14 +116,8 @@ bool AtomicOutputFile::commit(std::string& error) {
         return false;
     }
     stream_.close();
-    std::error_code ec;
-    std::filesystem::rename(temporary_, target_, ec);
-    if (ec) {
-        error = ec.message();
-        return false;
-    }
-    committed_ = true;
-    return true;
+    committed_ = detail::replaceWith(temporary_, target_, error);
+    return committed_;
 }
 
 }  // namespace anemone::cli

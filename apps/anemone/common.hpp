@@ -22,9 +22,24 @@ inline constexpr int kExitNumericalTrouble = 3;
 /// The exit code a subcommand's callback leaves for main() to return.
 int& exitCode();
 
+/// The options every command that reads a scene has: --allow-unknown-keys,
+/// --allow-outside-files, --max-memory.
+struct SceneFlags {
+    bool allowUnknownKeys = false;
+    SceneLoadOptions load;
+};
+void addSceneFlags(CLI::App& command, SceneFlags& flags);
+
 /// Loads a scene, printing every diagnostic to stderr. Unknown keys fail unless allowed.
 [[nodiscard]] std::optional<Scene> loadSceneOrReport(const std::string& path,
-                                                     bool allowUnknownKeys);
+                                                     const SceneFlags& flags);
+
+/// A check for a number option: a finite number (not nan, not inf, all of the text) in
+/// [min, max]. CLI11's own Range lets nan through, since every comparison with nan is false.
+[[nodiscard]] CLI::Validator numberIn(double min, double max);
+
+/// Warns on stderr when a run of `steps` steps of this scene will take hours.
+void warnIfLong(const std::string& scene, const WorldDesc& world, double steps);
 
 /// A file written in full or not at all: data goes to a temporary file beside the target, which
 /// replaces the target only on commit(). Nothing already on disk is lost or half-written.

@@ -8,6 +8,7 @@
 #include <iostream>
 
 #include "common.hpp"
+#include "outputs.hpp"
 
 namespace anemone::cli {
 
@@ -21,39 +22,39 @@ void addExportCommand(CLI::App& app) {
         long long frames = -1;
         double duration = -1.0, fps = 10.0;
         int threads = 0;
-        bool allowUnknownKeys = false;
+        SceneFlags sceneFlags;
     };
     auto o = std::make_shared<Options>();
     cmd->add_option("scene", o->scene, "Scene file (.toml)")->required();
     cmd->add_option("-o,--out", o->out, "Output .glb")->required();
     auto* frames = cmd->add_option("--frames,-n", o->frames, "Number of keyframes")
-                       ->check(CLI::Range(2LL, 1000000LL));
+                       ->check(numberIn(2LL, 1000000LL));
     cmd->add_option("--duration,-d", o->duration, "Seconds of animation (default: the scene's)")
-        ->check(CLI::Range(0.0, 1e5))
+        ->check(numberIn(0.0, 1e5))
         ->excludes(frames);
     cmd->add_option("--fps", o->fps,
                     "Keyframes per second (default 10; keys fall on solver steps, so at most "
                     "1 / time_step)")
-        ->check(CLI::Range(0.01, 240.0));
+        ->check(numberIn(0.01, 240.0));
     cmd->add_option("--threads,-j", o->threads, "Worker threads (0 = all cores)")
-        ->check(CLI::Range(0, 1024));
-    cmd->add_flag("--allow-unknown-keys", o->allowUnknownKeys,
-                  "Report unknown keys as warnings only, instead of failing");
+        ->check(numberIn(0, 1024));
+    addSceneFlags(*cmd, o->sceneFlags);
     cmd->callback([o] {
         if (o->out.size() < 4 || o->out.substr(o->out.size() - 4) != ".glb") {
             std::cerr << fmt::format("{}: error: the output must be a .glb file\n", o->out);
             exitCode() = kExitBadInput;
             return;
         }
-        const std::filesystem::path out(o->out);
-        if (!out.parent_path().empty() && !std::filesystem::is_directory(out.parent_path())) {
-            std::cerr << fmt::format("{}: error: the folder {} does not exist\n", o->out,
-                                     out.parent_path().string());
+        auto scene = loadSceneOrReport(o->scene, o->sceneFlags);
+        if (!scene) {
             exitCode() = kExitBadInput;
             return;
         }
-        auto scene = loadSceneOrReport(o->scene, o->allowUnknownKeys);
-        if (!scene) {
+        RunOutputs outputs(scene->sources);
+        std::string error;
+        const auto out = outputs.file(o->out, error);
+        if (!out) {
+            std::cerr << fmt::format("{}: error: {}\n", o->out, error);
             exitCode() = kExitBadInput;
             return;
         }
@@ -63,9 +64,9 @@ void addExportCommand(CLI::App& app) {
         settings.fps = o->fps;
         settings.duration = o->duration >= 0.0 ? o->duration : scene->duration;
         if (o->frames > 0) settings.duration = double(o->frames - 1) / o->fps;
+        warnIfLong(o->scene, scene->world, settings.duration / world.settings().solver.timeStep);
         GltfExportStats stats;
-        std::string error;
-        if (!exportGltf(world, settings, out, stats, error)) {
+        if (!exportGltf(world, settings, *out, stats, error) || !outputs.commit(error)) {
             std::cerr << fmt::format("{}: error: {}\n", o->out, error);
             exitCode() = kExitFailure;
             return;

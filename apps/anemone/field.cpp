@@ -2,6 +2,7 @@
 #include <fmt/format.h>
 
 #include <charconv>
+#include <cmath>
 #include <iostream>
 
 #include "common.hpp"
@@ -17,7 +18,7 @@ bool parsePoint(const std::string& line, Vec3& out) {
         while (p < end && (*p == ' ' || *p == '\t' || *p == ',')) ++p;
         double v = 0.0;
         const auto [next, ec] = std::from_chars(p, end, v);
-        if (ec != std::errc() || next == p) return false;
+        if (ec != std::errc() || next == p || !std::isfinite(v)) return false;
         out[k] = v;
         p = next;
     }
@@ -35,16 +36,16 @@ void addFieldCommand(CLI::App& app) {
     struct Options {
         std::string scene;
         double time = 0.0;
-        bool allowUnknownKeys = false;
+        SceneFlags sceneFlags;
     };
     auto options = std::make_shared<Options>();
     cmd->add_option("scene", options->scene, "Scene file (.toml)")->required();
     cmd->add_option("--time,-t", options->time, "Time at which to evaluate the field, s")
+        ->check(numberIn(-1e12, 1e12))
         ->capture_default_str();
-    cmd->add_flag("--allow-unknown-keys", options->allowUnknownKeys,
-                  "Report unknown keys as warnings only, instead of failing");
+    addSceneFlags(*cmd, options->sceneFlags);
     cmd->callback([options] {
-        const auto scene = loadSceneOrReport(options->scene, options->allowUnknownKeys);
+        const auto scene = loadSceneOrReport(options->scene, options->sceneFlags);
         if (!scene) {
             exitCode() = kExitBadInput;
             return;

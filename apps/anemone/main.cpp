@@ -3,11 +3,13 @@
 #include <iostream>
 
 #include "common.hpp"
+#include "outputs.hpp"
 
 int main(int argc, char** argv) {
     CLI::App app{
         "anemone: fibers (sea-anemone tentacles, seagrass) animated by a field of "
         "key-framed singularities"};
+    anemone::cli::installTemporaryCleanup();
     app.require_subcommand(1);
     app.set_version_flag("--version", "anemone 0.1.0");
     anemone::cli::addCheckCommand(app);

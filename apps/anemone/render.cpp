@@ -1,16 +1,25 @@
 // anemone render SCENE -o OUT: headless renders (EGL surfaceless, no display or GPU needed) to an
 // H.264 .mp4 (through ffmpeg), one .png (the last frame), or a folder of numbered PNG frames.
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <spawn.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <csignal>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 
 #include "common.hpp"
+#include "core/replace_file.hpp"
+#include "outputs.hpp"
 #include "view_common.hpp"
+
+extern char** environ;  // for posix_spawnp: ffmpeg gets this process's environment
 
 namespace anemone::cli {
 namespace {
@@ -27,55 +36,71 @@ bool endsWith(const std::string& s, const char* suffix) {
     return s.size() >= t.size() && s.compare(s.size() - t.size(), t.size(), t) == 0;
 }
 
-// H.264 through an ffmpeg child reading raw RGBA frames on its stdin, into a temporary file
-// renamed onto the target when the encoder finished cleanly.
+// H.264 through an ffmpeg child reading raw RGBA frames on its stdin. It is started with an
+// argument vector (posix_spawnp, no shell), so no character of a file name is ever interpreted,
+// and it writes the run's staged temporary for the .mp4 (RunOutputs puts it in place).
 class VideoEncoder {
 public:
-    VideoEncoder(fs::path target, int width, int height, double fps)
-        : target_(std::move(target)), temporary_(target_) {
-        temporary_ += fmt::format(".tmp-{}", ::getpid());
-        const std::string command = fmt::format(
-            "ffmpeg -hide_banner -loglevel error -y -f rawvideo -pix_fmt rgba -s {}x{} -r {} "
-            "-i - -vf 'pad=ceil(iw/2)*2:ceil(ih/2)*2' -c:v libx264 -pix_fmt yuv420p -preset "
-            "medium -crf 20 -movflags +faststart -f mp4 '{}'",
-            width, height, fps, temporary_.string());
-        pipe_ = ::popen(command.c_str(), "w");
+    ~VideoEncoder() { finish(); }
+    /// Starts ffmpeg writing `file`; false with `error` (no ffmpeg on the PATH, say).
+    bool start(const fs::path& file, int width, int height, double fps, std::string& error) {
+        int fds[2];
+        if (::pipe2(fds, O_CLOEXEC) != 0) {
+            error = fmt::format("cannot make a pipe: {}", std::strerror(errno));
+            return false;
+        }
+        // "file:" keeps a name that starts with '-' or holds a ':' a plain file name.
+        const std::vector<std::string> args = {
+            "ffmpeg", "-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt",
+            "rgba", "-s", fmt::format("{}x{}", width, height), "-r", fmt::format("{}", fps),
+            "-i", "-", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt",
+            "yuv420p", "-preset", "medium", "-crf", "20", "-movflags", "+faststart", "-f", "mp4",
+            "file:" + fs::absolute(file).string()};
+        std::vector<char*> argv;
+        for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+        argv.push_back(nullptr);
+        posix_spawn_file_actions_t actions;
+        posix_spawn_file_actions_init(&actions);
+        posix_spawn_file_actions_adddup2(&actions, fds[0], STDIN_FILENO);
+        const int spawned = ::posix_spawnp(&child_, "ffmpeg", &actions, nullptr, argv.data(),
+                                           environ);
+        posix_spawn_file_actions_destroy(&actions);
+        ::close(fds[0]);
+        if (spawned != 0) {
+            ::close(fds[1]);
+            child_ = 0;
+            error = spawned == ENOENT
+                        ? "an .mp4 needs ffmpeg on the PATH (Debian: apt-get install ffmpeg); "
+                          "or write PNG frames to a folder"
+                        : fmt::format("cannot start ffmpeg: {}", std::strerror(spawned));
+            return false;
+        }
+        detail::TemporaryRegistry::instance().rememberChild(child_);
+        pipe_ = ::fdopen(fds[1], "w");
+        return pipe_ != nullptr;
     }
-    ~VideoEncoder() {
-        if (pipe_) ::pclose(pipe_);
-        std::error_code ec;
-        if (!committed_) fs::remove(temporary_, ec);
-    }
-    [[nodiscard]] bool isOpen() const { return pipe_ != nullptr; }
     bool write(const render::Image& image) {
         return std::fwrite(image.rgba.data(), 1, image.rgba.size(), pipe_) == image.rgba.size();
     }
-    bool commit(std::string& error) {
-        const int status = ::pclose(pipe_);
+    /// Closes ffmpeg's input and waits for it; false with `error` unless it finished cleanly.
+    bool finish(std::string* error = nullptr) {
+        if (pipe_) std::fclose(pipe_);
         pipe_ = nullptr;
-        if (status != 0) {
-            error = fmt::format("ffmpeg failed (status {})", status);
-            return false;
+        if (child_ <= 0) return false;
+        int status = 0;
+        while (::waitpid(child_, &status, 0) < 0 && errno == EINTR) {
         }
-        std::error_code ec;
-        fs::rename(temporary_, target_, ec);
-        if (ec) {
-            error = ec.message();
-            return false;
-        }
-        committed_ = true;
-        return true;
+        detail::TemporaryRegistry::instance().forgetChild();
+        child_ = 0;
+        const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
+        if (!ok && error) *error = fmt::format("ffmpeg failed (status {})", status);
+        return ok;
     }
 
 private:
-    fs::path target_, temporary_;
+    pid_t child_ = 0;
     std::FILE* pipe_ = nullptr;
-    bool committed_ = false;
 };
-
-bool haveFfmpeg() {
-    return std::system("command -v ffmpeg > /dev/null 2>&1") == 0;
-}
 
 void progress(int done, int total, double elapsed) {
     if (!::isatty(STDERR_FILENO)) return;
@@ -100,7 +125,8 @@ void addRenderCommand(CLI::App& app) {
         long long frames = -1;
         double duration = -1.0, fps = 30.0;
         int samples = 4, threads = 0;
-        bool gizmos = false, allowUnknownKeys = false;
+        bool gizmos = false;
+        SceneFlags sceneFlags;
         ImageSize size;
         CameraOption camera;
     };
@@ -110,53 +136,50 @@ void addRenderCommand(CLI::App& app) {
                     "OUT.mp4, OUT.png, or a folder (created) for frame_00000.png, ...")
         ->required();
     auto* frames = cmd->add_option("--frames,-n", o->frames, "Number of frames")
-                       ->check(CLI::Range(1LL, 1000000LL));
+                       ->check(numberIn(1LL, 1000000LL));
     cmd->add_option("--duration,-d", o->duration, "Seconds of video (default: the scene's)")
-        ->check(CLI::Range(0.0, 1e5))
+        ->check(numberIn(0.0, 1e5))
         ->excludes(frames);
     cmd->add_option("--fps", o->fps, "Frames per second (default 30)")
-        ->check(CLI::Range(1.0, 240.0));
+        ->check(numberIn(1.0, 240.0));
     addSizeOption(*cmd, o->size);
     addCameraOption(*cmd, o->camera);
     cmd->add_option("--samples", o->samples, "Multisample antialiasing samples (1 = off)")
-        ->check(CLI::Range(1, 16));
+        ->check(numberIn(1, 16));
     cmd->add_option("--colour", o->colouring,
                     "Fiber colours: look (the species') or moment (transmitted moment, fig. 11)")
         ->check(CLI::IsMember({"look", "moment"}));
     cmd->add_flag("--singularities", o->gizmos, "Draw the singularities as spheres (figure 1)");
     cmd->add_option("--poster", o->poster, "Also write the last frame to this PNG");
     cmd->add_option("--threads,-j", o->threads, "Worker threads (0 = all cores)")
-        ->check(CLI::Range(0, 1024));
-    cmd->add_flag("--allow-unknown-keys", o->allowUnknownKeys,
-                  "Report unknown keys as warnings only, instead of failing");
+        ->check(numberIn(0, 1024));
+    addSceneFlags(*cmd, o->sceneFlags);
     cmd->callback([o] {
-        auto scene = loadSceneOrReport(o->scene, o->allowUnknownKeys);
+        auto scene = loadSceneOrReport(o->scene, o->sceneFlags);
         if (!scene) {
             exitCode() = kExitBadInput;
             return;
         }
         const bool video = endsWith(o->out, ".mp4"), single = endsWith(o->out, ".png");
-        const fs::path out(o->out);
-        if (!video && !single) {
-            std::error_code ec;
-            fs::create_directories(out, ec);
-            if (ec || !fs::is_directory(out)) {
-                std::cerr << fmt::format("{}: error: cannot create the frame folder: {}\n", o->out,
-                                         ec ? ec.message() : "a file of that name exists");
-                exitCode() = kExitBadInput;
-                return;
-            }
-        } else if (!out.parent_path().empty() && !fs::is_directory(out.parent_path())) {
-            std::cerr << fmt::format("{}: error: the folder {} does not exist\n", o->out,
-                                     out.parent_path().string());
+        // Every output is checked, and staged, before any work.
+        RunOutputs outputs(scene->sources);
+        std::string error;
+        const std::optional<fs::path> out =
+            video || single ? outputs.file(o->out, error) : outputs.folder(o->out, error);
+        if (!out) {
+            std::cerr << fmt::format("{}: error: {}\n", o->out, error);
             exitCode() = kExitBadInput;
             return;
         }
-        if (video && !haveFfmpeg()) {
-            std::cerr << "anemone render: error: .mp4 output needs ffmpeg on the PATH (Debian: "
-                         "apt-get install ffmpeg); or write PNG frames to a folder\n";
-            exitCode() = kExitFailure;
-            return;
+        std::optional<fs::path> poster;
+        if (!o->poster.empty()) {
+            if (!endsWith(o->poster, ".png")) error = "a poster is a .png file";
+            poster = error.empty() ? outputs.file(o->poster, error) : std::nullopt;
+            if (!poster) {
+                std::cerr << fmt::format("{}: error: {}\n", o->poster, error);
+                exitCode() = kExitBadInput;
+                return;
+            }
         }
         const double duration = o->duration >= 0.0 ? o->duration : scene->duration;
         const int frameCount =
@@ -174,7 +197,18 @@ void addRenderCommand(CLI::App& app) {
             return;
         }
         const int width = o->size.width, height = o->size.height;
-        render::Framebuffer target(width, height, o->samples);
+        // A size or sample count the driver cannot make is the user's to change, not a bug.
+        std::optional<render::Framebuffer> framebuffer;
+        try {
+            framebuffer.emplace(width, height, o->samples);
+        } catch (const std::exception& e) {
+            std::cerr << fmt::format(
+                "--size {}x{} --samples {}: error: {}; choose a smaller size or fewer samples\n",
+                width, height, o->samples, e.what());
+            exitCode() = kExitBadInput;
+            return;
+        }
+        render::Framebuffer& target = *framebuffer;
         render::Renderer renderer(world, {8, o->threads});
         const render::Camera framing = render::frameWorld(world, double(width) / height);
         render::DrawOptions options;
@@ -182,12 +216,11 @@ void addRenderCommand(CLI::App& app) {
                                                      : render::FiberColouring::Look;
         options.singularities = o->gizmos;
 
-        std::unique_ptr<VideoEncoder> encoder;
+        VideoEncoder encoder;
         if (video) {
             std::signal(SIGPIPE, SIG_IGN);  // a dead ffmpeg shows as a failed write, not a crash
-            encoder = std::make_unique<VideoEncoder>(out, width, height, o->fps);
-            if (!encoder->isOpen()) {
-                std::cerr << fmt::format("{}: error: cannot start ffmpeg\n", o->out);
+            if (!encoder.start(*out, width, height, o->fps, error)) {
+                std::cerr << fmt::format("{}: error: {}\n", o->out, error);
                 exitCode() = kExitFailure;
                 return;
             }
@@ -198,12 +231,12 @@ void addRenderCommand(CLI::App& app) {
             o->scene, frameCount, o->fps, width, height, o->samples, world.fiberCount(),
             world.totalNodeCount(), renderer.fiberVertexCount(), context->description());
 
+        warnIfLong(o->scene, scene->world, double(frameCount) / o->fps / dt);
         FrameClock clock(dt);
         double simulateS = 0.0, skinMs = 0.0, drawMs = 0.0, outputS = 0.0;
         std::uint64_t steps = 0;
         renderer.capture(world);
         render::Image image;
-        std::string error;
         const auto started = Clock::now();
         for (int frame = 0; frame < frameCount; ++frame) {
             // One frame: for a single PNG only the last one.
@@ -230,10 +263,10 @@ void addRenderCommand(CLI::App& app) {
             const auto s = Clock::now();
             bool ok = true;
             if (video) {
-                ok = encoder->write(image);
+                ok = encoder.write(image);
                 if (!ok) error = "ffmpeg stopped reading frames";
             } else if (!single) {
-                ok = render::writePng(image, out / fmt::format("frame_{:05d}.png", index), error);
+                ok = render::writePng(image, *out / fmt::format("frame_{:05d}.png", index), error);
             }
             outputS += secondsSince(s);
             if (!ok) {
@@ -245,14 +278,11 @@ void addRenderCommand(CLI::App& app) {
             if (single) break;
         }
         const auto s = Clock::now();
-        const bool ok = video    ? encoder->commit(error)
-                        : single ? render::writePng(image, out, error)
-                                 : true;
-        if (ok && !o->poster.empty() && !render::writePng(image, o->poster, error)) {
-            std::cerr << fmt::format("{}: error: {}\n", o->poster, error);
-            exitCode() = kExitFailure;
-            return;
-        }
+        // Every output is made before any replaces its target.
+        bool ok = video ? encoder.finish(&error) : true;
+        if (ok && single) ok = render::writePng(image, *out, error);
+        if (ok && poster) ok = render::writePng(image, *poster, error);
+        if (ok) ok = outputs.commit(error);
         outputS += secondsSince(s);
         if (!ok) {
             std::cerr << fmt::format("{}: error: {}\n", o->out, error);

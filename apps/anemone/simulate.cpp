@@ -8,9 +8,11 @@
 #include <cmath>
 #include <cstring>
 #include <iostream>
+#include <limits>
 #include <thread>
 
 #include "common.hpp"
+#include "outputs.hpp"
 
 namespace anemone::cli {
 namespace {
@@ -87,23 +89,23 @@ void addSimulateCommand(CLI::App& app) {
         long long every = 1;
         std::string mode;
         bool strict = false;
-        bool allowUnknownKeys = false;
+        SceneFlags sceneFlags;
     };
     auto options = std::make_shared<Options>();
     cmd->add_option("scene", options->scene, "Scene file (.toml)")->required();
     auto* steps = cmd->add_option("--steps,-n", options->steps, "Number of solver steps")
-                      ->check(CLI::Range(0LL, 1LL << 40));
+                      ->check(numberIn(0LL, 1LL << 40));
     cmd->add_option("--duration,-d", options->duration,
                     "Simulated time, s (default: the scene's duration)")
-        ->check(CLI::Range(0.0, 1e9))
+        ->check(numberIn(0.0, 1e9))
         ->excludes(steps);
     cmd->add_option("--dt", options->dt, "Solver time step, s (default: the scene's, 0.05)")
-        ->check(CLI::Range(1e-9, 10.0));
+        ->check(numberIn(kMinTimeStep, 10.0));
     cmd->add_option("--threads,-j", options->threads, "Worker threads (0 = all cores)")
-        ->check(CLI::Range(0, 1024));
+        ->check(numberIn(0, 1024));
     cmd->add_option("--every", options->every,
                     "Write every K-th step (the first and the last always)")
-        ->check(CLI::Range(1LL, 1LL << 40));
+        ->check(numberIn(1LL, 1LL << 40));
     cmd->add_option("--out,-o", options->out, "Output file: .csv, or anything else for binary")
         ->required();
     cmd->add_option("--mode", options->mode, "Solver mode, overriding the scene's")
@@ -112,10 +114,9 @@ void addSimulateCommand(CLI::App& app) {
         "--strict", options->strict,
         "Exit with code 3 if any step reported trouble (a clamp, a guarded NaN, a break); "
         "the output is still written");
-    cmd->add_flag("--allow-unknown-keys", options->allowUnknownKeys,
-                  "Report unknown keys as warnings only, instead of failing");
+    addSceneFlags(*cmd, options->sceneFlags);
     cmd->callback([options] {
-        auto scene = loadSceneOrReport(options->scene, options->allowUnknownKeys);
+        auto scene = loadSceneOrReport(options->scene, options->sceneFlags);
         if (!scene) {
             exitCode() = kExitBadInput;
             return;
@@ -131,11 +132,24 @@ void addSimulateCommand(CLI::App& app) {
         const auto stepCount = static_cast<std::uint64_t>(
             options->steps >= 0 ? options->steps : std::llround(duration / dt));
 
-        AtomicOutputFile file(options->out);
-        if (!file.isOpen()) {
+        const auto every = static_cast<std::uint64_t>(options->every);
+        const std::uint64_t frameTotal = stepCount / every + 1 + (stepCount % every != 0);
+        if (frameTotal > std::numeric_limits<std::uint32_t>::max()) {
             std::cerr << fmt::format(
-                "{}: error: cannot create the output file (does its folder exist?)\n",
-                options->out);
+                "{}: error: {} steps would write {} frames, more than the output's 2^32 - 1; "
+                "pass a larger --every or fewer --steps\n",
+                options->out, stepCount, frameTotal);
+            exitCode() = kExitBadInput;
+            return;
+        }
+        RunOutputs outputs(scene->sources);
+        std::string error;
+        const auto staged = outputs.file(options->out, error);
+        std::ofstream file;
+        if (staged) file.open(*staged, std::ios::binary | std::ios::trunc);
+        if (!staged || !file) {
+            std::cerr << fmt::format("{}: error: {}\n", options->out,
+                                     staged ? "cannot create the output file" : error);
             exitCode() = kExitBadInput;
             return;
         }
@@ -143,11 +157,10 @@ void addSimulateCommand(CLI::App& app) {
         FrameWriter writer;
         writer.csv =
             options->out.size() >= 4 && options->out.substr(options->out.size() - 4) == ".csv";
-        const auto every = static_cast<std::uint64_t>(options->every);
-        const auto frames =
-            static_cast<std::uint32_t>(stepCount / every + 1 + (stepCount % every != 0));
-        writer.header(file.stream(), world, frames, dt);
-        writer.frame(file.stream(), world, 0);
+        const auto frames = static_cast<std::uint32_t>(frameTotal);
+        warnIfLong(options->scene, scene->world, double(stepCount));
+        writer.header(file, world, frames, dt);
+        writer.frame(file, world, 0);
 
         double worstLength = 0.0, worstRoot = 0.0, solverSeconds = 0.0;
         FiberId worstRootFiber = 0;
@@ -171,10 +184,10 @@ void addSimulateCommand(CLI::App& app) {
                     worstRootStep = step;
                 }
             }
-            if (step % every == 0 || step == stepCount) writer.frame(file.stream(), world, step);
+            if (step % every == 0 || step == stepCount) writer.frame(file, world, step);
         }
-        std::string error;
-        if (!file.commit(error)) {
+        file.close();
+        if (!file || !outputs.commit(error)) {
             std::cerr << fmt::format("{}: error: cannot write the output: {}\n", options->out,
                                      error);
             exitCode() = kExitFailure;

@@ -51,7 +51,8 @@ struct Options {
     long long frames = 0;
     double fps = 30.0;
     int threads = 0;
-    bool allowUnknownKeys = false, hideUi = false;
+    SceneFlags sceneFlags;
+    bool hideUi = false;
     ImageSize size;
     CameraOption camera;
 };
@@ -664,10 +665,10 @@ void addViewCommand(CLI::App& app) {
     auto* shot = cmd->add_option("--screenshot", o->screenshot,
                                  "Run --frames frames, write the last to this PNG and exit");
     cmd->add_option("--frames", o->frames, "Frames to run with --screenshot")
-        ->check(CLI::Range(1LL, 1000000LL))
+        ->check(numberIn(1LL, 1000000LL))
         ->needs(shot);
     cmd->add_option("--fps", o->fps, "With --screenshot: simulated frames per second")
-        ->check(CLI::Range(1.0, 240.0));
+        ->check(numberIn(1.0, 240.0));
     cmd->add_option("--drag", o->drag,
                     "With --screenshot: NAME:DX,DY,DZ drags the fish or singularity NAME by this "
                     "offset (m) during the second quarter of the frames")
@@ -678,12 +679,11 @@ void addViewCommand(CLI::App& app) {
         ->needs(shot);
     cmd->add_flag("--hide-ui", o->hideUi, "Start with the panels hidden (H shows them)");
     cmd->add_option("--threads,-j", o->threads, "Worker threads (0 = all cores)")
-        ->check(CLI::Range(0, 1024));
-    cmd->add_flag("--allow-unknown-keys", o->allowUnknownKeys,
-                  "Report unknown keys as warnings only, instead of failing");
+        ->check(numberIn(0, 1024));
+    addSceneFlags(*cmd, o->sceneFlags);
     cmd->callback([o] {
         if (!o->screenshot.empty() && o->frames < 1) o->frames = 30;
-        auto scene = loadSceneOrReport(o->scene, o->allowUnknownKeys);
+        auto scene = loadSceneOrReport(o->scene, o->sceneFlags);
         if (!scene) {
             exitCode() = kExitBadInput;
             return;

@@ -140,6 +140,9 @@ struct MeadowParams {
 /// Adds the meadow's blades (each a free fiber) and returns how many.
 std::size_t addSeagrassMeadow(WorldDesc& world, const SeagrassParams& grass,
                               const MeadowParams& meadow);
+/// Shoots along x and y that addSeagrassMeadow places (one per cell of a jittered grid; as
+/// doubles, so that a caller can refuse a meadow of a hostile size before it is built).
+[[nodiscard]] std::array<double, 2> meadowShootCounts(const MeadowParams& meadow);
 
 // ---- plants from guide fibers (figure 18) ----------------------------------------------------
 

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <array>
 #include <vector>
 
 namespace anemone {
@@ -39,6 +40,9 @@ struct TerrainParams {
     std::uint32_t seed = 1;
 };
 [[nodiscard]] Terrain makePerlinTerrain(const TerrainParams& params);
+/// Height samples along x and y that makePerlinTerrain makes (as doubles: a hostile size would
+/// overflow an int), so that a caller can refuse a terrain before it is built.
+[[nodiscard]] std::array<double, 2> terrainSampleCounts(const TerrainParams& params);
 
 /// A rock: a sphere whose radius is displaced by Perlin noise over its directions.
 struct Rock {

@@ -41,6 +41,9 @@ struct Scene {
     /// The `[camera]` table; absent = renderers frame the whole scene themselves.
     std::optional<SceneCamera> camera;
     WorldDesc world;
+    /// The files it was read from: the scene file, then every imported skeleton. A command
+    /// refuses to write an output onto any of them.
+    std::vector<std::filesystem::path> sources;
 };
 
 struct SceneLoadResult {
@@ -51,13 +54,47 @@ struct SceneLoadResult {
     [[nodiscard]] bool hasUnknownKeys() const;
 };
 
-/// Largest scene file accepted, bytes.
+/// Largest scene file accepted, bytes; also the most read of an imported skeleton.
 inline constexpr std::size_t kMaxSceneFileBytes = 64u << 20;
+/// The most a glTF skeleton's buffers may hold, bytes.
+inline constexpr std::size_t kMaxImportBufferBytes = 256u << 20;
+/// The most nodes in one scene, and in one fiber.
+inline constexpr std::size_t kMaxSceneNodes = 50'000'000;
+inline constexpr std::size_t kMaxNodesPerFiber = 100'000;
+/// The shortest solver step a scene or a command line may ask for, s.
+inline constexpr double kMinTimeStep = 1e-6;
+/// The deepest nesting of tables, keys and arrays a scene file may have.
+inline constexpr std::size_t kMaxSceneNesting = 64;
+
+/// What running a scene costs, estimated from its description before anything is built
+/// (docs/robustness.md: how the constants were measured).
+struct SceneCost {
+    std::size_t fibers = 0, nodes = 0;
+    std::uint64_t memoryBytes = 0;  ///< the description, the world and the solver's state
+    double nodeUpdatesPerStep = 0;  ///< nodes x iterations (x substeps in the dynamic mode)
+};
+/// Memory a scene with this many fibers and nodes needs when run.
+[[nodiscard]] std::uint64_t estimateMemory(std::size_t fibers, std::size_t nodes,
+                                           Precision precision);
+[[nodiscard]] SceneCost estimateCost(const WorldDesc& world);
+/// Half the machine's physical memory: the default budget.
+[[nodiscard]] std::uint64_t defaultMemoryBudget();
+
+struct SceneLoadOptions {
+    /// Imported skeletons, and a glTF's buffers, may lie outside the folder of the file that
+    /// names them. Off: a scene can read nothing outside its own folder.
+    bool allowOutsideFiles = false;
+    /// Bytes the scene may need when run (estimateMemory); a scene over it is refused before
+    /// it is built. 0 = defaultMemoryBudget().
+    std::uint64_t memoryBudget = 0;
+};
 
 /// Reads and checks a scene file. Never throws for bad input: every problem is a diagnostic.
-[[nodiscard]] SceneLoadResult loadSceneFile(const std::filesystem::path& path);
+[[nodiscard]] SceneLoadResult loadSceneFile(const std::filesystem::path& path,
+                                            const SceneLoadOptions& options = {});
 /// The same for text already in memory; `fileName` is used in the diagnostics.
-[[nodiscard]] SceneLoadResult parseScene(std::string_view text, std::string_view fileName);
+[[nodiscard]] SceneLoadResult parseScene(std::string_view text, std::string_view fileName,
+                                         const SceneLoadOptions& options = {});
 
 /// A scene file's text after live edits (what `anemone view` saves): the original document with
 /// its [solver], [fluid], [camera], [[carrier]] and [[singularity]] tables rewritten from

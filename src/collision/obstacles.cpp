@@ -45,11 +45,17 @@ Vec3 Terrain::normalAt(double x, double y) const {
     return glm::normalize(Vec3{-dx, -dy, 1.0});
 }
 
+std::array<double, 2> terrainSampleCounts(const TerrainParams& p) {
+    return {std::max(2.0, std::ceil(p.sizeX / p.cellSize) + 1),
+            std::max(2.0, std::ceil(p.sizeY / p.cellSize) + 1)};
+}
+
 Terrain makePerlinTerrain(const TerrainParams& p) {
     Terrain t;
     t.cellSize = p.cellSize;
-    t.countX = std::max(2, static_cast<int>(std::ceil(p.sizeX / p.cellSize)) + 1);
-    t.countY = std::max(2, static_cast<int>(std::ceil(p.sizeY / p.cellSize)) + 1);
+    const std::array<double, 2> counts = terrainSampleCounts(p);
+    t.countX = static_cast<int>(counts[0]);
+    t.countY = static_cast<int>(counts[1]);
     t.origin =
         p.center - 0.5 * glm::dvec2{(t.countX - 1) * p.cellSize, (t.countY - 1) * p.cellSize};
     t.heights.resize(static_cast<std::size_t>(t.countX) * static_cast<std::size_t>(t.countY));

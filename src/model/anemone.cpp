@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "point_grid.hpp"
 #include "random.hpp"
 
 namespace anemone::model {
@@ -90,14 +91,12 @@ AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
 std::vector<Vec3> scatterOnGround(const ScatterParams& p) {
     detail::Random random(p.seed);
     std::vector<Vec3> points;
+    detail::PointGrid placed(p.spacing);  // a try is tested against its neighbours only
     const int attempts = 200 * std::max(p.count, 1);
     for (int a = 0; a < attempts && static_cast<int>(points.size()) < p.count; ++a) {
         Vec3 q = p.center + Vec3{random.uniform(-0.5, 0.5) * p.sizeX,
                                  random.uniform(-0.5, 0.5) * p.sizeY, 0.0};
-        bool ok = true;
-        for (const Vec3& other : points) {
-            if (glm::length(Vec3{q.x - other.x, q.y - other.y, 0.0}) < p.spacing) ok = false;
-        }
+        bool ok = !(p.spacing > 0.0 && placed.anyCloserThan(q.x, q.y, p.spacing));
         if (!ok) continue;
         if (p.ground != nullptr) {
             if (p.ground->terrain) q.z += p.ground->terrain->heightAt(q.x, q.y);
@@ -108,7 +107,10 @@ std::vector<Vec3> scatterOnGround(const ScatterParams& p) {
                 if (one.signedDistance(q, outward) < p.clearance) ok = false;
             }
         }
-        if (ok) points.push_back(q);
+        if (ok) {
+            placed.insert(static_cast<int>(points.size()), q.x, q.y);
+            points.push_back(q);
+        }
     }
     return points;
 }

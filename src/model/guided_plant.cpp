@@ -9,6 +9,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "point_grid.hpp"
 #include "random.hpp"
 
 namespace anemone::model {
@@ -54,19 +55,17 @@ GuidedPlantFibers addGuidedPlant(WorldDesc& world, const GuidedPlantParams& p) {
         world.fibers.push_back(stem(p, root, lean));
     }
     out.guides = p.guides;
+    // About one guide per cell of the disc's square, so a nearest-guide query visits a few.
+    detail::PointGrid guideGrid(2.0 * p.radius / std::sqrt(std::max(p.guides, 1)));
+    for (std::size_t g = 0; g < guideRoots.size(); ++g)
+        guideGrid.insert(static_cast<int>(g), guideRoots[g].x, guideRoots[g].y);
     out.firstInterpolated = static_cast<FiberId>(world.fibers.size());
     for (int k = 0; k < p.interpolated && p.guides > 0; ++k) {
         double lean = 0.0;
         const Vec3 root = rootOnDisc(p, random, lean);
         // The three nearest guides, weighted by inverse distance.
-        std::vector<int> nearest(guideRoots.size());
-        for (std::size_t g = 0; g < nearest.size(); ++g) nearest[g] = static_cast<int>(g);
-        const std::size_t n = std::min<std::size_t>(3, nearest.size());
-        std::partial_sort(nearest.begin(), nearest.begin() + static_cast<std::ptrdiff_t>(n),
-                          nearest.end(), [&](int a, int b) {
-                              return glm::length(guideRoots[static_cast<std::size_t>(a)] - root) <
-                                     glm::length(guideRoots[static_cast<std::size_t>(b)] - root);
-                          });
+        const std::vector<int> nearest = guideGrid.nearest(root.x, root.y, 3);
+        const std::size_t n = nearest.size();
         FiberDesc f = stem(p, root, lean);
         for (std::size_t j = 0; j < n; ++j) {
             const double d = glm::length(guideRoots[static_cast<std::size_t>(nearest[j])] - root);

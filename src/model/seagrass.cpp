@@ -9,12 +9,18 @@
 
 namespace anemone::model {
 
+std::array<double, 2> meadowShootCounts(const MeadowParams& meadow) {
+    const double cell = 1.0 / std::sqrt(std::max(meadow.shootsPerSquareMetre, 1e-9));
+    return {std::max(1.0, std::round(meadow.sizeX / cell)),
+            std::max(1.0, std::round(meadow.sizeY / cell))};
+}
+
 std::size_t addSeagrassMeadow(WorldDesc& world, const SeagrassParams& grass,
                               const MeadowParams& meadow) {
     detail::Random random(meadow.seed);
-    const double cell = 1.0 / std::sqrt(std::max(meadow.shootsPerSquareMetre, 1e-9));
-    const int nx = std::max(1, static_cast<int>(std::round(meadow.sizeX / cell)));
-    const int ny = std::max(1, static_cast<int>(std::round(meadow.sizeY / cell)));
+    const std::array<double, 2> counts = meadowShootCounts(meadow);
+    const int nx = static_cast<int>(counts[0]);
+    const int ny = static_cast<int>(counts[1]);
     std::size_t blades = 0;
     for (int ix = 0; ix < nx; ++ix) {
         for (int iy = 0; iy < ny; ++iy) {

@@ -12,6 +12,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstring>
 #include <fstream>
 #include <stdexcept>
@@ -80,12 +81,25 @@ Framebuffer::Framebuffer(int width, int height, int samples)
         throw std::invalid_argument(fmt::format(
             "a framebuffer of {}x{} pixels; each side must be 1 to 16384", width, height));
     }
+    GLint maxSide = 0, maxSamples = 0;
+    glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &maxSide);
+    glGetIntegerv(GL_MAX_SAMPLES, &maxSamples);
+    if (width > maxSide || height > maxSide || samples_ > std::max(maxSamples, 1)) {
+        throw std::invalid_argument(fmt::format(
+            "the GL driver makes framebuffers of at most {}x{} pixels and {} samples", maxSide,
+            maxSide, maxSamples));
+    }
     glCreateRenderbuffers(1, &colour_);
     glCreateRenderbuffers(1, &depth_);
     glNamedRenderbufferStorageMultisample(colour_, samples_ > 1 ? samples_ : 0, GL_RGBA8, width,
                                           height);
     glNamedRenderbufferStorageMultisample(depth_, samples_ > 1 ? samples_ : 0, GL_DEPTH_COMPONENT24,
                                           width, height);
+    if (glGetError() == GL_OUT_OF_MEMORY) {
+        throw std::invalid_argument(fmt::format(
+            "the GL driver has no memory for a {}x{} framebuffer with {} samples", width, height,
+            samples_));
+    }
     glCreateFramebuffers(1, &drawFbo_);
     glNamedFramebufferRenderbuffer(drawFbo_, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, colour_);
     glNamedFramebufferRenderbuffer(drawFbo_, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_);
@@ -157,13 +171,14 @@ bool writePng(const Image& image, const std::filesystem::path& path, std::string
         std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
         if (!out) {
             error = "cannot create the file (does its folder exist?)";
+            detail::discardTemporary(temporary);
             return false;
         }
         out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
         out.flush();
         if (!out) {
             error = "writing failed (disk full?)";
-            std::filesystem::remove(temporary);
+            detail::discardTemporary(temporary);
             return false;
         }
     }

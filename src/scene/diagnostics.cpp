@@ -43,9 +43,19 @@ std::size_t editDistance(std::string_view a, std::string_view b) {
 }
 
 std::string closestName(std::string_view word, const std::vector<std::string>& candidates) {
+    // Bounded work, whatever the file holds: no suggestion for a name longer than any real key
+    // or name, and only the first candidates are compared (a typo's target is among the first of
+    // a table's keys, or of a scene's carriers, in every real scene).
+    constexpr std::size_t kLongestName = 64, kMostCandidates = 256;
     std::string best;
+    if (word.size() > kLongestName) return best;
     std::size_t bestDistance = std::max<std::size_t>(2, word.size() / 3) + 1;
-    for (const std::string& c : candidates) {
+    const std::size_t compared = std::min(candidates.size(), kMostCandidates);
+    for (std::size_t k = 0; k < compared; ++k) {
+        const std::string& c = candidates[k];
+        const std::size_t lengthGap =
+            c.size() > word.size() ? c.size() - word.size() : word.size() - c.size();
+        if (lengthGap >= bestDistance) continue;  // the distance is at least the length gap
         const std::size_t d = editDistance(word, c);
         if (d < bestDistance) {
             bestDistance = d;

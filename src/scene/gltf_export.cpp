@@ -388,8 +388,7 @@ bool exportGltf(World& world, const GltfExportSettings& settings, const std::fil
     const std::filesystem::path temporary = detail::temporaryBeside(path, ".glb");
     tinygltf::TinyGLTF io;
     if (!io.WriteGltfSceneToFile(&model, temporary.string(), true, true, false, true)) {
-        std::error_code ec;
-        std::filesystem::remove(temporary, ec);
+        detail::discardTemporary(temporary);
         error = "cannot write the file (does its folder exist? is the disk full?)";
         return false;
     }

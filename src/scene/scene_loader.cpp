@@ -13,8 +13,10 @@
 #include <sstream>
 
 #include "diagnostics.hpp"
+#include "input_file.hpp"
 #include "scene_reader.hpp"
 #include "skeleton_import.hpp"
+#include "toml_nesting.hpp"
 
 namespace anemone {
 namespace {
@@ -23,8 +25,62 @@ using detail::NumberRule;
 using detail::TableReader;
 using detail::ValueReader;
 
-constexpr long long kMaxNodesPerFiber = 100000;
-constexpr std::size_t kMaxSceneNodes = 50'000'000;
+constexpr auto kMaxFiberNodes = static_cast<long long>(kMaxNodesPerFiber);
+// Real anemones have tens to a few hundred tentacles; the spiral placement tests each against
+// the others, so a bound keeps one anemone's placement well under a second.
+constexpr long long kMaxTentacles = 5000;
+
+/// The scene's nodes, counted as its tables are read, against the most it may have: the
+/// format's limit, or fewer when the memory budget (SceneLoadOptions::memoryBudget) allows
+/// fewer. Every table that makes fibers reserves its nodes before it builds anything.
+class NodeBudget {
+public:
+    NodeBudget(std::uint64_t memoryBytes, Precision precision) : memoryBytes_(memoryBytes) {
+        const std::uint64_t fixed = estimateMemory(0, 0, precision);
+        const std::uint64_t perNode = estimateMemory(0, 1, precision) - fixed;
+        const std::uint64_t fits = memoryBytes > fixed ? (memoryBytes - fixed) / perNode : 0;
+        limit_ = std::min<std::uint64_t>(kMaxSceneNodes, fits);
+    }
+    /// Counts `nodes` for the table (a double: an estimate from hostile sizes may be huge);
+    /// false, after an error located at the table, when they do not fit.
+    bool reserve(TableReader& table, double nodes) {
+        if (double(used_) + nodes <= double(limit_)) {
+            used_ += static_cast<std::size_t>(nodes);
+            return true;
+        }
+        table.values().sink().error(
+            table.table().source(), table.path(),
+            fmt::format("this table makes {:.4g} nodes; with the {} before it that is more than "
+                        "the {} this scene may have ({}); make it smaller",
+                        nodes, used_, limit_, limitReason()));
+        return false;
+    }
+    /// Replaces an estimate by what the table actually made; false (after an error) if that no
+    /// longer fits.
+    bool settle(TableReader& table, std::size_t estimated, std::size_t actual) {
+        used_ -= estimated;
+        return reserve(table, double(actual));
+    }
+    [[nodiscard]] std::size_t remaining() const { return limit_ - used_; }
+
+private:
+    [[nodiscard]] std::string limitReason() const {
+        if (limit_ == kMaxSceneNodes) return "the most any scene may have";
+        return fmt::format("what the memory budget of {} MiB allows; the command line's "
+                           "--max-memory raises it",
+                           memoryBytes_ >> 20);
+    }
+    std::uint64_t memoryBytes_;
+    std::size_t limit_ = 0, used_ = 0;
+};
+
+/// What the tables of one file share while it is read.
+struct Loading {
+    SceneLoadOptions options;
+    std::filesystem::path folder;  ///< the scene file's, for imports
+    NodeBudget& nodes;
+    std::vector<std::filesystem::path>& sources;
+};
 
 // ---- tracks --------------------------------------------------------------------------------
 
@@ -246,7 +302,7 @@ void readMaterial(TableReader& table, FiberDesc& fiber) {
         table.number("breaking_force", fiber.breakingForce, NumberRule::positive("N"));
 }
 
-std::optional<FiberDesc> readFiber(TableReader& table) {
+std::optional<FiberDesc> readFiber(TableReader& table, NodeBudget& budget) {
     ValueReader& values = table.values();
     const toml::node* nodesNode =
         table.require("nodes", "rest positions [[x, y, z], ...], m, root first");
@@ -255,16 +311,17 @@ std::optional<FiberDesc> readFiber(TableReader& table) {
     if (nodesNode == nullptr) return std::nullopt;
     const auto* array = nodesNode->as_array();
     if (array == nullptr || array->size() < 2 ||
-        array->size() > static_cast<std::size_t>(kMaxNodesPerFiber)) {
+        array->size() > static_cast<std::size_t>(kMaxFiberNodes)) {
         values.sink().error(
             nodesNode->source(), table.pathOf("nodes"),
             fmt::format("expected an array of 2 to {} node positions [[x, y, z], ...], got {}",
-                        kMaxNodesPerFiber,
+                        kMaxFiberNodes,
                         array ? fmt::format("an array of {}", array->size())
                               : detail::describeType(*nodesNode)));
         readRadii(table, 2);  // still check the rest of the table
         return std::nullopt;
     }
+    if (!budget.reserve(table, double(array->size()))) return std::nullopt;
     bool ok = true;
     for (std::size_t i = 0; i < array->size(); ++i) {
         const std::string path = fmt::format("{}[{}]", table.pathOf("nodes"), i);
@@ -286,6 +343,12 @@ std::optional<FiberDesc> readFiber(TableReader& table) {
     auto radii = readRadii(table, static_cast<int>(array->size()));
     if (!ok || !radii) return std::nullopt;
     fiber.radii = std::move(*radii);
+    // What World would refuse (a segment that overflows to infinity, a radius profile that
+    // underflows to 0) is refused here, at the table.
+    if (const std::string problem = validate(fiber); !problem.empty()) {
+        values.sink().error(table.table().source(), table.path(), problem);
+        return std::nullopt;
+    }
     return fiber;
 }
 
@@ -305,7 +368,7 @@ bool validateNewFibers(TableReader& table, WorldDesc& world, std::size_t first) 
     return true;
 }
 
-bool readFiberGrid(TableReader& table, WorldDesc& world) {
+bool readFiberGrid(TableReader& table, WorldDesc& world, NodeBudget& budget) {
     ValueReader& values = table.values();
     builders::FiberGrid grid;
     bool ok = true;
@@ -346,7 +409,7 @@ bool readFiberGrid(TableReader& table, WorldDesc& world) {
         ok = false;
     }
     grid.center = table.vec3("center", NumberRule::any("m")).value_or(Vec3{0, 0, 0});
-    const auto nodeCount = table.integer("node_count", 10, 2, kMaxNodesPerFiber);
+    const auto nodeCount = table.integer("node_count", 10, 2, kMaxFiberNodes);
     const toml::node* lengthNode = table.require("segment_length", "m");
     const auto length = lengthNode ? values.number(*lengthNode, table.pathOf("segment_length"),
                                                    NumberRule::positive("m"))
@@ -355,15 +418,8 @@ bool readFiberGrid(TableReader& table, WorldDesc& world) {
     readMaterial(table, material);
     auto radii = readRadii(table, static_cast<int>(nodeCount.value_or(2)));
     if (!ok || !nodeCount || !length || !radii) return false;
-    const std::size_t total = static_cast<std::size_t>(grid.countX) *
-                              static_cast<std::size_t>(grid.countY) *
-                              static_cast<std::size_t>(*nodeCount);
-    if (total > kMaxSceneNodes) {
-        values.sink().error(
-            table.table().source(), table.path(),
-            fmt::format("{} nodes is more than the {} a scene may have", total, kMaxSceneNodes));
+    if (!budget.reserve(table, double(grid.countX) * grid.countY * double(*nodeCount)))
         return false;
-    }
     grid.nodeCount = static_cast<int>(*nodeCount);
     grid.segmentLength = *length;
     grid.radii = std::move(*radii);
@@ -396,6 +452,25 @@ std::optional<std::array<double, 2>> readPair(TableReader& table, std::string_vi
     return std::array<double, 2>{*x, *y};
 }
 
+/// `[nx, ny]` of two integers in [min, max].
+std::optional<std::array<long long, 2>> readIntegerPair(TableReader& table, std::string_view key,
+                                                        long long min, long long max,
+                                                        const char* what) {
+    const toml::node* node = table.find(key);
+    if (node == nullptr) return std::nullopt;
+    const auto* a = node->as_array();
+    if (a == nullptr || a->size() != 2) {
+        table.values().sink().error(
+            node->source(), table.pathOf(key),
+            fmt::format("expected {}, got {}", what, detail::describeType(*node)));
+        return std::nullopt;
+    }
+    const auto x = table.values().integer(*a->get(0), table.pathOf(key) + "[0]", min, max);
+    const auto y = table.values().integer(*a->get(1), table.pathOf(key) + "[1]", min, max);
+    if (!x || !y) return std::nullopt;
+    return std::array<long long, 2>{*x, *y};
+}
+
 /// Height of the ground at (x, y): the terrain's, or 0 without one.
 double groundAt(const WorldDesc& world, double x, double y) {
     return world.obstacles.terrain ? world.obstacles.terrain->heightAt(x, y) : 0.0;
@@ -416,7 +491,8 @@ void readTerrain(TableReader& t, WorldDesc& world) {
     p.persistence = t.number("persistence", p.persistence, NumberRule::between(0.0, 1.0, ""));
     p.baseHeight = t.number("base_height", p.baseHeight, NumberRule::any("m"));
     p.seed = static_cast<std::uint32_t>(t.integer("seed", 1, 0, 0xffffffffLL).value_or(1));
-    const double samples = (p.sizeX / p.cellSize + 1) * (p.sizeY / p.cellSize + 1);
+    const std::array<double, 2> counts = terrainSampleCounts(p);
+    const double samples = counts[0] * counts[1];
     if (samples > 1e8) {
         t.values().sink().error(
             t.table().source(), t.pathOf("cell_size"),
@@ -441,7 +517,7 @@ void readRock(TableReader& t, WorldDesc& world) {
     world.obstacles.rocks.push_back(rock);
 }
 
-bool readAnemone(TableReader& table, WorldDesc& world) {
+bool readAnemone(TableReader& table, WorldDesc& world, NodeBudget& budget) {
     ValueReader& values = table.values();
     const toml::node* speciesNode = table.require("species", "a species preset");
     std::vector<std::string> names;
@@ -449,13 +525,15 @@ bool readAnemone(TableReader& table, WorldDesc& world) {
     const auto index =
         speciesNode ? values.choice(*speciesNode, table.pathOf("species"), names) : std::nullopt;
     model::AnemonePlacement placement;
+    std::size_t plannedAnemones = 1;  // the most the table can make, known before it makes any
     placement.scale = table.number("scale", 1.0, NumberRule::between(0.0, 100.0, "", true));
     placement.yaw = table.number("yaw", 0.0, NumberRule::any("rad"));
     placement.seed = static_cast<std::uint64_t>(table.integer("seed", 1, 0, 1LL << 62).value_or(1));
     placement.tentacleCount =
-        static_cast<int>(table.integer("tentacle_count", -1, -1, 100000).value_or(-1));
+        static_cast<int>(table.integer("tentacle_count", -1, -1, kMaxTentacles).value_or(-1));
     const auto position = table.vec3("position", NumberRule::any("m"));
     std::vector<Vec3> positions;
+    std::optional<model::ScatterParams> scatter;  // placed once the budget allows it
     bool onGround = false;  // scattered positions already stand on the ground
     const toml::node* scatterNode = table.find("scatter");
     if (scatterNode && (position || table.find("grid"))) {
@@ -481,11 +559,12 @@ bool readAnemone(TableReader& table, WorldDesc& world) {
         params.spacing = sc.number("spacing", params.spacing, NumberRule::nonNegative("m"));
         params.seed = static_cast<std::uint64_t>(sc.integer("seed", 1, 0, 1LL << 62).value_or(1));
         if (!hasCount || !hasSize || !size) return false;
+        plannedAnemones = std::size_t(params.count);
         params.sizeX = (*size)[0];
         params.sizeY = (*size)[1];
         params.ground = &world.obstacles;
         if (index) params.clearance = model::anemoneSpecies()[*index].footRadius * placement.scale;
-        positions = model::scatterOnGround(params);
+        scatter = params;
         onGround = true;
     } else if (const toml::node* gridNode = table.find("grid")) {
         if (position) {
@@ -503,11 +582,12 @@ bool readAnemone(TableReader& table, WorldDesc& world) {
         TableReader grid(values, *gridTable, table.pathOf("grid"));
         const bool hasCount = grid.require("count", "[nx, ny]") != nullptr;
         const bool hasSpacing = grid.require("spacing", "[sx, sy], m") != nullptr;
-        const auto count = readPair(grid, "count", NumberRule::between(1, 1000, ""), "[nx, ny]");
+        const auto count = readIntegerPair(grid, "count", 1, 1000, "[nx, ny]");
         const auto spacing = readPair(grid, "spacing", NumberRule::positive("m"), "[sx, sy] (m)");
         const Vec3 center = grid.vec3("center", NumberRule::any("m")).value_or(Vec3{0, 0, 0});
         if (!hasCount || !hasSpacing || !count || !spacing) return false;
         const int nx = static_cast<int>((*count)[0]), ny = static_cast<int>((*count)[1]);
+        plannedAnemones = std::size_t(nx) * std::size_t(ny);
         for (int ix = 0; ix < nx; ++ix) {
             for (int iy = 0; iy < ny; ++iy) {
                 positions.push_back(center + Vec3{(ix - 0.5 * (nx - 1)) * (*spacing)[0],
@@ -527,6 +607,15 @@ bool readAnemone(TableReader& table, WorldDesc& world) {
                                              NumberRule::positive("N/m^(n+1)"));
     species.footStiffness =
         table.number("foot_stiffness", species.footStiffness, NumberRule::positive("N/m^(n+1)"));
+    // One anemone, built aside, tells how many nodes each of this table's will have (tentacle
+    // lengths vary, so the estimate has a margin; the actual count is settled afterwards).
+    WorldDesc sample;
+    model::addAnemone(sample, species, placement);
+    std::size_t sampleNodes = 0;
+    for (const FiberDesc& f : sample.fibers) sampleNodes += f.restNodes.size();
+    const double estimate = 1.1 * double(sampleNodes) * double(plannedAnemones);
+    if (!budget.reserve(table, estimate)) return false;
+    if (scatter) positions = model::scatterOnGround(*scatter);
     const std::size_t first = world.fibers.size();
     for (std::size_t k = 0; k < positions.size(); ++k) {
         model::AnemonePlacement p = placement;
@@ -535,10 +624,16 @@ bool readAnemone(TableReader& table, WorldDesc& world) {
         p.seed = placement.seed + k;
         model::addAnemone(world, species, p);
     }
+    std::size_t made = 0;
+    for (std::size_t f = first; f < world.fibers.size(); ++f) made += world.fibers[f].restNodes.size();
+    if (!budget.settle(table, static_cast<std::size_t>(estimate), made)) {
+        world.fibers.resize(first);
+        return false;
+    }
     return validateNewFibers(table, world, first);
 }
 
-bool readSeagrass(TableReader& table, WorldDesc& world) {
+bool readSeagrass(TableReader& table, WorldDesc& world, NodeBudget& budget) {
     model::SeagrassParams grass;
     model::MeadowParams meadow;
     meadow.center = table.vec3("center", NumberRule::any("m")).value_or(meadow.center);
@@ -564,20 +659,15 @@ bool readSeagrass(TableReader& table, WorldDesc& world) {
     meadow.ground = &world.obstacles;
     meadow.sizeX = (*size)[0];
     meadow.sizeY = (*size)[1];
-    const double shoots = meadow.sizeX * meadow.sizeY * meadow.shootsPerSquareMetre;
-    if (shoots * grass.bladesPerShoot * grass.bladeNodes > static_cast<double>(kMaxSceneNodes)) {
-        table.values().sink().error(
-            table.table().source(), table.path(),
-            fmt::format("about {:.3g} nodes is more than the {} a scene may have",
-                        shoots * grass.bladesPerShoot * grass.bladeNodes, kMaxSceneNodes));
+    const std::array<double, 2> shoots = model::meadowShootCounts(meadow);
+    if (!budget.reserve(table, shoots[0] * shoots[1] * grass.bladesPerShoot * grass.bladeNodes))
         return false;
-    }
     const std::size_t first = world.fibers.size();
     model::addSeagrassMeadow(world, grass, meadow);
     return validateNewFibers(table, world, first);
 }
 
-void readGuidedPlant(TableReader& t, WorldDesc& world) {
+void readGuidedPlant(TableReader& t, WorldDesc& world, NodeBudget& budget) {
     model::GuidedPlantParams p;
     p.center = t.vec3("center", NumberRule::any("m")).value_or(p.center);
     p.center.z += groundAt(world, p.center.x, p.center.y);
@@ -594,19 +684,15 @@ void readGuidedPlant(TableReader& t, WorldDesc& world) {
     p.density = t.number("material_density", p.density, NumberRule::positive("kg/m^3"));
     p.lean = t.number("lean", p.lean, NumberRule::between(0.0, 1.5, "rad"));
     p.seed = static_cast<std::uint64_t>(t.integer("seed", 1, 0, 1LL << 62).value_or(1));
-    if (static_cast<double>(p.guides + p.interpolated) * p.nodeCount >
-        static_cast<double>(kMaxSceneNodes)) {
-        t.values().sink().error(t.table().source(), t.path(), "too many nodes for one scene");
-        return;
-    }
+    if (!budget.reserve(t, (double(p.guides) + p.interpolated) * p.nodeCount)) return;
     const std::size_t first = world.fibers.size();
     model::addGuidedPlant(world, p);
     validateNewFibers(t, world, first);
 }
 
 /// `[[import]]`: hand-modelled skeletons from an OBJ (polylines) or glTF (a skin's joints) file,
-/// a path relative to the scene file.
-void readImport(TableReader& table, WorldDesc& world, const std::filesystem::path& sceneFolder) {
+/// a path relative to the scene file, read through readInputFile's rules.
+void readImport(TableReader& table, WorldDesc& world, Loading& loading) {
     ValueReader& values = table.values();
     const toml::node* fileNode =
         table.require("file", "an .obj or .gltf/.glb file, relative to the scene");
@@ -618,7 +704,7 @@ void readImport(TableReader& table, WorldDesc& world, const std::filesystem::pat
     const Vec3 offset = table.vec3("offset", NumberRule::any("m")).value_or(Vec3{0, 0, 0});
     const double scale = table.number("scale", 1.0, NumberRule::positive(""));
     if (!file || (radiusNode && !profile)) return;
-    const std::filesystem::path path = sceneFolder / *file;
+    const std::filesystem::path path = loading.folder / *file;
     const std::string extension = path.extension().string();
     if (extension != ".obj" && extension != ".gltf" && extension != ".glb") {
         values.sink().error(
@@ -626,21 +712,29 @@ void readImport(TableReader& table, WorldDesc& world, const std::filesystem::pat
             fmt::format("\"{}\": unknown kind of file; expected .obj, .gltf or .glb", *file));
         return;
     }
-    if (!std::filesystem::exists(path)) {
-        values.sink().error(
-            fileNode->source(), table.pathOf("file"),
-            fmt::format("\"{}\" does not exist (looked for {})", *file, path.string()));
-        return;
-    }
+    const bool confined = !loading.options.allowOutsideFiles;
     std::string error;
+    const auto bytes = detail::readInputFile(
+        path, {kMaxSceneFileBytes, confined ? loading.folder : std::filesystem::path()}, error);
+    detail::ImportLimits limits;
+    limits.maxNodesPerChain = kMaxNodesPerFiber;
+    limits.maxNodes = loading.nodes.remaining();
+    limits.buffers = {kMaxImportBufferBytes,
+                      confined ? path.parent_path() : std::filesystem::path()};
     const std::optional<std::vector<detail::ImportedChain>> chains =
-        extension == ".obj" ? detail::importObjPolylines(path, error)
-                            : detail::importGltfSkin(path, error);
+        !bytes                ? std::nullopt
+        : extension == ".obj" ? detail::importObjPolylines(*bytes, limits, error)
+                              : detail::importGltfSkin(*bytes, extension == ".glb",
+                                                       path.parent_path(), limits, error);
     if (!chains) {
         values.sink().error(fileNode->source(), table.pathOf("file"),
-                            fmt::format("{}: {}", path.string(), error));
+                            fmt::format("\"{}\": {}", *file, error));
         return;
     }
+    loading.sources.push_back(path);
+    std::size_t nodes = 0;
+    for (const detail::ImportedChain& chain : *chains) nodes += chain.nodes.size();
+    if (!loading.nodes.reserve(table, double(nodes))) return;
     const FiberId first = static_cast<FiberId>(world.fibers.size());
     std::vector<int> fiberOfChain(chains->size(), -1);
     for (std::size_t c = 0; c < chains->size(); ++c) {
@@ -892,8 +986,7 @@ void withTable(TableReader& root, std::string_view key, Read&& read) {
     read(reader);
 }
 
-Scene readScene(TableReader& root, std::string_view fileName) {
-    const std::filesystem::path sceneFolder = std::filesystem::path(fileName).parent_path();
+Scene readScene(TableReader& root, std::string_view fileName, const SceneLoadOptions& options) {
     Scene scene;
     scene.name = std::filesystem::path(fileName).stem().string();
     ValueReader& values = root.values();
@@ -925,7 +1018,7 @@ Scene readScene(TableReader& root, std::string_view fileName) {
         settings.solver.mode =
             static_cast<SolverMode>(t.choice("mode", {"paper", "dynamic"}).value_or(0));
         settings.solver.timeStep = t.number("time_step", settings.solver.timeStep,
-                                            NumberRule::between(0.0, 10.0, "s", true));
+                                            NumberRule::between(kMinTimeStep, 10.0, "s"));
         settings.solver.relaxation = t.number("relaxation", settings.solver.relaxation,
                                               NumberRule::between(0.0, 1.0, "", true));
         settings.solver.iterations =
@@ -943,22 +1036,25 @@ Scene readScene(TableReader& root, std::string_view fileName) {
         settings.solver.precision =
             static_cast<Precision>(t.choice("precision", {"double", "single"}).value_or(0));
     });
+    NodeBudget nodes(options.memoryBudget > 0 ? options.memoryBudget : defaultMemoryBudget(),
+                     settings.solver.precision);
+    Loading loading{options, std::filesystem::path(fileName).parent_path(), nodes, scene.sources};
     // The ground first: anemones, meadows and rocks stand on it.
     withTable(root, "terrain", [&](TableReader& t) { readTerrain(t, scene.world); });
     forEachTable(root, "rock", [&](TableReader& t, std::size_t) { readRock(t, scene.world); });
     forEachTable(root, "fiber", [&](TableReader& t, std::size_t) {
-        if (auto fiber = readFiber(t)) scene.world.fibers.push_back(std::move(*fiber));
+        if (auto fiber = readFiber(t, nodes)) scene.world.fibers.push_back(std::move(*fiber));
     });
     forEachTable(root, "fiber_grid",
-                 [&](TableReader& t, std::size_t) { readFiberGrid(t, scene.world); });
+                 [&](TableReader& t, std::size_t) { readFiberGrid(t, scene.world, nodes); });
     forEachTable(root, "anemone",
-                 [&](TableReader& t, std::size_t) { readAnemone(t, scene.world); });
+                 [&](TableReader& t, std::size_t) { readAnemone(t, scene.world, nodes); });
     forEachTable(root, "seagrass",
-                 [&](TableReader& t, std::size_t) { readSeagrass(t, scene.world); });
+                 [&](TableReader& t, std::size_t) { readSeagrass(t, scene.world, nodes); });
     forEachTable(root, "import",
-                 [&](TableReader& t, std::size_t) { readImport(t, scene.world, sceneFolder); });
+                 [&](TableReader& t, std::size_t) { readImport(t, scene.world, loading); });
     forEachTable(root, "guided_plant",
-                 [&](TableReader& t, std::size_t) { readGuidedPlant(t, scene.world); });
+                 [&](TableReader& t, std::size_t) { readGuidedPlant(t, scene.world, nodes); });
     forEachTable(root, "carrier", [&](TableReader& t, std::size_t) {
         auto carrier = readCarrier(t);
         if (!carrier) return;
@@ -978,25 +1074,30 @@ Scene readScene(TableReader& root, std::string_view fileName) {
             scene.world.field.singularities.push_back(std::move(*s));
         }
     });
-    std::size_t nodes = 0;
-    for (const FiberDesc& f : scene.world.fibers) nodes += f.restNodes.size();
-    if (nodes > kMaxSceneNodes) {
-        values.sink().error(
-            root.table().source(), "",
-            fmt::format("{} nodes is more than the {} a scene may have", nodes, kMaxSceneNodes));
-    }
     return scene;
 }
 
 }  // namespace
 
-SceneLoadResult parseScene(std::string_view text, std::string_view fileName) {
+SceneLoadResult parseScene(std::string_view text, std::string_view fileName,
+                           const SceneLoadOptions& options) {
     SceneLoadResult result;
     detail::DiagnosticSink sink{std::string(fileName), result.diagnostics};
     if (text.size() > kMaxSceneFileBytes) {
         sink.error({}, "",
                    fmt::format("the file is {} bytes; a scene file may have at most {} bytes",
                                text.size(), kMaxSceneFileBytes));
+        return result;
+    }
+    // Before the TOML library, which recurses once per level of nesting.
+    if (const auto deep = detail::findExcessiveNesting(text, kMaxSceneNesting)) {
+        toml::source_region where;
+        where.begin = {static_cast<toml::source_index>(deep->line),
+                       static_cast<toml::source_index>(deep->column)};
+        sink.error(where, "",
+                   fmt::format("tables, dotted keys and arrays nest more than {} levels deep "
+                               "here; a scene needs a few",
+                               kMaxSceneNesting));
         return result;
     }
     toml::table document;
@@ -1010,38 +1111,35 @@ SceneLoadResult parseScene(std::string_view text, std::string_view fileName) {
     Scene scene;
     {
         TableReader root(values, document, "");
-        scene = readScene(root, fileName);
+        scene = readScene(root, fileName, options);
+    }
+    if (sink.droppedCount() > 0) {  // said past the cap
+        Diagnostic more;
+        more.severity = result.hasErrors() || sink.errorCount() > 0 ? Diagnostic::Severity::Error
+                                                                    : Diagnostic::Severity::Warning;
+        more.file = std::string(fileName);
+        more.message = fmt::format("{} more problems are not shown; fix the ones above first",
+                                   sink.droppedCount());
+        result.diagnostics.push_back(std::move(more));
     }
     if (sink.errorCount() == 0) result.scene = std::move(scene);
     return result;
 }
 
-SceneLoadResult loadSceneFile(const std::filesystem::path& path) {
-    SceneLoadResult result;
-    const std::string name = path.string();
-    auto fail = [&](std::string message) {
+SceneLoadResult loadSceneFile(const std::filesystem::path& path, const SceneLoadOptions& options) {
+    std::string error;
+    const auto text = detail::readInputFile(path, {kMaxSceneFileBytes, {}}, error);
+    if (!text) {
+        SceneLoadResult result;
         Diagnostic d;
-        d.file = name;
-        d.message = std::move(message);
+        d.file = path.string();
+        d.message = error;
         result.diagnostics.push_back(std::move(d));
         return result;
-    };
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) {
-        return fail(std::filesystem::exists(path, ec) ? "not a regular file"
-                                                      : "no such file; check the path");
     }
-    const auto size = std::filesystem::file_size(path, ec);
-    if (ec) return fail("cannot read the file size: " + ec.message());
-    if (size > kMaxSceneFileBytes) {
-        return fail(fmt::format("the file is {} bytes; a scene file may have at most {} bytes",
-                                size, kMaxSceneFileBytes));
-    }
-    std::ifstream in(path, std::ios::binary);
-    if (!in) return fail("cannot open the file for reading");
-    std::ostringstream buffer;
-    buffer << in.rdbuf();
-    return parseScene(buffer.str(), name);
+    SceneLoadResult result = parseScene(*text, path.string(), options);
+    if (result.scene) result.scene->sources.insert(result.scene->sources.begin(), path);
+    return result;
 }
 
 }  // namespace anemone

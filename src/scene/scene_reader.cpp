@@ -29,11 +29,19 @@ std::string formatNumber(double v) {
 
 }  // namespace
 
+void DiagnosticSink::add(Diagnostic d) {
+    if (out_.size() < kMaxShown) {
+        out_.push_back(std::move(d));
+    } else {
+        ++dropped_;
+    }
+}
+
 void DiagnosticSink::error(const toml::source_region& where, std::string keyPath,
                            std::string message) {
     ++errors_;
-    out_.push_back(makeDiagnostic(Diagnostic::Severity::Error, file_, where, std::move(keyPath),
-                                  std::move(message)));
+    add(makeDiagnostic(Diagnostic::Severity::Error, file_, where, std::move(keyPath),
+                       std::move(message)));
 }
 
 void DiagnosticSink::warning(const toml::source_region& where, std::string keyPath,
@@ -41,7 +49,7 @@ void DiagnosticSink::warning(const toml::source_region& where, std::string keyPa
     Diagnostic d = makeDiagnostic(Diagnostic::Severity::Warning, file_, where, std::move(keyPath),
                                   std::move(message));
     d.unknownKey = unknownKey;
-    out_.push_back(std::move(d));
+    add(std::move(d));
 }
 
 std::string NumberRule::describe() const {

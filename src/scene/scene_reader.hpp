@@ -25,11 +25,16 @@ public:
                  bool unknownKey = false);
     [[nodiscard]] const std::string& file() const { return file_; }
     [[nodiscard]] std::size_t errorCount() const { return errors_; }
+    /// Diagnostics past the first kMaxShown are counted, not kept: a file of a million errors
+    /// costs no more to report than one of a few hundred.
+    static constexpr std::size_t kMaxShown = 200;
+    [[nodiscard]] std::size_t droppedCount() const { return dropped_; }
 
 private:
+    void add(Diagnostic d);
     std::string file_;
     std::vector<Diagnostic>& out_;
-    std::size_t errors_ = 0;
+    std::size_t errors_ = 0, dropped_ = 0;
 };
 
 /// The allowed values of a number, for checking and for the message that says what is allowed.

@@ -1,6 +1,10 @@
 // Hand-modelled skeletons from files an artist's tool writes (the paper exported Maya skeletons
 // with a MEL script of its own): polylines of an OBJ file (`l` elements) and the joint chains of a
 // glTF skin (as Blender exports an armature).
+//
+// Hostile files are expected: the importers read bytes the caller read safely (input_file.hpp),
+// a glTF's own buffers only through the same rules, decode no image, walk every node graph
+// iteratively with cycle and duplicate checks, and stop at the node limits they are given.
 #pragma once
 
 #include <anemone/world.hpp>
@@ -9,6 +13,8 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "input_file.hpp"
 
 namespace anemone::detail {
 
@@ -20,10 +26,19 @@ struct ImportedChain {
     int parentNode = -1;
 };
 
-/// Reads the chains, or returns nullopt with `error` set to what is wrong.
-std::optional<std::vector<ImportedChain>> importObjPolylines(const std::filesystem::path& file,
+struct ImportLimits {
+    std::size_t maxNodesPerChain = 100000;
+    std::size_t maxNodes = 0;  ///< in all the file's chains
+    InputFileRules buffers;    ///< for a .gltf's external buffers (relative to its folder)
+};
+
+/// Reads the chains from the file's bytes, or returns nullopt with `error` set to what is wrong.
+std::optional<std::vector<ImportedChain>> importObjPolylines(const std::string& bytes,
+                                                             const ImportLimits& limits,
                                                              std::string& error);
-std::optional<std::vector<ImportedChain>> importGltfSkin(const std::filesystem::path& file,
+std::optional<std::vector<ImportedChain>> importGltfSkin(const std::string& bytes, bool binary,
+                                                         const std::filesystem::path& folder,
+                                                         const ImportLimits& limits,
                                                          std::string& error);
 
 }  // namespace anemone::detail

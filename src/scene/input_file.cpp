@@ -1,0 +1,78 @@
+#include "input_file.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+namespace anemone::detail {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Whether `path`, its links resolved, lies inside `folder` (also resolved).
+bool liesInside(const fs::path& path, const fs::path& folder, std::string& error) {
+    std::error_code ec;
+    const fs::path file = fs::weakly_canonical(path, ec);
+    if (ec) {
+        error = fmt::format("cannot resolve the path: {}", ec.message());
+        return false;
+    }
+    const fs::path root = fs::weakly_canonical(folder.empty() ? fs::path(".") : folder, ec);
+    if (ec) {
+        error = fmt::format("cannot resolve the folder {}: {}", folder.string(), ec.message());
+        return false;
+    }
+    const auto [rootEnd, fileAt] = std::mismatch(root.begin(), root.end(), file.begin(), file.end());
+    if (rootEnd == root.end()) return true;
+    error = fmt::format(
+        "refused: it lies outside {} (a scene may read only files in its own folder; pass "
+        "--allow-outside-files to allow others)",
+        root.string());
+    return false;
+}
+
+}  // namespace
+
+std::optional<std::string> readInputFile(const fs::path& path, const InputFileRules& rules,
+                                         std::string& error) {
+    if (!rules.confinedTo.empty() && !liesInside(path, rules.confinedTo, error)) return std::nullopt;
+    // O_NONBLOCK: opening a FIFO must not wait for a writer; fstat below refuses it anyway.
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+    if (fd < 0) {
+        error = errno == ENOENT ? fmt::format("does not exist (looked for {}); check the path",
+                                              path.string())
+                                : std::strerror(errno);
+        return std::nullopt;
+    }
+    struct stat info {};
+    std::optional<std::string> bytes;
+    if (::fstat(fd, &info) != 0) {
+        error = std::strerror(errno);
+    } else if (S_ISDIR(info.st_mode)) {
+        error = "this is a folder, not a file";
+    } else if (!S_ISREG(info.st_mode)) {
+        error = "not a regular file (a device, a FIFO or a socket); give a file";
+    } else if (static_cast<std::uint64_t>(info.st_size) > rules.maxBytes) {
+        error = fmt::format("the file is {} bytes; at most {} are read", info.st_size,
+                            rules.maxBytes);
+    } else {
+        std::string text(static_cast<std::size_t>(info.st_size), '\0');
+        std::size_t done = 0;
+        while (done < text.size()) {
+            const ssize_t n = ::read(fd, text.data() + done, text.size() - done);
+            if (n < 0 && errno == EINTR) continue;
+            if (n <= 0) break;
+            done += static_cast<std::size_t>(n);
+        }
+        text.resize(done);  // a file that shrank while read is read as it is now
+        bytes = std::move(text);
+    }
+    ::close(fd);
+    return bytes;
+}
+
+}  // namespace anemone::detail
