@@ -54,7 +54,9 @@ std::string validate(const FiberDesc& fiber) {
             const double length = glm::length(p - fiber.restNodes[i - 1]);
             if (!(length > 0.0) || !std::isfinite(length)) {
                 return "segment " + std::to_string(i) + " (nodes " + std::to_string(i - 1) +
-                       " and " + std::to_string(i) + ") has zero length";
+                       " and " + std::to_string(i) + ") has " +
+                       (std::isfinite(length) ? "zero length" : "a length past the largest number") +
+                       "; consecutive nodes must differ and be less than 1e308 m apart";
             }
         }
     }

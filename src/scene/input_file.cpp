@@ -39,7 +39,7 @@ bool liesInside(const fs::path& path, const fs::path& folder, std::string& error
 
 std::optional<std::string> readInputFile(const fs::path& path, const InputFileRules& rules,
                                          std::string& error) {
-    if (!rules.confinedTo.empty() && !liesInside(path, rules.confinedTo, error)) return std::nullopt;
+    if (!rules.anywhere && !liesInside(path, rules.folder, error)) return std::nullopt;
     // O_NONBLOCK: opening a FIFO must not wait for a writer; fstat below refuses it anyway.
     const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
     if (fd < 0) {

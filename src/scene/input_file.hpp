@@ -14,8 +14,10 @@ namespace anemone::detail {
 
 struct InputFileRules {
     std::size_t maxBytes = 0;
-    /// Empty: anywhere. Else the file, with every symbolic link resolved, must lie inside it.
-    std::filesystem::path confinedTo;
+    /// The file, with every symbolic link resolved, must lie inside `folder` ("" = the current
+    /// folder), unless `anywhere`.
+    bool anywhere = false;
+    std::filesystem::path folder;
 };
 
 /// The file's bytes, or nullopt with `error` set to what is wrong (never a filesystem exception).

@@ -11,6 +11,7 @@
 #include <array>
 #include <fstream>
 #include <sstream>
+#include <unordered_map>
 
 #include "diagnostics.hpp"
 #include "input_file.hpp"
@@ -712,15 +713,14 @@ void readImport(TableReader& table, WorldDesc& world, Loading& loading) {
             fmt::format("\"{}\": unknown kind of file; expected .obj, .gltf or .glb", *file));
         return;
     }
-    const bool confined = !loading.options.allowOutsideFiles;
+    const bool anywhere = loading.options.allowOutsideFiles;
     std::string error;
-    const auto bytes = detail::readInputFile(
-        path, {kMaxSceneFileBytes, confined ? loading.folder : std::filesystem::path()}, error);
+    const auto bytes =
+        detail::readInputFile(path, {kMaxSceneFileBytes, anywhere, loading.folder}, error);
     detail::ImportLimits limits;
     limits.maxNodesPerChain = kMaxNodesPerFiber;
     limits.maxNodes = loading.nodes.remaining();
-    limits.buffers = {kMaxImportBufferBytes,
-                      confined ? path.parent_path() : std::filesystem::path()};
+    limits.buffers = {kMaxImportBufferBytes, anywhere, path.parent_path()};
     const std::optional<std::vector<detail::ImportedChain>> chains =
         !bytes                ? std::nullopt
         : extension == ".obj" ? detail::importObjPolylines(*bytes, limits, error)
@@ -833,7 +833,13 @@ bool readWaves(TableReader& table, Singularity& s) {
     return ok;
 }
 
-std::optional<Singularity> readSingularity(TableReader& table, const std::vector<Carrier>& carriers,
+/// The carriers read so far, by name (a scene may have tens of thousands: no search is linear).
+struct CarrierNames {
+    std::vector<std::string> inOrder;
+    std::unordered_map<std::string, int> index;
+};
+
+std::optional<Singularity> readSingularity(TableReader& table, const CarrierNames& carriers,
                                            std::size_t index) {
     ValueReader& values = table.values();
     Singularity s;
@@ -856,15 +862,14 @@ std::optional<Singularity> readSingularity(TableReader& table, const std::vector
     if (carrierNode) {
         const auto name = values.string(*carrierNode, table.pathOf("carrier"));
         if (name) {
-            std::vector<std::string> names;
-            for (const Carrier& c : carriers) names.push_back(c.name);
-            const auto it = std::find(names.begin(), names.end(), *name);
+            const auto it = carriers.index.find(*name);
             if (directional) {
                 values.sink().error(carrierNode->source(), table.pathOf("carrier"),
                                     "a directional field is global and cannot ride on a carrier");
                 ok = false;
-            } else if (it == names.end()) {
-                const std::string guess = detail::closestName(*name, names);
+            } else if (it == carriers.index.end()) {
+                const std::string guess =
+                    values.sink().full() ? "" : detail::closestName(*name, carriers.inOrder);
                 values.sink().error(
                     carrierNode->source(), table.pathOf("carrier"),
                     fmt::format(
@@ -872,7 +877,7 @@ std::optional<Singularity> readSingularity(TableReader& table, const std::vector
                         guess.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", guess)));
                 ok = false;
             } else {
-                s.carrier = static_cast<int>(it - names.begin());
+                s.carrier = it->second;
             }
         } else {
             ok = false;
@@ -1055,22 +1060,23 @@ Scene readScene(TableReader& root, std::string_view fileName, const SceneLoadOpt
                  [&](TableReader& t, std::size_t) { readImport(t, scene.world, loading); });
     forEachTable(root, "guided_plant",
                  [&](TableReader& t, std::size_t) { readGuidedPlant(t, scene.world, nodes); });
+    CarrierNames carriers;
     forEachTable(root, "carrier", [&](TableReader& t, std::size_t) {
         auto carrier = readCarrier(t);
         if (!carrier) return;
-        for (const Carrier& other : scene.world.field.carriers) {
-            if (other.name == carrier->name) {
-                values.sink().error(
-                    t.table().source(), t.pathOf("name"),
-                    fmt::format("a carrier named \"{}\" exists already; names must be unique",
-                                carrier->name));
-                return;
-            }
+        const int index = static_cast<int>(scene.world.field.carriers.size());
+        if (!carriers.index.emplace(carrier->name, index).second) {
+            values.sink().error(
+                t.table().source(), t.pathOf("name"),
+                fmt::format("a carrier named \"{}\" exists already; names must be unique",
+                            carrier->name));
+            return;
         }
+        carriers.inOrder.push_back(carrier->name);
         scene.world.field.carriers.push_back(std::move(*carrier));
     });
     forEachTable(root, "singularity", [&](TableReader& t, std::size_t i) {
-        if (auto s = readSingularity(t, scene.world.field.carriers, i)) {
+        if (auto s = readSingularity(t, carriers, i)) {
             scene.world.field.singularities.push_back(std::move(*s));
         }
     });
@@ -1128,7 +1134,7 @@ SceneLoadResult parseScene(std::string_view text, std::string_view fileName,
 
 SceneLoadResult loadSceneFile(const std::filesystem::path& path, const SceneLoadOptions& options) {
     std::string error;
-    const auto text = detail::readInputFile(path, {kMaxSceneFileBytes, {}}, error);
+    const auto text = detail::readInputFile(path, {kMaxSceneFileBytes, true, {}}, error);
     if (!text) {
         SceneLoadResult result;
         Diagnostic d;

@@ -183,7 +183,7 @@ std::optional<std::size_t> ValueReader::choice(const toml::node& node, const std
     }
     const auto it = std::find(choices.begin(), choices.end(), s->get());
     if (it != choices.end()) return static_cast<std::size_t>(it - choices.begin());
-    const std::string guess = closestName(s->get(), choices);
+    const std::string guess = sink_.full() ? "" : closestName(s->get(), choices);
     sink_.error(node.source(), path,
                 fmt::format("\"{}\" is not allowed; expected one of {}{}", s->get(), allowed,
                             guess.empty() ? "" : fmt::format(" (did you mean \"{}\"?)", guess)));
@@ -257,7 +257,7 @@ void TableReader::finish() {
     for (const auto& [key, node] : table_) {
         const std::string name(key.str());
         if (std::find(known_.begin(), known_.end(), name) != known_.end()) continue;
-        const std::string guess = closestName(name, known_);
+        const std::string guess = values_.sink().full() ? "" : closestName(name, known_);
         values_.sink().warning(
             key.source().begin.line > 0 ? key.source() : node.source(), pathOf(name),
             guess.empty() ? "unknown key (ignored)"

@@ -29,6 +29,9 @@ public:
     /// costs no more to report than one of a few hundred.
     static constexpr std::size_t kMaxShown = 200;
     [[nodiscard]] std::size_t droppedCount() const { return dropped_; }
+    /// Whether a new diagnostic would only be counted: then a "did you mean" is not worth its
+    /// search.
+    [[nodiscard]] bool full() const { return out_.size() >= kMaxShown; }
 
 private:
     void add(Diagnostic d);
