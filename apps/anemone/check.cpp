@@ -1,6 +1,4 @@
 // anemone check SCENE: validate a scene and print one summary line.
-#include <anemone/skin.hpp>
-
 #include <fmt/format.h>
 
 #include <array>
@@ -26,27 +24,21 @@ void addCheckCommand(CLI::App& app) {
             exitCode() = kExitBadInput;
             return;
         }
-        std::size_t nodes = 0, vertices = 0, triangles = 0;
-        for (const FiberDesc& f : scene->world.fibers) {
-            nodes += f.restNodes.size();
-            const skin::SkinCounts c =
-                skin::skinCounts(f.look.skin, static_cast<int>(f.restNodes.size()), 8);
-            vertices += c.vertices;
-            triangles += c.triangles;
-        }
+        const SceneCost cost = estimateCost(scene->world);
         std::array<int, 4> kinds{};
         for (const Singularity& s : scene->world.field.singularities)
             ++kinds[static_cast<int>(s.kind)];
-        const SceneCost cost = estimateCost(scene->world);
         const double steps = scene->duration / scene->world.settings.solver.timeStep;
         fmt::print(
             "{}: ok: {} fibers, {} nodes, {} singularities ({} sources, {} holes, {} whirlwinds, "
             "{} directional), {} carriers, duration {:g} s; skin {} vertices, {} triangles; "
-            "estimated run: {} MiB, {:.3g} node updates a step, {:.3g} steps\n",
-            options->scene, scene->world.fibers.size(), nodes,
+            "estimated run: {} MiB ({} MiB more to render), {:.3g} node updates a step, "
+            "{:.3g} steps\n",
+            options->scene, scene->world.fibers.size(), cost.nodes,
             scene->world.field.singularities.size(), kinds[0], kinds[1], kinds[2], kinds[3],
-            scene->world.field.carriers.size(), scene->duration, vertices, triangles,
-            (cost.memoryBytes + (1u << 20) - 1) >> 20, cost.nodeUpdatesPerStep, steps);
+            scene->world.field.carriers.size(), scene->duration, cost.skinVertices,
+            cost.skinTriangles, mebibytes(cost.memoryBytes), mebibytes(cost.renderBytes),
+            cost.nodeUpdatesPerStep, steps);
         warnIfLong(options->scene, scene->world, steps);
     });
 }

@@ -83,6 +83,20 @@ void warnIfLong(const std::string& scene, const WorldDesc& world, double steps) 
         scene, steps, updates, hours);
 }
 
+bool fitsMemoryBudget(const std::string& scene, const SceneFlags& flags, const SceneCost& cost,
+                      std::uint64_t extraBytes, const char* what) {
+    const std::uint64_t budget =
+        flags.load.memoryBudget > 0 ? flags.load.memoryBudget : defaultMemoryBudget();
+    const std::uint64_t needed = cost.memoryBytes + extraBytes;
+    if (needed <= budget) return true;
+    std::cerr << fmt::format(
+        "{}: error: {} of this scene needs about {} MiB ({} fibers, {} nodes, {} skin vertices), "
+        "more than the memory budget of {} MiB; make the scene smaller or raise --max-memory\n",
+        scene, what, mebibytes(needed), cost.fibers, cost.nodes, cost.skinVertices,
+        mebibytes(budget));
+    return false;
+}
+
 std::optional<Scene> loadSceneOrReport(const std::string& path, const SceneFlags& flags) {
     const bool allowUnknownKeys = flags.allowUnknownKeys;
     SceneLoadResult result = loadSceneFile(path, flags.load);

@@ -38,6 +38,17 @@ void addSceneFlags(CLI::App& command, SceneFlags& flags);
 /// [min, max]. CLI11's own Range lets nan through, since every comparison with nan is false.
 [[nodiscard]] CLI::Validator numberIn(double min, double max);
 
+/// Bytes in MiB, rounded up, for messages.
+[[nodiscard]] inline std::uint64_t mebibytes(std::uint64_t bytes) {
+    return (bytes + (1u << 20) - 1) >> 20;
+}
+
+/// False, after a message naming the scene and --max-memory (exit 2), when `what` (e.g. "a
+/// render") of this scene needs more than the budget: the run's memory plus `extraBytes`.
+[[nodiscard]] bool fitsMemoryBudget(const std::string& scene, const SceneFlags& flags,
+                                    const SceneCost& cost, std::uint64_t extraBytes,
+                                    const char* what);
+
 /// Warns on stderr when a run of `steps` steps of this scene will take hours.
 void warnIfLong(const std::string& scene, const WorldDesc& world, double steps);
 

@@ -58,12 +58,19 @@ void addExportCommand(CLI::App& app) {
             exitCode() = kExitBadInput;
             return;
         }
-        scene->world.settings.solver.threads = o->threads;
-        World world(scene->world);
         GltfExportSettings settings;
         settings.fps = o->fps;
         settings.duration = o->duration >= 0.0 ? o->duration : scene->duration;
         if (o->frames > 0) settings.duration = double(o->frames - 1) / o->fps;
+        const auto keys = static_cast<std::uint64_t>(settings.duration * settings.fps) + 2;
+        const SceneCost cost = estimateCost(scene->world);
+        if (!fitsMemoryBudget(o->scene, o->sceneFlags, cost, cost.exportBytes(keys),
+                              "an export")) {
+            exitCode() = kExitBadInput;
+            return;
+        }
+        scene->world.settings.solver.threads = o->threads;
+        World world(scene->world);
         warnIfLong(o->scene, scene->world, settings.duration / world.settings().solver.timeStep);
         GltfExportStats stats;
         if (!exportGltf(world, settings, *out, stats, error) || !outputs.commit(error)) {

@@ -160,6 +160,11 @@ void addRenderCommand(CLI::App& app) {
             exitCode() = kExitBadInput;
             return;
         }
+        const SceneCost cost = estimateCost(scene->world);
+        if (!fitsMemoryBudget(o->scene, o->sceneFlags, cost, cost.renderBytes, "a render")) {
+            exitCode() = kExitBadInput;
+            return;
+        }
         const bool video = endsWith(o->out, ".mp4"), single = endsWith(o->out, ".png");
         // Every output is checked, and staged, before any work.
         RunOutputs outputs(scene->sources);

@@ -688,6 +688,11 @@ void addViewCommand(CLI::App& app) {
             exitCode() = kExitBadInput;
             return;
         }
+        const SceneCost cost = estimateCost(scene->world);
+        if (!fitsMemoryBudget(o->scene, o->sceneFlags, cost, cost.renderBytes, "the viewer")) {
+            exitCode() = kExitBadInput;
+            return;
+        }
         std::ifstream in(o->scene, std::ios::binary);
         std::stringstream text;
         text << in.rdbuf();

@@ -72,6 +72,11 @@ struct SceneCost {
     std::size_t fibers = 0, nodes = 0;
     std::uint64_t memoryBytes = 0;  ///< the description, the world and the solver's state
     double nodeUpdatesPerStep = 0;  ///< nodes x iterations (x substeps in the dynamic mode)
+    std::uint64_t skinVertices = 0, skinTriangles = 0;  ///< at 8 vertices a ring
+    /// What `render` and `view` need besides memoryBytes: the skin, on the CPU and the GPU.
+    std::uint64_t renderBytes = 0;
+    /// What a glTF export of `keys` keyframes needs besides memoryBytes.
+    [[nodiscard]] std::uint64_t exportBytes(std::uint64_t keys) const;
 };
 /// Memory a scene with this many fibers and nodes needs when run.
 [[nodiscard]] std::uint64_t estimateMemory(std::size_t fibers, std::size_t nodes,

@@ -1,5 +1,6 @@
 // The cost model: what a scene needs, from its description, before anything is built.
 #include <anemone/scene.hpp>
+#include <anemone/skin.hpp>
 
 #include <unistd.h>
 
@@ -15,6 +16,12 @@ constexpr std::uint64_t kDescriptionBytesPerNode = 64;
 constexpr std::uint64_t kSolverBytesPerNode[] = {360, 260};  // double, single
 constexpr std::uint64_t kBytesPerFiber = 512;
 constexpr std::uint64_t kProgramBytes = 16u << 20;
+// The same for `anemone render` (the skin's vertices and triangles, CPU and GPU copies) and
+// `anemone export` (the glTF model: a tube mesh, joints and inverse bind matrices per fiber, then
+// one rotation and translation per joint and key), per skin vertex and per joint and key.
+constexpr std::uint64_t kRenderBytesPerVertex = 256;
+constexpr std::uint64_t kExportBytesPerVertex = 1700;
+constexpr std::uint64_t kExportBytesPerJointKey = 64;
 
 }  // namespace
 
@@ -32,7 +39,18 @@ SceneCost estimateCost(const WorldDesc& world) {
     const SolverSettings& solver = world.settings.solver;
     cost.nodeUpdatesPerStep = double(cost.nodes) * solver.iterations *
                               (solver.mode == SolverMode::Dynamic ? solver.substeps : 1);
+    for (const FiberDesc& f : world.fibers) {
+        const skin::SkinCounts c =
+            skin::skinCounts(f.look.skin, static_cast<int>(f.restNodes.size()), 8);
+        cost.skinVertices += c.vertices;
+        cost.skinTriangles += c.triangles;
+    }
+    cost.renderBytes = kRenderBytesPerVertex * cost.skinVertices;
     return cost;
+}
+
+std::uint64_t SceneCost::exportBytes(std::uint64_t keys) const {
+    return kExportBytesPerVertex * skinVertices + kExportBytesPerJointKey * nodes * keys;
 }
 
 std::uint64_t defaultMemoryBudget() {
