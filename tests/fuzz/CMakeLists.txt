@@ -1,4 +1,8 @@
-add_executable(scene_fuzzer scene_fuzzer.cpp)
-target_link_libraries(scene_fuzzer PRIVATE anemone::scene)
-target_compile_options(scene_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
-target_link_options(scene_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+# libFuzzer targets (clang, ASan + UBSan): the scene parser, and the skeleton importers.
+foreach(fuzzer scene_fuzzer import_fuzzer)
+  add_executable(${fuzzer} ${fuzzer}.cpp)
+  target_link_libraries(${fuzzer} PRIVATE anemone::scene)
+  target_include_directories(${fuzzer} PRIVATE ${PROJECT_SOURCE_DIR}/src)
+  target_compile_options(${fuzzer} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(${fuzzer} PRIVATE -fsanitize=fuzzer,address,undefined)
+endforeach()
