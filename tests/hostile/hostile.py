@@ -283,7 +283,7 @@ def snapshot(folder):
     return {name: digest(os.path.join(folder, name)) for name in sorted(os.listdir(folder))}
 
 
-LOCATED = re.compile(r"^(?P<where>[^\s:][^:]*?)(?::(?P<line>\d+):(?P<column>\d+))?: error: ", re.M)
+LOCATED = re.compile(r"^(?P<where>[^\s:][^:]*?)(?::(?P<line>\d+)(?::(?P<column>\d+))?)?: error: ", re.M)
 
 
 def command_for(r, cli, folder):
