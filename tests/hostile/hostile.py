@@ -325,6 +325,14 @@ def check_run(case, argv, outputs, folder, before, result, elapsed):
         if not any(m.group("where").startswith(names) or m.group("where").endswith(names)
                    for m in located) and "Run with --help" not in err:
             problems.append("exit 2 without an error naming the scene, an option or an output")
+        # A problem inside the scene file is placed in it: file:line:column, unless it is about
+        # the scene as a whole (its size, its memory), which has no single place.
+        whole_scene = ("needs about", "the file is", "more problems are not shown")
+        scene_errors = [m for m in located if m.group("where") == "scene.toml"]
+        placed = re.search(r"^scene\.toml:\d+:\d+: (error|warning): ", err, re.M)
+        if scene_errors and not placed and not any(w in err for w in whole_scene) \
+                and "scene.toml" not in outputs:
+            problems.append("an error in the scene file without its line and column")
     after = snapshot(folder)
     left = [n for n in after if ".tmp-" in n]
     if left:
