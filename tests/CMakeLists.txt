@@ -14,6 +14,7 @@ add_executable(anemone_tests
   precision_test.cpp
   packing_test.cpp
   regression_test.cpp
+  hostile_input_test.cpp
 )
 target_link_libraries(anemone_tests PRIVATE anemone::anemone anemone::scene GTest::gtest_main fmt::fmt)
 target_compile_definitions(anemone_tests PRIVATE
