@@ -2,7 +2,9 @@
 // a scratch folder per test process.
 #pragma once
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -11,6 +13,9 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
+
+extern char** environ;
 
 namespace anemone {
 namespace {
@@ -41,6 +46,36 @@ inline CliRun run(const std::string& arguments, const std::string& input = "") {
     const int status = ::pclose(pipe);
     result.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     if (!inputFile.empty()) std::filesystem::remove(inputFile);
+    return result;
+}
+
+/// The program run with exactly these arguments, no shell between (so that a test can give it
+/// names a shell would interpret); stdout and stderr together.
+inline CliRun runArgv(std::vector<std::string> args) {
+    args.insert(args.begin(), ANEMONE_CLI);
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    int fds[2];
+    CliRun result;
+    if (::pipe(fds) != 0) return result;
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_adddup2(&actions, fds[1], STDOUT_FILENO);
+    posix_spawn_file_actions_adddup2(&actions, fds[1], STDERR_FILENO);
+    posix_spawn_file_actions_addclose(&actions, fds[0]);
+    posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+    pid_t child = 0;
+    const int spawned = ::posix_spawn(&child, argv[0], &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    ::close(fds[1]);
+    std::array<char, 4096> buffer{};
+    for (ssize_t n = 0; (n = ::read(fds[0], buffer.data(), buffer.size())) > 0;)
+        result.output.append(buffer.data(), std::size_t(n));
+    ::close(fds[0]);
+    int status = 0;
+    if (spawned == 0) ::waitpid(child, &status, 0);
+    result.exitCode = spawned == 0 && WIFEXITED(status) ? WEXITSTATUS(status) : -1;
     return result;
 }
 

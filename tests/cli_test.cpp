@@ -7,6 +7,9 @@
 
 #include "cli_run.hpp"
 
+#include <signal.h>
+#include <sys/stat.h>
+
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -131,6 +134,81 @@ TEST(Cli, BadSceneCreatesNoOutputAndLeavesAnExistingOneIntact) {
     // No temporary file left behind.
     for (const auto& entry : std::filesystem::directory_iterator(existing.parent_path())) {
         EXPECT_EQ(entry.path().string().find(".tmp-"), std::string::npos) << entry.path();
+    }
+}
+
+std::string contents(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+TEST(Cli, AnOutputThatIsAnInputIsRefused) {
+    const auto copy = scratch("own.toml");
+    std::filesystem::copy_file(kSource / "scenes/fig12-hole.toml", copy,
+                               std::filesystem::copy_options::overwrite_existing);
+    const std::string before = contents(copy);
+    const CliRun r = runArgv({"simulate", copy.string(), "--steps", "1", "-o", copy.string()});
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_NE(r.output.find("one of the run's inputs"), std::string::npos) << r.output;
+    EXPECT_EQ(contents(copy), before);
+}
+
+TEST(Cli, DevicesAreWrittenInPlaceAndFifosWithoutAReaderRefused) {
+    CliRun r = runArgv({"simulate", (kSource / "scenes/fig12-hole.toml").string(), "--steps",
+                        "2", "-o", "/dev/null"});
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_TRUE(std::filesystem::is_character_file("/dev/null"));
+    const auto fifo = scratch("nobody-reads");
+    std::filesystem::remove(fifo);
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    r = runArgv({"simulate", (kSource / "scenes/fig12-hole.toml").string(), "--steps", "2", "-o",
+                 fifo.string()});
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_NE(r.output.find("a FIFO that nobody reads"), std::string::npos) << r.output;
+    EXPECT_TRUE(std::filesystem::is_fifo(fifo));
+}
+
+TEST(Cli, NumbersOnTheCommandLineMustBeFinite) {
+    const std::string file = (kSource / "scenes/fig12-hole.toml").string();
+    const auto out = scratch("never.bin");
+    std::filesystem::remove(out);
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"simulate", file, "--dt", "nan", "-o", out.string()},
+          {"simulate", file, "--duration", "inf", "-o", out.string()},
+          {"simulate", file, "--dt", "1e-12", "-o", out.string()},
+          {"field", file, "--time", "1e999"}}) {
+        const CliRun r = runArgv(args);
+        EXPECT_EQ(r.exitCode, 2) << args[2] << " " << args[3] << "\n" << r.output;
+        EXPECT_NE(r.output.find("--"), std::string::npos) << r.output;
+    }
+    EXPECT_FALSE(std::filesystem::exists(out));
+    const CliRun points = run("field " + scene("fig12-hole.toml"), "nan nan nan\n");
+    EXPECT_EQ(points.exitCode, 2) << points.output;
+    EXPECT_NE(points.output.find("<stdin>:1: error"), std::string::npos) << points.output;
+}
+
+TEST(Cli, AnInterruptedRunLeavesNoTemporaryAndTheOldOutput) {
+    const auto out = scratch("interrupted.bin");
+    { std::ofstream(out) << "older"; }
+    std::vector<std::string> args = {ANEMONE_CLI, "simulate",
+                                      (kSource / "scenes/fig12-hole.toml").string(), "--steps",
+                                      "1000000000", "-o", out.string()};
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    for (const int signal : {SIGTERM, SIGINT}) {
+        pid_t child = 0;
+        ASSERT_EQ(::posix_spawn(&child, argv[0], nullptr, nullptr, argv.data(), environ), 0);
+        // Wait until the run has made its temporary, then interrupt it.
+        const auto temporary = out.string() + fmt::format(".tmp-{}", child);
+        for (int k = 0; k < 500 && !std::filesystem::exists(temporary); ++k) ::usleep(10000);
+        EXPECT_TRUE(std::filesystem::exists(temporary));
+        ::kill(child, signal);
+        int status = 0;
+        ::waitpid(child, &status, 0);
+        EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == signal);
+        EXPECT_FALSE(std::filesystem::exists(temporary)) << temporary;
+        EXPECT_EQ(contents(out), "older");
     }
 }
 

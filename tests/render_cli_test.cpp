@@ -104,6 +104,61 @@ TEST(RenderCli, BadArgumentsExitWith2AndWriteNothing) {
     }
 }
 
+// The output name reached a shell through ffmpeg's command line; ffmpeg now gets an argument
+// vector, so no character of a name means anything but itself.
+TEST(RenderCli, FileNamesAreNeverInterpretedByAShell) {
+    const auto folder = scratch("shell");
+    std::filesystem::remove_all(folder);
+    std::filesystem::create_directories(folder);
+    const auto out = folder / "x';touch PWNED;'$(touch PWNED2)`touch PWNED3`.mp4";
+    const CliRun r = runArgv({"render", (kSource / "scenes/fig12-hole.toml").string(), "-o",
+                              out.string(), "--frames", "2", "--size", "32x32", "--samples", "1"});
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_TRUE(std::filesystem::is_regular_file(out));
+    for (const char* pwned : {"PWNED", "PWNED2", "PWNED3"}) {
+        EXPECT_FALSE(std::filesystem::exists(folder / pwned)) << pwned;
+        EXPECT_FALSE(std::filesystem::exists(pwned)) << pwned;
+    }
+    // A name that starts with '-' is not an ffmpeg option either.
+    const CliRun dash = runArgv({"render", (kSource / "scenes/fig12-hole.toml").string(), "-o",
+                                 (folder / "-y.mp4").string(), "--frames", "2", "--size", "32x32"});
+    EXPECT_EQ(dash.exitCode, 0) << dash.output;
+    EXPECT_TRUE(std::filesystem::is_regular_file(folder / "-y.mp4"));
+}
+
+TEST(RenderCli, NoOutputIsReplacedUntilEveryOutputIsReady) {
+    const auto out = scratch("with-poster.png");
+    { std::ofstream(out) << "precious"; }
+    const CliRun r = runArgv({"render", (kSource / "scenes/fig12-hole.toml").string(), "-o",
+                              out.string(), "--poster", "/nonexistent-folder/p.png", "--size",
+                              "32x32"});
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_NE(r.output.find("/nonexistent-folder/p.png: error"), std::string::npos) << r.output;
+    std::ifstream in(out);
+    std::string text;
+    std::getline(in, text);
+    EXPECT_EQ(text, "precious");
+}
+
+TEST(RenderCli, SizesCamerasAndFramebuffersOutOfReachAreBadInput) {
+    const std::string file = (kSource / "scenes/fig12-hole.toml").string();
+    const auto out = scratch("never-drawn.png");
+    std::filesystem::remove(out);
+    for (const std::vector<std::string>& args :
+         {std::vector<std::string>{"--size", "4294967312x16"},
+          {"--camera", "nan,nan,nan:0,0,0"},
+          {"--camera", "1e999,0,0:0,0,0"},
+          {"--fps", "nan"},
+          {"--size", "8192x8192", "--samples", "16"}}) {
+        std::vector<std::string> all = {"render", file, "-o", out.string(), "--frames", "1"};
+        all.insert(all.end(), args.begin(), args.end());
+        const CliRun r = runArgv(all);
+        EXPECT_EQ(r.exitCode, 2) << args[0] << " " << args[1] << "\n" << r.output;
+        EXPECT_EQ(r.output.find("internal error"), std::string::npos) << r.output;
+        EXPECT_FALSE(std::filesystem::exists(out)) << args[1];
+    }
+}
+
 TEST(RenderCli, AnExistingFileIsReplacedOnlyWhenTheRenderSucceeded) {
     const auto out = scratch("kept.png");
     std::ofstream(out) << "precious";

@@ -381,7 +381,10 @@ def run_case(case, r, cli, root, pooled):
     imports = write_imports(folder, os.path.join(root, "pool"), pooled)
     scene = base_tables(r)
     for _ in range(r.choice([0, 0, 1, 1, 1, 2, 3])):
-        mutate(r, scene, imports)
+        try:
+            mutate(r, scene, imports)
+        except (TypeError, AttributeError, KeyError, IndexError, ValueError):
+            pass  # an earlier mutation changed the shape this one expected: skip it
     text = textual_mutation(r, to_toml(scene))
     with open(os.path.join(folder, "scene.toml"), "w", encoding="latin-1") as f:
         f.write(text)
