@@ -50,18 +50,16 @@ endif()
 # The hostile generator (tests/hostile/hostile.py): random hostile scenes, imports and command
 # lines against the real program, with a fixed seed so that a finding fails the same way every
 # time; open-ended runs by hand with --seconds. Debian's Python, standard library only.
-find_program(DEBIAN_PYTHON /usr/bin/python3 NO_DEFAULT_PATH)
-if(DEBIAN_PYTHON)
-  if(ANEMONE_SANITIZE)
-    set(hostile_arguments --sanitized --cases 80)
-  else()
-    set(hostile_arguments --cases 200)
-  endif()
-  add_test(NAME hostile_inputs
-    COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hostile/hostile.py
-            --cli $<TARGET_FILE:anemone_cli> --seed 1 ${hostile_arguments})
-  set_tests_properties(hostile_inputs PROPERTIES TIMEOUT 900)
+find_program(DEBIAN_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH REQUIRED)
+if(ANEMONE_SANITIZE)
+  set(hostile_arguments --sanitized --cases 80)
+else()
+  set(hostile_arguments --cases 200)
 endif()
+add_test(NAME hostile_inputs
+  COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hostile/hostile.py
+          --cli $<TARGET_FILE:anemone_cli> --seed 1 ${hostile_arguments})
+set_tests_properties(hostile_inputs PROPERTIES TIMEOUT 900)
 
 # A tiny consumer built against an installed copy: find_package(anemone CONFIG) must work.
 add_test(NAME install_consumer

@@ -154,8 +154,8 @@ TEST(Cli, AnOutputThatIsAnInputIsRefused) {
 }
 
 TEST(Cli, DevicesAreWrittenInPlaceAndFifosWithoutAReaderRefused) {
-    CliRun r = runArgv({"simulate", (kSource / "scenes/fig12-hole.toml").string(), "--steps",
-                        "2", "-o", "/dev/null"});
+    CliRun r = runArgv({"simulate", (kSource / "scenes/fig12-hole.toml").string(), "--steps", "2",
+                        "-o", "/dev/null"});
     EXPECT_EQ(r.exitCode, 0) << r.output;
     EXPECT_TRUE(std::filesystem::is_character_file("/dev/null"));
     const auto fifo = scratch("nobody-reads");
@@ -190,9 +190,10 @@ TEST(Cli, NumbersOnTheCommandLineMustBeFinite) {
 TEST(Cli, AnInterruptedRunLeavesNoTemporaryAndTheOldOutput) {
     const auto out = scratch("interrupted.bin");
     { std::ofstream(out) << "older"; }
-    std::vector<std::string> args = {ANEMONE_CLI, "simulate",
-                                      (kSource / "scenes/fig12-hole.toml").string(), "--steps",
-                                      "1000000000", "-o", out.string()};
+    std::vector<std::string> args = {
+        ANEMONE_CLI, "simulate",   (kSource / "scenes/fig12-hole.toml").string(),
+        "--steps",   "1000000000", "-o",
+        out.string()};
     std::vector<char*> argv;
     for (std::string& a : args) argv.push_back(a.data());
     argv.push_back(nullptr);

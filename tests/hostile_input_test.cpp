@@ -33,7 +33,8 @@ std::string messages(const SceneLoadResult& r) {
 
 /// A scratch folder of its own for each test.
 fs::path folder(const std::string& name) {
-    const fs::path dir = fs::temp_directory_path() / fmt::format("anemone-hostile-{}-{}", ::getpid(), name);
+    const fs::path dir =
+        fs::temp_directory_path() / fmt::format("anemone-hostile-{}-{}", ::getpid(), name);
     fs::remove_all(dir);
     fs::create_directories(dir);
     return dir;
@@ -61,8 +62,9 @@ TEST(HostileNesting, DeepDottedKeysAndHeadersAreRefusedBeforeTheParserRecurses) 
     for (int k = 0; k < 50000; ++k) dotted += ".a";
     std::string header = "[b";
     for (int k = 0; k < 50000; ++k) header += ".b";
-    for (const std::string& text : {dotted + " = 1\n", "x = 1\n" + header + "]\n",
-                                    "deep = " + std::string(100000, '[') + std::string(100000, ']')}) {
+    for (const std::string& text :
+         {dotted + " = 1\n", "x = 1\n" + header + "]\n",
+          "deep = " + std::string(100000, '[') + std::string(100000, ']')}) {
         const SceneLoadResult r = parseScene(text, "deep.toml");
         const Diagnostic& d = firstError(r);
         EXPECT_NE(d.message.find("nest more than 64 levels"), std::string::npos) << d.format();
@@ -111,13 +113,11 @@ void expectImportRefused(const SceneLoadResult& r, const std::string& part) {
 TEST(HostileImports, OnlyRegularFilesOfABoundedSizeAreRead) {
     const fs::path dir = folder("regular");
     ASSERT_EQ(::mkfifo((dir / "fifo.obj").c_str(), 0600), 0);  // would block forever
-    fs::create_symlink("/dev/zero", dir / "zero.obj");          // would read without end
+    fs::create_symlink("/dev/zero", dir / "zero.obj");         // would read without end
     fs::create_symlink("b.obj", dir / "a.obj");
     fs::create_symlink("a.obj", dir / "b.obj");
     fs::create_directory(dir / "folder.obj");
-    {
-        std::ofstream sparse(dir / "sparse.obj");
-    }
+    { std::ofstream sparse(dir / "sparse.obj"); }
     fs::resize_file(dir / "sparse.obj", std::uintmax_t(10) << 30);  // 10 GiB, nothing on disk
     expectImportRefused(importing(dir, "fifo.obj"), "not a regular file");
     SceneLoadOptions anywhere;  // /dev/zero lies outside the folder: let that rule pass
@@ -141,9 +141,10 @@ TEST(HostileImports, NothingOutsideTheScenesFolderIsReadOrDescribedUnlessAllowed
     // tells nothing about files elsewhere (the wrong byteLength's message gave their sizes).
     auto withBuffer = [&](const char* uri) {
         write(dir / "scene" / "buffer.gltf",
-              fmt::format(R"({{"asset":{{"version":"2.0"}},"buffers":[{{"uri":"{}","byteLength":3}}],)"
-                          R"("nodes":[{{}}],"skins":[{{"joints":[0]}}]}})",
-                          uri));
+              fmt::format(
+                  R"({{"asset":{{"version":"2.0"}},"buffers":[{{"uri":"{}","byteLength":3}}],)"
+                  R"("nodes":[{{}}],"skins":[{{"joints":[0]}}]}})",
+                  uri));
         return importing(dir / "scene", "buffer.gltf");
     };
     const std::string existing = firstError(withBuffer("../secret.obj")).message;
@@ -194,9 +195,8 @@ TEST(HostileImports, JointGraphsThatAreNotTreesAreRefused) {
         expectImportRefused(importing(dir, "skin.gltf"), part);
     }
     // An embedded image is never decoded: a broken one does not matter.
-    write(dir / "image.gltf",
-          gltfWith(R"([{"children":[1]},{"translation":[0,0,0.01]}])", "[0,1]",
-                   R"(,"images":[{"uri":"data:image/png;base64,AAAAAAAA"}])"));
+    write(dir / "image.gltf", gltfWith(R"([{"children":[1]},{"translation":[0,0,0.01]}])", "[0,1]",
+                                       R"(,"images":[{"uri":"data:image/png;base64,AAAAAAAA"}])"));
     const SceneLoadResult r = importing(dir, "image.gltf");
     ASSERT_TRUE(r.scene) << messages(r);
     EXPECT_EQ(r.scene->world.fibers.size(), 1u);
@@ -264,7 +264,8 @@ std::uint64_t peakResidentBytesOf(std::vector<std::string> args) {
     while (::waitpid(child, &status, WNOHANG) == 0) {
         std::ifstream proc(fmt::format("/proc/{}/status", child));
         for (std::string line; std::getline(proc, line);) {
-            if (line.rfind("VmHWM:", 0) == 0) peakKiB = std::max<std::uint64_t>(peakKiB, std::stoull(line.substr(6)));
+            if (line.rfind("VmHWM:", 0) == 0)
+                peakKiB = std::max<std::uint64_t>(peakKiB, std::stoull(line.substr(6)));
         }
         ::usleep(2000);
     }
@@ -287,9 +288,9 @@ TEST(HostileCosts, TheMemoryEstimateBoundsWhatARunTakes) {
         ASSERT_TRUE(r.scene);
         const SceneCost cost = estimateCost(r.scene->world);
         EXPECT_EQ(cost.nodes, 360000u);
-        const std::uint64_t peak = peakResidentBytesOf(
-            {"simulate", (dir / "grid.toml").string(), "--steps", "2", "-o",
-             (dir / "grid.bin").string()});
+        const std::uint64_t peak =
+            peakResidentBytesOf({"simulate", (dir / "grid.toml").string(), "--steps", "2", "-o",
+                                 (dir / "grid.bin").string()});
         // An upper bound, and not a wildly loose one.
         EXPECT_LE(peak, cost.memoryBytes) << precision;
         EXPECT_GE(peak, cost.memoryBytes / 3) << precision;
@@ -305,7 +306,8 @@ TEST(HostileCosts, SuggestionsStayCheapForHugeNamesAndManyTypos) {
     for (int k = 0; k < 30000; ++k)
         text += fmt::format("[[carrier]]\nname = \"fish{:05d}\"\npath = [0, 0, 0]\n", k);
     for (int k = 0; k < 30000; ++k)
-        text += fmt::format("[[singularity]]\nkind = \"hole\"\nphi = 1\ncarrier = \"fisj{:05d}\"\n", k);
+        text +=
+            fmt::format("[[singularity]]\nkind = \"hole\"\nphi = 1\ncarrier = \"fisj{:05d}\"\n", k);
     const SceneLoadResult r = parseScene(text, "typos.toml");
     EXPECT_FALSE(r.scene);
     EXPECT_EQ(r.diagnostics.size(), 201u);

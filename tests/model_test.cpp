@@ -4,6 +4,10 @@
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
+#include <algorithm>
+
+#include "model/random.hpp"
+
 namespace anemone::model {
 namespace {
 
@@ -272,6 +276,50 @@ TEST(Scatter, PointsKeepTheirSpacingStandOnTheGroundAndAvoidRocks) {
         }
     }
     EXPECT_EQ(scatterOnGround(p), points);  // same seed, same places
+}
+
+// The hash grid (src/model/point_grid.hpp) must choose exactly as testing every try against every
+// placed point did: the same points, to the bit, from the same seed.
+TEST(Scatter, TheHashGridChoosesExactlyAsTheAllPairsLoop) {
+    ScatterParams p;
+    p.sizeX = 3.0;
+    p.sizeY = 2.0;
+    p.count = 600;
+    p.spacing = 0.07;
+    p.seed = 11;
+    std::vector<Vec3> expected;
+    anemone::detail::Random random(p.seed);
+    for (int a = 0; a < 200 * p.count && static_cast<int>(expected.size()) < p.count; ++a) {
+        const Vec3 q = p.center + Vec3{random.uniform(-0.5, 0.5) * p.sizeX,
+                                       random.uniform(-0.5, 0.5) * p.sizeY, 0.0};
+        bool ok = true;
+        for (const Vec3& other : expected) {
+            if (glm::length(Vec3{q.x - other.x, q.y - other.y, 0.0}) < p.spacing) ok = false;
+        }
+        if (ok) expected.push_back(q);
+    }
+    EXPECT_GT(expected.size(), 300u);  // crowded enough that many tries are rejected
+    EXPECT_EQ(scatterOnGround(p), expected);
+}
+
+TEST(GuidedPlant, EachInterpolatedFiberFollowsItsThreeNearestGuides) {
+    WorldDesc world;
+    GuidedPlantParams p;
+    p.guides = 400;
+    p.interpolated = 2000;
+    p.nodeCount = 3;
+    const GuidedPlantFibers out = addGuidedPlant(world, p);
+    for (int k = 0; k < out.interpolated; ++k) {
+        const FiberDesc& f = world.fibers[out.firstInterpolated + static_cast<FiberId>(k)];
+        std::vector<std::pair<double, FiberId>> all;
+        for (int g = 0; g < out.guides; ++g) {
+            const FiberId id = out.firstGuide + static_cast<FiberId>(g);
+            all.push_back({glm::length(world.fibers[id].restNodes[0] - f.restNodes[0]), id});
+        }
+        std::sort(all.begin(), all.end());
+        ASSERT_EQ(f.guides.size(), 3u);
+        for (std::size_t j = 0; j < 3; ++j) EXPECT_EQ(f.guides[j], all[j].second) << k << " " << j;
+    }
 }
 
 }  // namespace

@@ -129,9 +129,9 @@ TEST(RenderCli, FileNamesAreNeverInterpretedByAShell) {
 TEST(RenderCli, NoOutputIsReplacedUntilEveryOutputIsReady) {
     const auto out = scratch("with-poster.png");
     { std::ofstream(out) << "precious"; }
-    const CliRun r = runArgv({"render", (kSource / "scenes/fig12-hole.toml").string(), "-o",
-                              out.string(), "--poster", "/nonexistent-folder/p.png", "--size",
-                              "32x32"});
+    const CliRun r =
+        runArgv({"render", (kSource / "scenes/fig12-hole.toml").string(), "-o", out.string(),
+                 "--poster", "/nonexistent-folder/p.png", "--size", "32x32"});
     EXPECT_EQ(r.exitCode, 2) << r.output;
     EXPECT_NE(r.output.find("/nonexistent-folder/p.png: error"), std::string::npos) << r.output;
     std::ifstream in(out);

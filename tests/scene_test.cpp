@@ -181,7 +181,8 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(Scene, AMissingFileAndATooLargeFileAreRejected) {
     const SceneLoadResult missing = loadSceneFile("/nonexistent/scene.toml");
     ASSERT_EQ(missing.diagnostics.size(), 1u);
-    EXPECT_NE(missing.diagnostics[0].format().find("does not exist (looked for "), std::string::npos);
+    EXPECT_NE(missing.diagnostics[0].format().find("does not exist (looked for "),
+              std::string::npos);
 
     const auto big = std::filesystem::temp_directory_path() / "anemone-too-large.toml";
     { std::ofstream(big) << "# big\n"; }

@@ -26,12 +26,17 @@ std::optional<std::uint64_t> parseBytes(const std::string& text) {
     double scale = 1.0;
     if (end && *end) {
         const char unit = static_cast<char>(std::toupper(static_cast<unsigned char>(*end)));
-        scale = unit == 'K' ? 0x1p10 : unit == 'M' ? 0x1p20 : unit == 'G' ? 0x1p30 : unit == 'T' ? 0x1p40 : 0.0;
+        scale = unit == 'K'   ? 0x1p10
+                : unit == 'M' ? 0x1p20
+                : unit == 'G' ? 0x1p30
+                : unit == 'T' ? 0x1p40
+                              : 0.0;
         ++end;
         if (*end == 'B' || *end == 'b') ++end;
     }
     const double bytes = value * scale;
-    if (end == text.c_str() || *end || !std::isfinite(bytes) || !(bytes >= 1 << 20) || bytes > 0x1p60)
+    if (end == text.c_str() || *end || !std::isfinite(bytes) || !(bytes >= 1 << 20) ||
+        bytes > 0x1p60)
         return std::nullopt;
     return static_cast<std::uint64_t>(bytes);
 }

@@ -64,9 +64,10 @@ std::optional<std::string> RunOutputs::refusal(const fs::path& target, bool fold
             return "a file of that name exists; frames need a folder";
         for (const fs::path& input : inputs_) {
             if (fs::equivalent(target, input, ec) && !ec) {
-                return fmt::format("this is one of the run's inputs ({}); writing it would destroy "
-                                   "it: choose another output name",
-                                   input.string());
+                return fmt::format(
+                    "this is one of the run's inputs ({}); writing it would destroy "
+                    "it: choose another output name",
+                    input.string());
             }
         }
         if (isFifoWithoutReader(target)) return "a FIFO that nobody reads; start its reader first";
@@ -96,8 +97,8 @@ std::optional<fs::path> RunOutputs::folder(const std::string& target, std::strin
     Staged s{target, detail::temporaryBeside(target), true};
     std::error_code ec;
     if (!fs::create_directory(s.temporary, ec)) {
-        error = fmt::format("cannot create a folder beside it: {}",
-                            ec ? ec.message() : "it exists");
+        error =
+            fmt::format("cannot create a folder beside it: {}", ec ? ec.message() : "it exists");
         detail::discardTemporary(s.temporary);
         return std::nullopt;
     }
@@ -113,7 +114,8 @@ bool RunOutputs::commit(std::string& error) {
             std::error_code ec;
             fs::create_directories(s.target, ec);
             for (const fs::directory_entry& entry : fs::directory_iterator(s.temporary, ec)) {
-                ok = ok && detail::replaceWith(entry.path(), s.target / entry.path().filename(), why);
+                ok = ok &&
+                     detail::replaceWith(entry.path(), s.target / entry.path().filename(), why);
             }
             if (ec) {
                 ok = false;

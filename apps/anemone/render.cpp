@@ -6,9 +6,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <csignal>
-#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -50,20 +50,44 @@ public:
             return false;
         }
         // "file:" keeps a name that starts with '-' or holds a ':' a plain file name.
-        const std::vector<std::string> args = {
-            "ffmpeg", "-hide_banner", "-loglevel", "error", "-y", "-f", "rawvideo", "-pix_fmt",
-            "rgba", "-s", fmt::format("{}x{}", width, height), "-r", fmt::format("{}", fps),
-            "-i", "-", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt",
-            "yuv420p", "-preset", "medium", "-crf", "20", "-movflags", "+faststart", "-f", "mp4",
-            "file:" + fs::absolute(file).string()};
+        const std::vector<std::string> args = {"ffmpeg",
+                                               "-hide_banner",
+                                               "-loglevel",
+                                               "error",
+                                               "-y",
+                                               "-f",
+                                               "rawvideo",
+                                               "-pix_fmt",
+                                               "rgba",
+                                               "-s",
+                                               fmt::format("{}x{}", width, height),
+                                               "-r",
+                                               fmt::format("{}", fps),
+                                               "-i",
+                                               "-",
+                                               "-vf",
+                                               "pad=ceil(iw/2)*2:ceil(ih/2)*2",
+                                               "-c:v",
+                                               "libx264",
+                                               "-pix_fmt",
+                                               "yuv420p",
+                                               "-preset",
+                                               "medium",
+                                               "-crf",
+                                               "20",
+                                               "-movflags",
+                                               "+faststart",
+                                               "-f",
+                                               "mp4",
+                                               "file:" + fs::absolute(file).string()};
         std::vector<char*> argv;
         for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
         argv.push_back(nullptr);
         posix_spawn_file_actions_t actions;
         posix_spawn_file_actions_init(&actions);
         posix_spawn_file_actions_adddup2(&actions, fds[0], STDIN_FILENO);
-        const int spawned = ::posix_spawnp(&child_, "ffmpeg", &actions, nullptr, argv.data(),
-                                           environ);
+        const int spawned =
+            ::posix_spawnp(&child_, "ffmpeg", &actions, nullptr, argv.data(), environ);
         posix_spawn_file_actions_destroy(&actions);
         ::close(fds[0]);
         if (spawned != 0) {
@@ -140,8 +164,7 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--duration,-d", o->duration, "Seconds of video (default: the scene's)")
         ->check(numberIn(0.0, 1e5))
         ->excludes(frames);
-    cmd->add_option("--fps", o->fps, "Frames per second (default 30)")
-        ->check(numberIn(1.0, 240.0));
+    cmd->add_option("--fps", o->fps, "Frames per second (default 30)")->check(numberIn(1.0, 240.0));
     addSizeOption(*cmd, o->size);
     addCameraOption(*cmd, o->camera);
     cmd->add_option("--samples", o->samples, "Multisample antialiasing samples (1 = off)")

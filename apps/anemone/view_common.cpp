@@ -42,9 +42,10 @@ void addCameraOption(CLI::App& command, CameraOption& option) {
             if (read != 6 && read != 7) {
                 return "expected X,Y,Z:TX,TY,TZ or X,Y,Z:TX,TY,TZ:FOV, e.g. 0,-2,1:0,0,0.2:40";
             }
-            for (const double v : {c.position.x, c.position.y, c.position.z, c.target.x,
-                                   c.target.y, c.target.z}) {
-                if (!(std::abs(v) <= 1e12)) return "each coordinate must be a finite number, at most 1e12 m";
+            for (const double v :
+                 {c.position.x, c.position.y, c.position.z, c.target.x, c.target.y, c.target.z}) {
+                if (!(std::abs(v) <= 1e12))
+                    return "each coordinate must be a finite number, at most 1e12 m";
             }
             if (!(fov > 1.0 && fov < 170.0)) return "the field of view must be 1 to 170 degrees";
             if (c.position == c.target) return "the camera cannot look at its own position";
@@ -76,7 +77,8 @@ void addSizeOption(CLI::App& command, ImageSize& size) {
             },
             fmt::format("Image size WxH in pixels (default {}x{})", size.width, size.height))
         ->check([](const std::string& text) -> std::string {
-            return parseSize(text) ? "" : "expected WxH with each side 16 to 8192 pixels, e.g. 1280x720";
+            return parseSize(text) ? ""
+                                   : "expected WxH with each side 16 to 8192 pixels, e.g. 1280x720";
         });
 }
 

@@ -7,9 +7,9 @@
 
 #include <glm/vec2.hpp>
 
+#include <array>
 #include <cstdint>
 #include <optional>
-#include <array>
 #include <vector>
 
 namespace anemone {

@@ -70,7 +70,8 @@ public:
         }
         for (Slot& slot : files_) {
             if (!slot.ready.load()) continue;
-            if (::unlink(slot.path.data()) != 0 && errno == EISDIR) removeFlatFolder(slot.path.data());
+            if (::unlink(slot.path.data()) != 0 && errno == EISDIR)
+                removeFlatFolder(slot.path.data());
         }
     }
 

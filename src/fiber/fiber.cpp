@@ -55,7 +55,8 @@ std::string validate(const FiberDesc& fiber) {
             if (!(length > 0.0) || !std::isfinite(length)) {
                 return "segment " + std::to_string(i) + " (nodes " + std::to_string(i - 1) +
                        " and " + std::to_string(i) + ") has " +
-                       (std::isfinite(length) ? "zero length" : "a length past the largest number") +
+                       (std::isfinite(length) ? "zero length"
+                                              : "a length past the largest number") +
                        "; consecutive nodes must differ and be less than 1e308 m apart";
             }
         }

@@ -89,7 +89,8 @@ private:
         return static_cast<std::int64_t>(std::clamp(c, -kLimit, kLimit));
     }
     static std::uint64_t key(std::int64_t i, std::int64_t j) {
-        return static_cast<std::uint64_t>(i) * 0x9E3779B97F4A7C15ull ^ static_cast<std::uint64_t>(j);
+        return static_cast<std::uint64_t>(i) * 0x9E3779B97F4A7C15ull ^
+               static_cast<std::uint64_t>(j);
     }
     double cell_;
     std::unordered_map<std::uint64_t, std::vector<Point>> cells_;

@@ -85,9 +85,9 @@ Framebuffer::Framebuffer(int width, int height, int samples)
     glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &maxSide);
     glGetIntegerv(GL_MAX_SAMPLES, &maxSamples);
     if (width > maxSide || height > maxSide || samples_ > std::max(maxSamples, 1)) {
-        throw std::invalid_argument(fmt::format(
-            "the GL driver makes framebuffers of at most {}x{} pixels and {} samples", maxSide,
-            maxSide, maxSamples));
+        throw std::invalid_argument(
+            fmt::format("the GL driver makes framebuffers of at most {}x{} pixels and {} samples",
+                        maxSide, maxSide, maxSamples));
     }
     glCreateRenderbuffers(1, &colour_);
     glCreateRenderbuffers(1, &depth_);
@@ -96,9 +96,9 @@ Framebuffer::Framebuffer(int width, int height, int samples)
     glNamedRenderbufferStorageMultisample(depth_, samples_ > 1 ? samples_ : 0, GL_DEPTH_COMPONENT24,
                                           width, height);
     if (glGetError() == GL_OUT_OF_MEMORY) {
-        throw std::invalid_argument(fmt::format(
-            "the GL driver has no memory for a {}x{} framebuffer with {} samples", width, height,
-            samples_));
+        throw std::invalid_argument(
+            fmt::format("the GL driver has no memory for a {}x{} framebuffer with {} samples",
+                        width, height, samples_));
     }
     glCreateFramebuffers(1, &drawFbo_);
     glNamedFramebufferRenderbuffer(drawFbo_, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, colour_);

@@ -26,7 +26,8 @@ bool liesInside(const fs::path& path, const fs::path& folder, std::string& error
         error = fmt::format("cannot resolve the folder {}: {}", folder.string(), ec.message());
         return false;
     }
-    const auto [rootEnd, fileAt] = std::mismatch(root.begin(), root.end(), file.begin(), file.end());
+    const auto [rootEnd, fileAt] =
+        std::mismatch(root.begin(), root.end(), file.begin(), file.end());
     if (rootEnd == root.end()) return true;
     error = fmt::format(
         "refused: it lies outside {} (a scene may read only files in its own folder; pass "
@@ -43,9 +44,9 @@ std::optional<std::string> readInputFile(const fs::path& path, const InputFileRu
     // O_NONBLOCK: opening a FIFO must not wait for a writer; fstat below refuses it anyway.
     const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
     if (fd < 0) {
-        error = errno == ENOENT ? fmt::format("does not exist (looked for {}); check the path",
-                                              path.string())
-                                : std::strerror(errno);
+        error = errno == ENOENT
+                    ? fmt::format("does not exist (looked for {}); check the path", path.string())
+                    : std::strerror(errno);
         return std::nullopt;
     }
     struct stat info {};
@@ -57,8 +58,8 @@ std::optional<std::string> readInputFile(const fs::path& path, const InputFileRu
     } else if (!S_ISREG(info.st_mode)) {
         error = "not a regular file (a device, a FIFO or a socket); give a file";
     } else if (static_cast<std::uint64_t>(info.st_size) > rules.maxBytes) {
-        error = fmt::format("the file is {} bytes; at most {} are read", info.st_size,
-                            rules.maxBytes);
+        error =
+            fmt::format("the file is {} bytes; at most {} are read", info.st_size, rules.maxBytes);
     } else {
         std::string text(static_cast<std::size_t>(info.st_size), '\0');
         std::size_t done = 0;

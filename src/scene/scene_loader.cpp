@@ -67,9 +67,10 @@ public:
 private:
     [[nodiscard]] std::string limitReason() const {
         if (limit_ == kMaxSceneNodes) return "the most any scene may have";
-        return fmt::format("what the memory budget of {} MiB allows; the command line's "
-                           "--max-memory raises it",
-                           memoryBytes_ >> 20);
+        return fmt::format(
+            "what the memory budget of {} MiB allows; the command line's "
+            "--max-memory raises it",
+            memoryBytes_ >> 20);
     }
     std::uint64_t memoryBytes_;
     std::size_t limit_ = 0, used_ = 0;
@@ -535,7 +536,7 @@ bool readAnemone(TableReader& table, WorldDesc& world, NodeBudget& budget) {
     const auto position = table.vec3("position", NumberRule::any("m"));
     std::vector<Vec3> positions;
     std::optional<model::ScatterParams> scatter;  // placed once the budget allows it
-    bool onGround = false;  // scattered positions already stand on the ground
+    bool onGround = false;                        // scattered positions already stand on the ground
     const toml::node* scatterNode = table.find("scatter");
     if (scatterNode && (position || table.find("grid"))) {
         values.sink().error(scatterNode->source(), table.pathOf("scatter"),
@@ -626,7 +627,8 @@ bool readAnemone(TableReader& table, WorldDesc& world, NodeBudget& budget) {
         model::addAnemone(world, species, p);
     }
     std::size_t made = 0;
-    for (std::size_t f = first; f < world.fibers.size(); ++f) made += world.fibers[f].restNodes.size();
+    for (std::size_t f = first; f < world.fibers.size(); ++f)
+        made += world.fibers[f].restNodes.size();
     if (!budget.settle(table, static_cast<std::size_t>(estimate), made)) {
         world.fibers.resize(first);
         return false;

@@ -26,9 +26,10 @@ struct NodeBudget {
             return false;
         }
         if (total > limits.maxNodes) {
-            error = fmt::format("the chains have more than {} nodes, the most this scene has room "
-                                "for (see --max-memory)",
-                                limits.maxNodes);
+            error = fmt::format(
+                "the chains have more than {} nodes, the most this scene has room "
+                "for (see --max-memory)",
+                limits.maxNodes);
             return false;
         }
         return true;
@@ -57,8 +58,8 @@ std::optional<std::vector<ImportedChain>> importObjPolylines(const std::string& 
         std::size_t offset = 0;
         for (int count : shape.lines.num_line_vertices) {
             if (count < 2) {
-                error = fmt::format("polyline {} has {} vertex; a fiber needs at least 2", line,
-                                    count);
+                error =
+                    fmt::format("polyline {} has {} vertex; a fiber needs at least 2", line, count);
                 return std::nullopt;
             }
             ImportedChain chain;
@@ -160,9 +161,10 @@ std::optional<std::vector<int>> parentsOf(const tinygltf::Model& model, std::str
             int& p = parent[static_cast<std::size_t>(c)];
             if (p >= 0) {
                 error = p == n ? fmt::format("node {} lists child {} twice", n, c)
-                               : fmt::format("node {} is a child of both {} and {}; a skeleton "
-                                             "is a tree",
-                                             c, p, n);
+                               : fmt::format(
+                                     "node {} is a child of both {} and {}; a skeleton "
+                                     "is a tree",
+                                     c, p, n);
                 return std::nullopt;
             }
             p = n;
@@ -268,8 +270,8 @@ std::optional<std::vector<ImportedChain>> importGltfSkin(const std::string& byte
         // recursion: the first joint child continues a chain; each other one starts a branch on
         // it, made when its turn comes, so chains are numbered as a recursive walk numbers them.
         struct Visit {
-            int node, chain;       ///< chain < 0: start a branch here
-            int from = -1;         ///< a branch's first node: the joint it grows from
+            int node, chain;  ///< chain < 0: start a branch here
+            int from = -1;    ///< a branch's first node: the joint it grows from
             int fromChain = -1, fromIndex = -1;
         };
         std::vector<Visit> stack;

@@ -19,11 +19,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     limits.buffers = {1u << 20, false, "/nonexistent-anemone-fuzz"};
     std::string error;
     const auto chains =
-        data[0] % 3 == 0   ? anemone::detail::importObjPolylines(bytes, limits, error)
-        : data[0] % 3 == 1 ? anemone::detail::importGltfSkin(bytes, false, "/nonexistent", limits,
-                                                             error)
-                           : anemone::detail::importGltfSkin(bytes, true, "/nonexistent", limits,
-                                                             error);
+        data[0] % 3 == 0 ? anemone::detail::importObjPolylines(bytes, limits, error)
+        : data[0] % 3 == 1
+            ? anemone::detail::importGltfSkin(bytes, false, "/nonexistent", limits, error)
+            : anemone::detail::importGltfSkin(bytes, true, "/nonexistent", limits, error);
     if (!chains) {
         if (error.empty()) std::abort();  // every refusal says why
         return 0;
