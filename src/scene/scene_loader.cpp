@@ -436,37 +436,37 @@ bool readFiberGrid(TableReader& table, WorldDesc& world, NodeBudget& budget) {
 
 // ---- anemones and seagrass ------------------------------------------------------------------
 
-/// `[x, y]` of two numbers with a rule.
-std::optional<std::array<double, 2>> readPair(TableReader& table, std::string_view key,
-                                              const NumberRule& rule, const char* what) {
+/// The array of two under `key`, or nullptr (after an error saying `what` was expected).
+const toml::array* pairAt(TableReader& table, std::string_view key, const char* what) {
     const toml::node* node = table.find(key);
-    if (node == nullptr) return std::nullopt;
+    if (node == nullptr) return nullptr;
     const auto* a = node->as_array();
     if (a == nullptr || a->size() != 2) {
         table.values().sink().error(
             node->source(), table.pathOf(key),
             fmt::format("expected {}, got {}", what, detail::describeType(*node)));
-        return std::nullopt;
+        return nullptr;
     }
+    return a;
+}
+
+/// `[x, y]` of two numbers with a rule.
+std::optional<std::array<double, 2>> readPair(TableReader& table, std::string_view key,
+                                              const NumberRule& rule, const char* what) {
+    const toml::array* a = pairAt(table, key, what);
+    if (a == nullptr) return std::nullopt;
     const auto x = table.values().number(*a->get(0), table.pathOf(key) + "[0]", rule);
     const auto y = table.values().number(*a->get(1), table.pathOf(key) + "[1]", rule);
     if (!x || !y) return std::nullopt;
     return std::array<double, 2>{*x, *y};
 }
 
-/// `[nx, ny]` of two integers in [min, max].
+/// `[nx, ny]` of two integers in [min, max]: a fraction is an error, never truncated.
 std::optional<std::array<long long, 2>> readIntegerPair(TableReader& table, std::string_view key,
                                                         long long min, long long max,
                                                         const char* what) {
-    const toml::node* node = table.find(key);
-    if (node == nullptr) return std::nullopt;
-    const auto* a = node->as_array();
-    if (a == nullptr || a->size() != 2) {
-        table.values().sink().error(
-            node->source(), table.pathOf(key),
-            fmt::format("expected {}, got {}", what, detail::describeType(*node)));
-        return std::nullopt;
-    }
+    const toml::array* a = pairAt(table, key, what);
+    if (a == nullptr) return std::nullopt;
     const auto x = table.values().integer(*a->get(0), table.pathOf(key) + "[0]", min, max);
     const auto y = table.values().integer(*a->get(1), table.pathOf(key) + "[1]", min, max);
     if (!x || !y) return std::nullopt;
