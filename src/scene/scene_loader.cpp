@@ -370,72 +370,6 @@ bool validateNewFibers(TableReader& table, WorldDesc& world, std::size_t first) 
     return true;
 }
 
-bool readFiberGrid(TableReader& table, WorldDesc& world, NodeBudget& budget) {
-    ValueReader& values = table.values();
-    builders::FiberGrid grid;
-    bool ok = true;
-    if (const toml::node* count = table.require("count", "[nx, ny], fibers along x and y")) {
-        const auto* a = count->as_array();
-        if (a == nullptr || a->size() != 2) {
-            values.sink().error(
-                count->source(), table.pathOf("count"),
-                fmt::format("expected [nx, ny], got {}", detail::describeType(*count)));
-            ok = false;
-        } else {
-            const auto nx = values.integer(*a->get(0), table.pathOf("count") + "[0]", 1, 100000);
-            const auto ny = values.integer(*a->get(1), table.pathOf("count") + "[1]", 1, 100000);
-            ok = ok && nx && ny;
-            grid.countX = static_cast<int>(nx.value_or(1));
-            grid.countY = static_cast<int>(ny.value_or(1));
-        }
-    } else {
-        ok = false;
-    }
-    if (const toml::node* spacing = table.require("spacing", "[sx, sy], m")) {
-        const auto* a = spacing->as_array();
-        if (a == nullptr || a->size() != 2) {
-            values.sink().error(
-                spacing->source(), table.pathOf("spacing"),
-                fmt::format("expected [sx, sy] (m), got {}", detail::describeType(*spacing)));
-            ok = false;
-        } else {
-            const auto sx = values.number(*a->get(0), table.pathOf("spacing") + "[0]",
-                                          NumberRule::positive("m"));
-            const auto sy = values.number(*a->get(1), table.pathOf("spacing") + "[1]",
-                                          NumberRule::positive("m"));
-            ok = ok && sx && sy;
-            grid.spacingX = sx.value_or(1.0);
-            grid.spacingY = sy.value_or(1.0);
-        }
-    } else {
-        ok = false;
-    }
-    grid.center = table.vec3("center", NumberRule::any("m")).value_or(Vec3{0, 0, 0});
-    const auto nodeCount = table.integer("node_count", 10, 2, kMaxFiberNodes);
-    const toml::node* lengthNode = table.require("segment_length", "m");
-    const auto length = lengthNode ? values.number(*lengthNode, table.pathOf("segment_length"),
-                                                   NumberRule::positive("m"))
-                                   : std::nullopt;
-    FiberDesc material;
-    readMaterial(table, material);
-    auto radii = readRadii(table, static_cast<int>(nodeCount.value_or(2)));
-    if (!ok || !nodeCount || !length || !radii) return false;
-    if (!budget.reserve(table, double(grid.countX) * grid.countY * double(*nodeCount)))
-        return false;
-    grid.nodeCount = static_cast<int>(*nodeCount);
-    grid.segmentLength = *length;
-    grid.radii = std::move(*radii);
-    grid.stiffness = material.stiffness;
-    grid.exponent = material.exponent;
-    grid.density = material.density;
-    grid.breakingForce = material.breakingForce;
-    const std::size_t first = world.fibers.size();
-    builders::addFiberGrid(world, grid);
-    return validateNewFibers(table, world, first);
-}
-
-// ---- anemones and seagrass ------------------------------------------------------------------
-
 /// The array of two under `key`, or nullptr (after an error saying `what` was expected).
 const toml::array* pairAt(TableReader& table, std::string_view key, const char* what) {
     const toml::node* node = table.find(key);
@@ -472,6 +406,46 @@ std::optional<std::array<long long, 2>> readIntegerPair(TableReader& table, std:
     if (!x || !y) return std::nullopt;
     return std::array<long long, 2>{*x, *y};
 }
+
+bool readFiberGrid(TableReader& table, WorldDesc& world, NodeBudget& budget) {
+    ValueReader& values = table.values();
+    builders::FiberGrid grid;
+    const bool hasCount = table.require("count", "[nx, ny], fibers along x and y") != nullptr;
+    const bool hasSpacing = table.require("spacing", "[sx, sy], m") != nullptr;
+    const auto count = readIntegerPair(table, "count", 1, 100000, "[nx, ny]");
+    const auto spacing = readPair(table, "spacing", NumberRule::positive("m"), "[sx, sy] (m)");
+    const bool ok = hasCount && hasSpacing && count && spacing;
+    if (ok) {
+        grid.countX = static_cast<int>((*count)[0]);
+        grid.countY = static_cast<int>((*count)[1]);
+        grid.spacingX = (*spacing)[0];
+        grid.spacingY = (*spacing)[1];
+    }
+    grid.center = table.vec3("center", NumberRule::any("m")).value_or(Vec3{0, 0, 0});
+    const auto nodeCount = table.integer("node_count", 10, 2, kMaxFiberNodes);
+    const toml::node* lengthNode = table.require("segment_length", "m");
+    const auto length = lengthNode ? values.number(*lengthNode, table.pathOf("segment_length"),
+                                                   NumberRule::positive("m"))
+                                   : std::nullopt;
+    FiberDesc material;
+    readMaterial(table, material);
+    auto radii = readRadii(table, static_cast<int>(nodeCount.value_or(2)));
+    if (!ok || !nodeCount || !length || !radii) return false;
+    if (!budget.reserve(table, double(grid.countX) * grid.countY * double(*nodeCount)))
+        return false;
+    grid.nodeCount = static_cast<int>(*nodeCount);
+    grid.segmentLength = *length;
+    grid.radii = std::move(*radii);
+    grid.stiffness = material.stiffness;
+    grid.exponent = material.exponent;
+    grid.density = material.density;
+    grid.breakingForce = material.breakingForce;
+    const std::size_t first = world.fibers.size();
+    builders::addFiberGrid(world, grid);
+    return validateNewFibers(table, world, first);
+}
+
+// ---- anemones and seagrass ------------------------------------------------------------------
 
 /// Height of the ground at (x, y): the terrain's, or 0 without one.
 double groundAt(const WorldDesc& world, double x, double y) {
