@@ -79,6 +79,17 @@ void addBenchCommand(CLI::App& app) {
         WorldDesc desc;
         std::string name = "built-in paper scene";
         if (options->meadow > 0) {
+            // Refused before it is built when it cannot fit (10^7 blades of 1,000 nodes would).
+            SceneCost cost;
+            cost.fibers = std::size_t(options->meadow);
+            cost.nodes = cost.fibers * std::size_t(options->nodes);
+            cost.memoryBytes = estimateMemory(
+                cost.fibers, cost.nodes,
+                options->precision == "single" ? Precision::Single : Precision::Double);
+            if (!fitsMemoryBudget("--meadow", options->sceneFlags, cost, 0, "this meadow")) {
+                exitCode() = kExitBadInput;
+                return;
+            }
             desc = builders::meadowBenchmark({options->meadow, options->nodes, options->fish, 1});
             name = fmt::format("meadow of {} blades, {} fish", options->meadow, options->fish);
         } else if (!options->scene.empty()) {

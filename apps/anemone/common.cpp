@@ -95,7 +95,7 @@ bool fitsMemoryBudget(const std::string& scene, const SceneFlags& flags, const S
     const std::uint64_t needed = cost.memoryBytes + extraBytes;
     if (needed <= budget) return true;
     std::cerr << fmt::format(
-        "{}: error: {} of this scene needs about {} MiB ({} fibers, {} nodes, {} skin vertices), "
+        "{}: error: {} needs about {} MiB ({} fibers, {} nodes, {} skin vertices), "
         "more than the memory budget of {} MiB; make the scene smaller or raise --max-memory\n",
         scene, what, mebibytes(needed), cost.fibers, cost.nodes, cost.skinVertices,
         mebibytes(budget));

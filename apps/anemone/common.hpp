@@ -44,7 +44,7 @@ void addSceneFlags(CLI::App& command, SceneFlags& flags);
 }
 
 /// False, after a message naming the scene and --max-memory (exit 2), when `what` (e.g. "a
-/// render") of this scene needs more than the budget: the run's memory plus `extraBytes`.
+/// render of this scene") needs more than the budget: the run's memory plus `extraBytes`.
 [[nodiscard]] bool fitsMemoryBudget(const std::string& scene, const SceneFlags& flags,
                                     const SceneCost& cost, std::uint64_t extraBytes,
                                     const char* what);

@@ -64,7 +64,8 @@ void addExportCommand(CLI::App& app) {
         if (o->frames > 0) settings.duration = double(o->frames - 1) / o->fps;
         const auto keys = static_cast<std::uint64_t>(settings.duration * settings.fps) + 2;
         const SceneCost cost = estimateCost(scene->world);
-        if (!fitsMemoryBudget(o->scene, o->sceneFlags, cost, cost.exportBytes(keys), "an export")) {
+        if (!fitsMemoryBudget(o->scene, o->sceneFlags, cost, cost.exportBytes(keys),
+                              "an export of this scene")) {
             exitCode() = kExitBadInput;
             return;
         }

@@ -26,6 +26,25 @@ bool parsePoint(const std::string& line, Vec3& out) {
     return p == end;
 }
 
+// A line is read up to a bound, so that input with no newline cannot take all memory.
+constexpr std::size_t kLongestLine = 1 << 16;
+
+/// The next line without its newline; false at the end. `tooLong`: it passed kLongestLine.
+bool readBoundedLine(std::istream& in, std::string& line, bool& tooLong) {
+    line.clear();
+    tooLong = false;
+    std::streambuf& buffer = *in.rdbuf();
+    for (int c = buffer.sbumpc(); c != std::char_traits<char>::eof(); c = buffer.sbumpc()) {
+        if (c == '\n') return true;
+        if (line.size() == kLongestLine) {
+            tooLong = true;
+            return true;
+        }
+        line.push_back(static_cast<char>(c));
+    }
+    return !line.empty();
+}
+
 }  // namespace
 
 void addFieldCommand(CLI::App& app) {
@@ -54,8 +73,18 @@ void addFieldCommand(CLI::App& app) {
         std::string line;
         std::string out;
         std::size_t lineNumber = 0;
-        while (std::getline(std::cin, line)) {
+        bool tooLong = false;
+        while (readBoundedLine(std::cin, line, tooLong)) {
             ++lineNumber;
+            if (tooLong) {
+                std::cout << out << std::flush;
+                std::cerr << fmt::format(
+                    "<stdin>:{}: error: a line longer than {} bytes; a point is three numbers "
+                    "'x y z'\n",
+                    lineNumber, kLongestLine);
+                exitCode() = kExitBadInput;
+                return;
+            }
             const auto first = line.find_first_not_of(" \t\r");
             if (first == std::string::npos || line[first] == '#') continue;  // blank or comment
             Vec3 p;

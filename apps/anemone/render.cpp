@@ -184,7 +184,8 @@ void addRenderCommand(CLI::App& app) {
             return;
         }
         const SceneCost cost = estimateCost(scene->world);
-        if (!fitsMemoryBudget(o->scene, o->sceneFlags, cost, cost.renderBytes, "a render")) {
+        if (!fitsMemoryBudget(o->scene, o->sceneFlags, cost, cost.renderBytes,
+                              "a render of this scene")) {
             exitCode() = kExitBadInput;
             return;
         }

@@ -689,7 +689,8 @@ void addViewCommand(CLI::App& app) {
             return;
         }
         const SceneCost cost = estimateCost(scene->world);
-        if (!fitsMemoryBudget(o->scene, o->sceneFlags, cost, cost.renderBytes, "the viewer")) {
+        if (!fitsMemoryBudget(o->scene, o->sceneFlags, cost, cost.renderBytes,
+                              "the viewer on this scene")) {
             exitCode() = kExitBadInput;
             return;
         }
