@@ -187,6 +187,24 @@ TEST(Cli, NumbersOnTheCommandLineMustBeFinite) {
     EXPECT_NE(points.output.find("<stdin>:1: error"), std::string::npos) << points.output;
 }
 
+TEST(Cli, ScenesPastTheMemoryBudgetAreRefusedBeforeTheyAreBuilt) {
+    CliRun r = runArgv({"check", (kSource / "scenes/reef.toml").string(), "--max-memory", "20M"});
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_NE(r.output.find("the memory budget of 20 MiB"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("reef.toml:"), std::string::npos) << r.output;
+    r = runArgv({"bench", "--meadow", "10000000", "--nodes", "1000"});
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_NE(r.output.find("raise --max-memory"), std::string::npos) << r.output;
+    r = runArgv({"check", (kSource / "scenes/reef.toml").string(), "--max-memory", "lots"});
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+}
+
+TEST(Cli, FieldReadsLinesUpToABound) {
+    const CliRun r = run("field " + scene("fig12-hole.toml"), std::string(1 << 20, '1'));
+    EXPECT_EQ(r.exitCode, 2) << r.output.substr(0, 200);
+    EXPECT_NE(r.output.find("<stdin>:1: error: a line longer than"), std::string::npos);
+}
+
 TEST(Cli, AnInterruptedRunLeavesNoTemporaryAndTheOldOutput) {
     const auto out = scratch("interrupted.bin");
     { std::ofstream(out) << "older"; }
