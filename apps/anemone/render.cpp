@@ -50,36 +50,15 @@ public:
             return false;
         }
         // "file:" keeps a name that starts with '-' or holds a ':' a plain file name.
-        const std::vector<std::string> args = {"ffmpeg",
-                                               "-hide_banner",
-                                               "-loglevel",
-                                               "error",
-                                               "-y",
-                                               "-f",
-                                               "rawvideo",
-                                               "-pix_fmt",
-                                               "rgba",
-                                               "-s",
-                                               fmt::format("{}x{}", width, height),
-                                               "-r",
-                                               fmt::format("{}", fps),
-                                               "-i",
-                                               "-",
-                                               "-vf",
-                                               "pad=ceil(iw/2)*2:ceil(ih/2)*2",
-                                               "-c:v",
-                                               "libx264",
-                                               "-pix_fmt",
-                                               "yuv420p",
-                                               "-preset",
-                                               "medium",
-                                               "-crf",
-                                               "20",
-                                               "-movflags",
-                                               "+faststart",
-                                               "-f",
-                                               "mp4",
-                                               "file:" + fs::absolute(file).string()};
+        // clang-format off
+        const std::vector<std::string> args = {
+            "ffmpeg", "-hide_banner", "-loglevel", "error", "-y",
+            "-f", "rawvideo", "-pix_fmt", "rgba", "-s", fmt::format("{}x{}", width, height),
+            "-r", fmt::format("{}", fps), "-i", "-",
+            "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt", "yuv420p",
+            "-preset", "medium", "-crf", "20", "-movflags", "+faststart",
+            "-f", "mp4", "file:" + fs::absolute(file).string()};
+        // clang-format on
         std::vector<char*> argv;
         for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
         argv.push_back(nullptr);
