@@ -189,11 +189,26 @@ TEST(HostileImports, JointGraphsThatAreNotTreesAreRefused) {
         {gltfWith(chain, joints), "more than 100000 nodes"},
         {gltfWith(R"([{},{}])", "[0,0]"), "twice"},
         {gltfWith(R"([{"children":[7]}])", "[0]"), "there are 1 nodes"},
+        // 2,000,000 nested arrays overflowed the JSON library's stack (SIGSEGV).
+        {gltfWith("[{}]", "[0]",
+                  R"(,"extras":)" + std::string(2000000, '[') + std::string(2000000, ']')),
+         "nests more than 64 levels"},
     };
     for (const auto& [text, part] : cases) {
         write(dir / "skin.gltf", text);
         expectImportRefused(importing(dir, "skin.gltf"), part);
     }
+    // The same inside a binary glTF's JSON chunk.
+    const std::string json =
+        gltfWith("[{}]", "[0]", R"(,"extras":)" + std::string(100, '[') + std::string(100, ']'));
+    std::string glb = "glTF";
+    const auto u32 = [&glb](std::uint32_t v) { glb.append(reinterpret_cast<const char*>(&v), 4); };
+    u32(2);
+    u32(static_cast<std::uint32_t>(20 + json.size()));
+    u32(static_cast<std::uint32_t>(json.size()));
+    glb += "JSON" + json;
+    write(dir / "deep.glb", glb);
+    expectImportRefused(importing(dir, "deep.glb"), "nests more than 64 levels");
     // An embedded image is never decoded: a broken one does not matter.
     write(dir / "image.gltf", gltfWith(R"([{"children":[1]},{"translation":[0,0,0.01]}])", "[0,1]",
                                        R"(,"images":[{"uri":"data:image/png;base64,AAAAAAAA"}])"));

@@ -8,7 +8,9 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include <algorithm>
+#include <cstring>
 #include <sstream>
+#include <string_view>
 #include <utility>
 
 namespace anemone::detail {
@@ -143,6 +145,39 @@ bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int
     return true;  // only joints are used: an embedded image is never decoded
 }
 
+/// Whether JSON text nests arrays and objects deeper than `maxDepth` (strings skipped). The JSON
+/// library under tinygltf recurses once per level, so 2,000,000 brackets overflow the stack.
+bool jsonNestsDeeperThan(std::string_view json, std::size_t maxDepth) {
+    std::size_t depth = 0;
+    bool inString = false;
+    for (std::size_t k = 0; k < json.size(); ++k) {
+        const char c = json[k];
+        if (inString) {
+            if (c == '\\')
+                ++k;
+            else if (c == '"')
+                inString = false;
+        } else if (c == '"') {
+            inString = true;
+        } else if (c == '[' || c == '{') {
+            if (++depth > maxDepth) return true;
+        } else if ((c == ']' || c == '}') && depth > 0) {
+            --depth;
+        }
+    }
+    return false;
+}
+
+/// The JSON of a glTF: the whole text, or a binary glTF's first chunk (empty when the header is
+/// not one; tinygltf then says what is wrong).
+std::string_view gltfJson(const std::string& bytes, bool binary) {
+    if (!binary) return bytes;
+    if (bytes.size() < 20 || bytes.compare(0, 4, "glTF") != 0) return {};
+    std::uint32_t length = 0;
+    std::memcpy(&length, bytes.data() + 12, sizeof length);  // little-endian, as the format is
+    return std::string_view(bytes).substr(20, length);
+}
+
 /// Every node's parent, or an error when the hierarchy is not a forest: a node that is its own
 /// child, one listed twice, one with two parents, or a cycle.
 std::optional<std::vector<int>> parentsOf(const tinygltf::Model& model, std::string& error) {
@@ -215,6 +250,12 @@ std::optional<std::vector<ImportedChain>> importGltfSkin(const std::string& byte
                                                          const std::filesystem::path& folder,
                                                          const ImportLimits& limits,
                                                          std::string& error) {
+    constexpr std::size_t kMaxJsonNesting = 64;  // a real glTF nests 6 to 8 levels
+    if (jsonNestsDeeperThan(gltfJson(bytes, binary), kMaxJsonNesting)) {
+        error = fmt::format("its JSON nests more than {} levels; a glTF needs fewer than 10",
+                            kMaxJsonNesting);
+        return std::nullopt;
+    }
     tinygltf::TinyGLTF loader;
     BufferAccess access{limits.buffers, {}};
     loader.SetFsCallbacks({anyFileExists, keepPath, readBuffer, refuseWrite, &access});

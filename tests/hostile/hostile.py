@@ -231,6 +231,8 @@ def write_import_pool(pool, r):
                                   "skins": [{"joints": [0, 1]}],
                                   "images": [{"uri": "data:image/png;base64," + "A" * 400000}]}),
         "garbage.glb": bytes(r.getrandbits(8) for _ in range(4096)).decode("latin-1"),
+        "deep-json.gltf": gltf(chain(2), [0, 1])[:-1] + ', "extras": ' + "[" * 1000000 +
+                          "]" * 1000000 + "}",
     }
     os.makedirs(pool)
     for name, text in files.items():
