@@ -10,11 +10,13 @@
 #include <signal.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 namespace anemone {
 namespace {
@@ -166,6 +168,26 @@ TEST(Cli, DevicesAreWrittenInPlaceAndFifosWithoutAReaderRefused) {
     EXPECT_EQ(r.exitCode, 2) << r.output;
     EXPECT_NE(r.output.find("a FIFO that nobody reads"), std::string::npos) << r.output;
     EXPECT_TRUE(std::filesystem::is_fifo(fifo));
+    // With a reader, the whole output goes through it, in place.
+    const auto csvFifo = scratch("read.csv");
+    std::filesystem::remove(csvFifo);
+    ASSERT_EQ(::mkfifo(csvFifo.c_str(), 0600), 0);
+    std::string received;
+    std::thread reader([&] {
+        std::ifstream in(csvFifo);  // blocks until the writer opens it
+        received.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    });
+    for (int k = 0; k < 100 && received.empty(); ++k) {
+        r = runArgv({"simulate", (kSource / "scenes/fig12-hole.toml").string(), "--steps", "2",
+                     "-o", csvFifo.string()});
+        if (r.exitCode == 0) break;  // else the reader was not in open() yet: try again
+        ::usleep(20000);
+    }
+    reader.join();
+    EXPECT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_EQ(received.rfind("step,time,fiber,node,x,y,z\n", 0), 0u) << received.substr(0, 80);
+    EXPECT_EQ(std::count(received.begin(), received.end(), '\n'), 1 + 3 * 22);  // 3 frames
+    EXPECT_TRUE(std::filesystem::is_fifo(csvFifo));
 }
 
 TEST(Cli, NumbersOnTheCommandLineMustBeFinite) {

@@ -17,16 +17,6 @@ extern "C" void removeTemporariesAndDie(int signal) {
     std::raise(signal);
 }
 
-/// A FIFO that nobody reads would block the writer forever: it is refused instead.
-bool isFifoWithoutReader(const fs::path& target) {
-    std::error_code ec;
-    if (!fs::is_fifo(target, ec)) return false;
-    const int fd = ::open(target.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
-    if (fd < 0) return true;
-    ::close(fd);
-    return false;
-}
-
 }  // namespace
 
 void installTemporaryCleanup() {
@@ -40,8 +30,10 @@ void installTemporaryCleanup() {
 RunOutputs::RunOutputs(std::vector<fs::path> inputs) : inputs_(std::move(inputs)) {}
 
 RunOutputs::~RunOutputs() {
-    if (committed_) return;
-    for (const Staged& s : staged_) detail::discardTemporary(s.temporary);
+    for (const Staged& s : staged_) {
+        if (s.fifo >= 0) ::close(s.fifo);
+        if (!committed_) detail::discardTemporary(s.temporary);
+    }
 }
 
 std::optional<std::string> RunOutputs::refusal(const fs::path& target, bool folder) const {
@@ -70,7 +62,6 @@ std::optional<std::string> RunOutputs::refusal(const fs::path& target, bool fold
                     input.string());
             }
         }
-        if (isFifoWithoutReader(target)) return "a FIFO that nobody reads; start its reader first";
     }
     for (const Staged& s : staged_) {
         if (s.target == target || (fs::exists(status) && fs::equivalent(s.target, target, ec)))
@@ -85,6 +76,14 @@ std::optional<fs::path> RunOutputs::file(const std::string& target, std::string&
         return std::nullopt;
     }
     Staged s{target, detail::temporaryBeside(target), false};
+    std::error_code ec;
+    if (fs::is_fifo(target, ec)) {
+        s.fifo = detail::openSpecialForWriting(target, error);  // refused if nobody reads it
+        if (s.fifo < 0) {
+            detail::discardTemporary(s.temporary);
+            return std::nullopt;
+        }
+    }
     staged_.push_back(s);
     return s.temporary;
 }
@@ -107,7 +106,7 @@ std::optional<fs::path> RunOutputs::folder(const std::string& target, std::strin
 }
 
 bool RunOutputs::commit(std::string& error) {
-    for (const Staged& s : staged_) {
+    for (Staged& s : staged_) {
         std::string why;
         bool ok = true;
         if (s.folder) {
@@ -121,6 +120,11 @@ bool RunOutputs::commit(std::string& error) {
                 ok = false;
                 why = ec.message();
             }
+            detail::discardTemporary(s.temporary);
+        } else if (s.fifo >= 0) {
+            ok = detail::copyInto(s.temporary, s.fifo, why);
+            ::close(s.fifo);
+            s.fifo = -1;
             detail::discardTemporary(s.temporary);
         } else {
             ok = detail::replaceWith(s.temporary, s.target, why);

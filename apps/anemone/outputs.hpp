@@ -39,6 +39,9 @@ private:
     struct Staged {
         std::filesystem::path target, temporary;
         bool folder = false;
+        /// A FIFO, opened when staged and held for the run: opening it only to check for a
+        /// reader, then again at the end, would hand that reader an end of file in between.
+        int fifo = -1;
     };
     std::optional<std::string> refusal(const std::filesystem::path& target, bool folder) const;
     std::vector<std::filesystem::path> inputs_;

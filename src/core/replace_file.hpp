@@ -141,15 +141,24 @@ inline void discardTemporary(const std::filesystem::path& temporary) {
     TemporaryRegistry::instance().forget(temporary);
 }
 
-/// Copies `from` into the existing special file `target`, in place. A FIFO is opened without
-/// blocking, so one with no reader is an error instead of a hang.
-inline bool copyInPlace(const std::filesystem::path& from, const std::filesystem::path& target,
-                        std::string& error) {
+/// Opens an existing special file for writing, in place. A FIFO is opened without blocking, so
+/// one with no reader is an error instead of a hang; -1 with `error` on failure.
+inline int openSpecialForWriting(const std::filesystem::path& target, std::string& error) {
+    const int fd = ::open(target.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+    if (fd < 0) {
+        error = errno == ENXIO ? "a FIFO that nobody reads; start its reader first"
+                               : std::strerror(errno);
+        return -1;
+    }
+    ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+    return fd;
+}
+
+/// Copies the file `from` into the open descriptor `out`.
+inline bool copyInto(const std::filesystem::path& from, int out, std::string& error) {
     const int in = ::open(from.c_str(), O_RDONLY | O_CLOEXEC);
-    const int out = ::open(target.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
-    bool ok = in >= 0 && out >= 0;
+    bool ok = in >= 0;
     if (!ok) error = std::strerror(errno);
-    if (ok) ::fcntl(out, F_SETFL, ::fcntl(out, F_GETFL) & ~O_NONBLOCK);
     std::array<char, 1 << 16> buffer;
     while (ok) {
         const ssize_t n = ::read(in, buffer.data(), buffer.size());
@@ -165,7 +174,16 @@ inline bool copyInPlace(const std::filesystem::path& from, const std::filesystem
         if (!ok) error = std::strerror(errno);
     }
     if (in >= 0) ::close(in);
-    if (out >= 0) ::close(out);
+    return ok;
+}
+
+/// Copies `from` into the existing special file `target`, in place.
+inline bool copyInPlace(const std::filesystem::path& from, const std::filesystem::path& target,
+                        std::string& error) {
+    const int out = openSpecialForWriting(target, error);
+    if (out < 0) return false;
+    const bool ok = copyInto(from, out, error);
+    ::close(out);
     return ok;
 }
 
