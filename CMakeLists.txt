@@ -6,11 +6,17 @@ set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+# A plain `cmake -B build` is a Release build: the library is only ever slow by mistake.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Debug, Release, RelWithDebInfo or MinSizeRel" FORCE)
+endif()
 
 option(ANEMONE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ANEMONE_BUILD_APPS "Build the anemone command-line program" ON)
 option(ANEMONE_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(ANEMONE_BUILD_EXAMPLES "Build the examples" ON)
+# Not needed for speed: the solver's kernels are built for AVX2 and AVX-512 as well and picked at
+# run time (docs/performance.md#runtime-dispatch). It is there to compare against.
 option(ANEMONE_NATIVE "Compile for the build machine's instruction set (-march=native)" OFF)
 option(ANEMONE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ANEMONE_BUILD_RENDER "Build the OpenGL renderer, render/view/export commands" ON)

@@ -5,6 +5,8 @@ add_library(anemone
   field/culling.cpp
   fiber/fiber.cpp
   fiber/fiber_solver.cpp
+  core/instruction_set.cpp
+  collision/contact_response.cpp
   fiber/packing.cpp
   world/world.cpp
   world/builders.cpp
@@ -27,6 +29,10 @@ anemone_strict_warnings(anemone)
 # The hot loops vectorise only when sqrt need not set errno and a division guarded by a select
 # may be computed speculatively. Neither flag changes the result of any IEEE operation.
 target_compile_options(anemone PRIVATE -fno-math-errno -fno-trapping-math)
+# No fused multiply-adds in the solver's pass: the baseline x86-64 build has none, so with this
+# the AVX2 and AVX-512 builds of the pass give the same bits as the baseline, on any machine
+# (docs/performance.md#runtime-dispatch). Vector width changes no IEEE result by itself.
+set_source_files_properties(fiber/fiber_solver.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 set_target_properties(anemone PROPERTIES EXPORT_NAME anemone POSITION_INDEPENDENT_CODE ON)
 
 # The scene layer: scene files (TOML) with diagnostics, on top of the core.

@@ -1,6 +1,6 @@
-// Culling (SPEC 3.19): the cut field stays within its documented bound of the exact one, changes
-// continuously as a singularity's reach sweeps past (nothing pops), leaves the exact path alone
-// when off, and does not depend on the thread count.
+// Culling (docs/paper-map.md#culling): the cut field stays within its documented bound of the exact
+// one, changes continuously as a singularity's reach sweeps past (nothing pops), leaves the exact
+// path alone when off, and does not depend on the thread count.
 #include <anemone/anemone.hpp>
 #include <anemone/scene.hpp>
 

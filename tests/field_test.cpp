@@ -39,7 +39,7 @@ TEST(Field, HoleIsTheNegatedSource) {
     for (int k = 0; k < 100; ++k) {
         const Vec3 p{u(rng), u(rng), u(rng)}, c{u(rng), u(rng), u(rng)};
         EXPECT_EQ(holeVelocity(p, c, 2.5, 1.5), -sourceVelocity(p, c, 2.5, 1.5));
-        // SPEC 3.8: a negative Phi is exactly the reversed field.
+        // docs/paper-map.md#negative-phi: a negative Phi is exactly the reversed field.
         EXPECT_EQ(sourceVelocity(p, c, -2.5, 1.5), holeVelocity(p, c, 2.5, 1.5));
     }
     // Through a snapshot too.

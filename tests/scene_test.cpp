@@ -38,7 +38,8 @@ TEST(Scene, Figure12SceneHasThePapersFiber) {
     const FiberDesc& f = r.scene->world.fibers.at(0);
     EXPECT_EQ(f.restNodes.size(), 22u);
     EXPECT_DOUBLE_EQ(f.radii.front(), 4.0);
-    EXPECT_NEAR(f.radii.back(), 4.0 * std::pow(0.94, 21), 1e-12);  // about 1.09 (SPEC 3.17)
+    EXPECT_NEAR(f.radii.back(), 4.0 * std::pow(0.94, 21),
+                1e-12);  // about 1.09 (docs/paper-map.md#figure-12-fiber)
     EXPECT_NEAR(f.radii.back(), 1.09, 1e-3);
     EXPECT_EQ(r.scene->world.field.singularities.at(0).phi.at(0.0), 10000.0);
     EXPECT_EQ(r.scene->world.settings.fluid.density, 1000.0);

@@ -1,5 +1,5 @@
-// The paper's solver (section 4, eq. 9-13, readings SPEC 3.1-3.7 and 3.13): closed forms for short
-// chains and the physical properties every step must keep.
+// The paper's solver (section 4, eq. 9-13, readings docs/paper-map.md#bend-angle to #root-segment,
+// and #relaxation): closed forms for short chains and the physical properties every step must keep.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -91,7 +91,7 @@ TEST(PaperSolver, QuadraticDragOneStepClosedForm) {
 
 TEST(PaperSolver, RelaxedIterationReachesTheFixedPointOfEquation10) {
     // In a steady perpendicular flow a single segment settles where tan a = F cos a / (k L): the
-    // transverse part of the force balances the spring (SPEC 3.1).
+    // transverse part of the force balances the spring (docs/paper-map.md#bend-angle).
     const double L = 1.0, r = 0.05, K = 1.0, n = 1.0, v = 2.0;
     WorldDesc desc = uniformField(v, 0.5);
     desc.fibers.push_back(chain({L}, {r, r}, K, n));
@@ -104,7 +104,8 @@ TEST(PaperSolver, RelaxedIterationReachesTheFixedPointOfEquation10) {
 }
 
 TEST(PaperSolver, LiteralUpdateOscillatesUnderStrongForceWhereRelaxationSettles) {
-    // SPEC 3.12-3.13: with F/(kL) large the unrelaxed fixed-point iteration keeps oscillating.
+    // docs/paper-map.md#units, #relaxation: with F/(kL) large the unrelaxed fixed-point iteration
+    // keeps oscillating.
     auto swing = [](double relaxation) {
         WorldDesc desc = uniformField(2.0, relaxation);
         desc.fibers.push_back(chain({1.0}, {0.05, 0.05}, 0.2, 1.0));  // F/(kL) = 5000
@@ -224,7 +225,8 @@ TEST(PaperSolver, ASourceOnTheFibersAxisDoesNotBendIt) {
 }
 
 TEST(PaperSolver, AFiberReturnsToItsCurvedRestShapeWhenTheFlowStops) {
-    // SPEC 3.1: the bend is a spring with a rest state, not an accumulated turn.
+    // docs/paper-map.md#bend-angle: the bend is a spring with a rest state, not an accumulated
+    // turn.
     WorldDesc desc = test::paperDensity();
     FiberDesc curved;
     curved.restNodes = {{0, 0, 0}, {0.1, 0, 1}, {0.4, 0.1, 1.9}, {0.9, 0.3, 2.6}, {1.5, 0.6, 3.0}};

@@ -7,7 +7,8 @@
 
 namespace anemone::test {
 
-/// The paper's figure-12 fiber (SPEC 3.17): 22 nodes spaced 5, radius 4 shrinking 6 % per node.
+/// The paper's figure-12 fiber (docs/paper-map.md#figure-12-fiber): 22 nodes spaced 5, radius 4
+/// shrinking 6 % per node.
 inline FiberDesc figure12Fiber(Vec3 root = {0, 0, 0}, double stiffness = 1e5,
                                double exponent = 2.0) {
     FiberDesc f;

@@ -165,7 +165,8 @@ namespace anemone {
 namespace {
 
 TEST(World, AnchoredRootsRideOnTheirParentNodeWhileItBends) {
-    // SPEC 3.16: a wide foot and three tentacles rooted on its top; a current bends the foot.
+    // docs/paper-map.md#anchoring: a wide foot and three tentacles rooted on its top; a current
+    // bends the foot.
     WorldDesc desc;
     FiberDesc foot;
     foot.restNodes = straightNodes({0, 0, 0}, {0, 0, 1}, 6, 0.02);

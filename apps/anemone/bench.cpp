@@ -38,7 +38,9 @@ void addBenchCommand(CLI::App& app) {
         std::string scene;
         int repetitions = 5, threads = 0;
         double seconds = 0.5;
-        std::string mode, precision;
+        std::optional<SolverMode> mode;
+        std::optional<Precision> precision;
+        std::optional<InstructionSet> instructionSet;
         SceneFlags sceneFlags;
         int meadow = 0, fish = 16, nodes = 10;
         double cull = -1.0;
@@ -54,8 +56,7 @@ void addBenchCommand(CLI::App& app) {
         ->capture_default_str();
     cmd->add_option("--threads,-j", options->threads, "Worker threads (0 = all cores)")
         ->check(numberIn(0, 1024));
-    cmd->add_option("--mode", options->mode, "Solver mode, overriding the scene's")
-        ->check(CLI::IsMember({"paper", "dynamic"}));
+    addEnumOption(*cmd, "--mode", options->mode, "Solver mode, overriding the scene's");
     auto* meadow =
         cmd->add_option("--meadow", options->meadow,
                         "Instead of a scene: a meadow of this many blades (100000 = 1M nodes) "
@@ -70,10 +71,10 @@ void addBenchCommand(CLI::App& app) {
     cmd->add_option("--cull", options->cull,
                     "Culling cut-off speed, m/s (0 = off), overriding the scene's cull_speed")
         ->check(numberIn(0.0, 1e6));
-    cmd->add_option("--precision", options->precision,
-                    "Solver arithmetic, overriding the scene's: double (the reference) or single "
-                    "(the fast path)")
-        ->check(CLI::IsMember({"double", "single"}));
+    addEnumOption(*cmd, "--precision", options->precision,
+                  "Solver arithmetic, overriding the scene's: double (the reference) or single "
+                  "(the fast path)");
+    addInstructionSetOption(*cmd, options->instructionSet);
     addSceneFlags(*cmd, options->sceneFlags);
     cmd->callback([options] {
         WorldDesc desc;
@@ -83,9 +84,8 @@ void addBenchCommand(CLI::App& app) {
             SceneCost cost;
             cost.fibers = std::size_t(options->meadow);
             cost.nodes = cost.fibers * std::size_t(options->nodes);
-            cost.memoryBytes = estimateMemory(
-                cost.fibers, cost.nodes,
-                options->precision == "single" ? Precision::Single : Precision::Double);
+            cost.memoryBytes = estimateMemory(cost.fibers, cost.nodes,
+                                              options->precision.value_or(Precision::Double));
             if (!fitsMemoryBudget("--meadow", options->sceneFlags, cost, 0, "this meadow")) {
                 exitCode() = kExitBadInput;
                 return;
@@ -104,15 +104,11 @@ void addBenchCommand(CLI::App& app) {
             desc = builders::paperBenchmark();
         }
         desc.settings.solver.threads = options->threads;
-        if (!options->mode.empty()) {
-            desc.settings.solver.mode =
-                options->mode == "dynamic" ? SolverMode::Dynamic : SolverMode::Paper;
-        }
-        if (options->cull >= 0.0) desc.settings.solver.cullSpeed = options->cull;
-        if (!options->precision.empty()) {
-            desc.settings.solver.precision =
-                options->precision == "single" ? Precision::Single : Precision::Double;
-        }
+        SolverSettings& solver = desc.settings.solver;
+        solver.mode = options->mode.value_or(solver.mode);
+        if (options->cull >= 0.0) solver.cullSpeed = options->cull;
+        solver.precision = options->precision.value_or(solver.precision);
+        solver.instructionSet = options->instructionSet.value_or(solver.instructionSet);
         const bool single = desc.settings.solver.precision == Precision::Single;
         const double residentBefore = residentBytes();
         World world(desc);
@@ -150,10 +146,12 @@ void addBenchCommand(CLI::App& app) {
             "{}: "
             "{} nodes, "
             "{} singularities, {} steps per repetition)\n",
-            median, rates.size(), rates.front(), rates.back(), threads,
-            desc.settings.solver.mode == SolverMode::Dynamic ? "dynamic" : "paper",
+            median, rates.size(), rates.front(), rates.back(), threads, nameOf(solver.mode),
             single ? "single precision" : "double precision", name, world.totalNodeCount(),
             world.field().singularities.size(), steps);
+        fmt::print("kernels: {} (this processor's best: {}; the build's own flags give: {})\n",
+                   nameOf(world.instructionSet()), nameOf(bestInstructionSet()),
+                   nameOf(compiledInstructionSet()));
         rusage usage{};
         ::getrusage(RUSAGE_SELF, &usage);
         fmt::print(

@@ -38,6 +38,28 @@ void addSceneFlags(CLI::App& command, SceneFlags& flags);
 /// [min, max]. CLI11's own Range lets nan through, since every comparison with nan is false.
 [[nodiscard]] CLI::Validator numberIn(double min, double max);
 
+/// An option whose value is one of E's names (anemone/enum_names.hpp), stored into `target`
+/// when given. The help lists the names.
+template <class E>
+CLI::Option* addEnumOption(CLI::App& command, const std::string& flags, std::optional<E>& target,
+                           const std::string& help) {
+    std::vector<std::string> names;
+    for (const std::string_view name : enumNames<E>()) names.emplace_back(name);
+    return command
+        .add_option_function<std::string>(
+            flags, [&target](const std::string& name) { target = parseName<E>(name); }, help)
+        ->check(CLI::IsMember(names));
+}
+
+/// --isa: which build of the solver's kernels runs (bench and simulate).
+inline CLI::Option* addInstructionSetOption(CLI::App& command,
+                                            std::optional<InstructionSet>& target) {
+    return addEnumOption(command, "--isa", target,
+                         "The solver kernels' instruction set (default best: the fastest this "
+                         "processor runs; one it cannot run falls back to that). Every set gives "
+                         "the same bits");
+}
+
 /// Bytes in MiB, rounded up, for messages.
 [[nodiscard]] inline std::uint64_t mebibytes(std::uint64_t bytes) {
     return (bytes + (1u << 20) - 1) >> 20;

@@ -87,7 +87,8 @@ void addSimulateCommand(CLI::App& app) {
         double duration = -1.0, dt = 0.0;
         int threads = 0;
         long long every = 1;
-        std::string mode;
+        std::optional<SolverMode> mode;
+        std::optional<InstructionSet> instructionSet;
         bool strict = false;
         SceneFlags sceneFlags;
     };
@@ -100,7 +101,7 @@ void addSimulateCommand(CLI::App& app) {
         ->check(numberIn(0.0, 1e9))
         ->excludes(steps);
     cmd->add_option("--dt", options->dt, "Solver time step, s (default: the scene's, 0.05)")
-        ->check(numberIn(kMinTimeStep, 10.0));
+        ->check(numberIn(SolverSettings::kTimeStepRange.min, SolverSettings::kTimeStepRange.max));
     cmd->add_option("--threads,-j", options->threads, "Worker threads (0 = all cores)")
         ->check(numberIn(0, 1024));
     cmd->add_option("--every", options->every,
@@ -108,8 +109,8 @@ void addSimulateCommand(CLI::App& app) {
         ->check(numberIn(1LL, 1LL << 40));
     cmd->add_option("--out,-o", options->out, "Output file: .csv, or anything else for binary")
         ->required();
-    cmd->add_option("--mode", options->mode, "Solver mode, overriding the scene's")
-        ->check(CLI::IsMember({"paper", "dynamic"}));
+    addEnumOption(*cmd, "--mode", options->mode, "Solver mode, overriding the scene's");
+    addInstructionSetOption(*cmd, options->instructionSet);
     cmd->add_flag(
         "--strict", options->strict,
         "Exit with code 3 if any step reported trouble (a clamp, a guarded NaN, a break); "
@@ -122,10 +123,9 @@ void addSimulateCommand(CLI::App& app) {
             return;
         }
         if (options->dt > 0.0) scene->world.settings.solver.timeStep = options->dt;
-        if (!options->mode.empty()) {
-            scene->world.settings.solver.mode =
-                options->mode == "dynamic" ? SolverMode::Dynamic : SolverMode::Paper;
-        }
+        SolverSettings& solver = scene->world.settings.solver;
+        solver.mode = options->mode.value_or(solver.mode);
+        solver.instructionSet = options->instructionSet.value_or(solver.instructionSet);
         scene->world.settings.solver.threads = options->threads;
         const double dt = scene->world.settings.solver.timeStep;
         const double duration = options->duration >= 0.0 ? options->duration : scene->duration;

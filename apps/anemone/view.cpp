@@ -32,6 +32,23 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// A combo box over E's names (anemone/enum_names.hpp): a new enumerator shows up by itself.
+template <class E>
+bool enumCombo(const char* label, E& value) {
+    bool changed = false;
+    if (ImGui::BeginCombo(label, std::string(nameOf(value)).c_str())) {
+        for (const E candidate : enumerators<E>()) {
+            const bool selected = candidate == value;
+            if (ImGui::Selectable(std::string(nameOf(candidate)).c_str(), selected) && !selected) {
+                value = candidate;
+                changed = true;
+            }
+        }
+        ImGui::EndCombo();
+    }
+    return changed;
+}
+
 template <class T>
 Track<T> offsetTrack(const Track<T>& track, T delta) {
     if (track.isConstant()) return Track<T>(track.at(0.0) + delta);
@@ -108,12 +125,27 @@ private:
         }
         return desc;
     }
-    // A new world from the edited description, simulated up to `time`.
+    // A new world from the edited description. It goes on from the old world's motion now (an
+    // edit applies from the current time on), or is simulated from t = 0 up to `time` when there
+    // is no old world.
     void rebuild(double time) {
-        world_ = std::make_unique<World>(editedDesc());
+        auto world = std::make_unique<World>(editedDesc());
+        if (world_) {
+            world->restoreState(world_->saveState());  // the same fibers: always accepted
+            timeline_.dropAfter(world_->time());
+        }
+        world_ = std::move(world);
         renderer_ = std::make_unique<render::Renderer>(*world_, render::RendererSettings{});
         renderer_->capture(*world_);
-        time_ = 0.0;
+        timeline_.record(*world_);
+        advance(time);
+    }
+    // Scrubbing: backwards from the nearest saved state before `time`, forwards by stepping on.
+    void seek(double time) {
+        if (time + 1e-6 < world_->time() - world_->settings().solver.timeStep &&
+            timeline_.restoreBefore(*world_, time)) {
+            renderer_->capture(*world_);
+        }
         advance(time);
     }
     void advance(double time) {
@@ -128,6 +160,7 @@ private:
                 const double ms =
                     std::chrono::duration<double, std::milli>(Clock::now() - start).count();
                 msPerStep_ = msPerStep_ > 0.0 ? 0.9 * msPerStep_ + 0.1 * ms : ms;
+                timeline_.record(*world_);
             },
             [&] { renderer_->capture(*world_); });
     }
@@ -246,6 +279,7 @@ private:
     Scene scene_;
     std::string sceneText_;
     std::unique_ptr<World> world_;
+    Timeline timeline_;
     std::unique_ptr<render::Renderer> renderer_;
     double time_ = 0.0, blend_ = 1.0, msPerStep_ = 0.0, fps_ = 0.0;
     bool playing_ = true, stepOnce_ = false, showUi_ = true;
@@ -346,11 +380,7 @@ void Viewer::drawPanels() {
         float t = float(time_);
         const float end = float(std::max(scene_.duration, time_));
         if (ImGui::SliderFloat("time", &t, 0.0f, end, "%.2f s")) {
-            if (t + 1e-6 < world_->time() - world_->settings().solver.timeStep) {
-                rebuild(t);  // backwards: simulate again from the start
-            } else {
-                advance(t);
-            }
+            seek(t);
         }
     }
     if (ImGui::CollapsingHeader("Display", ImGuiTreeNodeFlags_DefaultOpen)) {
@@ -373,21 +403,18 @@ void Viewer::drawPanels() {
     }
     WorldSettings& settings = scene_.world.settings;
     if (ImGui::CollapsingHeader("Solver and fluid", ImGuiTreeNodeFlags_DefaultOpen)) {
-        int mode = settings.solver.mode == SolverMode::Dynamic ? 1 : 0;
-        if (ImGui::Combo("mode", &mode, "paper (quasi-static)\0dynamic (inertia)\0")) {
-            settings.solver.mode = mode == 1 ? SolverMode::Dynamic : SolverMode::Paper;
+        if (enumCombo("mode", settings.solver.mode)) {
             world_->setSolverMode(settings.solver.mode);  // live, keeps the shape
         }
+        // The range excludes 0 (no motion at all); the slider stops short of it.
+        constexpr SettingRange kRelaxation = SolverSettings::kRelaxationRange;
         float relaxation = float(settings.solver.relaxation);
-        if (ImGui::SliderFloat("relaxation", &relaxation, 0.05f, 1.0f)) {
+        if (ImGui::SliderFloat("relaxation", &relaxation, float(kRelaxation.min + 0.05),
+                               float(kRelaxation.max))) {
             settings.solver.relaxation = relaxation;
         }
         rebuildNeeded |= ImGui::IsItemDeactivatedAfterEdit();
-        int drag = settings.fluid.drag == DragModel::Quadratic ? 1 : 0;
-        if (ImGui::Combo("drag", &drag, "linear (eq. 9)\0quadratic (eq. 6-8)\0")) {
-            settings.fluid.drag = drag == 1 ? DragModel::Quadratic : DragModel::Linear;
-            rebuildNeeded = true;
-        }
+        if (enumCombo("drag", settings.fluid.drag)) rebuildNeeded = true;
         float density = float(settings.fluid.density);
         if (ImGui::SliderFloat("fluid density", &density, 500.0f, 2000.0f, "%.0f kg/m^3")) {
             settings.fluid.density = density;
@@ -419,13 +446,11 @@ void Viewer::drawPanels() {
     }
     FlowField& field = scene_.world.field;
     if (ImGui::CollapsingHeader("Singularities", ImGuiTreeNodeFlags_DefaultOpen)) {
-        static const char* kKinds[] = {"Source", "Hole", "Whirlwind", "Directional"};
         for (std::size_t i = 0; i < field.singularities.size(); ++i) {
             const Singularity& s = field.singularities[i];
             const bool isSelected =
                 selected_.kind == Selection::Kind::Singularity && selected_.index == i;
-            const std::string label =
-                fmt::format("{} ({})##s{}", s.name, kKinds[static_cast<int>(s.kind)], i);
+            const std::string label = fmt::format("{} ({})##s{}", s.name, nameOf(s.kind), i);
             if (ImGui::Selectable(label.c_str(), isSelected)) {
                 selected_ = {Selection::Kind::Singularity, i};
             }

@@ -35,7 +35,8 @@ struct FiberLook {
 /// The description of one fiber, in its rest shape. Node 0 is the root.
 struct FiberDesc {
     /// Rest positions of the nodes, m, root first, at least 2. Consecutive nodes must differ: the
-    /// distances are the segment lengths L_i. A curved rest shape is allowed (SPEC 3.15).
+    /// distances are the segment lengths L_i. A curved rest shape is allowed
+    /// (docs/paper-map.md#curved-rest-shapes).
     std::vector<Vec3> restNodes;
     /// Radius r_i at each node, m, > 0 (one per node).
     std::vector<double> radii;
@@ -51,8 +52,9 @@ struct FiberDesc {
     /// once; the stump stays. Infinity = never.
     double breakingForce = std::numeric_limits<double>::infinity();
     /// Anchors the root on a node of another fiber, as a tentacle on the top of its anemone's
-    /// foot (SPEC 3.16): the root then rides on that node and turns with its frame, keeping its
-    /// rest offset from it. -1: the root is fixed in the world. The anchor must be added first.
+    /// foot (docs/paper-map.md#anchoring): the root then rides on that node and turns with its
+    /// frame, keeping its rest offset from it. -1: the root is fixed in the world. The anchor must
+    /// be added first.
     int anchorFiber = -1;
     /// The node of `anchorFiber` the root rides on; -1 = its top node.
     int anchorNode = -1;

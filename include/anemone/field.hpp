@@ -23,6 +23,22 @@ enum class SingularityKind {
     Directional,  ///< eq. 5: a global current Phi(p, t) * v
 };
 
+ANEMONE_EXHAUSTIVE_NAMES_BEGIN
+constexpr std::string_view nameOf(SingularityKind v) {
+    switch (v) {
+        case SingularityKind::Source:
+            return "source";
+        case SingularityKind::Hole:
+            return "hole";
+        case SingularityKind::Whirlwind:
+            return "whirlwind";
+        case SingularityKind::Directional:
+            return "directional";
+    }
+    return {};
+}
+ANEMONE_EXHAUSTIVE_NAMES_END
+
 /// One travelling wave added to a Directional intensity:
 /// amplitude * cos(k . p - omega t + phase), k = 2 pi / wavelength * direction, omega = 2 pi /
 /// period.
@@ -98,7 +114,8 @@ struct CarrierPose {
 
 // The field equations, one function each, for points in the world. All are finite everywhere:
 // at a centre and on a Whirlwind's axis the direction is undefined and the velocity is zero.
-// With |Phi| in the denominator (SPEC 3.8) a negative Phi gives exactly the reversed field.
+// With |Phi| in the denominator (docs/paper-map.md#negative-phi) a negative Phi gives exactly the
+// reversed field.
 
 /// eq. 2: Phi / (|Phi|/Phi_max + d^2) * Cp/|Cp|.
 [[nodiscard]] Vec3 sourceVelocity(Vec3 point, Vec3 center, double phi, double phiMax);
@@ -134,9 +151,10 @@ struct FieldSnapshot {
         double phaseNow = 0.0, phaseNowWrapped = 0.0;
     };
     std::vector<FlatWave> waves;
-    /// Culling (SPEC 3.19), empty for the exact field: each local singularity's reach squared,
-    /// m^2. Its contribution is multiplied by a window that is 1 within half the reach and falls
-    /// smoothly (smoothstep in d^2) to 0 at the reach. Same order as radialX / whirlX.
+    /// Culling (docs/paper-map.md#culling), empty for the exact field: each local singularity's
+    /// reach squared, m^2. Its contribution is multiplied by a window that is 1 within half the
+    /// reach and falls smoothly (smoothstep in d^2) to 0 at the reach. Same order as radialX /
+    /// whirlX.
     std::vector<double> radialReach2, whirlReach2;
 
     [[nodiscard]] bool empty() const {

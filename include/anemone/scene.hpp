@@ -61,8 +61,6 @@ inline constexpr std::size_t kMaxImportBufferBytes = 256u << 20;
 /// The most nodes in one scene, and in one fiber.
 inline constexpr std::size_t kMaxSceneNodes = 50'000'000;
 inline constexpr std::size_t kMaxNodesPerFiber = 100'000;
-/// The shortest solver step a scene or a command line may ask for, s.
-inline constexpr double kMinTimeStep = 1e-6;
 /// The deepest nesting of tables, keys and arrays a scene file may have.
 inline constexpr std::size_t kMaxSceneNesting = 64;
 

@@ -1,8 +1,9 @@
 // The skin (paper section 3.2): a mesh around every fiber, rebuilt from the skeleton every frame.
 // Tubes are generalised cylinders, a ring of vertices per node orthogonal to the segment ending
-// there, with frames carried twist-free along the fiber (parallel transport, SPEC 3.14), smooth
-// normals, UVs along and around, and a domed tip; an anemone's foot is closed by its oral disc;
-// seagrass blades are flat ribbons. Renderers only upload what this builds.
+// there, with frames carried twist-free along the fiber (parallel transport,
+// docs/paper-map.md#twist-free-frames), smooth normals, UVs along and around, and a domed tip; an
+// anemone's foot is closed by its oral disc; seagrass blades are flat ribbons. Renderers only
+// upload what this builds.
 #pragma once
 
 #include <anemone/world.hpp>

@@ -2,6 +2,8 @@
 // over time (positions, intensities, axes). A Track with one key is a constant.
 #pragma once
 
+#include <anemone/enum_names.hpp>
+
 #include <glm/vec3.hpp>
 
 #include <array>
@@ -23,6 +25,29 @@ enum class Extrapolation {
     Clamp,  ///< before the first key: its value; after the last: the last key's value
     Loop,   ///< time wraps with period (last.time - first.time)
 };
+
+ANEMONE_EXHAUSTIVE_NAMES_BEGIN
+constexpr std::string_view nameOf(Interpolation v) {
+    switch (v) {
+        case Interpolation::Step:
+            return "step";
+        case Interpolation::Linear:
+            return "linear";
+        case Interpolation::Smooth:
+            return "smooth";
+    }
+    return {};
+}
+constexpr std::string_view nameOf(Extrapolation v) {
+    switch (v) {
+        case Extrapolation::Clamp:
+            return "clamp";
+        case Extrapolation::Loop:
+            return "loop";
+    }
+    return {};
+}
+ANEMONE_EXHAUSTIVE_NAMES_END
 
 template <class T>
 struct Key {

@@ -6,6 +6,7 @@
 #include <anemone/fiber.hpp>
 #include <anemone/field.hpp>
 #include <anemone/obstacles.hpp>
+#include <anemone/settings.hpp>
 
 #include <glm/mat3x3.hpp>
 
@@ -15,68 +16,6 @@
 #include <vector>
 
 namespace anemone {
-
-enum class DragModel {
-    Linear,     ///< eq. 9, the paper's choice: F = A V, A = 1/2 rho L r
-    Quadratic,  ///< eq. 6-8: F = 1/2 rho |V|^2 L 2r C_D(Re) V/|V|, Re = rho |V| 2r / mu
-};
-
-enum class SolverMode {
-    Paper,  ///< the paper's quasi-static algorithm (section 4), with relaxation (SPEC 3.13)
-    /// Inertia, implicit spring-dampers and drag damping: sways, overshoots and settles, and has
-    /// the same equilibrium as Paper (docs/dynamic-mode.md).
-    Dynamic,
-};
-
-/// The solver's arithmetic (decision 0007, docs/performance.md).
-enum class Precision {
-    Double,  ///< the reference: double precision, 8 fibers per SIMD block
-    /// The fast path: float, 16 fibers per block, the same equations. Node positions are kept
-    /// relative to each fiber's root, so a segment's length holds to float precision (~1e-7 of
-    /// the fiber's size) wherever the fiber stands; shapes follow the double path to about 1e-4
-    /// of a fiber's length (a test on every shipped scene).
-    Single,
-};
-
-struct FluidSettings {
-    double density = 1025.0;     ///< rho, kg/m^3 (sea water; the paper used 1000)
-    double viscosity = 1.15e-3;  ///< mu, N s/m^2 (only the quadratic drag uses it)
-    DragModel drag = DragModel::Linear;
-    Vec3 gravity{0, 0, -9.81};  ///< m/s^2; acts on the difference of fiber and fluid density
-};
-
-struct SolverSettings {
-    SolverMode mode = SolverMode::Paper;
-    double timeStep = 0.05;  ///< s, the paper's 50 ms; step() with no argument advances by this
-    /// Fraction of the way to the new equilibrium shape taken per 50 ms (SPEC 3.13). 1 is the
-    /// paper's literal update, which oscillates under strong forces; smaller is calmer. For steps
-    /// shorter than 50 ms the per-step fraction is reduced so that the response per second of
-    /// simulated time does not depend on the step.
-    double relaxation = 0.5;
-    int iterations = 1;  ///< Paper: force/bend/rebuild passes per step, >= 1
-    /// Paper: the largest turn of a joint in one pass, rad (pi = no limit, the literal update).
-    /// Under saturating loads it keeps the chain from curling into a folded fixed point.
-    double maxJointTurn = 0.15;
-    int substeps = 10;  ///< Dynamic: fixed substeps per step (5 ms each for the 50 ms step)
-    /// Dynamic: damping ratio of each joint's spring besides the drag's own damping (tissue
-    /// losses), >= 0.
-    double structuralDamping = 0.1;
-    int threads = 0;  ///< worker threads; 0 = all cores
-    /// Culling (SPEC 3.19, docs/performance.md), m/s; 0 = off: every singularity reaches every
-    /// node, the exact field. Above 0, a local singularity reaches as far as its nominal speed
-    /// |Phi| / d^2 stays above this; its contribution is windowed smoothly to zero between half
-    /// that reach and the reach, and blocks of fibers beyond it skip it. The field then differs
-    /// from the exact one by at most 4 cullSpeed per local singularity, and nothing pops.
-    double cullSpeed = 0.0;
-    /// Double: the reference; Single: about twice as fast, for games (fixed when the world first
-    /// steps or is read).
-    Precision precision = Precision::Double;
-};
-
-struct WorldSettings {
-    FluidSettings fluid;
-    SolverSettings solver;
-};
 
 /// Everything needed to build a world, with no file involved.
 struct WorldDesc {
@@ -112,12 +51,40 @@ struct StepReport {
 
 /// An orthonormal frame at a node: `tangent` along the segment that ends at the node (the root's
 /// rest direction for node 0); `normal` and `binormal` carried twist-free from the root
-/// (SPEC 3.14).
+/// (docs/paper-map.md#twist-free-frames).
 struct NodeFrame {
     Vec3 tangent{0, 0, 1};
     Vec3 normal{1, 0, 0};
     Vec3 binormal{0, 1, 0};
 };
+
+/// A world's motion at one time: everything a step changes (node positions, joints, frames, the
+/// dynamic mode's rates, breaks, the clock), and nothing it does not (fibers, field, settings).
+/// Cheap to keep a few of: about 100 bytes per node in double, half in single (bytes()).
+class WorldState {
+public:
+    WorldState();
+    ~WorldState();
+    WorldState(const WorldState&);
+    WorldState& operator=(const WorldState&);
+    WorldState(WorldState&&) noexcept;
+    WorldState& operator=(WorldState&&) noexcept;
+
+    [[nodiscard]] double time() const;  ///< s; 0 for an empty state
+    [[nodiscard]] bool empty() const;
+    [[nodiscard]] std::size_t bytes() const;  ///< memory held
+
+private:
+    friend class World;
+    struct Data;
+    std::unique_ptr<Data> data_;
+};
+
+/// The fastest kernels this processor runs (never InstructionSet::Best).
+[[nodiscard]] InstructionSet bestInstructionSet();
+/// The set that the compiler's flags give every function of this build (Baseline for a plain
+/// x86-64 build, Avx512 for one built with -march=native on such a machine).
+[[nodiscard]] InstructionSet compiledInstructionSet();
 
 class World {
 public:
@@ -127,8 +94,10 @@ public:
     ~World();
     World(World&&) noexcept;
     World& operator=(World&&) noexcept;
-    World(const World&) = delete;
-    World& operator=(const World&) = delete;
+    /// A copy steps exactly as the original would (the same bits): fibers, field, settings and
+    /// motion are copied; the thread pool is its own.
+    World(const World& other);
+    World& operator=(const World& other);
 
     // ---- building -------------------------------------------------------------------------
     /// Adds a fiber at rest. Throws std::invalid_argument (with the reason) for a bad description.
@@ -152,6 +121,21 @@ public:
     StepReport step(double dt);
     [[nodiscard]] double time() const;
 
+    // ---- saved state ----------------------------------------------------------------------
+    /// The motion now. Restoring it later (in this world or a copy of it) and stepping gives the
+    /// same bits as stepping on from here without interruption, whatever happened in between,
+    /// so a host scrubs back without simulating from t = 0.
+    [[nodiscard]] WorldState saveState() const;
+    /// Puts the world back at a saved state. The field and the settings stay as they are now:
+    /// an edit made since applies from the restored time on. The state may come from another
+    /// world with the same fibers (node counts, anchors, guides), e.g. the same scene with other
+    /// stiffnesses. Throws std::invalid_argument for any other (other fibers or another
+    /// precision).
+    void restoreState(const WorldState& state);
+
+    /// The kernels' instruction set that steps run with (never InstructionSet::Best).
+    [[nodiscard]] InstructionSet instructionSet() const;
+
     /// An extra force on one node (N, world), added to the drag in eq. 13 until changed.
     void setExternalForce(FiberId fiber, int node, Vec3 force);
     void clearExternalForces();
@@ -165,7 +149,7 @@ public:
     void copyNodePositions(FiberId fiber, std::span<Vec3> out) const;
     [[nodiscard]] NodeFrame nodeFrame(FiberId fiber, int node) const;
     /// The force carried to the root (N): what the chain transmits plus the drag at the root
-    /// (SPEC 3.7). A breaking threshold would test this.
+    /// (docs/paper-map.md#root-segment). A breaking threshold would test this.
     [[nodiscard]] Vec3 rootForce(FiberId fiber) const;
     /// The first detached node of a broken fiber, or nodeCount(fiber) while it is whole.
     [[nodiscard]] int brokenAt(FiberId fiber) const;

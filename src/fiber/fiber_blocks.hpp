@@ -15,7 +15,10 @@
 // precision however far from the origin the fiber stands.
 #pragma once
 
-#include <anemone/world.hpp>
+#include <anemone/fiber.hpp>
+#include <anemone/field.hpp>
+#include <anemone/obstacles.hpp>
+#include <anemone/settings.hpp>
 
 #include <glm/geometric.hpp>
 
@@ -61,7 +64,7 @@ struct FiberModelT {
     // Rest direction of the segment N_{i-1}N_i in the fiber's root frame (unit). Node 0 holds
     // segment 1's, the root's axis.
     LaneArray<Real> restX, restY, restZ;
-    LaneArray<Real> length;         ///< L_i, m; node 0 holds L_1 (SPEC 3.7)
+    LaneArray<Real> length;         ///< L_i, m; node 0 holds L_1 (docs/paper-map.md#root-segment)
     LaneArray<Real> inverseLength;  ///< 1 / L_i, 1/m: the pass multiplies, never divides
     LaneArray<Real> radius;         ///< r_i, m
     /// 1 / (k_i L_i) = 1 / (r_i^n K L_i), 1/N: tan a_i per newton across the segment (eq. 10-11)
@@ -72,8 +75,9 @@ struct FiberModelT {
     /// (rho_fiber + rho_fluid) pi r_i^2 L_i, kg: the node's mass plus the added mass of the water
     /// it drags along (a cylinder moving across its axis). Dynamic mode.
     LaneArray<Real> nodeMass;
-    // Anchoring (SPEC 3.16), per lane: the slot of the node the root rides on (-1: fixed in the
-    // world) and that fiber's lane, and the root's offset from it in that node's rest frame, m.
+    // Anchoring (docs/paper-map.md#anchoring), per lane: the slot of the node the root rides on
+    // (-1: fixed in the world) and that fiber's lane, and the root's offset from it in that node's
+    // rest frame, m.
     LaneArray<std::int64_t> anchorSlot, anchorLane;
     LaneArray<Real> anchorOffsetX, anchorOffsetY, anchorOffsetZ;
     LaneArray<Real> breakingForceSquared;  ///< per lane, N^2 (infinity = never breaks)
@@ -96,10 +100,12 @@ struct FiberStateT {
     LaneArray<Real> rootAxisX, rootAxisY, rootAxisZ;
     /// Node positions relative to the fiber's root (root + pos is the world position), m.
     LaneArray<Real> posX, posY, posZ;
-    /// Direction of segment i in the frame of node i-1 (unit): the joint's state (SPEC 3.2).
+    /// Direction of segment i in the frame of node i-1 (unit): the joint's state
+    /// (docs/paper-map.md#joint-state).
     LaneArray<Real> localX, localY, localZ;
     /// Frame G_i of node i (unit quaternion): maps the rest shape's directions to the current
-    /// ones, built from the root by minimal rotations (twist-free, SPEC 3.14-3.15).
+    /// ones, built from the root by minimal rotations (twist-free,
+    /// docs/paper-map.md#twist-free-frames, #curved-rest-shapes).
     LaneArray<Real> frameW, frameX, frameY, frameZ;
     LaneArray<Real> externalX, externalY, externalZ;     ///< host forces, N
     LaneArray<Real> moment;                              ///< |M(N_i)| = |F_T| L_i, N m
@@ -114,6 +120,22 @@ struct FiberStateT {
     /// Per lane: how often a ceiling or a non-finite guard fired in the last step.
     LaneArray<std::uint32_t> clampHits, guardHits;
 };
+
+/// Calls f on every array of a state, whatever its element type: the one list of them.
+template <class State, class F>
+void forEachStateArray(State& s, F&& f) {
+    for (auto* a :
+         {&s.rootX,      &s.rootY,      &s.rootZ,      &s.rootQw,    &s.rootQx,    &s.rootQy,
+          &s.rootQz,     &s.rootAxisX,  &s.rootAxisY,  &s.rootAxisZ, &s.posX,      &s.posY,
+          &s.posZ,       &s.localX,     &s.localY,     &s.localZ,    &s.frameW,    &s.frameX,
+          &s.frameY,     &s.frameZ,     &s.externalX,  &s.externalY, &s.externalZ, &s.moment,
+          &s.rootForceX, &s.rootForceY, &s.rootForceZ, &s.tanX,      &s.tanY,      &s.tanZ,
+          &s.rateX,      &s.rateY,      &s.rateZ}) {
+        f(*a);
+    }
+    for (auto* a : {&s.brokenAt, &s.newBreak}) f(*a);
+    for (auto* a : {&s.clampHits, &s.guardHits}) f(*a);
+}
 
 /// Where a fiber sits in a packing.
 struct LaneSlot {
@@ -158,18 +180,19 @@ using FiberBlock = FiberBlockT<kLanesOf<double>>;
 using FiberModel = FiberModelT<double>;
 using FiberState = FiberStateT<double>;
 
+/// What a pass reads besides the blocks, for one step: the world's settings, the values derived
+/// from them once per step, and the step's surroundings. World::Impl::step fills every field; no
+/// default here repeats a setting's.
 struct SolverConstants {
-    SolverMode mode = SolverMode::Paper;
-    double relaxation = 0.5;  ///< Paper: per-pass fraction (already adapted to dt)
-    double maxTurnChord =
-        2.0;  ///< Paper: the chord 2 sin(maxTurn / 2) of the largest turn per pass
-    DragModel drag = DragModel::Linear;
-    double density = 1025.0;
-    double viscosity = 1.15e-3;
-    Vec3 gravity{0, 0, -9.81};
-    double structuralDamping = 0.1;        ///< Dynamic: damping ratio
+    const FluidSettings* fluid = nullptr;
+    const SolverSettings* solver = nullptr;
+    InstructionSet instructionSet = InstructionSet::Baseline;  ///< resolved, never Best
+    /// Paper: the fraction of the way to the target taken per pass, adapted to the step's length.
+    double relaxation = 0.0;
+    double maxTurnChord = 0.0;  ///< Paper: the chord 2 sin(maxJointTurn / 2) of the largest turn
+    double reynoldsPerSpeedRadius = 0.0;   ///< rho * 2 / mu: Re = this * |V| * r (eq. 8)
     const Obstacles* obstacles = nullptr;  ///< terrain and rocks, or none
-    /// Culling of the pass's snapshot (SPEC 3.19), or none: the exact field.
+    /// Culling of the pass's snapshot (docs/performance.md#culling), or none: the exact field.
     const CullIndex* cull = nullptr;
     bool externalForces = false;  ///< any host force set: otherwise the solver reads none
 };

@@ -222,7 +222,7 @@ void pack(std::span<const FiberDesc> fibers, double density, Packing<Real>& out)
                 model.inverseLength[o] = reciprocal(length);
                 model.radius[o] = real(radius);
                 // eq. 11: k_i = r_i^n K, segment N_{i-1}N_i uses its upper node's radius
-                // (SPEC 3.6).
+                // (docs/paper-map.md#segment-radius).
                 model.bendCompliance[o] =
                     reciprocal(std::pow(radius, f.exponent) * f.stiffness * length);
                 model.dragArea[o] = real(0.5 * density * length * radius);  // eq. 9

@@ -1,8 +1,8 @@
-// Culling (SPEC 3.19): each local singularity reaches as far as its nominal speed |Phi| / d^2
-// stays above the cut-off speed; beyond that its contribution is windowed to zero (smoothly, see
-// cullWindow), so a block of fibers need only see the singularities whose reach touches its
-// bounds. A uniform grid over the singularities' centres finds those in a few cell lookups, so
-// the cost per block does not grow with the number of fish.
+// Culling (docs/paper-map.md#culling): each local singularity reaches as far as its nominal speed
+// |Phi| / d^2 stays above the cut-off speed; beyond that its contribution is windowed to zero
+// (smoothly, see cullWindow), so a block of fibers need only see the singularities whose reach
+// touches its bounds. A uniform grid over the singularities' centres finds those in a few cell
+// lookups, so the cost per block does not grow with the number of fish.
 #pragma once
 
 #include <anemone/field.hpp>

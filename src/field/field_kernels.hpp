@@ -13,15 +13,16 @@
 namespace anemone::detail {
 
 /// eq. 2 written as V = s * Cp: s = Phi / ((|Phi|/Phi_max + d^2) d), with core = |Phi|/Phi_max
-/// (SPEC 3.8). Zero at the centre, where the direction is undefined (SPEC 3.9).
+/// (docs/paper-map.md#negative-phi). Zero at the centre, where the direction is undefined
+/// (docs/paper-map.md#centres-and-axes).
 template <class Real>
 inline Real radialScale(Real d2, Real phi, Real core) {
     const Real denominator = (core + d2) * std::sqrt(d2);
     return denominator > Real(0) ? phi / denominator : Real(0);
 }
 
-/// eq. 4 written as V = s * (Cp x R): the magnitude uses d = |Cp| (SPEC 3.10), the direction
-/// |Cp x R|. Zero on the axis.
+/// eq. 4 written as V = s * (Cp x R): the magnitude uses d = |Cp|
+/// (docs/paper-map.md#whirlwind-distance), the direction |Cp x R|. Zero on the axis.
 template <class Real>
 inline Real whirlScale(Real d2, Real crossNorm2, Real phi, Real core) {
     const Real denominator = (core + d2) * std::sqrt(crossNorm2);
@@ -35,8 +36,8 @@ inline Real altitudeFactor(Real z, Real reference, Real gain) {
     return f > Real(0) ? f : Real(0);
 }
 
-/// The culling window (SPEC 3.19): 1 within half the reach, 0 at and beyond it, a smoothstep in
-/// d^2 between, so that nothing pops as a singularity's reach crosses a node.
+/// The culling window (docs/paper-map.md#culling): 1 within half the reach, 0 at and beyond it, a
+/// smoothstep in d^2 between, so that nothing pops as a singularity's reach crosses a node.
 template <class Real>
 inline Real cullWindow(Real d2, Real reach2) {
     Real t = (d2 - Real(0.25) * reach2) / (Real(0.75) * reach2);

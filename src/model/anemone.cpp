@@ -1,5 +1,5 @@
 // An anemone (paper section 3.1): the foot as one wide fiber, the tentacles on its oral disc by
-// spiral phyllotaxis, each tentacle anchored on the foot's top node (SPEC 3.16).
+// spiral phyllotaxis, each tentacle anchored on the foot's top node (docs/paper-map.md#anchoring).
 #include <anemone/model.hpp>
 
 #include <glm/geometric.hpp>

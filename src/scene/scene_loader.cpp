@@ -152,9 +152,8 @@ std::optional<Track<T>> readTrack(TableReader& table, std::string_view key, cons
     const char* shape =
         std::is_same_v<T, double> ? "[[time, value], ...]" : "[[time, x, y, z], ...]";
     const toml::node* keysNode = trackTable.require("keys", shape);
-    const auto interpolation =
-        trackTable.choice("interpolation", {"step", "linear", "smooth"}).value_or(1);
-    const auto ends = trackTable.choice("ends", {"clamp", "loop"}).value_or(0);
+    const auto interpolation = trackTable.enumeration("interpolation", Interpolation::Linear);
+    const auto ends = trackTable.enumeration("ends", Extrapolation::Clamp);
     if (keysNode == nullptr) return std::nullopt;
     const auto* array = keysNode->as_array();
     if (array == nullptr || array->empty()) {
@@ -192,8 +191,7 @@ std::optional<Track<T>> readTrack(TableReader& table, std::string_view key, cons
         keys.push_back({*time, *value});
     }
     if (!ok) return std::nullopt;
-    return Track<T>(std::move(keys), static_cast<Interpolation>(interpolation),
-                    static_cast<Extrapolation>(ends));
+    return Track<T>(std::move(keys), interpolation, ends);
 }
 
 // ---- fibers --------------------------------------------------------------------------------
@@ -819,18 +817,16 @@ std::optional<Singularity> readSingularity(TableReader& table, const CarrierName
                                            std::size_t index) {
     ValueReader& values = table.values();
     Singularity s;
-    const toml::node* kindNode =
-        table.require("kind", "\"source\", \"hole\", \"whirlwind\" or \"directional\"");
+    const toml::node* kindNode = table.require("kind", choiceList<SingularityKind>());
     const auto kind = kindNode ? values.choice(*kindNode, table.pathOf("kind"),
-                                               {"source", "hole", "whirlwind", "directional"})
+                                               detail::namesOf<SingularityKind>())
                                : std::nullopt;
     if (!kind) {
         table.acceptAllKeys();
         return std::nullopt;
     }
     s.kind = static_cast<SingularityKind>(*kind);
-    static const char* kKindNames[] = {"source", "hole", "whirlwind", "directional"};
-    s.name = table.string("name").value_or(fmt::format("{}{}", kKindNames[*kind], index));
+    s.name = table.string("name").value_or(fmt::format("{}{}", nameOf(s.kind), index));
     bool ok = true;
 
     const bool directional = s.kind == SingularityKind::Directional;
@@ -986,36 +982,32 @@ Scene readScene(TableReader& root, std::string_view fileName, const SceneLoadOpt
     });
     WorldSettings& settings = scene.world.settings;
     withTable(root, "fluid", [&](TableReader& t) {
-        settings.fluid.density =
-            t.number("density", settings.fluid.density, NumberRule::positive("kg/m^3"));
-        settings.fluid.viscosity =
-            t.number("viscosity", settings.fluid.viscosity, NumberRule::positive("N s/m^2"));
-        settings.fluid.drag =
-            static_cast<DragModel>(t.choice("drag", {"linear", "quadratic"}).value_or(0));
+        FluidSettings& fluid = settings.fluid;
+        fluid.density =
+            t.number("density", fluid.density, NumberRule::of(FluidSettings::kDensityRange));
+        fluid.viscosity =
+            t.number("viscosity", fluid.viscosity, NumberRule::of(FluidSettings::kViscosityRange));
+        fluid.drag = t.enumeration("drag", fluid.drag);
         settings.fluid.gravity =
             t.vec3("gravity", NumberRule::any("m/s^2")).value_or(settings.fluid.gravity);
     });
     withTable(root, "solver", [&](TableReader& t) {
-        settings.solver.mode =
-            static_cast<SolverMode>(t.choice("mode", {"paper", "dynamic"}).value_or(0));
-        settings.solver.timeStep = t.number("time_step", settings.solver.timeStep,
-                                            NumberRule::between(kMinTimeStep, 10.0, "s"));
-        settings.solver.relaxation = t.number("relaxation", settings.solver.relaxation,
-                                              NumberRule::between(0.0, 1.0, "", true));
-        settings.solver.iterations =
-            static_cast<int>(t.integer("iterations", 1, 1, 1000).value_or(1));
-        settings.solver.maxJointTurn =
-            t.number("max_joint_turn", settings.solver.maxJointTurn,
-                     NumberRule::between(0.0, 3.141592653589793, "rad", true));
-        settings.solver.substeps =
-            static_cast<int>(t.integer("substeps", 10, 1, 10000).value_or(10));
-        settings.solver.structuralDamping =
-            t.number("structural_damping", settings.solver.structuralDamping,
-                     NumberRule::between(0.0, 100.0, ""));
-        settings.solver.cullSpeed =
-            t.number("cull_speed", settings.solver.cullSpeed, NumberRule::nonNegative("m/s"));
-        settings.solver.precision =
-            static_cast<Precision>(t.choice("precision", {"double", "single"}).value_or(0));
+        SolverSettings& solver = settings.solver;
+        using Ranges = SolverSettings;
+        solver.mode = t.enumeration("mode", solver.mode);
+        solver.timeStep =
+            t.number("time_step", solver.timeStep, NumberRule::of(Ranges::kTimeStepRange));
+        solver.relaxation =
+            t.number("relaxation", solver.relaxation, NumberRule::of(Ranges::kRelaxationRange));
+        solver.iterations = t.count("iterations", solver.iterations, Ranges::kIterationsRange);
+        solver.maxJointTurn = t.number("max_joint_turn", solver.maxJointTurn,
+                                       NumberRule::of(Ranges::kMaxJointTurnRange));
+        solver.substeps = t.count("substeps", solver.substeps, Ranges::kSubstepsRange);
+        solver.structuralDamping = t.number("structural_damping", solver.structuralDamping,
+                                            NumberRule::of(Ranges::kStructuralDampingRange));
+        solver.cullSpeed =
+            t.number("cull_speed", solver.cullSpeed, NumberRule::of(Ranges::kCullSpeedRange));
+        solver.precision = t.enumeration("precision", solver.precision);
     });
     NodeBudget nodes(options.memoryBudget > 0 ? options.memoryBudget : defaultMemoryBudget(),
                      settings.solver.precision);

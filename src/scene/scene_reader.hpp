@@ -60,9 +60,21 @@ struct NumberRule {
     static NumberRule between(double lo, double hi, const char* unit, bool loExclusive = false) {
         return {lo, hi, loExclusive, unit};
     }
+    /// A setting's range as anemone/settings.hpp states it.
+    static NumberRule of(const SettingRange& range) {
+        return {range.min, range.max, range.minExclusive, range.unit};
+    }
     [[nodiscard]] std::string describe() const;
     [[nodiscard]] bool allows(double v) const;
 };
+
+/// E's names as the readers' choice lists take them.
+template <class E>
+std::vector<std::string> namesOf() {
+    std::vector<std::string> names;
+    for (const std::string_view name : enumNames<E>()) names.emplace_back(name);
+    return names;
+}
 
 /// Converts nodes to values, reporting what is wrong where. Each returns nullopt after reporting.
 class ValueReader {
@@ -106,6 +118,17 @@ public:
     std::optional<std::string> string(std::string_view key);
     std::optional<std::size_t> choice(std::string_view key,
                                       const std::vector<std::string>& choices);
+    /// One of E's names (anemone/enum_names.hpp), or `fallback` when the key is absent or wrong
+    /// (the error is reported).
+    template <class E>
+    E enumeration(std::string_view key, E fallback) {
+        const auto index = choice(key, namesOf<E>());
+        return index ? static_cast<E>(*index) : fallback;
+    }
+    /// An integer setting in its range, or `fallback`.
+    int count(std::string_view key, int fallback, const CountRange& range) {
+        return static_cast<int>(integer(key, fallback, range.min, range.max).value_or(fallback));
+    }
 
     [[nodiscard]] std::string pathOf(std::string_view key) const;
     [[nodiscard]] const std::string& path() const { return path_; }

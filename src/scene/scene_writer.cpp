@@ -14,18 +14,6 @@ toml::array vec3(Vec3 v) {
     return toml::array{v.x, v.y, v.z};
 }
 
-const char* interpolationName(Interpolation i) {
-    switch (i) {
-        case Interpolation::Step:
-            return "step";
-        case Interpolation::Smooth:
-            return "smooth";
-        case Interpolation::Linear:
-            break;
-    }
-    return "linear";
-}
-
 // A constant as a plain value, else { keys = [[t, v...], ...], interpolation, ends }.
 template <class T>
 void putTrack(toml::table& table, std::string_view key, const Track<T>& track) {
@@ -48,8 +36,8 @@ void putTrack(toml::table& table, std::string_view key, const Track<T>& track) {
     }
     toml::table animated;
     animated.insert("keys", std::move(keys));
-    animated.insert("interpolation", interpolationName(track.interpolation()));
-    animated.insert("ends", track.extrapolation() == Extrapolation::Loop ? "loop" : "clamp");
+    animated.insert("interpolation", nameOf(track.interpolation()));
+    animated.insert("ends", nameOf(track.extrapolation()));
     table.insert_or_assign(key, std::move(animated));
 }
 
@@ -69,7 +57,7 @@ std::string rewriteScene(std::string_view originalText, const Scene& scene, std:
     }
     const WorldSettings& settings = scene.world.settings;
     toml::table solver;
-    solver.insert("mode", settings.solver.mode == SolverMode::Dynamic ? "dynamic" : "paper");
+    solver.insert("mode", nameOf(settings.solver.mode));
     solver.insert("time_step", settings.solver.timeStep);
     solver.insert("relaxation", settings.solver.relaxation);
     solver.insert("iterations", settings.solver.iterations);
@@ -77,14 +65,13 @@ std::string rewriteScene(std::string_view originalText, const Scene& scene, std:
     solver.insert("substeps", settings.solver.substeps);
     solver.insert("structural_damping", settings.solver.structuralDamping);
     solver.insert("cull_speed", settings.solver.cullSpeed);
-    solver.insert("precision",
-                  settings.solver.precision == Precision::Single ? "single" : "double");
+    solver.insert("precision", nameOf(settings.solver.precision));
     document.insert_or_assign("solver", std::move(solver));
 
     toml::table fluid;
     fluid.insert("density", settings.fluid.density);
     fluid.insert("viscosity", settings.fluid.viscosity);
-    fluid.insert("drag", settings.fluid.drag == DragModel::Quadratic ? "quadratic" : "linear");
+    fluid.insert("drag", nameOf(settings.fluid.drag));
     fluid.insert("gravity", vec3(settings.fluid.gravity));
     document.insert_or_assign("fluid", std::move(fluid));
 
@@ -111,11 +98,10 @@ std::string rewriteScene(std::string_view originalText, const Scene& scene, std:
     document.erase("carrier");
     if (!carriers.empty()) document.insert("carrier", std::move(carriers));
 
-    static const char* kKinds[] = {"source", "hole", "whirlwind", "directional"};
     toml::array singularities;
     for (const Singularity& s : field.singularities) {
         toml::table t;
-        t.insert("kind", kKinds[static_cast<int>(s.kind)]);
+        t.insert("kind", nameOf(s.kind));
         t.insert("name", s.name);
         putTrack(t, "phi", s.phi);
         if (s.kind == SingularityKind::Directional) {

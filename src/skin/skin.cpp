@@ -1,8 +1,9 @@
 // Skinning fibers (paper section 3.2). Frames are carried along the current skeleton by
 // parallel transport: the normal of segment i is the normal of segment i-1 turned by the minimal
 // rotation between the two tangents, starting from the root's frame, so tubes never twist or flip
-// however the fiber bends (SPEC 3.14). Ring i lies in the plane orthogonal to segment i (the
-// segment N_{i-1}N_i; ring 0 uses segment 1), radius r_i, as the paper's figure 5.
+// however the fiber bends (docs/paper-map.md#twist-free-frames). Ring i lies in the plane
+// orthogonal to segment i (the segment N_{i-1}N_i; ring 0 uses segment 1), radius r_i, as the
+// paper's figure 5.
 #include <anemone/skin.hpp>
 
 #include <glm/geometric.hpp>

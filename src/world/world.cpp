@@ -13,7 +13,9 @@
 #include <mutex>
 #include <numbers>
 #include <stdexcept>
+#include <type_traits>
 
+#include "../core/instruction_set.hpp"
 #include "../core/parallel.hpp"
 #include "../fiber/fiber_blocks.hpp"
 #include "../field/culling.hpp"
@@ -43,6 +45,21 @@ struct World::Impl {
     std::unique_ptr<tbb::task_arena> arena;
 
     explicit Impl(const WorldSettings& s) : settings(s) { configureArena(); }
+    // A copy steps as the original would; only the scratch and the thread pool are its own.
+    Impl(const Impl& other)
+        : settings(other.settings),
+          field(other.field),
+          obstacles(other.obstacles),
+          fibers(other.fibers),
+          packed(other.packed.load(std::memory_order_acquire)),
+          exact(other.exact),
+          fast(other.fast),
+          time(other.time),
+          externalForces(other.externalForces),
+          nodeTotal(other.nodeTotal),
+          jointsHeldFor(other.jointsHeldFor) {
+        configureArena();
+    }
 
     void configureArena() {
         const int threads = settings.solver.threads > 0 ? settings.solver.threads
@@ -85,6 +102,132 @@ World::World(const WorldDesc& desc) : World(desc.settings) {
 World::~World() = default;
 World::World(World&&) noexcept = default;
 World& World::operator=(World&&) noexcept = default;
+World::World(const World& other) : impl_(std::make_unique<Impl>(*other.impl_)) {}
+World& World::operator=(const World& other) {
+    if (this != &other) impl_ = std::make_unique<Impl>(*other.impl_);
+    return *this;
+}
+
+// ---- saved state ------------------------------------------------------------------------------
+
+// The state of the packing in use, and what identifies the world it belongs to.
+struct WorldState::Data {
+    double time = 0.0;
+    Precision precision = Precision::Double;
+    SolverMode jointsHeldFor = SolverMode::Paper;
+    std::size_t fiberCount = 0, nodeTotal = 0;
+    std::uint64_t layout = 0;  // layoutOf the packing it came from
+    detail::FiberStateT<double> exact;
+    detail::FiberStateT<float> fast;
+};
+
+WorldState::WorldState() = default;
+WorldState::~WorldState() = default;
+WorldState::WorldState(const WorldState& other)
+    : data_(other.data_ ? std::make_unique<Data>(*other.data_) : nullptr) {}
+WorldState& WorldState::operator=(const WorldState& other) {
+    if (this != &other) data_ = other.data_ ? std::make_unique<Data>(*other.data_) : nullptr;
+    return *this;
+}
+WorldState::WorldState(WorldState&&) noexcept = default;
+WorldState& WorldState::operator=(WorldState&&) noexcept = default;
+
+double WorldState::time() const {
+    return data_ ? data_->time : 0.0;
+}
+bool WorldState::empty() const {
+    return data_ == nullptr;
+}
+
+namespace {
+template <class Real>
+std::size_t stateBytes(const detail::FiberStateT<Real>& state) {
+    std::size_t bytes = 0;
+    detail::forEachStateArray(
+        state, [&](const auto& array) { bytes += array.capacity() * sizeof(array[0]); });
+    return bytes;
+}
+
+// A fingerprint of where every fiber sits in a packing: two worlds with the same fibers (other
+// stiffnesses, say) have the same one, and a state moves between them.
+template <class Real>
+std::uint64_t layoutOf(const detail::Packing<Real>& packing) {
+    std::uint64_t hash = 1469598103934665603ull;  // FNV-1a
+    auto mix = [&](std::uint64_t v) {
+        hash ^= v;
+        hash *= 1099511628211ull;
+    };
+    for (const auto& block : packing.model.blocks) {
+        mix(block.base);
+        mix(static_cast<std::uint64_t>(block.nodeCount));
+        mix(static_cast<std::uint64_t>(block.activeLanes));
+        for (int l = 0; l < block.activeLanes; ++l) mix(block.fibers[static_cast<std::size_t>(l)]);
+    }
+    return hash;
+}
+}  // namespace
+
+std::size_t WorldState::bytes() const {
+    return data_ ? sizeof(Data) + stateBytes(data_->exact) + stateBytes(data_->fast) : 0;
+}
+
+WorldState World::saveState() const {
+    WorldState saved;
+    saved.data_ = std::make_unique<WorldState::Data>();
+    WorldState::Data& data = *saved.data_;
+    data.time = impl_->time;
+    data.precision = impl_->settings.solver.precision;
+    data.fiberCount = impl_->fibers.size();
+    data.nodeTotal = impl_->nodeTotal;
+    impl_->visit([&](const auto& packing) {
+        data.layout = layoutOf(packing);
+        if constexpr (std::is_same_v<std::decay_t<decltype(packing)>, detail::Packing<double>>) {
+            data.exact = packing.state;
+        } else {
+            data.fast = packing.state;
+        }
+    });
+    data.jointsHeldFor = impl_->jointsHeldFor;  // after visit: packing resets it
+    return saved;
+}
+
+void World::restoreState(const WorldState& state) {
+    if (state.data_ == nullptr) {
+        throw std::invalid_argument("anemone::World::restoreState: the state is empty");
+    }
+    const WorldState::Data& data = *state.data_;
+    if (data.fiberCount != impl_->fibers.size() || data.nodeTotal != impl_->nodeTotal ||
+        data.precision != impl_->settings.solver.precision) {
+        throw std::invalid_argument(
+            "anemone::World::restoreState: the state was saved from another world (other fibers "
+            "or another precision)");
+    }
+    impl_->visit([&](auto& packing) {
+        if (layoutOf(packing) != data.layout) {
+            throw std::invalid_argument(
+                "anemone::World::restoreState: the state was saved from a world whose fibers "
+                "differ from this one's");
+        }
+        if constexpr (std::is_same_v<std::decay_t<decltype(packing)>, detail::Packing<double>>) {
+            packing.state = data.exact;
+        } else {
+            packing.state = data.fast;
+        }
+    });
+    impl_->time = data.time;
+    impl_->jointsHeldFor = data.jointsHeldFor;
+}
+
+InstructionSet bestInstructionSet() {
+    return detail::bestSupportedInstructionSet();
+}
+InstructionSet compiledInstructionSet() {
+    return detail::kCompiledFor;
+}
+
+InstructionSet World::instructionSet() const {
+    return detail::resolveInstructionSet(impl_->settings.solver.instructionSet);
+}
 
 FiberId World::addFiber(const FiberDesc& fiber) {
     if (impl_->packed) {
@@ -177,14 +320,13 @@ StepReport World::Impl::step(detail::Packing<Real>& packing, double dt) {
     detail::FiberModelT<Real>& model = packing.model;
     detail::FiberStateT<Real>& state = packing.state;
     const SolverSettings& solver = w.settings.solver;
+    const FluidSettings& fluid = w.settings.fluid;
     detail::SolverConstants constants;
-    constants.mode = solver.mode;
-    constants.drag = w.settings.fluid.drag;
-    constants.density = w.settings.fluid.density;
+    constants.fluid = &fluid;
+    constants.solver = &solver;
+    constants.instructionSet = detail::resolveInstructionSet(solver.instructionSet);
+    constants.reynoldsPerSpeedRadius = fluid.density * 2.0 / fluid.viscosity;
     constants.externalForces = w.externalForces;
-    constants.viscosity = w.settings.fluid.viscosity;
-    constants.gravity = w.settings.fluid.gravity;
-    constants.structuralDamping = std::max(solver.structuralDamping, 0.0);
     constants.obstacles = &w.obstacles;
     if (solver.mode == SolverMode::Dynamic && w.jointsHeldFor != SolverMode::Dynamic) {
         detail::jointsToSpringElongations(packing);
@@ -196,19 +338,20 @@ StepReport World::Impl::step(detail::Packing<Real>& packing, double dt) {
     int passes = 1;
     double passDuration = dt;
     if (solver.mode == SolverMode::Paper) {
-        // The relaxation is a fraction per 50 ms; a shorter step takes the fraction that gives
-        // the same response per second, a longer one never more than the fraction itself.
-        const double perReference = std::clamp(solver.relaxation, 0.0, 1.0);
-        const double adapted = 1.0 - std::pow(1.0 - perReference, dt / 0.05);
+        // The relaxation is a fraction per reference step; a shorter step takes the fraction
+        // that gives the same response per second, a longer one never more than the fraction
+        // itself.
+        const double perReference = SolverSettings::kRelaxationRange.clamp(solver.relaxation);
+        const double adapted = 1.0 - std::pow(1.0 - perReference, dt / kReferenceTimeStep);
         constants.relaxation = std::min(perReference, adapted);
         constants.maxTurnChord =
-            2.0 * std::sin(0.5 * std::clamp(solver.maxJointTurn, 0.0, std::numbers::pi));
-        passes = std::max(solver.iterations, 1);
+            2.0 * std::sin(0.5 * SolverSettings::kMaxJointTurnRange.clamp(solver.maxJointTurn));
+        passes = SolverSettings::kIterationsRange.clamp(solver.iterations);
         passDuration = dt / passes;
         w.snapshots.resize(1);
         w.field.snapshot(w.time, w.snapshots[0]);
     } else {
-        passes = std::max(solver.substeps, 1);
+        passes = SolverSettings::kSubstepsRange.clamp(solver.substeps);
         passDuration = dt / passes;
         w.snapshots.resize(static_cast<std::size_t>(passes));
         for (int k = 0; k < passes; ++k) {

@@ -1,0 +1,168 @@
+// The world's settings: every option of the fluid and the solver, with its default and its valid
+// range stated once. The scene loader, the viewer's sliders, the CLI and the solver all read the
+// ranges from here, and the enums' names from their nameOf (anemone/enum_names.hpp).
+#pragma once
+
+#include <anemone/enum_names.hpp>
+#include <anemone/track.hpp>
+
+#include <limits>
+#include <numbers>
+#include <string_view>
+
+namespace anemone {
+
+enum class DragModel {
+    Linear,     ///< eq. 9, the paper's choice: F = A V, A = 1/2 rho L r
+    Quadratic,  ///< eq. 6-8: F = 1/2 rho |V|^2 L 2r C_D(Re) V/|V|, Re = rho |V| 2r / mu
+};
+
+enum class SolverMode {
+    /// The paper's quasi-static algorithm (section 4), with relaxation
+    /// (docs/paper-map.md#relaxation).
+    Paper,
+    /// Inertia, implicit spring-dampers and drag damping: sways, overshoots and settles, and has
+    /// the same equilibrium as Paper (docs/dynamic-mode.md).
+    Dynamic,
+};
+
+/// The solver's arithmetic (decision 0007, docs/performance.md).
+enum class Precision {
+    Double,  ///< the reference: double precision, 8 fibers per SIMD block
+    /// The fast path: float, 16 fibers per block, the same equations. Node positions are kept
+    /// relative to each fiber's root, so a segment's length holds to float precision (~1e-7 of
+    /// the fiber's size) wherever the fiber stands; shapes follow the double path to about 1e-4
+    /// of a fiber's length (a test on every shipped scene).
+    Single,
+};
+
+/// Which build of the solver's kernels runs (docs/performance.md#runtime-dispatch). One binary
+/// carries all three on x86-64 and picks at run time; elsewhere only Baseline exists.
+enum class InstructionSet {
+    Best,      ///< the fastest this processor runs (the default)
+    Baseline,  ///< whatever the compiler's own flags give (SSE2 for a plain x86-64 build)
+    Avx2,      ///< x86-64-v3: AVX2 and FMA
+    Avx512,    ///< x86-64-v4: AVX-512 F, VL, BW, DQ, CD
+};
+
+ANEMONE_EXHAUSTIVE_NAMES_BEGIN
+constexpr std::string_view nameOf(DragModel v) {
+    switch (v) {
+        case DragModel::Linear: return "linear";
+        case DragModel::Quadratic: return "quadratic";
+    }
+    return {};
+}
+constexpr std::string_view nameOf(SolverMode v) {
+    switch (v) {
+        case SolverMode::Paper: return "paper";
+        case SolverMode::Dynamic: return "dynamic";
+    }
+    return {};
+}
+constexpr std::string_view nameOf(Precision v) {
+    switch (v) {
+        case Precision::Double: return "double";
+        case Precision::Single: return "single";
+    }
+    return {};
+}
+constexpr std::string_view nameOf(InstructionSet v) {
+    switch (v) {
+        case InstructionSet::Best: return "best";
+        case InstructionSet::Baseline: return "baseline";
+        case InstructionSet::Avx2: return "avx2";
+        case InstructionSet::Avx512: return "avx512";
+    }
+    return {};
+}
+ANEMONE_EXHAUSTIVE_NAMES_END
+
+/// A setting's valid values: min..max (min itself excluded when minExclusive), in `unit`.
+struct SettingRange {
+    double min = -std::numeric_limits<double>::infinity();
+    double max = std::numeric_limits<double>::infinity();
+    bool minExclusive = false;
+    const char* unit = "";
+
+    [[nodiscard]] constexpr bool contains(double v) const {
+        return (minExclusive ? v > min : v >= min) && v <= max;
+    }
+    /// v brought into the range (an excluded min is returned as it is).
+    [[nodiscard]] constexpr double clamp(double v) const {
+        return v < min ? min : (v > max ? max : v);
+    }
+};
+
+/// An integer setting's valid values, min..max inclusive.
+struct CountRange {
+    long long min = 0, max = 0;
+    [[nodiscard]] constexpr bool contains(long long v) const { return v >= min && v <= max; }
+    [[nodiscard]] constexpr int clamp(long long v) const {
+        return static_cast<int>(v < min ? min : (v > max ? max : v));
+    }
+};
+
+/// The time step the paper uses, s, and the one the relaxation is a fraction of
+/// (docs/paper-map.md#relaxation).
+inline constexpr double kReferenceTimeStep = 0.05;
+
+struct FluidSettings {
+    static constexpr double kInfinity = std::numeric_limits<double>::infinity();
+    static constexpr SettingRange kDensityRange{0.0, kInfinity, true, "kg/m^3"};
+    static constexpr SettingRange kViscosityRange{0.0, kInfinity, true, "N s/m^2"};
+
+    double density = 1025.0;     ///< rho, kg/m^3 (sea water; the paper used 1000)
+    double viscosity = 1.15e-3;  ///< mu, N s/m^2 (only the quadratic drag uses it)
+    DragModel drag = DragModel::Linear;
+    Vec3 gravity{0, 0, -9.81};  ///< m/s^2; acts on the difference of fiber and fluid density
+};
+
+struct SolverSettings {
+    static constexpr double kInfinity = std::numeric_limits<double>::infinity();
+    static constexpr SettingRange kTimeStepRange{1e-6, 10.0, false, "s"};
+    static constexpr SettingRange kRelaxationRange{0.0, 1.0, true, ""};
+    static constexpr CountRange kIterationsRange{1, 1000};
+    static constexpr SettingRange kMaxJointTurnRange{0.0, std::numbers::pi, true, "rad"};
+    static constexpr CountRange kSubstepsRange{1, 10000};
+    static constexpr SettingRange kStructuralDampingRange{0.0, 100.0, false, ""};
+    static constexpr SettingRange kCullSpeedRange{0.0, kInfinity, false, "m/s"};
+    static constexpr CountRange kThreadsRange{0, 4096};
+
+    SolverMode mode = SolverMode::Paper;
+    /// s, the paper's 50 ms; step() with no argument advances by this
+    double timeStep = kReferenceTimeStep;
+    /// Fraction of the way to the new equilibrium shape taken per kReferenceTimeStep
+    /// (docs/paper-map.md#relaxation). 1 is the paper's literal update, which oscillates under
+    /// strong forces; smaller is calmer. For shorter steps the per-step fraction is reduced so
+    /// that the response per second of simulated time does not depend on the step.
+    double relaxation = 0.5;
+    int iterations = 1;  ///< Paper: force/bend/rebuild passes per step
+    /// Paper: the largest turn of a joint in one pass, rad (pi = no limit, the literal update).
+    /// Under saturating loads it keeps the chain from curling into a folded fixed point.
+    double maxJointTurn = 0.15;
+    int substeps = 10;  ///< Dynamic: fixed substeps per step (5 ms each for the 50 ms step)
+    /// Dynamic: damping ratio of each joint's spring besides the drag's own damping (tissue
+    /// losses).
+    double structuralDamping = 0.1;
+    int threads = 0;  ///< worker threads; 0 = all cores
+    /// Culling (docs/performance.md#culling), m/s; 0 = off: every singularity reaches every
+    /// node, the exact field. Above 0, a local singularity reaches as far as its nominal speed
+    /// |Phi| / d^2 stays above this; its contribution is windowed smoothly to zero between half
+    /// that reach and the reach, and blocks of fibers beyond it skip it. The field then differs
+    /// from the exact one by at most 4 cullSpeed per local singularity, and nothing pops.
+    double cullSpeed = 0.0;
+    /// Double: the reference; Single: about twice as fast, for games (fixed when the world first
+    /// steps or is read).
+    Precision precision = Precision::Double;
+    /// The kernels' build (not saved in scene files: a property of the machine, not the scene).
+    /// A set the processor cannot run falls back to the best it can.
+    InstructionSet instructionSet = InstructionSet::Best;
+};
+
+struct WorldSettings {
+    FluidSettings fluid;
+    SolverSettings solver;
+};
+
+}  // namespace anemone
