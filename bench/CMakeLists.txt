@@ -3,3 +3,4 @@ target_link_libraries(anemone_bench PRIVATE anemone::anemone benchmark::benchmar
 anemone_strict_warnings(anemone_bench)
 # As the library's hot loops (src/CMakeLists.txt): sqrt vectorises only without errno.
 set_source_files_properties(limit_kernel.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
+target_include_directories(anemone_bench PRIVATE ${PROJECT_SOURCE_DIR}/src)

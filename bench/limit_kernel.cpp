@@ -21,6 +21,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "core/vectorize.hpp"
+
 namespace {
 
 constexpr int kLanes = 32;  // fibers per block, as the kernel
@@ -80,7 +82,7 @@ struct LimitScene {
         float vx[kNodes][kLanes], vy[kNodes][kLanes], vz[kNodes][kLanes];
         for (int i = 0; i < kNodes; ++i) {  // the field
             const std::size_t o = base + static_cast<std::size_t>(i) * kLanes;
-#pragma GCC ivdep
+            ANEMONE_INDEPENDENT_ITERATIONS
             for (int l = 0; l < kLanes; ++l) {
                 const float px = rx[l] + posX[o + l], py = ry[l] + posY[o + l],
                             pz = rz[l] + posZ[o + l];
@@ -101,7 +103,7 @@ struct LimitScene {
         float carryX[kLanes] = {}, carryY[kLanes] = {}, carryZ[kLanes] = {};
         for (int i = kNodes - 1; i >= 1; --i) {  // top to root
             const std::size_t o = base + static_cast<std::size_t>(i) * kLanes;
-#pragma GCC ivdep
+            ANEMONE_INDEPENDENT_ITERATIONS
             for (int l = 0; l < kLanes; ++l) {
                 const float fx = dragArea[i] * vx[i][l] + carryX[l];
                 const float fy = dragArea[i] * vy[i][l] + carryY[l];
@@ -127,7 +129,7 @@ struct LimitScene {
         }
         for (int i = 1; i < kNodes; ++i) {  // rebuild
             const std::size_t o = base + static_cast<std::size_t>(i) * kLanes;
-#pragma GCC ivdep
+            ANEMONE_INDEPENDENT_ITERATIONS
             for (int l = 0; l < kLanes; ++l) {
                 posX[o + l] = posX[o - kLanes + l] + length[i] * dirX[o + l];
                 posY[o + l] = posY[o - kLanes + l] + length[i] * dirY[o + l];

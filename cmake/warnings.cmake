@@ -2,12 +2,9 @@
 function(anemone_strict_warnings target)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
     -Wno-sign-conversion -Werror)
-  # GCC 12 at -O3 reports std::optional<double> as maybe-uninitialised and std::string
-  # concatenation as overlapping memcpy where neither is true (known false positives, GCC bugs
-  # 105562 and 105329); keep them visible as warnings, not errors.
-  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-    target_compile_options(${target} PRIVATE -Wno-error=maybe-uninitialized -Wno-error=restrict)
-  endif()
+  # Every warning is an error, in every preset: a build that prints one fails. Where GCC 12 is
+  # known to be wrong (std::optional's payload as maybe-uninitialised, GCC bug 105562), the code
+  # is written so that it does not warn (scene_loader.cpp), not the warning turned off.
   # Clang reports a lane loop it did not vectorise (sanitizer instrumentation prevents it); that is
   # a performance note, not an error.
   if(CMAKE_CXX_COMPILER_ID STREQUAL "Clang")

@@ -16,7 +16,7 @@ add_library(anemone
   model/seagrass.cpp
   model/guided_plant.cpp
   skin/skin.cpp
-  skin/scenery.cpp
+  scenery/scenery.cpp
   collision/obstacles.cpp
 )
 add_library(anemone::anemone ALIAS anemone)

@@ -8,7 +8,7 @@ add_executable(anemone_cli
   bench.cpp
 )
 set_target_properties(anemone_cli PROPERTIES OUTPUT_NAME anemone)
-# core/replace_file.hpp: the one place that writes a file in full or not at all.
+# io/replace_file.hpp: the one place that writes a file in full or not at all.
 target_include_directories(anemone_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(anemone_cli PRIVATE anemone::anemone anemone::scene CLI11::CLI11 fmt::fmt)
 if(ANEMONE_BUILD_RENDER)

@@ -8,7 +8,7 @@
 #include <cstdlib>
 #include <iostream>
 
-#include "core/replace_file.hpp"
+#include "io/replace_file.hpp"
 
 namespace anemone::cli {
 

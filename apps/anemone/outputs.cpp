@@ -4,7 +4,7 @@
 
 #include <csignal>
 
-#include "core/replace_file.hpp"
+#include "io/replace_file.hpp"
 
 namespace anemone::cli {
 namespace fs = std::filesystem;

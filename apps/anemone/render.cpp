@@ -15,7 +15,7 @@
 #include <iostream>
 
 #include "common.hpp"
-#include "core/replace_file.hpp"
+#include "io/replace_file.hpp"
 #include "outputs.hpp"
 #include "view_common.hpp"
 

@@ -48,31 +48,41 @@ enum class InstructionSet {
 ANEMONE_EXHAUSTIVE_NAMES_BEGIN
 constexpr std::string_view nameOf(DragModel v) {
     switch (v) {
-        case DragModel::Linear: return "linear";
-        case DragModel::Quadratic: return "quadratic";
+        case DragModel::Linear:
+            return "linear";
+        case DragModel::Quadratic:
+            return "quadratic";
     }
     return {};
 }
 constexpr std::string_view nameOf(SolverMode v) {
     switch (v) {
-        case SolverMode::Paper: return "paper";
-        case SolverMode::Dynamic: return "dynamic";
+        case SolverMode::Paper:
+            return "paper";
+        case SolverMode::Dynamic:
+            return "dynamic";
     }
     return {};
 }
 constexpr std::string_view nameOf(Precision v) {
     switch (v) {
-        case Precision::Double: return "double";
-        case Precision::Single: return "single";
+        case Precision::Double:
+            return "double";
+        case Precision::Single:
+            return "single";
     }
     return {};
 }
 constexpr std::string_view nameOf(InstructionSet v) {
     switch (v) {
-        case InstructionSet::Best: return "best";
-        case InstructionSet::Baseline: return "baseline";
-        case InstructionSet::Avx2: return "avx2";
-        case InstructionSet::Avx512: return "avx512";
+        case InstructionSet::Best:
+            return "best";
+        case InstructionSet::Baseline:
+            return "baseline";
+        case InstructionSet::Avx2:
+            return "avx2";
+        case InstructionSet::Avx512:
+            return "avx512";
     }
     return {};
 }

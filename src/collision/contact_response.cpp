@@ -41,8 +41,7 @@ void resolveContacts(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT
         Rotation<Real> frame{s.frameW[start], s.frameX[start], s.frameY[start], s.frameZ[start]};
         for (int node = first; node < end; ++node) {
             const std::size_t slot = slotOf(node), modelSlot = modelSlotOf(node);
-            const Vec3 rest{model.restX[modelSlot], model.restY[modelSlot],
-                            model.restZ[modelSlot]};
+            const Vec3 rest{model.restX[modelSlot], model.restY[modelSlot], model.restZ[modelSlot]};
             const double length = model.length[modelSlot];
             Real ex = s.localX[slot], ey = s.localY[slot], ez = s.localZ[slot];
             Real rdx, rdy, rdz;
@@ -116,7 +115,7 @@ void resolveContacts(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT
     }
 }
 
-#define ANEMONE_INSTANTIATE(kMode, Real)                                                      \
+#define ANEMONE_INSTANTIATE(kMode, Real)                                                     \
     template void resolveContacts<kMode, Real>(const FiberBlockT<kLanesOf<Real>>&,           \
                                                const FiberModelT<Real>&, FiberStateT<Real>&, \
                                                const Obstacles&);

@@ -17,7 +17,7 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "../core/replace_file.hpp"
+#include "../io/replace_file.hpp"
 
 namespace anemone::render {
 

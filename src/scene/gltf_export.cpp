@@ -15,7 +15,7 @@
 #include <limits>
 #include <map>
 
-#include "../core/replace_file.hpp"
+#include "../io/replace_file.hpp"
 
 namespace anemone {
 namespace {

@@ -496,8 +496,12 @@ bool readAnemone(TableReader& table, WorldDesc& world, NodeBudget& budget) {
     const toml::node* speciesNode = table.require("species", "a species preset");
     std::vector<std::string> names;
     for (const model::AnemoneSpecies& s : model::anemoneSpecies()) names.push_back(s.name);
-    const auto index =
+    // A plain index and a flag, not the optional: GCC 12 reports the optional's payload as
+    // maybe-uninitialised past the has-value test (a false positive, GCC bug 105562).
+    const std::optional<std::size_t> chosen =
         speciesNode ? values.choice(*speciesNode, table.pathOf("species"), names) : std::nullopt;
+    const bool knownSpecies = chosen.has_value();
+    const std::size_t index = chosen.value_or(0);
     model::AnemonePlacement placement;
     std::size_t plannedAnemones = 1;  // the most the table can make, known before it makes any
     placement.scale = table.number("scale", 1.0, NumberRule::between(0.0, 100.0, "", true));
@@ -537,7 +541,8 @@ bool readAnemone(TableReader& table, WorldDesc& world, NodeBudget& budget) {
         params.sizeX = (*size)[0];
         params.sizeY = (*size)[1];
         params.ground = &world.obstacles;
-        if (index) params.clearance = model::anemoneSpecies()[*index].footRadius * placement.scale;
+        if (knownSpecies)
+            params.clearance = model::anemoneSpecies()[index].footRadius * placement.scale;
         scatter = params;
         onGround = true;
     } else if (const toml::node* gridNode = table.find("grid")) {
@@ -575,8 +580,8 @@ bool readAnemone(TableReader& table, WorldDesc& world, NodeBudget& budget) {
                             "missing required key 'position' ([x, y, z], m) or 'grid'");
         return false;
     }
-    if (!index) return false;
-    model::AnemoneSpecies species = model::anemoneSpecies()[*index];
+    if (!knownSpecies) return false;
+    model::AnemoneSpecies species = model::anemoneSpecies()[index];
     species.tentacleStiffness = table.number("tentacle_stiffness", species.tentacleStiffness,
                                              NumberRule::positive("N/m^(n+1)"));
     species.footStiffness =
@@ -673,12 +678,16 @@ void readImport(TableReader& table, WorldDesc& world, Loading& loading) {
         table.require("file", "an .obj or .gltf/.glb file, relative to the scene");
     const auto file = fileNode ? values.string(*fileNode, table.pathOf("file")) : std::nullopt;
     const toml::node* radiusNode = table.find("radius");
-    const auto profile = radiusNode ? readRadiusProfile(table, *radiusNode) : std::nullopt;
+    // A plain profile and a flag, not the optional (GCC bug 105562, as in readAnemone).
+    const std::optional<RadiusProfile> readProfile =
+        radiusNode ? readRadiusProfile(table, *radiusNode) : std::nullopt;
+    const bool hasProfile = readProfile.has_value();
+    const RadiusProfile profile = readProfile.value_or(RadiusProfile{});
     FiberDesc material;
     readMaterial(table, material);
     const Vec3 offset = table.vec3("offset", NumberRule::any("m")).value_or(Vec3{0, 0, 0});
     const double scale = table.number("scale", 1.0, NumberRule::positive(""));
-    if (!file || (radiusNode && !profile)) return;
+    if (!file || (radiusNode && !hasProfile)) return;
     const std::filesystem::path path = loading.folder / *file;
     const std::string extension = path.extension().string();
     if (extension != ".obj" && extension != ".gltf" && extension != ".glb") {
@@ -716,10 +725,10 @@ void readImport(TableReader& table, WorldDesc& world, Loading& loading) {
         if (chain.nodes.size() < 2) continue;
         FiberDesc fiber = material;
         for (const Vec3& p : chain.nodes) fiber.restNodes.push_back(offset + scale * p);
-        if (!chain.radii.empty() && !profile) {
+        if (!chain.radii.empty() && !hasProfile) {
             for (double r : chain.radii) fiber.radii.push_back(scale * r);
-        } else if (profile) {
-            fiber.radii = profile->radii(static_cast<int>(chain.nodes.size()));
+        } else if (hasProfile) {
+            fiber.radii = profile.radii(static_cast<int>(chain.nodes.size()));
         } else {
             values.sink().error(
                 table.table().source(), table.pathOf("radius"),
