@@ -97,7 +97,7 @@ void fieldSnapshot(benchmark::State& state) {
     double t = 0.0;
     for (auto _ : state) {
         desc.field.snapshot(t += 0.05, snapshot);
-        benchmark::DoNotOptimize(snapshot.radialX.data());
+        benchmark::DoNotOptimize(snapshot.localCount());
     }
 }
 BENCHMARK(fieldSnapshot);

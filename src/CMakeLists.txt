@@ -45,6 +45,7 @@ add_library(anemone_scene
   scene/toml_nesting.cpp
   scene/scene_cost.cpp
   scene/scene_writer.cpp
+  scene/animation_export.cpp
   scene/gltf_export.cpp
 )
 add_library(anemone::scene ALIAS anemone_scene)

@@ -9,6 +9,7 @@
 #include <numbers>
 #include <random>
 
+#include "field/snapshot.hpp"
 #include "test_scenes.hpp"
 
 namespace anemone {
@@ -212,9 +213,10 @@ TEST(Field, SingularityRidesOnItsCarrierAtAnOffsetInTheCarriersFrame) {
     EXPECT_NEAR(glm::length(c - Vec3{0, 2.5, 1.1}), 0.0, 1e-14);
     // The snapshot uses the carried centre.
     const FieldSnapshot snap = field.snapshot(1.0);
-    ASSERT_EQ(snap.radialX.size(), 1u);
-    EXPECT_NEAR(snap.radialY[0], 2.5, 1e-14);
-    EXPECT_LT(snap.radialPhi[0], 0.0);  // a Hole is stored negated
+    const detail::RadialSingularities& radial = snap.data().radial;
+    ASSERT_EQ(radial.size(), 1u);
+    EXPECT_NEAR(radial.y[0], 2.5, 1e-14);
+    EXPECT_LT(radial.phi[0], 0.0);  // a Hole is stored negated
 }
 
 TEST(Field, StillCarrierKeepsAHeading) {

@@ -94,10 +94,7 @@ void addBenchCommand(CLI::App& app) {
             name = fmt::format("meadow of {} blades, {} fish", options->meadow, options->fish);
         } else if (!options->scene.empty()) {
             auto scene = loadSceneOrReport(options->scene, options->sceneFlags);
-            if (!scene) {
-                exitCode() = kExitBadInput;
-                return;
-            }
+            if (!scene) return;  // reported, exit code 2
             desc = std::move(scene->world);
             name = options->scene;
         } else {

@@ -20,10 +20,7 @@ void addCheckCommand(CLI::App& app) {
     addSceneFlags(*cmd, options->sceneFlags);
     cmd->callback([options] {
         const auto scene = loadSceneOrReport(options->scene, options->sceneFlags);
-        if (!scene) {
-            exitCode() = kExitBadInput;
-            return;
-        }
+        if (!scene) return;  // reported, exit code 2
         const SceneCost cost = estimateCost(scene->world);
         std::array<int, 4> kinds{};
         for (const Singularity& s : scene->world.field.singularities)

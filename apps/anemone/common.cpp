@@ -106,12 +106,16 @@ std::optional<Scene> loadSceneOrReport(const std::string& path, const SceneFlags
     const bool allowUnknownKeys = flags.allowUnknownKeys;
     SceneLoadResult result = loadSceneFile(path, flags.load);
     for (const Diagnostic& d : result.diagnostics) std::cerr << d.format() << '\n';
-    if (result.hasErrors()) return std::nullopt;
+    if (result.hasErrors()) {
+        exitCode() = kExitBadInput;
+        return std::nullopt;
+    }
     if (result.hasUnknownKeys() && !allowUnknownKeys) {
         std::cerr << fmt::format(
             "{}: error: unknown keys (see the warnings above); fix them or pass "
             "--allow-unknown-keys to ignore them\n",
             path);
+        exitCode() = kExitBadInput;
         return std::nullopt;
     }
     return std::move(result.scene);

@@ -30,7 +30,9 @@ struct SceneFlags {
 };
 void addSceneFlags(CLI::App& command, SceneFlags& flags);
 
-/// Loads a scene, printing every diagnostic to stderr. Unknown keys fail unless allowed.
+/// The opening every subcommand that reads a scene shares: loads it, printing every diagnostic to
+/// stderr; unknown keys fail unless allowed. On failure it has set the exit code to 2 (bad
+/// input), and the command only returns.
 [[nodiscard]] std::optional<Scene> loadSceneOrReport(const std::string& path,
                                                      const SceneFlags& flags);
 

@@ -46,10 +46,7 @@ void addExportCommand(CLI::App& app) {
             return;
         }
         auto scene = loadSceneOrReport(o->scene, o->sceneFlags);
-        if (!scene) {
-            exitCode() = kExitBadInput;
-            return;
-        }
+        if (!scene) return;  // reported, exit code 2
         RunOutputs outputs(scene->sources);
         std::string error;
         const auto out = outputs.file(o->out, error);

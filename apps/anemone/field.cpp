@@ -65,10 +65,7 @@ void addFieldCommand(CLI::App& app) {
     addSceneFlags(*cmd, options->sceneFlags);
     cmd->callback([options] {
         const auto scene = loadSceneOrReport(options->scene, options->sceneFlags);
-        if (!scene) {
-            exitCode() = kExitBadInput;
-            return;
-        }
+        if (!scene) return;  // reported, exit code 2
         const FieldSnapshot snapshot = scene->world.field.snapshot(options->time);
         std::string line;
         std::string out;

@@ -158,10 +158,7 @@ void addRenderCommand(CLI::App& app) {
     addSceneFlags(*cmd, o->sceneFlags);
     cmd->callback([o] {
         auto scene = loadSceneOrReport(o->scene, o->sceneFlags);
-        if (!scene) {
-            exitCode() = kExitBadInput;
-            return;
-        }
+        if (!scene) return;  // reported, exit code 2
         const SceneCost cost = estimateCost(scene->world);
         if (!fitsMemoryBudget(o->scene, o->sceneFlags, cost, cost.renderBytes,
                               "a render of this scene")) {

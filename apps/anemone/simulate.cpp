@@ -118,10 +118,7 @@ void addSimulateCommand(CLI::App& app) {
     addSceneFlags(*cmd, options->sceneFlags);
     cmd->callback([options] {
         auto scene = loadSceneOrReport(options->scene, options->sceneFlags);
-        if (!scene) {
-            exitCode() = kExitBadInput;
-            return;
-        }
+        if (!scene) return;  // reported, exit code 2
         if (options->dt > 0.0) scene->world.settings.solver.timeStep = options->dt;
         SolverSettings& solver = scene->world.settings.solver;
         solver.mode = options->mode.value_or(solver.mode);

@@ -709,10 +709,7 @@ void addViewCommand(CLI::App& app) {
     cmd->callback([o] {
         if (!o->screenshot.empty() && o->frames < 1) o->frames = 30;
         auto scene = loadSceneOrReport(o->scene, o->sceneFlags);
-        if (!scene) {
-            exitCode() = kExitBadInput;
-            return;
-        }
+        if (!scene) return;  // reported, exit code 2
         const SceneCost cost = estimateCost(scene->world);
         if (!fitsMemoryBudget(o->scene, o->sceneFlags, cost, cost.renderBytes,
                               "the viewer on this scene")) {

@@ -10,6 +10,7 @@
 
 #include <glm/vec3.hpp>
 
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -126,40 +127,35 @@ struct CarrierPose {
 /// counter-clockwise).
 [[nodiscard]] Vec3 whirlwindVelocity(Vec3 point, Vec3 center, Vec3 axis, double phi, double phiMax);
 
-/// Every singularity evaluated at one time, flattened for sampling many points: what a solver
-/// step reads. Built once per step by FlowField::snapshot.
-struct FieldSnapshot {
-    double time = 0.0;
-    // Sources and Holes, merged: a Hole is stored with its Phi negated (eq. 3). (nradial x 1)
-    std::vector<double> radialX, radialY, radialZ, radialPhi, radialCore;  // core = |Phi|/Phi_max
-    // Whirlwinds. (nwhirl x 1), axis normalised.
-    std::vector<double> whirlX, whirlY, whirlZ, whirlAxisX, whirlAxisY, whirlAxisZ, whirlPhi,
-        whirlCore;
-    // Directional fields: direction already swayed, waves flattened. (ndir x 1)
-    struct Directional {
-        Vec3 direction{1, 0, 0};
-        double phi = 0.0;
-        double altitudeReference = 0.0, altitudeGain = 0.0;
-        std::size_t firstWave = 0, waveCount = 0;
-    };
-    std::vector<Directional> directional;
-    struct FlatWave {
-        Vec3 wavevector{0, 0, 0};  ///< rad/m
-        double amplitude = 0.0, angularFrequency = 0.0, phase = 0.0;
-        /// phase - angularFrequency * time at the snapshot's time, rad, and the same reduced to
-        /// [-pi, pi] (what the float solver uses: the phase across the scene stays small).
-        double phaseNow = 0.0, phaseNowWrapped = 0.0;
-    };
-    std::vector<FlatWave> waves;
-    /// Culling (docs/paper-map.md#culling), empty for the exact field: each local singularity's
-    /// reach squared, m^2. Its contribution is multiplied by a window that is 1 within half the
-    /// reach and falls smoothly (smoothstep in d^2) to 0 at the reach. Same order as radialX /
-    /// whirlX.
-    std::vector<double> radialReach2, whirlReach2;
+namespace detail {
+struct SnapshotData;  // src/field/snapshot.hpp
+}
 
-    [[nodiscard]] bool empty() const {
-        return radialX.empty() && whirlX.empty() && directional.empty();
-    }
+/// Every singularity evaluated at one time, flattened for sampling many points: what a solver
+/// step reads. Built by FlowField::snapshot; sampled with sampleVelocity. Its layout is the
+/// library's own (src/field/snapshot.hpp) and may change.
+class FieldSnapshot {
+public:
+    FieldSnapshot();
+    ~FieldSnapshot();
+    FieldSnapshot(const FieldSnapshot& other);
+    FieldSnapshot& operator=(const FieldSnapshot& other);
+    FieldSnapshot(FieldSnapshot&& other) noexcept;
+    FieldSnapshot& operator=(FieldSnapshot&& other) noexcept;
+
+    [[nodiscard]] double time() const;
+    /// No singularity at all: the field is zero everywhere.
+    [[nodiscard]] bool empty() const;
+    /// Local singularities (Sources, Holes, Whirlwinds) and Directional fields.
+    [[nodiscard]] std::size_t localCount() const;
+    [[nodiscard]] std::size_t directionalCount() const;
+
+    /// The arrays, for the library's kernels.
+    [[nodiscard]] const detail::SnapshotData& data() const;
+    [[nodiscard]] detail::SnapshotData& data();
+
+private:
+    std::unique_ptr<detail::SnapshotData> data_;
 };
 
 /// V(p) from a snapshot (eq. 1). The scalar reference; solvers use the lane kernel, which computes

@@ -156,7 +156,7 @@ struct SolverSettings {
     /// losses).
     double structuralDamping = 0.1;
     int threads = 0;  ///< worker threads; 0 = all cores
-    /// Culling (docs/performance.md#culling), m/s; 0 = off: every singularity reaches every
+    /// Culling (docs/paper-map.md#culling), m/s; 0 = off: every singularity reaches every
     /// node, the exact field. Above 0, a local singularity reaches as far as its nominal speed
     /// |Phi| / d^2 stays above this; its contribution is windowed smoothly to zero between half
     /// that reach and the reach, and blocks of fibers beyond it skip it. The field then differs

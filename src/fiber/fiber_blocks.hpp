@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "../core/cache_line.hpp"
+#include "../field/snapshot.hpp"
 
 namespace anemone::detail {
 
@@ -192,7 +193,7 @@ struct SolverConstants {
     double maxTurnChord = 0.0;  ///< Paper: the chord 2 sin(maxJointTurn / 2) of the largest turn
     double reynoldsPerSpeedRadius = 0.0;   ///< rho * 2 / mu: Re = this * |V| * r (eq. 8)
     const Obstacles* obstacles = nullptr;  ///< terrain and rocks, or none
-    /// Culling of the pass's snapshot (docs/performance.md#culling), or none: the exact field.
+    /// Culling of the pass's snapshot (docs/paper-map.md#culling), or none: the exact field.
     const CullIndex* cull = nullptr;
     bool externalForces = false;  ///< any host force set: otherwise the solver reads none
 };
@@ -216,7 +217,7 @@ inline Vec3 springElongation(Vec3 e, Vec3 r) {
 /// pieces. Counters and breaks accumulate in the state until the world collects them.
 template <class Real>
 void stepBlock(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& model,
-               FiberStateT<Real>& state, const FieldSnapshot& snapshot, double passDuration,
+               FiberStateT<Real>& state, const SnapshotData& snapshot, double passDuration,
                const SolverConstants& constants);
 
 /// Bends an interpolated block as the weighted blend of its guides' bends: each joint's spring

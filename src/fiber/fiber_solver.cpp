@@ -94,7 +94,7 @@ inline bool finite3(Real x, Real y, Real z) {
 // standing for host forces when there are none.
 template <class Real>
 struct PassScratch {
-    FieldSnapshot culled;
+    SnapshotData culled;
     LaneArray<Real> flow, bend, noForce;
 };
 template <class Real>
@@ -254,7 +254,7 @@ struct BlockPass {
     const FiberBlockT<kLanes>& block;
     const FiberModelT<Real>& model;
     FiberStateT<Real>& state;
-    const FieldSnapshot& field;
+    const SnapshotData& field;
     const SolverConstants& constants;
     const int nodeCount;
     const std::size_t laneBase;    // the block's first entry in the per-lane arrays
@@ -286,7 +286,7 @@ struct BlockPass {
     Real* dragSlope = nullptr;
 
     BlockPass(const FiberBlockT<kLanes>& theBlock, const FiberModelT<Real>& theModel,
-              FiberStateT<Real>& theState, const FieldSnapshot& theField, double duration,
+              FiberStateT<Real>& theState, const SnapshotData& theField, double duration,
               const SolverConstants& theConstants)
         : block(theBlock),
           model(theModel),
@@ -374,7 +374,7 @@ struct BlockPass {
     // block's bounds, windowed. The flow lives only through this pass: a scratch of the
     // thread's, so the step streams no velocity arrays through memory.
     void sampleFlow() {
-        const FieldSnapshot* sampled = &field;
+        const SnapshotData* sampled = &field;
         if (constants.cull != nullptr) {
             Vec3 lo(std::numeric_limits<double>::infinity()), hi(-lo);
             for (int i = 0; i < nodeCount; ++i) {
@@ -411,7 +411,7 @@ struct BlockPass {
     }
 
     template <int kNodes>
-    void sampleNodes(const FieldSnapshot& sampled, int first) {
+    void sampleNodes(const SnapshotData& sampled, int first) {
         constexpr int kPoints = kNodes * kLanes;
         const std::size_t k = static_cast<std::size_t>(first) * kLanes;
         Real atX[kPoints], atY[kPoints], atZ[kPoints];  // world positions
@@ -778,15 +778,15 @@ struct BlockPass {
 
 template <class Real>
 using PassFunction = void (*)(const FiberBlockT<kLanesOf<Real>>&, const FiberModelT<Real>&,
-                              FiberStateT<Real>&, const FieldSnapshot&, double,
+                              FiberStateT<Real>&, const SnapshotData&, double,
                               const SolverConstants&);
 
 // The whole pass inlined (flatten) into a function compiled for one instruction set.
 #define ANEMONE_PASS_BUILD(name, attributes)                                                       \
     template <DragModel kDrag, SolverMode kMode, bool kBreaking, class Real>                       \
     attributes void name(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& model, \
-                         FiberStateT<Real>& state, const FieldSnapshot& field,                     \
-                         double passDuration, const SolverConstants& constants) {                  \
+                         FiberStateT<Real>& state, const SnapshotData& field, double passDuration, \
+                         const SolverConstants& constants) {                                       \
         BlockPass<kDrag, kMode, kBreaking, Real>(block, model, state, field, passDuration,         \
                                                  constants)                                        \
             .run();                                                                                \
@@ -832,7 +832,7 @@ PassFunction<Real> passFor(const SolverConstants& constants, bool breaking) {
 
 template <class Real>
 void stepBlock(const FiberBlockT<kLanesOf<Real>>& block, const FiberModelT<Real>& model,
-               FiberStateT<Real>& state, const FieldSnapshot& snapshot, double passDuration,
+               FiberStateT<Real>& state, const SnapshotData& snapshot, double passDuration,
                const SolverConstants& constants) {
     passFor<Real>(constants, model.breakingEnabled)(block, model, state, snapshot, passDuration,
                                                     constants);
@@ -884,7 +884,7 @@ void interpolateBlock(const FiberBlockT<kLanesOf<Real>>& block, const FiberModel
 
 #define ANEMONE_INSTANTIATE(Real)                                                               \
     template void stepBlock<Real>(const FiberBlockT<kLanesOf<Real>>&, const FiberModelT<Real>&, \
-                                  FiberStateT<Real>&, const FieldSnapshot&, double,             \
+                                  FiberStateT<Real>&, const SnapshotData&, double,              \
                                   const SolverConstants&);                                      \
     template void interpolateBlock<Real>(const FiberBlockT<kLanesOf<Real>>&,                    \
                                          const FiberModelT<Real>&, FiberStateT<Real>&);

@@ -61,29 +61,23 @@ void CullIndex::Grid::build(const std::vector<double>& x, const std::vector<doub
     for (std::size_t j = 0; j < n; ++j) items[fill[cellOf(j)]++] = std::uint32_t(j);
 }
 
-void CullIndex::build(const FieldSnapshot& snapshot, double cullSpeed) {
-    radialReach2_ = reaches(snapshot.radialPhi, cullSpeed);
-    whirlReach2_ = reaches(snapshot.whirlPhi, cullSpeed);
-    radial_.build(snapshot.radialX, snapshot.radialY, radialReach2_);
-    whirl_.build(snapshot.whirlX, snapshot.whirlY, whirlReach2_);
+void CullIndex::build(const SnapshotData& snapshot, double cullSpeed) {
+    radialReach2_ = reaches(snapshot.radial.phi, cullSpeed);
+    whirlReach2_ = reaches(snapshot.whirl.phi, cullSpeed);
+    radial_.build(snapshot.radial.x, snapshot.radial.y, radialReach2_);
+    whirl_.build(snapshot.whirl.x, snapshot.whirl.y, whirlReach2_);
 }
 
-void CullIndex::select(const FieldSnapshot& s, Vec3 lo, Vec3 hi, FieldSnapshot& out) const {
+void CullIndex::select(const SnapshotData& s, Vec3 lo, Vec3 hi, SnapshotData& out) const {
+    out.clear();
     out.time = s.time;
     out.directional.assign(s.directional.begin(), s.directional.end());
     out.waves.assign(s.waves.begin(), s.waves.end());
-    for (auto* v :
-         {&out.radialX, &out.radialY, &out.radialZ, &out.radialPhi, &out.radialCore,
-          &out.radialReach2, &out.whirlX, &out.whirlY, &out.whirlZ, &out.whirlAxisX,
-          &out.whirlAxisY, &out.whirlAxisZ, &out.whirlPhi, &out.whirlCore, &out.whirlReach2}) {
-        v->clear();
-    }
     // Every singularity in the cells the box, grown by the largest reach, overlaps; then the
-    // exact test of its own reach against the box.
-    const auto visit = [&](const Grid& g, const std::vector<double>& x,
-                           const std::vector<double>& y, const std::vector<double>& z,
-                           const std::vector<double>& reach2, auto&& take) {
-        if (x.empty()) return;
+    // exact test of its own reach against the box. The chosen ones are copied with their reach.
+    const auto visit = [&](const Grid& g, const auto& from, const std::vector<double>& reach2,
+                           auto& to) {
+        if (from.size() == 0) return;
         const auto cellIndex = [&](double v, double origin, int count) {
             // Clamped as a double: far-away boxes must not overflow an int.
             return int(std::clamp(std::floor((v - origin) / g.cell), 0.0, double(count - 1)));
@@ -97,30 +91,16 @@ void CullIndex::select(const FieldSnapshot& s, Vec3 lo, Vec3 hi, FieldSnapshot& 
                 const std::size_t c = std::size_t(cy) * std::size_t(g.countX) + std::size_t(cx);
                 for (std::uint32_t k = g.start[c]; k < g.start[c + 1]; ++k) {
                     const std::uint32_t j = g.items[k];
-                    if (boxDistance2(x[j], y[j], z[j], lo, hi) < reach2[j]) take(j);
+                    if (boxDistance2(from.x[j], from.y[j], from.z[j], lo, hi) < reach2[j]) {
+                        appendEntry(to, from, j);
+                        to.reach2.push_back(reach2[j]);
+                    }
                 }
             }
         }
     };
-    visit(radial_, s.radialX, s.radialY, s.radialZ, radialReach2_, [&](std::uint32_t j) {
-        out.radialX.push_back(s.radialX[j]);
-        out.radialY.push_back(s.radialY[j]);
-        out.radialZ.push_back(s.radialZ[j]);
-        out.radialPhi.push_back(s.radialPhi[j]);
-        out.radialCore.push_back(s.radialCore[j]);
-        out.radialReach2.push_back(radialReach2_[j]);
-    });
-    visit(whirl_, s.whirlX, s.whirlY, s.whirlZ, whirlReach2_, [&](std::uint32_t j) {
-        out.whirlX.push_back(s.whirlX[j]);
-        out.whirlY.push_back(s.whirlY[j]);
-        out.whirlZ.push_back(s.whirlZ[j]);
-        out.whirlAxisX.push_back(s.whirlAxisX[j]);
-        out.whirlAxisY.push_back(s.whirlAxisY[j]);
-        out.whirlAxisZ.push_back(s.whirlAxisZ[j]);
-        out.whirlPhi.push_back(s.whirlPhi[j]);
-        out.whirlCore.push_back(s.whirlCore[j]);
-        out.whirlReach2.push_back(whirlReach2_[j]);
-    });
+    visit(radial_, s.radial, radialReach2_, out.radial);
+    visit(whirl_, s.whirl, whirlReach2_, out.whirl);
 }
 
 }  // namespace anemone::detail

@@ -7,6 +7,8 @@
 
 #include <anemone/field.hpp>
 
+#include "snapshot.hpp"
+
 #include <cstdint>
 #include <vector>
 
@@ -15,11 +17,11 @@ namespace anemone::detail {
 class CullIndex {
 public:
     /// Indexes the local singularities of `snapshot` for a cut-off speed > 0 (m/s).
-    void build(const FieldSnapshot& snapshot, double cullSpeed);
+    void build(const SnapshotData& snapshot, double cullSpeed);
     /// Fills `out` with the singularities of the indexed snapshot whose reach meets the box
     /// [lo, hi], each with its reach (so sampling `out` gives the windowed field), and every
     /// Directional field. Keeps `out`'s capacity: no allocation once warmed up.
-    void select(const FieldSnapshot& snapshot, Vec3 lo, Vec3 hi, FieldSnapshot& out) const;
+    void select(const SnapshotData& snapshot, Vec3 lo, Vec3 hi, SnapshotData& out) const;
 
 private:
     struct Grid {

@@ -7,9 +7,11 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 #include "culling.hpp"
 #include "field_kernels.hpp"
+#include "snapshot.hpp"
 
 namespace anemone {
 namespace {
@@ -34,6 +36,40 @@ Vec3 rotateAbout(Vec3 v, Vec3 axis, double angle) {
 
 }  // namespace
 
+FieldSnapshot::FieldSnapshot() : data_(std::make_unique<detail::SnapshotData>()) {}
+FieldSnapshot::~FieldSnapshot() = default;
+FieldSnapshot::FieldSnapshot(const FieldSnapshot& other)
+    : data_(std::make_unique<detail::SnapshotData>(*other.data_)) {}
+FieldSnapshot& FieldSnapshot::operator=(const FieldSnapshot& other) {
+    if (this != &other) *data_ = *other.data_;
+    return *this;
+}
+// A moved-from snapshot is left empty, not null, so every member stays callable.
+FieldSnapshot::FieldSnapshot(FieldSnapshot&& other) noexcept
+    : data_(std::exchange(other.data_, std::make_unique<detail::SnapshotData>())) {}
+FieldSnapshot& FieldSnapshot::operator=(FieldSnapshot&& other) noexcept {
+    std::swap(data_, other.data_);
+    return *this;
+}
+double FieldSnapshot::time() const {
+    return data_->time;
+}
+bool FieldSnapshot::empty() const {
+    return data_->radial.size() == 0 && data_->whirl.size() == 0 && data_->directional.empty();
+}
+std::size_t FieldSnapshot::localCount() const {
+    return data_->radial.size() + data_->whirl.size();
+}
+std::size_t FieldSnapshot::directionalCount() const {
+    return data_->directional.size();
+}
+const detail::SnapshotData& FieldSnapshot::data() const {
+    return *data_;
+}
+detail::SnapshotData& FieldSnapshot::data() {
+    return *data_;
+}
+
 Vec3 sourceVelocity(Vec3 point, Vec3 center, double phi, double phiMax) {
     const Vec3 cp = point - center;
     return cp * detail::radialScale(glm::dot(cp, cp), phi, coreTerm(phi, phiMax));
@@ -52,15 +88,15 @@ Vec3 whirlwindVelocity(Vec3 point, Vec3 center, Vec3 axis, double phi, double ph
 Vec3 sampleVelocity(const FieldSnapshot& snapshot, Vec3 point, double cullSpeed) {
     if (!(cullSpeed > 0.0)) return sampleVelocity(snapshot, point);
     detail::CullIndex index;
-    index.build(snapshot, cullSpeed);
+    index.build(snapshot.data(), cullSpeed);
     FieldSnapshot culled;
-    index.select(snapshot, point, point, culled);
+    index.select(snapshot.data(), point, point, culled.data());
     return sampleVelocity(culled, point);
 }
 
 Vec3 sampleVelocity(const FieldSnapshot& snapshot, Vec3 point) {
     double vx = 0, vy = 0, vz = 0;
-    detail::sampleLanes<1>(snapshot, &point.x, &point.y, &point.z, &vx, &vy, &vz);
+    detail::sampleLanes<1>(snapshot.data(), &point.x, &point.y, &point.z, &vx, &vy, &vz);
     return {vx, vy, vz};
 }
 
@@ -102,16 +138,10 @@ FieldSnapshot FlowField::snapshot(double time) const {
     return out;
 }
 
-void FlowField::snapshot(double time, FieldSnapshot& out) const {
+void FlowField::snapshot(double time, FieldSnapshot& snapshot) const {
+    detail::SnapshotData& out = snapshot.data();
+    out.clear();
     out.time = time;
-    for (auto* v :
-         {&out.radialX, &out.radialY, &out.radialZ, &out.radialPhi, &out.radialCore, &out.whirlX,
-          &out.whirlY, &out.whirlZ, &out.whirlAxisX, &out.whirlAxisY, &out.whirlAxisZ,
-          &out.whirlPhi, &out.whirlCore, &out.radialReach2, &out.whirlReach2}) {
-        v->clear();
-    }
-    out.directional.clear();
-    out.waves.clear();
 
     for (const Singularity& s : singularities) {
         const double phi = s.phi.at(time);
@@ -127,28 +157,30 @@ void FlowField::snapshot(double time, FieldSnapshot& out) const {
             case SingularityKind::Hole: {
                 const Vec3 c = carried ? pose.toWorld(s.center.at(time)) : s.center.at(time);
                 const double signedPhi = s.kind == SingularityKind::Hole ? -phi : phi;  // eq. 3
-                out.radialX.push_back(c.x);
-                out.radialY.push_back(c.y);
-                out.radialZ.push_back(c.z);
-                out.radialPhi.push_back(signedPhi);
-                out.radialCore.push_back(coreTerm(phi, s.phiMax.at(time)));
+                detail::RadialSingularities& radial = out.radial;
+                radial.x.push_back(c.x);
+                radial.y.push_back(c.y);
+                radial.z.push_back(c.z);
+                radial.phi.push_back(signedPhi);
+                radial.core.push_back(coreTerm(phi, s.phiMax.at(time)));
                 break;
             }
             case SingularityKind::Whirlwind: {
                 const Vec3 c = carried ? pose.toWorld(s.center.at(time)) : s.center.at(time);
                 const Vec3 r = normalizedOr(toWorldDirection(s.axis.at(time)), Vec3{0, 0, 0});
-                out.whirlX.push_back(c.x);
-                out.whirlY.push_back(c.y);
-                out.whirlZ.push_back(c.z);
-                out.whirlAxisX.push_back(r.x);
-                out.whirlAxisY.push_back(r.y);
-                out.whirlAxisZ.push_back(r.z);
-                out.whirlPhi.push_back(phi);
-                out.whirlCore.push_back(coreTerm(phi, s.phiMax.at(time)));
+                detail::WhirlSingularities& whirl = out.whirl;
+                whirl.x.push_back(c.x);
+                whirl.y.push_back(c.y);
+                whirl.z.push_back(c.z);
+                whirl.axisX.push_back(r.x);
+                whirl.axisY.push_back(r.y);
+                whirl.axisZ.push_back(r.z);
+                whirl.phi.push_back(phi);
+                whirl.core.push_back(coreTerm(phi, s.phiMax.at(time)));
                 break;
             }
             case SingularityKind::Directional: {
-                FieldSnapshot::Directional d;
+                detail::DirectionalField d;
                 d.direction = normalizedOr(s.axis.at(time), Vec3{0, 0, 0});
                 if (s.sway.period > 0.0 && s.sway.amplitude != 0.0) {
                     const double angle =
@@ -162,7 +194,7 @@ void FlowField::snapshot(double time, FieldSnapshot& out) const {
                 d.altitudeGain = s.altitude.gain;
                 d.firstWave = out.waves.size();
                 for (const Wave& w : s.waves) {
-                    FieldSnapshot::FlatWave flat;
+                    detail::FlatWave flat;
                     flat.amplitude = w.amplitude;
                     flat.phase = w.phase;
                     if (w.wavelength > 0.0) {

@@ -9,6 +9,7 @@
 
 #include "../core/cosine.hpp"
 #include "../core/vectorize.hpp"
+#include "snapshot.hpp"
 
 namespace anemone::detail {
 
@@ -53,18 +54,20 @@ inline Real cullWindow(Real d2, Real reach2) {
 /// time-dependent phase is the snapshot's, reduced modulo 2 pi in double, so that float only ever
 /// sees the phase across the scene, not the one accumulated over hours of simulated time.
 template <int kLanes, class Real>
-inline void sampleLanes(const FieldSnapshot& s, const Real* __restrict px,
-                        const Real* __restrict py, const Real* __restrict pz, Real* __restrict vx,
-                        Real* __restrict vy, Real* __restrict vz) {
+inline void sampleLanes(const SnapshotData& s, const Real* __restrict px, const Real* __restrict py,
+                        const Real* __restrict pz, Real* __restrict vx, Real* __restrict vy,
+                        Real* __restrict vz) {
     auto real = [](double v) { return static_cast<Real>(v); };
     ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) vx[l] = vy[l] = vz[l] = Real(0);
-    const std::size_t nRadial = s.radialX.size();
-    const bool windowed = !s.radialReach2.empty() || !s.whirlReach2.empty();
+    const RadialSingularities& radial = s.radial;
+    const WhirlSingularities& whirl = s.whirl;
+    const std::size_t nRadial = radial.size();
+    const bool windowed = s.windowed();
     for (std::size_t j = 0; j < nRadial; ++j) {
-        const Real cx = real(s.radialX[j]), cy = real(s.radialY[j]), cz = real(s.radialZ[j]);
-        const Real phi = real(s.radialPhi[j]), core = real(s.radialCore[j]);
+        const Real cx = real(radial.x[j]), cy = real(radial.y[j]), cz = real(radial.z[j]);
+        const Real phi = real(radial.phi[j]), core = real(radial.core[j]);
         if (windowed) {
-            const Real reach2 = real(s.radialReach2[j]);
+            const Real reach2 = real(radial.reach2[j]);
             ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
                 const Real dx = px[l] - cx, dy = py[l] - cy, dz = pz[l] - cz;
                 const Real d2 = dx * dx + dy * dy + dz * dz;
@@ -83,13 +86,12 @@ inline void sampleLanes(const FieldSnapshot& s, const Real* __restrict px,
             vz[l] += scale * dz;
         }
     }
-    const std::size_t nWhirl = s.whirlX.size();
+    const std::size_t nWhirl = whirl.size();
     for (std::size_t j = 0; j < nWhirl; ++j) {
-        const Real cx = real(s.whirlX[j]), cy = real(s.whirlY[j]), cz = real(s.whirlZ[j]);
-        const Real rx = real(s.whirlAxisX[j]), ry = real(s.whirlAxisY[j]),
-                   rz = real(s.whirlAxisZ[j]);
-        const Real phi = real(s.whirlPhi[j]), core = real(s.whirlCore[j]);
-        const Real reach2 = windowed ? real(s.whirlReach2[j]) : Real(0);
+        const Real cx = real(whirl.x[j]), cy = real(whirl.y[j]), cz = real(whirl.z[j]);
+        const Real rx = real(whirl.axisX[j]), ry = real(whirl.axisY[j]), rz = real(whirl.axisZ[j]);
+        const Real phi = real(whirl.phi[j]), core = real(whirl.core[j]);
+        const Real reach2 = windowed ? real(whirl.reach2[j]) : Real(0);
         ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
             const Real dx = px[l] - cx, dy = py[l] - cy, dz = pz[l] - cz;
             // Cp x R
@@ -103,11 +105,11 @@ inline void sampleLanes(const FieldSnapshot& s, const Real* __restrict px,
         }
     }
     constexpr double kRange = std::is_same_v<Real, float> ? kCosineRangeFloat : kCosineRange;
-    for (const FieldSnapshot::Directional& d : s.directional) {
+    for (const DirectionalField& d : s.directional) {
         Real intensity[kLanes];
         ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) intensity[l] = real(d.phi);
         for (std::size_t w = d.firstWave; w < d.firstWave + d.waveCount; ++w) {
-            const FieldSnapshot::FlatWave& wave = s.waves[w];
+            const FlatWave& wave = s.waves[w];
             Real arg[kLanes];
             const Real kx = real(wave.wavevector.x), ky = real(wave.wavevector.y),
                        kz = real(wave.wavevector.z), amplitude = real(wave.amplitude);

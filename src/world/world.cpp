@@ -362,7 +362,7 @@ StepReport World::Impl::step(detail::Packing<Real>& packing, double dt) {
     const bool culling = solver.cullSpeed > 0.0;
     w.culls.resize(culling ? w.snapshots.size() : 0);
     for (std::size_t k = 0; k < w.culls.size(); ++k) {
-        w.culls[k].build(w.snapshots[k], solver.cullSpeed);
+        w.culls[k].build(w.snapshots[k].data(), solver.cullSpeed);
     }
     std::fill(state.newBreak.begin(), state.newBreak.end(), -1);
     std::fill(state.clampHits.begin(), state.clampHits.end(), 0u);
@@ -382,7 +382,8 @@ StepReport World::Impl::step(detail::Packing<Real>& packing, double dt) {
                 if (block.interpolated) {
                     detail::interpolateBlock(block, model, state);
                 } else {
-                    detail::stepBlock(block, model, state, snapshot, passDuration, constants);
+                    detail::stepBlock(block, model, state, snapshot.data(), passDuration,
+                                      constants);
                 }
             });
             first = last;
