@@ -5,6 +5,8 @@ add_library(anemone
   field/culling.cpp
   fiber/fiber.cpp
   fiber/fiber_solver.cpp
+  fiber/fiber_pass_avx2.cpp
+  fiber/fiber_pass_avx512.cpp
   core/instruction_set.cpp
   collision/contact_response.cpp
   fiber/packing.cpp
@@ -31,8 +33,10 @@ anemone_strict_warnings(anemone)
 target_compile_options(anemone PRIVATE -fno-math-errno -fno-trapping-math)
 # No fused multiply-adds in the solver's pass: the baseline x86-64 build has none, so with this
 # the AVX2 and AVX-512 builds of the pass give the same bits as the baseline, on any machine
-# (docs/performance.md#runtime-dispatch). Vector width changes no IEEE result by itself.
-set_source_files_properties(fiber/fiber_solver.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# (docs/performance.md#runtime-dispatch). Vector width changes no IEEE result by itself. Each
+# build is its own file, so that they compile in parallel.
+set_source_files_properties(fiber/fiber_solver.cpp fiber/fiber_pass_avx2.cpp
+  fiber/fiber_pass_avx512.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 set_target_properties(anemone PROPERTIES EXPORT_NAME anemone POSITION_INDEPENDENT_CODE ON)
 
 # The scene layer: scene files (TOML) with diagnostics, on top of the core.

@@ -72,9 +72,7 @@ struct SnapshotData {
         directional.clear();
         waves.clear();
     }
-    [[nodiscard]] bool windowed() const {
-        return !radial.reach2.empty() || !whirl.reach2.empty();
-    }
+    [[nodiscard]] bool windowed() const { return !radial.reach2.empty() || !whirl.reach2.empty(); }
 };
 
 /// Appends entry j of `from` to `to`, every array but the reach (the culling index has its own).

@@ -10,8 +10,7 @@ KeySchedule keySchedule(double duration, double fps, double timeStep) {
     KeySchedule schedule;
     schedule.timeStep = timeStep;
     schedule.stepsPerKey = std::max<long long>(1, std::llround(1.0 / (fps * timeStep)));
-    schedule.keyCount =
-        std::max<long long>(2, std::llround(duration / schedule.keyInterval()) + 1);
+    schedule.keyCount = std::max<long long>(2, std::llround(duration / schedule.keyInterval()) + 1);
     return schedule;
 }
 

@@ -1,0 +1,830 @@
+// The fiber solver's pass over one block: the paper's algorithm (Aliaga & Larboulette 2009, section 4) as
+// docs/paper-map.md reads it, in two modes that share the force pass and differ in how a joint
+// moves.
+//
+//   for each node from the top down to the root (eq. 13):
+//       F(N_i)   = A_i V(N_i) + W_i + E_i + F_L(N_{i+1}) + F_M(N_i)   net force (W weight less
+//                                                                      buoyancy, E host force)
+//       F_L, F_T = parts of F along / across the segment N_{i-1}N_i
+//       tan a_i  = |F_T| / (k_i L_i),  k_i = r_i^n K                   bending angle (eq. 10-11)
+//       M(N_i)   = L_i (d_i x F_T),   |M| = |F_T| L_i                  moment (#moment-vector)
+//       F_M(N_{i-1}) = |M| / L_{i-1} * unit(N_{i-1}N_{i-2} x M)        transmitted force (eq. 12)
+//   then positions are rebuilt from the fixed root to the top (#joint-state).
+//
+// A joint's state is the direction `local` of segment i in the frame of node i-1. The target of
+// eq. 10 is the rest direction r turned by a_i towards F_T taken into that frame
+// (#bend-direction): with T = tan(a_i) * (unit part of F_T across r), target = normalize(r + T).
+//   Paper:   local <- normalize((1 - w) local + w target), a relaxed fixed-point step
+//            (#relaxation).
+//   Dynamic: the joint's spring elongation T (u / L in eq. 10's F = k u) has inertia and damping:
+//            m_eff T'' = k (T_target - T) - c_eff T' - 2 zeta sqrt(k m_eff) T', with m_eff and
+//            c_eff the mass and drag coefficient of everything above the joint (the nodes whose
+//            forces the joint carries), integrated by backward Euler, which is unconditionally
+//            stable for any step (docs/dynamic-mode.md). At rest T = T_target: the same
+//            equilibrium as Paper.
+// Positions are N_i = N_{i-1} + L_i G_{i-1} local_i, so every segment keeps its length and the
+// root never moves; G_i = G_{i-1} * minimalRotation(rest_i -> local_i) carries frames without
+// twist. Nodes above a break drift with the flow at the break node's velocity. (#name: an anchor
+// in docs/paper-map.md.)
+//
+// The pass over a block is BlockPass::run, one function per stage; the two modes differ only in
+// their JointPolicy. This header is included by each file that builds the pass for one
+// instruction set: fiber_solver.cpp (the plain build, and stepBlock, which picks a build at run
+// time), fiber_pass_avx2.cpp and fiber_pass_avx512.cpp. Everything in it has internal linkage,
+// so the builds never share a function compiled for another set (core/instruction_set.hpp).
+#pragma once
+
+#include <glm/geometric.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <type_traits>
+#include <vector>
+
+#include "../collision/contact_response.hpp"
+#include "../core/instruction_set.hpp"
+#include "../core/vectorize.hpp"
+#include "../field/culling.hpp"
+#include "../field/field_kernels.hpp"
+#include "fiber_blocks.hpp"
+#include "joint_math.hpp"
+
+namespace anemone::detail {
+
+template <class Real>
+using PassFunction = void (*)(const FiberBlockT<kLanesOf<Real>>&, const FiberModelT<Real>&,
+                              FiberStateT<Real>&, const SnapshotData&, double,
+                              const SolverConstants&);
+
+/// The builds of the pass for one instruction set: one function per (drag, mode, breaking), in
+/// `drag`/`mode`/`breaking` order (passOf picks). Defined by the file that builds that set.
+template <class Real>
+PassFunction<Real> avx2PassFor(DragModel drag, SolverMode mode, bool breaking);
+template <class Real>
+PassFunction<Real> avx512PassFor(DragModel drag, SolverMode mode, bool breaking);
+
+namespace {
+
+
+// The lane loops: kLanes fibers at the same node, independent of each other. Every kernel below
+// is written once for a scalar type Real (double: the reference; float: the fast path, decision
+// 0007); literals are Real(...) so that float code never widens to double.
+#define ANEMONE_LANES ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l)
+
+// Drag at a node (eq. 9 linear, or eq. 6-8 quadratic), N, and its slope dF/dv across the flow
+// (kg/s), the damping the drag gives a node moving through still water. `reynoldsPerSpeedRadius`
+// is rho * 2 / mu.
+template <DragModel kDrag, class Real>
+inline void dragForce(Real reynoldsPerSpeedRadius, Real area, Real radius, Real vx, Real vy,
+                      Real vz, Real& fx, Real& fy, Real& fz, Real& slope) {
+    if constexpr (kDrag == DragModel::Linear) {
+        fx = area * vx;
+        fy = area * vy;
+        fz = area * vz;
+        slope = area;
+    } else {
+        // 1/2 rho |V|^2 L 2r C_D V/|V| = 2 A C_D |V| V, Re = rho |V| 2r / mu (eq. 8, corrected).
+        const Real speed = std::sqrt(vx * vx + vy * vy + vz * vz);
+        const Real reynolds = reynoldsPerSpeedRadius * speed * radius;
+        const Real dragCoefficient = reynolds < Real(5e5) ? Real(1.2) : Real(0.5);  // eq. 7
+        const Real scale = Real(2) * area * dragCoefficient * speed;
+        fx = scale * vx;
+        fy = scale * vy;
+        fz = scale * vz;
+        slope = scale;
+    }
+}
+
+// Ceiling of tan(a) and of the spring elongation T: keeps every cosine, sine and product finite
+// for any force (its square stays finite); a joint there is bent 90 degrees to within 1e-18 rad.
+template <class Real>
+inline constexpr Real kMaxTangent = std::is_same_v<Real, float> ? Real(1e18) : Real(1e100);
+
+// x - x is 0 for a finite x and NaN otherwise: a finiteness test that vectorises.
+template <class Real>
+inline bool finite3(Real x, Real y, Real z) {
+    return (x - x) == Real(0) && (y - y) == Real(0) && (z - z) == Real(0);
+}
+
+// Per-thread scratch of a pass, reused (no allocation once warmed up): the culled snapshot, the
+// flow at the block's nodes, the joints' targets there (and the drag slopes, Dynamic), and zeros
+// standing for host forces when there are none.
+template <class Real>
+struct PassScratch {
+    SnapshotData culled;
+    LaneArray<Real> flow, bend, noForce;
+};
+template <class Real>
+PassScratch<Real>& passScratch() {
+    thread_local PassScratch<Real> scratch;
+    return scratch;
+}
+
+// ---- joint-update policies: how a joint moves towards its target, one per solver mode -------
+//
+// A policy gives the target of a joint from the bend eq. 10 asks for (`target`), and the joint's
+// new direction from its target (`move`, unnormalised, with its squared norm). A new solver mode
+// is a new policy and a line in policyFor below.
+
+template <SolverMode kMode, class Real>
+struct JointPolicy;
+
+/// Paper: the target is the unit direction cos(a) (r + T); the joint takes a relaxed step
+/// towards it, at most maxJointTurn per pass.
+template <class Real>
+struct JointPolicy<SolverMode::Paper, Real> {
+    static constexpr bool kUsesDragSlope = false;
+    Real relaxation, maxTurnChord, maxTurnChord2;
+
+    explicit JointPolicy(const SolverConstants& constants)
+        : relaxation(static_cast<Real>(constants.relaxation)),
+          maxTurnChord(static_cast<Real>(constants.maxTurnChord)),
+          maxTurnChord2(maxTurnChord * maxTurnChord) {}
+
+    // With no direction to bend in (bends false), r itself.
+    static void target(Real tangent, bool bends, Real toward, Real rx, Real ry, Real rz, Real bx,
+                       Real by, Real bz, Real& tx, Real& ty, Real& tz) {
+        const Real unit = bends ? Real(1) / std::sqrt(Real(1) + tangent * tangent) : Real(1);
+        tx = unit * (rx + toward * bx);
+        ty = unit * (ry + toward * by);
+        tz = unit * (rz + toward * bz);
+    }
+
+    // The relaxed update (#relaxation) between unit directions; both lie within 90 degrees of r,
+    // so the blend never vanishes.
+    template <class Pass>
+    void move(Pass& pass, std::size_t slot, std::size_t /*modelSlot*/, std::size_t k, int l,
+              Real /*attached*/, Real& ex, Real& ey, Real& ez, Real& e2) {
+        FiberStateT<Real>& state = pass.state;
+        const Real toX = pass.targetX[k], toY = pass.targetY[k], toZ = pass.targetZ[k];
+        const Real oldX = state.localX[slot + l], oldY = state.localY[slot + l],
+                   oldZ = state.localZ[slot + l];
+        const Real stepX = relaxation * (toX - oldX), stepY = relaxation * (toY - oldY),
+                   stepZ = relaxation * (toZ - oldZ);
+        // A joint turns at most maxTurn per pass (the chord of that angle): under a saturating
+        // load every joint would otherwise jump towards 90 degrees at once and the chain curl up
+        // into a folded fixed point. Only the direction is kept, so old + (maxTurnChord / chord)
+        // step is taken as chord old + maxTurnChord step.
+        const Real chord2 = stepX * stepX + stepY * stepY + stepZ * stepZ;
+        const bool limited = chord2 > maxTurnChord2;
+        const Real oldScale = limited ? std::sqrt(chord2) : Real(1);
+        const Real stepScale = limited ? maxTurnChord : Real(1);
+        ex = oldScale * oldX + stepScale * stepX;
+        ey = oldScale * oldY + stepScale * stepY;
+        ez = oldScale * oldZ + stepScale * stepZ;
+        // A joint a contact turned past 90 degrees comes back through a blend that could vanish;
+        // it then restarts from the target.
+        const Real blend2 = ex * ex + ey * ey + ez * ez;
+        const bool vanishes = !(blend2 > Real(1e-12) * oldScale * oldScale);
+        ex = vanishes ? toX : ex;
+        ey = vanishes ? toY : ey;
+        ez = vanishes ? toZ : ez;
+        e2 = vanishes ? toX * toX + toY * toY + toZ * toZ : blend2;
+    }
+};
+
+/// Dynamic: the target is the spring elongation T; the joint is a damped spring carrying the
+/// mass and drag slope of the attached nodes above it (summed top down), integrated by backward
+/// Euler.
+template <class Real>
+struct JointPolicy<SolverMode::Dynamic, Real> {
+    static constexpr bool kUsesDragSlope = true;
+    static constexpr int kLanes = kLanesOf<Real>;
+    Real structuralDamping;
+    Real massAbove[kLanes] = {}, slopeAbove[kLanes] = {};
+
+    explicit JointPolicy(const SolverConstants& constants)
+        : structuralDamping(static_cast<Real>(
+              SolverSettings::kStructuralDampingRange.clamp(constants.solver->structuralDamping))) {
+    }
+
+    static void target(Real /*tangent*/, bool /*bends*/, Real toward, Real /*rx*/, Real /*ry*/,
+                       Real /*rz*/, Real bx, Real by, Real bz, Real& tx, Real& ty, Real& tz) {
+        tx = toward * bx;
+        ty = toward * by;
+        tz = toward * bz;
+    }
+
+    // Backward Euler on m T'' = k (T_t - T) - c T': with w2 = k / m and g = c / m,
+    // T'_new = (T' + h w2 (T_t - T)) / (1 + h g + h^2 w2).
+    template <class Pass>
+    void move(Pass& pass, std::size_t slot, std::size_t modelSlot, std::size_t k, int l,
+              Real attached, Real& ex, Real& ey, Real& ez, Real& e2) {
+        const FiberModelT<Real>& model = pass.model;
+        FiberStateT<Real>& state = pass.state;
+        const std::size_t o = slot + static_cast<std::size_t>(l);
+        const std::size_t mo = modelSlot + static_cast<std::size_t>(l);
+        const Real h = pass.passDuration;
+        const Real length = model.length[mo];
+        massAbove[l] += attached * model.nodeMass[mo];
+        slopeAbove[l] += pass.dragSlope[k];
+        const Real w2 = Real(1) / (model.bendCompliance[mo] * length * massAbove[l]);
+        const Real gamma =
+            slopeAbove[l] / massAbove[l] + Real(2) * structuralDamping * std::sqrt(w2);
+        const Real denominator = Real(1) + h * gamma + h * h * w2;
+        Real jx = state.tanX[o], jy = state.tanY[o], jz = state.tanZ[o];
+        const Real vx = (state.rateX[o] + h * w2 * (pass.targetX[k] - jx)) / denominator;
+        const Real vy = (state.rateY[o] + h * w2 * (pass.targetY[k] - jy)) / denominator;
+        const Real vz = (state.rateZ[o] + h * w2 * (pass.targetZ[k] - jz)) / denominator;
+        jx += h * vx;
+        jy += h * vy;
+        jz += h * vz;
+        // Keep T across r, and under the ceiling.
+        const Real rx = model.restX[mo], ry = model.restY[mo], rz = model.restZ[mo];
+        const Real jr = jx * rx + jy * ry + jz * rz;
+        jx -= jr * rx;
+        jy -= jr * ry;
+        jz -= jr * rz;
+        const Real jNorm = std::sqrt(jx * jx + jy * jy + jz * jz);
+        pass.clamps[l] += jNorm > kMaxTangent<Real> ? 1u : 0u;
+        const Real shrink = jNorm > kMaxTangent<Real> ? kMaxTangent<Real> / jNorm : Real(1);
+        jx *= shrink;
+        jy *= shrink;
+        jz *= shrink;
+        // A detached joint keeps its state.
+        state.tanX[o] = attached > Real(0) ? jx : state.tanX[o];
+        state.tanY[o] = attached > Real(0) ? jy : state.tanY[o];
+        state.tanZ[o] = attached > Real(0) ? jz : state.tanZ[o];
+        state.rateX[o] = attached > Real(0) ? vx : state.rateX[o];
+        state.rateY[o] = attached > Real(0) ? vy : state.rateY[o];
+        state.rateZ[o] = attached > Real(0) ? vz : state.rateZ[o];
+        ex = rx + jx;
+        ey = ry + jy;
+        ez = rz + jz;
+        e2 = ex * ex + ey * ey + ez * ez;
+    }
+};
+
+// ---- the pass over one block --------------------------------------------------------------
+//
+// Indexing: a node's row of a block is kLanes consecutive entries. `slot` is the first entry of
+// node i's row in the state (block.base + i kLanes), `modelSlot` the same in the model
+// (block.modelBase + i kLanes), and `k` an entry of the pass's scratch arrays (i kLanes + lane).
+
+// kBreaking: some fiber of the world has a finite breaking force. Without, every node stays
+// attached and the pass skips the breaking test and the drift of detached pieces.
+template <DragModel kDrag, SolverMode kMode, bool kBreaking, class Real>
+struct BlockPass {
+    static constexpr int kLanes = kLanesOf<Real>;
+    using Joints = JointPolicy<kMode, Real>;
+
+    const FiberBlockT<kLanes>& block;
+    const FiberModelT<Real>& model;
+    FiberStateT<Real>& state;
+    const SnapshotData& field;
+    const SolverConstants& constants;
+    const int nodeCount;
+    const std::size_t laneBase;    // the block's first entry in the per-lane arrays
+    const std::size_t blockSlots;  // entries per array of the block: nodeCount * kLanes
+    const Real passDuration;       // s
+    const Real gravityX, gravityY, gravityZ;
+    const Real reynoldsPerSpeedRadius;
+    const int* const brokenAt;  // per lane of the block
+    PassScratch<Real>& scratch;
+
+    // Carried from stage to stage, per lane.
+    // Where the root was when the nodes were last rebuilt (the field is sampled there), and how
+    // far an anchored root has moved since.
+    Real originX[kLanes], originY[kLanes], originZ[kLanes];
+    Real rootShiftX[kLanes] = {}, rootShiftY[kLanes] = {}, rootShiftZ[kLanes] = {};
+    // F_L(N_{i+1}) and F_M(N_i) on their way down the chain; after it, what reaches the root.
+    Real carryLX[kLanes], carryLY[kLanes], carryLZ[kLanes];
+    Real carryMX[kLanes], carryMY[kLanes], carryMZ[kLanes];
+    int breakCandidate[kLanes];  // the lowest node over the breaking threshold, or brokenAt
+    unsigned clamps[kLanes] = {}, guards[kLanes];
+
+    // Per node of the block (scratch, indexed by k).
+    Real *velocityX = nullptr, *velocityY = nullptr, *velocityZ = nullptr;        // V(N_i), m/s
+    const Real *externalX = nullptr, *externalY = nullptr, *externalZ = nullptr;  // host, N
+    Real *acrossX = nullptr, *acrossY = nullptr, *acrossZ = nullptr;              // F_T / |F_T|
+    Real* acrossNorm = nullptr;                                                   // |F_T|, N
+    // The joint's target (JointPolicy::target) and, Dynamic, the drag slope.
+    Real *targetX = nullptr, *targetY = nullptr, *targetZ = nullptr;
+    Real* dragSlope = nullptr;
+
+    BlockPass(const FiberBlockT<kLanes>& theBlock, const FiberModelT<Real>& theModel,
+              FiberStateT<Real>& theState, const SnapshotData& theField, double duration,
+              const SolverConstants& theConstants)
+        : block(theBlock),
+          model(theModel),
+          state(theState),
+          field(theField),
+          constants(theConstants),
+          nodeCount(theBlock.nodeCount),
+          laneBase(theBlock.laneBase),
+          blockSlots(static_cast<std::size_t>(theBlock.nodeCount) * kLanes),
+          passDuration(static_cast<Real>(duration)),
+          gravityX(static_cast<Real>(theConstants.fluid->gravity.x)),
+          gravityY(static_cast<Real>(theConstants.fluid->gravity.y)),
+          gravityZ(static_cast<Real>(theConstants.fluid->gravity.z)),
+          reynoldsPerSpeedRadius(static_cast<Real>(theConstants.reynoldsPerSpeedRadius)),
+          brokenAt(&theState.brokenAt[theBlock.laneBase]),
+          scratch(passScratch<Real>()) {}
+
+    [[nodiscard]] std::size_t slotOf(int node) const {
+        return block.base + static_cast<std::size_t>(node) * kLanes;
+    }
+    [[nodiscard]] std::size_t modelSlotOf(int node) const {
+        return block.modelBase + static_cast<std::size_t>(node) * kLanes;
+    }
+    [[nodiscard]] Real attachedAt(int node, int l) const {
+        return (!kBreaking || node < brokenAt[l]) ? Real(1) : Real(0);
+    }
+
+    void run() {
+        rideOnParents();
+        sampleFlow();
+        readHostForces();
+        sumForcesDownTheChain();
+        findJointTargets();
+        moveJoints();
+        collectRootForces();
+        rebuildFromTheRoot();
+        if (constants.obstacles != nullptr && !constants.obstacles->empty())
+            resolveContacts<kMode>(block, model, state, *constants.obstacles);
+    }
+
+    // 0. Anchored roots ride on their parent node, turned by its frame (#anchoring). The nodes
+    // are still where the last rebuild put them, relative to the root as it was then: the field
+    // is sampled there (`origin`), and a detached piece keeps its world position by moving back
+    // as much as its root moved.
+    void rideOnParents() {
+        FiberStateT<Real>& s = state;
+        const std::size_t lb = laneBase;
+        ANEMONE_LANES {
+            originX[l] = s.rootX[lb + l];
+            originY[l] = s.rootY[lb + l];
+            originZ[l] = s.rootZ[lb + l];
+        }
+        const std::size_t rootModel = block.modelBase;
+        for (int l = 0; l < kLanes; ++l) {
+            const std::int64_t parent = model.anchorSlot[lb + l];
+            if (parent < 0) continue;
+            const auto p = static_cast<std::size_t>(parent);
+            const auto parentLane = static_cast<std::size_t>(model.anchorLane[lb + l]);
+            const Real qw = s.frameW[p], qx = s.frameX[p], qy = s.frameY[p], qz = s.frameZ[p];
+            Real ox, oy, oz, ax, ay, az;
+            rotate(qw, qx, qy, qz, model.anchorOffsetX[lb + l], model.anchorOffsetY[lb + l],
+                   model.anchorOffsetZ[lb + l], ox, oy, oz);
+            rotate(qw, qx, qy, qz, model.restX[rootModel + l], model.restY[rootModel + l],
+                   model.restZ[rootModel + l], ax, ay, az);
+            const Real x = s.rootX[parentLane] + s.posX[p] + ox;
+            const Real y = s.rootY[parentLane] + s.posY[p] + oy;
+            const Real z = s.rootZ[parentLane] + s.posZ[p] + oz;
+            rootShiftX[l] = x - s.rootX[lb + l];
+            rootShiftY[l] = y - s.rootY[lb + l];
+            rootShiftZ[l] = z - s.rootZ[lb + l];
+            s.rootX[lb + l] = x;
+            s.rootY[lb + l] = y;
+            s.rootZ[lb + l] = z;
+            s.rootQw[lb + l] = qw;
+            s.rootQx[lb + l] = qx;
+            s.rootQy[lb + l] = qy;
+            s.rootQz[lb + l] = qz;
+            s.rootAxisX[lb + l] = ax;
+            s.rootAxisY[lb + l] = ay;
+            s.rootAxisZ[lb + l] = az;
+        }
+    }
+
+    // 1. The field at every node (eq. 1); with culling, only the singularities that reach the
+    // block's bounds, windowed. The flow lives only through this pass: a scratch of the
+    // thread's, so the step streams no velocity arrays through memory.
+    void sampleFlow() {
+        const SnapshotData* sampled = &field;
+        if (constants.cull != nullptr) {
+            Vec3 lo(std::numeric_limits<double>::infinity()), hi(-lo);
+            for (int i = 0; i < nodeCount; ++i) {
+                const std::size_t slot = slotOf(i);
+                for (int l = 0; l < kLanes; ++l) {
+                    const Vec3 p{originX[l] + state.posX[slot + l],
+                                 originY[l] + state.posY[slot + l],
+                                 originZ[l] + state.posZ[slot + l]};
+                    lo = glm::min(lo, p);
+                    hi = glm::max(hi, p);
+                }
+            }
+            constants.cull->select(field, lo, hi, scratch.culled);
+            sampled = &scratch.culled;
+        }
+        LaneArray<Real>& flow = scratch.flow;
+        if (flow.size() < 3 * blockSlots) flow.resize(3 * blockSlots);
+        velocityX = flow.data();
+        velocityY = velocityX + blockSlots;
+        velocityZ = velocityY + blockSlots;
+        // Several nodes a call (8, 4, 2, 1: any count in at most log2 + 1 calls): each
+        // singularity's constants are then read once for up to 128 points.
+        int first = 0;
+        for (; first + 8 <= nodeCount; first += 8) sampleNodes<8>(*sampled, first);
+        if (first + 4 <= nodeCount) {
+            sampleNodes<4>(*sampled, first);
+            first += 4;
+        }
+        if (first + 2 <= nodeCount) {
+            sampleNodes<2>(*sampled, first);
+            first += 2;
+        }
+        if (first < nodeCount) sampleNodes<1>(*sampled, first);
+    }
+
+    template <int kNodes>
+    void sampleNodes(const SnapshotData& sampled, int first) {
+        constexpr int kPoints = kNodes * kLanes;
+        const std::size_t k = static_cast<std::size_t>(first) * kLanes;
+        Real atX[kPoints], atY[kPoints], atZ[kPoints];  // world positions
+        for (int j = 0; j < kNodes; ++j) {
+            const std::size_t slot = slotOf(first + j);
+            Real* const x = atX + j * kLanes;
+            Real* const y = atY + j * kLanes;
+            Real* const z = atZ + j * kLanes;
+            ANEMONE_LANES {
+                x[l] = originX[l] + state.posX[slot + l];
+                y[l] = originY[l] + state.posY[slot + l];
+                z[l] = originZ[l] + state.posZ[slot + l];
+            }
+        }
+        sampleLanes<kPoints>(sampled, atX, atY, atZ, velocityX + k, velocityY + k, velocityZ + k);
+    }
+
+    // Host forces: read only when the world has any (almost never), else zeros from the scratch.
+    void readHostForces() {
+        if (constants.externalForces) {
+            externalX = &state.externalX[block.base];
+            externalY = &state.externalY[block.base];
+            externalZ = &state.externalZ[block.base];
+            return;
+        }
+        LaneArray<Real>& zeros = scratch.noForce;  // never written: stays zeros
+        if (zeros.size() < blockSlots) zeros.resize(blockSlots, Real(0));
+        externalX = externalY = externalZ = zeros.data();
+    }
+
+    // 2. The top-to-root force pass, in three stages. The chain follows the nodes: a node's net
+    // force needs the forces the node above passes down (F_L and F_M, eq. 12-13), and it does
+    // nothing else but keep F_T. The targets and the joints, which nothing else in the pass
+    // reads, come after: their iterations are independent, so the processor overlaps them instead
+    // of waiting, node after node, on one long chain of roots and divisions (decision 0008).
+    void sumForcesDownTheChain() {
+        LaneArray<Real>& bend = scratch.bend;
+        const std::size_t bendSize = (Joints::kUsesDragSlope ? 8 : 7) * blockSlots;
+        if (bend.size() < bendSize) bend.resize(bendSize);
+        acrossX = bend.data();
+        acrossY = acrossX + blockSlots;
+        acrossZ = acrossY + blockSlots;
+        acrossNorm = acrossZ + blockSlots;
+        targetX = acrossNorm + blockSlots;
+        targetY = targetX + blockSlots;
+        targetZ = targetY + blockSlots;
+        dragSlope = targetZ + blockSlots;
+        // The net forces are almost always finite: the chain runs without the guard on its
+        // critical path, and once more with it where some force was not.
+        chain<false>();
+        unsigned nonFinite = 0;
+        ANEMONE_LANES nonFinite += guards[l];
+        if (nonFinite != 0) chain<true>();
+    }
+
+    // kGuard: a net force that is not finite (a NaN or an infinity, which would otherwise reach
+    // every node below) is replaced by zero, and counted. Without, it is only counted.
+    template <bool kGuard>
+    void chain() {
+        FiberStateT<Real>& s = state;
+        const FiberModelT<Real>& m = model;
+        const std::size_t lb = laneBase;
+        const int n = nodeCount;
+        ANEMONE_LANES {
+            carryLX[l] = carryLY[l] = carryLZ[l] = carryMX[l] = carryMY[l] = carryMZ[l] = Real(0);
+            breakCandidate[l] = brokenAt[l];
+            guards[l] = 0u;
+        }
+        // The current segment direction d = N_{i-1}N_i / L_i: at node i it is the parent
+        // direction found at node i+1, so each is computed once.
+        Real dirX[kLanes], dirY[kLanes], dirZ[kLanes];
+        if (n >= 2) {
+            const std::size_t top = slotOf(n - 1), topModel = modelSlotOf(n - 1);
+            ANEMONE_LANES {
+                dirX[l] =
+                    (s.posX[top + l] - s.posX[top - kLanes + l]) * m.inverseLength[topModel + l];
+                dirY[l] =
+                    (s.posY[top + l] - s.posY[top - kLanes + l]) * m.inverseLength[topModel + l];
+                dirZ[l] =
+                    (s.posZ[top + l] - s.posZ[top - kLanes + l]) * m.inverseLength[topModel + l];
+            }
+        }
+        for (int i = n - 1; i >= 1; --i) {
+            const std::size_t slot = slotOf(i);
+            const std::size_t parentSlot = slot - kLanes;  // node i-1
+            const std::size_t modelSlot = modelSlotOf(i), parentModelSlot = modelSlot - kLanes;
+            // Direction of segment i-1, N_{i-2}N_{i-1} / L_{i-1}; the root's virtual segment is
+            // its rest axis, with L_1 stored at the root (#root-segment).
+            Real parentX[kLanes], parentY[kLanes], parentZ[kLanes];
+            if (i == 1) {
+                ANEMONE_LANES {
+                    parentX[l] = s.rootAxisX[lb + l];
+                    parentY[l] = s.rootAxisY[lb + l];
+                    parentZ[l] = s.rootAxisZ[lb + l];
+                }
+            } else {
+                const std::size_t grandparentSlot = parentSlot - kLanes;  // node i-2
+                ANEMONE_LANES {
+                    const Real inverseLength = m.inverseLength[parentModelSlot + l];
+                    parentX[l] =
+                        (s.posX[parentSlot + l] - s.posX[grandparentSlot + l]) * inverseLength;
+                    parentY[l] =
+                        (s.posY[parentSlot + l] - s.posY[grandparentSlot + l]) * inverseLength;
+                    parentZ[l] =
+                        (s.posZ[parentSlot + l] - s.posZ[grandparentSlot + l]) * inverseLength;
+                }
+            }
+            ANEMONE_LANES {
+                const Real attached = attachedAt(i, l);
+                const std::size_t o = slot + static_cast<std::size_t>(l);
+                const std::size_t mo = modelSlot + static_cast<std::size_t>(l);
+                const std::size_t k = o - block.base;
+                // Net force (eq. 13).
+                Real fx, fy, fz, slope;
+                dragForce<kDrag>(reynoldsPerSpeedRadius, m.dragArea[mo], m.radius[mo], velocityX[k],
+                                 velocityY[k], velocityZ[k], fx, fy, fz, slope);
+                if constexpr (Joints::kUsesDragSlope) dragSlope[k] = attached * slope;
+                const Real weight = m.buoyantMass[mo];
+                fx = attached * (fx + weight * gravityX + externalX[k]) + carryLX[l] + carryMX[l];
+                fy = attached * (fy + weight * gravityY + externalY[k]) + carryLY[l] + carryMY[l];
+                fz = attached * (fz + weight * gravityZ + externalZ[k]) + carryLZ[l] + carryMZ[l];
+                const bool finite = finite3(fx, fy, fz);
+                guards[l] += finite ? 0u : 1u;
+                if constexpr (kGuard) {
+                    fx = finite ? fx : Real(0);
+                    fy = finite ? fy : Real(0);
+                    fz = finite ? fz : Real(0);
+                }
+                // The force carried to the node breaks a whole fiber above a threshold
+                // (section 4.3); going down, the lowest node over the threshold wins. A fiber
+                // breaks once: the stump stays.
+                if constexpr (kBreaking) {
+                    const Real force2 = fx * fx + fy * fy + fz * fz;
+                    const Real threshold2 = m.breakingForceSquared[lb + l];
+                    breakCandidate[l] =
+                        ((brokenAt[l] == n) & (force2 > threshold2)) ? i : breakCandidate[l];
+                }
+
+                // F = F_L + F_T, F_L passed down as the same world vector (#axial-force).
+                const Real dx = dirX[l], dy = dirY[l], dz = dirZ[l];
+                const Real along = fx * dx + fy * dy + fz * dz;
+                const Real tx = fx - along * dx, ty = fy - along * dy, tz = fz - along * dz;
+                const Real transverse = std::sqrt(tx * tx + ty * ty + tz * tz);
+                carryLX[l] = along * dx;
+                carryLY[l] = along * dy;
+                carryLZ[l] = along * dz;
+
+                // The force the moment M = L (d x F_T) (#moment-vector) transmits, eq. 12:
+                // |M| / L_{i-1} * unit(N_{i-1}N_{i-2} x M), N_{i-1}N_{i-2} = -p. Since F_T = F -
+                // (F.d) d, -p x (d x F_T) = (p.d) F - (p.F) d =: c, straight from F, and |M| = L
+                // |F_T|, so the force is (L / L_{i-1}) (|F_T| / |c|) c. (Not sqrt(|F_T|^2 /
+                // |c|^2): that overflows for a nearly vanishing c.)
+                const Real length = m.length[mo];
+                const Real px = parentX[l], py = parentY[l], pz = parentZ[l];
+                const Real pd = px * dx + py * dy + pz * dz, pf = px * fx + py * fy + pz * fz;
+                const Real cx = pd * fx - pf * dx, cy = pd * fy - pf * dy, cz = pd * fz - pf * dz;
+                const Real c2 = cx * cx + cy * cy + cz * cz;
+                const Real ratio = c2 > Real(0) ? transverse / std::sqrt(c2) : Real(0);
+                const Real scaleM = length * m.inverseLength[parentModelSlot + l] * ratio;
+                carryMX[l] = scaleM * cx;
+                carryMY[l] = scaleM * cy;
+                carryMZ[l] = scaleM * cz;
+                dirX[l] = px;  // node i-1's segment direction
+                dirY[l] = py;
+                dirZ[l] = pz;
+                s.moment[o] = length * transverse;  // |M(N_i)|
+                // F_T for the targets, as |F_T| and a unit vector, so that the bend's direction
+                // is found at any scale of force (a 1e-21 N force on a fiber 1e38 times as soft).
+                const Real inverseTransverse =
+                    transverse >= kTiny<Real> ? Real(1) / transverse : Real(0);
+                acrossX[k] = tx * inverseTransverse;
+                acrossY[k] = ty * inverseTransverse;
+                acrossZ[k] = tz * inverseTransverse;
+                acrossNorm[k] = transverse;
+            }
+        }
+    }
+
+    // The joints' targets: independent from node to node.
+    void findJointTargets() {
+        const FiberStateT<Real>& s = state;
+        const FiberModelT<Real>& m = model;
+        for (int i = nodeCount - 1; i >= 1; --i) {
+            const std::size_t slot = slotOf(i);
+            const std::size_t parentSlot = slot - kLanes;  // node i-1
+            const std::size_t modelSlot = modelSlotOf(i);
+            ANEMONE_LANES {
+                const std::size_t k = slot - block.base + static_cast<std::size_t>(l);
+                const std::size_t parent = parentSlot + static_cast<std::size_t>(l);
+                const std::size_t mo = modelSlot + static_cast<std::size_t>(l);
+                const Real transverse = acrossNorm[k];
+                // Bending, eq. 10: tan a = |F_T| / (k L).
+                const Real rawTangent = transverse * m.bendCompliance[mo];
+                clamps[l] += rawTangent > kMaxTangent<Real> ? 1u : 0u;
+                const Real tangent = std::min(rawTangent, kMaxTangent<Real>);
+                // F_T's direction in the parent's frame (inverse rotation by G_{i-1}), then its
+                // unit part across the rest direction r: T_target = tan a * that
+                // (#bend-direction). Within 1e-20 rad of r, F_T has no direction across it (and
+                // tan a / |b| would overflow).
+                Real gx, gy, gz;
+                rotate(s.frameW[parent], -s.frameX[parent], -s.frameY[parent], -s.frameZ[parent],
+                       acrossX[k], acrossY[k], acrossZ[k], gx, gy, gz);
+                const Real rx = m.restX[mo], ry = m.restY[mo], rz = m.restZ[mo];
+                const Real gr = gx * rx + gy * ry + gz * rz;
+                const Real bx = gx - gr * rx, by = gy - gr * ry, bz = gz - gr * rz;
+                const Real bNorm = std::sqrt(bx * bx + by * by + bz * bz);
+                const bool bends = bNorm > Real(1e-20);
+                const Real toward = bends ? tangent / bNorm : Real(0);
+                Joints::target(tangent, bends, toward, rx, ry, rz, bx, by, bz, targetX[k],
+                               targetY[k], targetZ[k]);
+            }
+        }
+    }
+
+    // The joints move towards their targets (the mode's policy), top down.
+    void moveJoints() {
+        FiberStateT<Real>& s = state;
+        Joints joints(constants);
+        for (int i = nodeCount - 1; i >= 1; --i) {
+            const std::size_t slot = slotOf(i);
+            const std::size_t modelSlot = modelSlotOf(i);
+            ANEMONE_LANES {
+                const Real attached = attachedAt(i, l);
+                const std::size_t k = slot - block.base + static_cast<std::size_t>(l);
+                Real ex, ey, ez, e2;
+                joints.move(*this, slot, modelSlot, k, l, attached, ex, ey, ez, e2);
+                const Real invE = Real(1) / std::sqrt(e2);
+                s.localX[slot + l] = attached > Real(0) ? ex * invE : s.localX[slot + l];
+                s.localY[slot + l] = attached > Real(0) ? ey * invE : s.localY[slot + l];
+                s.localZ[slot + l] = attached > Real(0) ? ez * invE : s.localZ[slot + l];
+            }
+        }
+    }
+
+    // The root: what the chain carries plus the drag and weight at the root itself
+    // (#root-segment); then the lanes' counters and breaks go to the state.
+    void collectRootForces() {
+        FiberStateT<Real>& s = state;
+        const FiberModelT<Real>& m = model;
+        const std::size_t lb = laneBase, root = block.modelBase;
+        ANEMONE_LANES {
+            Real fx, fy, fz, slope;
+            dragForce<kDrag>(reynoldsPerSpeedRadius, m.dragArea[root + l], m.radius[root + l],
+                             velocityX[l], velocityY[l], velocityZ[l], fx, fy, fz, slope);
+            const Real weight = m.buoyantMass[root + l];
+            fx += weight * gravityX + externalX[l] + carryLX[l] + carryMX[l];
+            fy += weight * gravityY + externalY[l] + carryLY[l] + carryMY[l];
+            fz += weight * gravityZ + externalZ[l] + carryLZ[l] + carryMZ[l];
+            const bool finite = finite3(fx, fy, fz);
+            guards[l] += finite ? 0u : 1u;
+            s.rootForceX[lb + l] = finite ? fx : Real(0);
+            s.rootForceY[lb + l] = finite ? fy : Real(0);
+            s.rootForceZ[lb + l] = finite ? fz : Real(0);
+            s.moment[block.base + l] = Real(0);
+            if constexpr (kBreaking) {
+                const Real force2 = finite ? fx * fx + fy * fy + fz * fz : Real(0);
+                // Over the threshold at the root: everything above it detaches.
+                const Real threshold2 = m.breakingForceSquared[lb + l];
+                breakCandidate[l] =
+                    ((brokenAt[l] == nodeCount) & (force2 > threshold2)) ? 1 : breakCandidate[l];
+            }
+        }
+        for (int l = 0; l < kLanes; ++l) {
+            s.clampHits[lb + l] += clamps[l];
+            s.guardHits[lb + l] += guards[l];
+            if (breakCandidate[l] < s.brokenAt[lb + l]) {
+                s.brokenAt[lb + l] = breakCandidate[l];
+                s.newBreak[lb + l] = breakCandidate[l];
+            }
+        }
+    }
+
+    // 3. Rebuild root to top, relative to the root (#joint-state). Detached nodes drift with
+    // the flow at the break node's velocity.
+    void rebuildFromTheRoot() {
+        FiberStateT<Real>& s = state;
+        const FiberModelT<Real>& m = model;
+        const std::size_t lb = laneBase, base = block.base;
+        const int n = nodeCount;
+        const Real h = passDuration;
+        Real frameW[kLanes], frameX[kLanes], frameY[kLanes], frameZ[kLanes];
+        Real px[kLanes], py[kLanes], pz[kLanes];
+        Real driftX[kLanes] = {}, driftY[kLanes] = {}, driftZ[kLanes] = {};
+        for (int l = 0; l < (kBreaking ? kLanes : 0); ++l) {
+            const std::size_t b =
+                static_cast<std::size_t>(std::min(brokenAt[l], n - 1)) * kLanes + l;
+            const Real x = h * velocityX[b], y = h * velocityY[b], z = h * velocityZ[b];
+            const bool finite = finite3(x, y, z);
+            driftX[l] = (finite ? x : Real(0)) - rootShiftX[l];
+            driftY[l] = (finite ? y : Real(0)) - rootShiftY[l];
+            driftZ[l] = (finite ? z : Real(0)) - rootShiftZ[l];
+        }
+        ANEMONE_LANES {
+            frameW[l] = s.rootQw[lb + l];
+            frameX[l] = s.rootQx[lb + l];
+            frameY[l] = s.rootQy[lb + l];
+            frameZ[l] = s.rootQz[lb + l];
+            px[l] = s.posX[base + l] = Real(0);
+            py[l] = s.posY[base + l] = Real(0);
+            pz[l] = s.posZ[base + l] = Real(0);
+            s.frameW[base + l] = frameW[l];
+            s.frameX[base + l] = frameX[l];
+            s.frameY[base + l] = frameY[l];
+            s.frameZ[base + l] = frameZ[l];
+        }
+        // Every joint's turn first, independent from node to node (the force pass's scratch is
+        // free again); the chain from the root then only composes and rotates.
+        Real* const turnW = acrossX;
+        Real* const turnX = turnW + blockSlots;
+        Real* const turnY = turnX + blockSlots;
+        Real* const turnZ = turnY + blockSlots;
+        for (int i = 1; i < n; ++i) {
+            const std::size_t slot = slotOf(i), modelSlot = modelSlotOf(i);
+            ANEMONE_LANES {
+                const std::size_t k = slot - base + l;
+                const Rotation<Real> q = minimalRotation(
+                    m.restX[modelSlot + l], m.restY[modelSlot + l], m.restZ[modelSlot + l],
+                    s.localX[slot + l], s.localY[slot + l], s.localZ[slot + l]);
+                turnW[k] = q.w;
+                turnX[k] = q.x;
+                turnY[k] = q.y;
+                turnZ[k] = q.z;
+            }
+        }
+        for (int i = 1; i < n; ++i) {
+            const std::size_t slot = slotOf(i), modelSlot = modelSlotOf(i);
+            ANEMONE_LANES {
+                const bool attached = !kBreaking || i < brokenAt[l];
+                const std::size_t o = slot + l;
+                const std::size_t k = slot - base + l;
+                const Real ex = s.localX[o], ey = s.localY[o], ez = s.localZ[o];
+                Real dx, dy, dz;
+                rotate(frameW[l], frameX[l], frameY[l], frameZ[l], ex, ey, ez, dx, dy, dz);
+                const Real length = m.length[modelSlot + l];
+                px[l] += length * dx;
+                py[l] += length * dy;
+                pz[l] += length * dz;
+                // A detached piece that a flow past Real's range would carry to infinity stops.
+                const Real driftedX = s.posX[o] + driftX[l];
+                const Real driftedY = s.posY[o] + driftY[l];
+                const Real driftedZ = s.posZ[o] + driftZ[l];
+                const bool drifts = finite3(driftedX, driftedY, driftedZ);
+                s.posX[o] = attached ? px[l] : (drifts ? driftedX : s.posX[o]);
+                s.posY[o] = attached ? py[l] : (drifts ? driftedY : s.posY[o]);
+                s.posZ[o] = attached ? pz[l] : (drifts ? driftedZ : s.posZ[o]);
+                const Rotation<Real> g =
+                    compose(Rotation<Real>{frameW[l], frameX[l], frameY[l], frameZ[l]},
+                            {turnW[k], turnX[k], turnY[k], turnZ[k]});
+                frameW[l] = g.w;
+                frameX[l] = g.x;
+                frameY[l] = g.y;
+                frameZ[l] = g.z;
+                // A detached piece translates: its frames stay as they were.
+                s.frameW[o] = attached ? frameW[l] : s.frameW[o];
+                s.frameX[o] = attached ? frameX[l] : s.frameX[o];
+                s.frameY[o] = attached ? frameY[l] : s.frameY[o];
+                s.frameZ[o] = attached ? frameZ[l] : s.frameZ[o];
+            }
+        }
+    }
+};
+
+// ---- one build of the pass per instruction set ----------------------------------------------
+
+// A build: the whole pass inlined (flatten, where the attributes ask for it) into a function
+// compiled for one instruction set.
+#define ANEMONE_PASS_BUILD(Name, attributes)                                                    \
+    struct Name {                                                                               \
+        template <DragModel kDrag, SolverMode kMode, bool kBreaking, class Real>                \
+        attributes static void run(const FiberBlockT<kLanesOf<Real>>& block,                    \
+                                   const FiberModelT<Real>& model, FiberStateT<Real>& state,    \
+                                   const SnapshotData& field, double passDuration,              \
+                                   const SolverConstants& constants) {                          \
+            BlockPass<kDrag, kMode, kBreaking, Real>(block, model, state, field, passDuration,  \
+                                                     constants)                                 \
+                .run();                                                                         \
+        }                                                                                       \
+    };
+
+// The pass of one build for a step's drag, mode and breaking. A new solver mode or drag model
+// adds its line here.
+template <class Build, class Real>
+PassFunction<Real> passOf(DragModel drag, SolverMode mode, bool breaking) {
+    auto pick = [&]<DragModel kDrag, SolverMode kMode>() -> PassFunction<Real> {
+        return breaking ? &Build::template run<kDrag, kMode, true, Real>
+                        : &Build::template run<kDrag, kMode, false, Real>;
+    };
+    const bool linear = drag == DragModel::Linear;
+    if (mode == SolverMode::Paper) {
+        return linear ? pick.template operator()<DragModel::Linear, SolverMode::Paper>()
+                      : pick.template operator()<DragModel::Quadratic, SolverMode::Paper>();
+    }
+    return linear ? pick.template operator()<DragModel::Linear, SolverMode::Dynamic>()
+                  : pick.template operator()<DragModel::Quadratic, SolverMode::Dynamic>();
+}
+
+}  // namespace
+}  // namespace anemone::detail
