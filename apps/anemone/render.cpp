@@ -124,7 +124,8 @@ void addRenderCommand(CLI::App& app) {
         "Render a scene headless (no display or GPU needed) to OUT.mp4 (H.264 via ffmpeg), "
         "OUT.png (the last frame) or a folder of PNG frames");
     struct Options {
-        std::string scene, out, poster, colouring = "look";
+        std::string scene, out, poster;
+        std::optional<render::FiberColouring> colouring;
         long long frames = -1;
         double duration = -1.0, fps = 30.0;
         int samples = 4, threads = 0;
@@ -148,9 +149,8 @@ void addRenderCommand(CLI::App& app) {
     addCameraOption(*cmd, o->camera);
     cmd->add_option("--samples", o->samples, "Multisample antialiasing samples (1 = off)")
         ->check(numberIn(1, 16));
-    cmd->add_option("--colour", o->colouring,
-                    "Fiber colours: look (the species') or moment (transmitted moment, fig. 11)")
-        ->check(CLI::IsMember({"look", "moment"}));
+    addEnumOption(*cmd, "--colour", o->colouring,
+                  "Fiber colours: look (the species') or moment (transmitted moment, fig. 11)");
     cmd->add_flag("--singularities", o->gizmos, "Draw the singularities as spheres (figure 1)");
     cmd->add_option("--poster", o->poster, "Also write the last frame to this PNG");
     cmd->add_option("--threads,-j", o->threads, "Worker threads (0 = all cores)")
@@ -217,8 +217,7 @@ void addRenderCommand(CLI::App& app) {
         render::Renderer renderer(world, {8, o->threads});
         const render::Camera framing = render::frameWorld(world, double(width) / height);
         render::DrawOptions options;
-        options.colouring = o->colouring == "moment" ? render::FiberColouring::Moment
-                                                     : render::FiberColouring::Look;
+        options.colouring = o->colouring.value_or(render::FiberColouring::Look);
         options.singularities = o->gizmos;
 
         VideoEncoder encoder;

@@ -384,11 +384,7 @@ void Viewer::drawPanels() {
         }
     }
     if (ImGui::CollapsingHeader("Display", ImGuiTreeNodeFlags_DefaultOpen)) {
-        int colouring = draw_.colouring == render::FiberColouring::Moment ? 1 : 0;
-        if (ImGui::Combo("colour", &colouring, "species\0transmitted moment (fig. 11)\0")) {
-            draw_.colouring =
-                colouring == 1 ? render::FiberColouring::Moment : render::FiberColouring::Look;
-        }
+        enumCombo("colour", draw_.colouring);
         ImGui::Checkbox("singularities", &draw_.singularities);
         ImGui::Checkbox("field arrows", &draw_.fieldArrows);
         float h = float(draw_.fieldPlaneHeight);

@@ -82,6 +82,18 @@ enum class FiberColouring {
     Moment,  ///< the transmitted moment |M| at each node, blue (0) to red (the largest), fig. 11
 };
 
+ANEMONE_EXHAUSTIVE_NAMES_BEGIN
+constexpr std::string_view nameOf(FiberColouring v) {
+    switch (v) {
+        case FiberColouring::Look:
+            return "look";
+        case FiberColouring::Moment:
+            return "moment";
+    }
+    return {};
+}
+ANEMONE_EXHAUSTIVE_NAMES_END
+
 struct DrawOptions {
     FiberColouring colouring = FiberColouring::Look;
     bool singularities = false;     ///< spheres at the local singularities (red Source, blue Hole,

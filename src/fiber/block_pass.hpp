@@ -1,6 +1,6 @@
-// The fiber solver's pass over one block: the paper's algorithm (Aliaga & Larboulette 2009, section 4) as
-// docs/paper-map.md reads it, in two modes that share the force pass and differ in how a joint
-// moves.
+// The fiber solver's pass over one block: the paper's algorithm (Aliaga & Larboulette 2009, section
+// 4) as docs/paper-map.md reads it, in two modes that share the force pass and differ in how a
+// joint moves.
 //
 //   for each node from the top down to the root (eq. 13):
 //       F(N_i)   = A_i V(N_i) + W_i + E_i + F_L(N_{i+1}) + F_M(N_i)   net force (W weight less
@@ -65,7 +65,6 @@ template <class Real>
 PassFunction<Real> avx512PassFor(DragModel drag, SolverMode mode, bool breaking);
 
 namespace {
-
 
 // The lane loops: kLanes fibers at the same node, independent of each other. Every kernel below
 // is written once for a scalar type Real (double: the reference; float: the fast path, decision
@@ -796,17 +795,17 @@ struct BlockPass {
 
 // A build: the whole pass inlined (flatten, where the attributes ask for it) into a function
 // compiled for one instruction set.
-#define ANEMONE_PASS_BUILD(Name, attributes)                                                    \
-    struct Name {                                                                               \
-        template <DragModel kDrag, SolverMode kMode, bool kBreaking, class Real>                \
-        attributes static void run(const FiberBlockT<kLanesOf<Real>>& block,                    \
-                                   const FiberModelT<Real>& model, FiberStateT<Real>& state,    \
-                                   const SnapshotData& field, double passDuration,              \
-                                   const SolverConstants& constants) {                          \
-            BlockPass<kDrag, kMode, kBreaking, Real>(block, model, state, field, passDuration,  \
-                                                     constants)                                 \
-                .run();                                                                         \
-        }                                                                                       \
+#define ANEMONE_PASS_BUILD(Name, attributes)                                                   \
+    struct Name {                                                                              \
+        template <DragModel kDrag, SolverMode kMode, bool kBreaking, class Real>               \
+        attributes static void run(const FiberBlockT<kLanesOf<Real>>& block,                   \
+                                   const FiberModelT<Real>& model, FiberStateT<Real>& state,   \
+                                   const SnapshotData& field, double passDuration,             \
+                                   const SolverConstants& constants) {                         \
+            BlockPass<kDrag, kMode, kBreaking, Real>(block, model, state, field, passDuration, \
+                                                     constants)                                \
+                .run();                                                                        \
+        }                                                                                      \
     };
 
 // The pass of one build for a step's drag, mode and breaking. A new solver mode or drag model
