@@ -102,6 +102,37 @@ TEST(SavedState, MovesOnlyBetweenWorldsWithTheSameFibers) {
     EXPECT_THROW(source.restoreState(WorldState{}), std::invalid_argument);
 }
 
+// The viewer's timeline: scrubbing back to any time and stepping on gives the bits of the
+// uninterrupted run, also after the states were thinned to fit the memory cap.
+TEST(Timeline, ScrubbingBackGivesTheBitsOfTheUninterruptedRun) {
+    const WorldDesc desc = sceneDesc("fig16-fish-pass.toml");
+    World scrubbed(desc);
+    // A cap of three states' worth, so that recording 4 s thins them (the interval doubles).
+    const std::size_t stateBytes = scrubbed.saveState().bytes();
+    Timeline timeline(0.5, 3 * stateBytes + stateBytes / 2);
+    timeline.record(scrubbed);
+    for (int k = 0; k < 80; ++k) {
+        scrubbed.step();
+        timeline.record(scrubbed);
+    }
+    EXPECT_LE(timeline.size(), 3u);
+    EXPECT_GE(timeline.size(), 2u);
+    for (const double target : {3.3, 0.7, 2.05}) {
+        ASSERT_TRUE(timeline.restoreBefore(scrubbed, target));
+        EXPECT_LE(scrubbed.time(), target + 1e-9);
+        World reference(desc);
+        while (reference.time() < scrubbed.time() - 1e-9) reference.step();
+        while (scrubbed.time() < target - 1e-9) {
+            scrubbed.step();
+            reference.step();
+        }
+        expectSameBits(reference, scrubbed, "scrubbed");
+    }
+    timeline.dropAfter(1.0);
+    ASSERT_TRUE(timeline.restoreBefore(scrubbed, 10.0));
+    EXPECT_LE(scrubbed.time(), 1.0 + 1e-9);
+}
+
 // Every build of the kernels this processor runs gives the bits of the baseline build (the pass is
 // compiled without fused multiply-adds, and vector width changes no IEEE result), in both
 // precisions and modes, with one thread and with two.

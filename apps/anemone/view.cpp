@@ -4,6 +4,8 @@
 // For tests and scripts: --screenshot FILE --frames N [--drag NAME:DX,DY,DZ] runs N frames of
 // fixed length, drags NAME by the given offset during them through the same code the mouse uses,
 // writes the last frame and exits.
+#include <anemone/timeline.hpp>
+
 #include <epoxy/gl.h>
 // GLFW after epoxy: epoxy must be the first GL header.
 #include <GLFW/glfw3.h>

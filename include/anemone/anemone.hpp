@@ -6,5 +6,6 @@
 #include <anemone/field.hpp>
 #include <anemone/model.hpp>
 #include <anemone/skin.hpp>
+#include <anemone/timeline.hpp>
 #include <anemone/track.hpp>
 #include <anemone/world.hpp>
