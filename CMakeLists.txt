@@ -21,6 +21,7 @@ option(ANEMONE_NATIVE "Compile for the build machine's instruction set (-march=n
 option(ANEMONE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ANEMONE_BUILD_RENDER "Build the OpenGL renderer, render/view/export commands" ON)
 option(ANEMONE_BUILD_FUZZERS "Build the libFuzzer targets (clang only)" OFF)
+option(ANEMONE_BUILD_PYTHON "Build the Python module (when Debian's python3 and pybind11 are found)" ON)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -64,6 +65,20 @@ if(ANEMONE_BUILD_TESTS)
   enable_testing()
   find_package(GTest 1.12 CONFIG REQUIRED)
   add_subdirectory(tests)
+endif()
+if(ANEMONE_BUILD_PYTHON)
+  # Debian's interpreter, which sees Debian's numpy and pytest (and which Blender uses), not
+  # whichever python3 comes first on the PATH.
+  if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python3_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.10 CONFIG)
+  if(Python3_FOUND AND pybind11_FOUND)
+    add_subdirectory(python)
+  else()
+    message(STATUS "anemone: no Python module (needs python3-dev and pybind11-dev)")
+  endif()
 endif()
 
 # Package config so that find_package(anemone CONFIG) works from an installed prefix.

@@ -147,6 +147,9 @@ public:
     [[nodiscard]] Vec3 nodePosition(FiberId fiber, int node) const;
     /// Writes nodeCount(fiber) positions into out.
     void copyNodePositions(FiberId fiber, std::span<Vec3> out) const;
+    /// Writes every node's position, fiber after fiber (totalNodeCount() of them), into out: the
+    /// bulk read for hosts that copy the whole world every frame.
+    void copyAllNodePositions(std::span<Vec3> out) const;
     [[nodiscard]] NodeFrame nodeFrame(FiberId fiber, int node) const;
     /// The force carried to the root (N): what the chain transmits plus the drag at the root
     /// (docs/paper-map.md#root-segment). A breaking threshold would test this.

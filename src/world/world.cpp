@@ -467,6 +467,22 @@ void World::copyNodePositions(FiberId fiber, std::span<Vec3> out) const {
     });
 }
 
+void World::copyAllNodePositions(std::span<Vec3> out) const {
+    if (out.size() < impl_->nodeTotal) {
+        throw std::invalid_argument("anemone::World::copyAllNodePositions: output span too small");
+    }
+    impl_->visit([&](const auto& p) {
+        constexpr std::size_t kLanes = std::decay_t<decltype(p)>::kLanes;
+        std::size_t at = 0;
+        for (FiberId f = 0; f < impl_->fibers.size(); ++f) {
+            const std::size_t lane = p.lane(f);
+            const std::size_t first = p.slot(f, 0);
+            const auto n = static_cast<std::size_t>(nodeCount(f));
+            for (std::size_t i = 0; i < n; ++i) out[at++] = p.position(first + i * kLanes, lane);
+        }
+    });
+}
+
 NodeFrame World::nodeFrame(FiberId fiber, int node) const {
     const FiberDesc& f = impl_->fibers.at(fiber);
     const glm::dquat g = impl_->visit([&](const auto& p) {

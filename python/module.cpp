@@ -1,0 +1,392 @@
+// The Python module `anemone` (its compiled part, anemone._anemone): scenes, worlds, bulk reads
+// into NumPy, saved states, the field. Names and units are the scene format's (SI, z up).
+// python/anemone/__init__.py adds SceneError and load_scene on top; __init__.pyi has the types.
+#include <anemone/anemone.hpp>
+#include <anemone/scene.hpp>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+namespace py = pybind11;
+using namespace anemone;
+
+namespace {
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+Vec3 vec3Of(const std::vector<double>& v, const char* what) {
+    if (v.size() != 3) throw std::invalid_argument(std::string(what) + ": expected 3 numbers");
+    return {v[0], v[1], v[2]};
+}
+
+// An (n, 3) array of points as Vec3s.
+std::vector<Vec3> pointsOf(const Array& points, const char* what) {
+    if (points.ndim() != 2 || points.shape(1) != 3) {
+        throw std::invalid_argument(std::string(what) + ": expected an (n, 3) array");
+    }
+    std::vector<Vec3> out(static_cast<std::size_t>(points.shape(0)));
+    auto view = points.unchecked<2>();
+    for (py::ssize_t i = 0; i < points.shape(0); ++i) out[std::size_t(i)] = {view(i, 0), view(i, 1), view(i, 2)};
+    return out;
+}
+
+// Every node's position, fiber after fiber, into `out` (n_nodes x 3 doubles).
+void copyPositions(const World& world, double* out) {
+    static_assert(sizeof(Vec3) == 3 * sizeof(double));
+    world.copyAllNodePositions(std::span<Vec3>(reinterpret_cast<Vec3*>(out), world.totalNodeCount()));
+}
+
+py::dict reportDict(const StepReport& r) {
+    py::list breaks;
+    for (const FiberBreak& b : r.breaks) {
+        breaks.append(py::dict(py::arg("fiber") = b.fiber, py::arg("node") = b.node,
+                               py::arg("time") = b.time));
+    }
+    return py::dict(py::arg("time") = r.time, py::arg("node_steps") = r.nodeSteps,
+                    py::arg("ok") = r.ok(), py::arg("clamp_count") = r.clampCount,
+                    py::arg("nan_guard_count") = r.nanGuardCount, py::arg("breaks") = breaks);
+}
+
+template <class E>
+E enumArgument(const std::string& name, const char* what) {
+    if (auto value = parseName<E>(name)) return *value;
+    throw std::invalid_argument(std::string(what) + ": expected " + choiceList<E>() + ", got \"" +
+                                name + "\"");
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_anemone, m) {
+    m.doc() = "anemone: fibers (sea-anemone tentacles, seagrass, kelp) animated in real time by a "
+              "field of key-framed singularities (Aliaga and Larboulette, SCCG 2009).";
+
+    py::class_<Diagnostic>(m, "Diagnostic", "One problem found in a scene file.")
+        .def_readonly("file", &Diagnostic::file)
+        .def_readonly("line", &Diagnostic::line, "1-based; 0 when the whole file is meant")
+        .def_readonly("column", &Diagnostic::column, "1-based")
+        .def_readonly("key_path", &Diagnostic::keyPath, "e.g. fiber[2].radii[3]")
+        .def_readonly("message", &Diagnostic::message)
+        .def_property_readonly(
+            "is_error", [](const Diagnostic& d) { return d.severity == Diagnostic::Severity::Error; })
+        .def("__str__", &Diagnostic::format)
+        .def("__repr__", [](const Diagnostic& d) { return "<Diagnostic " + d.format() + ">"; });
+
+    py::class_<Scene>(m, "Scene", "A scene read from a TOML file: its world and its metadata.")
+        .def_readonly("name", &Scene::name)
+        .def_readonly("description", &Scene::description)
+        .def_readonly("duration", &Scene::duration, "s, how long a run lasts by default")
+        .def_property_readonly("fiber_count",
+                               [](const Scene& s) { return s.world.fibers.size(); })
+        .def_property_readonly(
+            "node_count",
+            [](const Scene& s) {
+                std::size_t n = 0;
+                for (const FiberDesc& f : s.world.fibers) n += f.restNodes.size();
+                return n;
+            })
+        .def_property_readonly("singularity_names", [](const Scene& s) {
+            std::vector<std::string> names;
+            for (const Singularity& x : s.world.field.singularities) names.push_back(x.name);
+            return names;
+        });
+
+    m.def(
+        "_load_scene",
+        [](const std::filesystem::path& path, bool allowOutsideFiles) {
+            SceneLoadOptions options;
+            options.allowOutsideFiles = allowOutsideFiles;
+            SceneLoadResult result = loadSceneFile(path, options);
+            return py::make_tuple(result.scene ? py::cast(std::move(*result.scene)) : py::none(),
+                                  result.diagnostics, result.hasUnknownKeys());
+        },
+        py::arg("path"), py::arg("allow_outside_files") = false,
+        "The scene (or None) and every diagnostic; load_scene raises SceneError instead.");
+
+    m.def(
+        "meadow_benchmark",
+        [](int blades, int nodes, int fish, int threads, const std::string& precision) {
+            WorldDesc desc = builders::meadowBenchmark({blades, nodes, fish, 1});
+            desc.settings.solver.threads = threads;
+            desc.settings.solver.precision = enumArgument<Precision>(precision, "precision");
+            return World(desc);
+        },
+        py::arg("blades") = 100000, py::arg("nodes") = 10, py::arg("fish") = 16,
+        py::arg("threads") = 0, py::arg("precision") = "double",
+        "The benchmark meadow of `anemone bench --meadow BLADES`: blades of `nodes` nodes 3 cm "
+        "apart under a current with a wave, and `fish` fish carrying Sources and Holes.");
+
+    py::class_<WorldState>(m, "WorldState",
+                           "A world's motion at one time (World.save_state / restore_state).")
+        .def_property_readonly("time", &WorldState::time, "s")
+        .def_property_readonly("bytes", &WorldState::bytes, "memory held");
+
+    py::class_<FlowField>(m, "Field", "The flow field: singularities and the carriers (fish).")
+        .def(
+            "velocity",
+            [](const FlowField& field, const Array& points, double time) {
+                const std::vector<Vec3> at = pointsOf(points, "velocity: points");
+                Array out({py::ssize_t(at.size()), py::ssize_t(3)});
+                double* v = out.mutable_data();
+                {
+                    py::gil_scoped_release release;
+                    const FieldSnapshot snapshot = field.snapshot(time);
+                    for (std::size_t i = 0; i < at.size(); ++i) {
+                        const Vec3 u = sampleVelocity(snapshot, at[i]);
+                        v[3 * i] = u.x;
+                        v[3 * i + 1] = u.y;
+                        v[3 * i + 2] = u.z;
+                    }
+                }
+                return out;
+            },
+            py::arg("points"), py::arg("time"),
+            "V(p, t) at every row of an (N, 3) array of points (m), as an (N, 3) array (m/s).")
+        .def_property_readonly("singularity_names",
+                               [](const FlowField& f) {
+                                   std::vector<std::string> names;
+                                   for (const Singularity& s : f.singularities) names.push_back(s.name);
+                                   return names;
+                               })
+        .def_property_readonly("carrier_names",
+                               [](const FlowField& f) {
+                                   std::vector<std::string> names;
+                                   for (const Carrier& c : f.carriers) names.push_back(c.name);
+                                   return names;
+                               })
+        .def(
+            "add_singularity",
+            [](FlowField& f, const std::string& kind, const std::vector<double>& center, double phi,
+               double phiMax, const std::vector<double>& axis, const std::string& name) {
+                Singularity s;
+                s.kind = enumArgument<SingularityKind>(kind, "kind");
+                s.center = vec3Of(center, "center");
+                s.phi = phi;
+                s.phiMax = phiMax;
+                s.axis = vec3Of(axis, "axis");
+                s.name = name.empty() ? std::string(nameOf(s.kind)) +
+                                            std::to_string(f.singularities.size())
+                                      : name;
+                f.singularities.push_back(std::move(s));
+                return f.singularities.size() - 1;
+            },
+            py::arg("kind"), py::arg("center") = std::vector<double>{0, 0, 0},
+            py::arg("phi") = 1.0, py::arg("phi_max") = 1.0,
+            py::arg("axis") = std::vector<double>{0, 0, 1}, py::arg("name") = "",
+            "Adds a singularity (kind: source, hole, whirlwind or directional; phi in m^3/s, or "
+            "m/s for directional; phi_max in m/s; axis: the whirlwind's axis or the current's "
+            "direction) and returns its index.")
+        .def(
+            "set_center",
+            [](FlowField& f, std::size_t i, const std::vector<double>& c) {
+                f.singularities.at(i).center.set(vec3Of(c, "center"));
+            },
+            py::arg("index"), py::arg("center"),
+            "Moves singularity `index` (m; in its carrier's frame when it rides one). A host "
+            "moving a fish calls this every step.")
+        .def(
+            "set_phi", [](FlowField& f, std::size_t i, double phi) { f.singularities.at(i).phi.set(phi); },
+            py::arg("index"), py::arg("phi"), "Phi of singularity `index` (m^3/s; m/s directional).")
+        .def(
+            "set_phi_max",
+            [](FlowField& f, std::size_t i, double v) { f.singularities.at(i).phiMax.set(v); },
+            py::arg("index"), py::arg("phi_max"), "Phi_max of singularity `index`, m/s.")
+        .def(
+            "set_axis",
+            [](FlowField& f, std::size_t i, const std::vector<double>& a) {
+                f.singularities.at(i).axis.set(vec3Of(a, "axis"));
+            },
+            py::arg("index"), py::arg("axis"), "Axis (whirlwind) or direction (directional).")
+        .def(
+            "set_carrier_position",
+            [](FlowField& f, std::size_t c, const std::vector<double>& p) {
+                f.carriers.at(c).path.set(vec3Of(p, "position"));
+            },
+            py::arg("index"), py::arg("position"), "Puts carrier `index` (a fish) at a point, m.")
+        .def("center_at", [](const FlowField& f, std::size_t i, double t) {
+            const Vec3 c = f.centerAt(i, t);
+            return std::vector<double>{c.x, c.y, c.z};
+        }, py::arg("index"), py::arg("time"), "World position of singularity `index` at time t.");
+
+    py::class_<World>(m, "World",
+                      "Fibers in a flow field and the solver that moves them. Build one from a "
+                      "Scene, or empty with settings and add fibers and singularities.")
+        .def(py::init([](const Scene& scene, int threads, const std::string& isa) {
+                 WorldDesc desc = scene.world;
+                 desc.settings.solver.threads = threads;
+                 desc.settings.solver.instructionSet =
+                     enumArgument<InstructionSet>(isa, "instruction_set");
+                 return World(desc);
+             }),
+             py::arg("scene"), py::arg("threads") = 0, py::arg("instruction_set") = "best")
+        .def(py::init([](const std::string& mode, const std::string& precision, double timeStep,
+                         double density, const std::string& drag, double relaxation,
+                         int threads) {
+                 WorldSettings settings;
+                 settings.solver.mode = enumArgument<SolverMode>(mode, "mode");
+                 settings.solver.precision = enumArgument<Precision>(precision, "precision");
+                 settings.solver.timeStep = timeStep;
+                 settings.solver.relaxation = relaxation;
+                 settings.solver.threads = threads;
+                 settings.fluid.density = density;
+                 settings.fluid.drag = enumArgument<DragModel>(drag, "drag");
+                 return World(settings);
+             }),
+             py::kw_only(), py::arg("mode") = "paper", py::arg("precision") = "double",
+             py::arg("time_step") = kReferenceTimeStep, py::arg("density") = 1025.0,
+             py::arg("drag") = "linear", py::arg("relaxation") = 0.5, py::arg("threads") = 0)
+        .def(
+            "add_fiber",
+            [](World& w, const Array& nodes, const Array& radii, double stiffness, double exponent,
+               double density) {
+                FiberDesc f;
+                f.restNodes = pointsOf(nodes, "add_fiber: nodes");
+                if (radii.ndim() != 1 || std::size_t(radii.shape(0)) != f.restNodes.size()) {
+                    throw std::invalid_argument("add_fiber: radii must have one value per node");
+                }
+                f.radii.assign(radii.data(), radii.data() + radii.shape(0));
+                f.stiffness = stiffness;
+                f.exponent = exponent;
+                f.density = density;
+                return w.addFiber(f);
+            },
+            py::arg("nodes"), py::arg("radii"), py::arg("stiffness") = 1.0,
+            py::arg("exponent") = 2.0, py::arg("density") = 0.0,
+            "Adds a fiber at rest: nodes an (n, 3) array (m, the first is the root), radii (n,) "
+            "(m), stiffness K (N/m^(n+1)), exponent n (eq. 11: k = r^n K), density (kg/m^3, 0 = "
+            "the fluid's). Before the first step only. Returns its id.")
+        .def(
+            "step",
+            [](World& w, std::optional<double> dt) {
+                StepReport r;
+                {
+                    py::gil_scoped_release release;
+                    r = dt ? w.step(*dt) : w.step();
+                }
+                return reportDict(r);
+            },
+            py::arg("dt") = py::none(),
+            "Advances by dt s (default: the time step) and returns the step's report: time, "
+            "node_steps, ok, clamp_count, nan_guard_count, breaks. The GIL is released.")
+        .def(
+            "run",
+            [](World& w, long long steps, long long every) {
+                if (steps < 0 || every < 1) throw std::invalid_argument("run: steps >= 0, every >= 1");
+                const long long frames = steps / every;
+                Array out({py::ssize_t(frames), py::ssize_t(w.totalNodeCount()), py::ssize_t(3)});
+                double* data = out.mutable_data();
+                {
+                    py::gil_scoped_release release;
+                    const std::size_t frameSize = 3 * w.totalNodeCount();
+                    for (long long s = 1; s <= steps; ++s) {
+                        w.step();
+                        if (s % every == 0) copyPositions(w, data + std::size_t(s / every - 1) * frameSize);
+                    }
+                }
+                return out;
+            },
+            py::arg("steps"), py::arg("every") = 1,
+            "Steps `steps` times and returns the positions after every `every`-th step as a "
+            "(frames, n_nodes, 3) array (m). The GIL is released.")
+        .def_property_readonly("time", &World::time, "simulated time, s")
+        .def_property_readonly("fiber_count", &World::fiberCount)
+        .def_property_readonly("node_count", &World::totalNodeCount, "nodes of every fiber")
+        .def_property_readonly(
+            "fiber_offsets",
+            [](const World& w) {
+                py::array_t<std::int64_t> out(py::ssize_t(w.fiberCount() + 1));
+                auto* o = out.mutable_data();
+                o[0] = 0;
+                for (FiberId f = 0; f < w.fiberCount(); ++f) o[f + 1] = o[f] + w.nodeCount(f);
+                return out;
+            },
+            "CSR offsets: fiber f's nodes are rows fiber_offsets[f]:fiber_offsets[f+1] of "
+            "positions().")
+        .def(
+            "positions",
+            [](const World& w) {
+                Array out({py::ssize_t(w.totalNodeCount()), py::ssize_t(3)});
+                copyPositions(w, out.mutable_data());
+                return out;
+            },
+            "Every node's position, fiber after fiber, as an (n_nodes, 3) float64 array (m).")
+        .def(
+            "transmitted_moments",
+            [](const World& w) {
+                Array out(py::ssize_t(w.totalNodeCount()));
+                double* o = out.mutable_data();
+                for (FiberId f = 0; f < w.fiberCount(); ++f) {
+                    for (int i = 0; i < w.nodeCount(f); ++i) *o++ = w.transmittedMoment(f, i);
+                }
+                return out;
+            },
+            "|M| = |F_T| L at every node (N m), eq. 12, as an (n_nodes,) array.")
+        .def(
+            "root_forces",
+            [](const World& w) {
+                Array out({py::ssize_t(w.fiberCount()), py::ssize_t(3)});
+                double* o = out.mutable_data();
+                for (FiberId f = 0; f < w.fiberCount(); ++f) {
+                    const Vec3 r = w.rootForce(f);
+                    *o++ = r.x;
+                    *o++ = r.y;
+                    *o++ = r.z;
+                }
+                return out;
+            },
+            "The force carried to each fiber's root (N), an (n_fibers, 3) array.")
+        .def(
+            "frames",
+            [](const World& w) {
+                Array out({py::ssize_t(w.totalNodeCount()), py::ssize_t(3), py::ssize_t(3)});
+                double* o = out.mutable_data();
+                for (FiberId f = 0; f < w.fiberCount(); ++f) {
+                    for (int i = 0; i < w.nodeCount(f); ++i) {
+                        const NodeFrame fr = w.nodeFrame(f, i);
+                        for (const Vec3& v : {fr.tangent, fr.normal, fr.binormal}) {
+                            *o++ = v.x;
+                            *o++ = v.y;
+                            *o++ = v.z;
+                        }
+                    }
+                }
+                return out;
+            },
+            "Every node's frame as an (n_nodes, 3, 3) array: rows tangent, normal, binormal.")
+        .def("save_state", &World::saveState,
+             "The motion now; restore_state(s) later gives the bits of an uninterrupted run.")
+        .def("restore_state", &World::restoreState, py::arg("state"),
+             "Back to a saved state (of this world, or of one with the same fibers). The field "
+             "and the settings stay as they are now.")
+        .def("copy", [](const World& w) { return World(w); }, "A deep copy that steps as this one.")
+        .def("__copy__", [](const World& w) { return World(w); })
+        .def("__deepcopy__", [](const World& w, py::dict) { return World(w); }, py::arg("memo"))
+        .def_property_readonly(
+            "field", [](World& w) -> FlowField& { return w.field(); },
+            py::return_value_policy::reference_internal,
+            "The flow field, editable between steps (a host moves a fish every step).")
+        .def_property_readonly(
+            "instruction_set", [](const World& w) { return std::string(nameOf(w.instructionSet())); },
+            "The build of the solver's kernels the steps run with.")
+        .def_property_readonly("settings", [](const World& w) {
+            const WorldSettings& s = w.settings();
+            return py::dict(py::arg("mode") = std::string(nameOf(s.solver.mode)),
+                            py::arg("precision") = std::string(nameOf(s.solver.precision)),
+                            py::arg("time_step") = s.solver.timeStep,
+                            py::arg("relaxation") = s.solver.relaxation,
+                            py::arg("iterations") = s.solver.iterations,
+                            py::arg("substeps") = s.solver.substeps,
+                            py::arg("cull_speed") = s.solver.cullSpeed,
+                            py::arg("density") = s.fluid.density,
+                            py::arg("viscosity") = s.fluid.viscosity,
+                            py::arg("drag") = std::string(nameOf(s.fluid.drag)));
+        }, "The settings as the scene format names them.")
+        .def("set_solver_mode", [](World& w, const std::string& mode) {
+            w.setSolverMode(enumArgument<SolverMode>(mode, "mode"));
+        }, py::arg("mode"), "paper or dynamic, between steps; the fibers keep their shape.");
+}
