@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 #include <thread>
 
@@ -283,6 +284,29 @@ TEST(Cli, BenchPrintsNodeStepsPerSecond) {
     ASSERT_EQ(std::sscanf(r.output.c_str(), "%lf node-steps/s", &rate), 1) << r.output;
     EXPECT_GT(rate, 0.0);
     EXPECT_NE(r.output.find("14760 nodes"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("kernels: "), std::string::npos) << r.output;
+}
+
+// --isa picks the build of the kernels; every build writes the same bytes, and a name that is
+// not a set is refused with the list.
+TEST(Cli, EveryInstructionSetWritesTheSameRun) {
+    std::string reference;
+    for (const char* isa : {"baseline", "avx2", "avx512", "best"}) {
+        const auto out = scratch("isa.bin");
+        const CliRun r = run(fmt::format("simulate {} --steps 30 --isa {} --out '{}'",
+                                         scene("fig01-fish-over-anemones.toml"), isa,
+                                         out.string()));
+        ASSERT_EQ(r.exitCode, 0) << isa << ": " << r.output;
+        std::ifstream in(out, std::ios::binary);
+        const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+        ASSERT_GT(bytes.size(), 1000u);
+        if (reference.empty()) reference = bytes;
+        EXPECT_TRUE(bytes == reference) << isa << " differs from baseline";
+    }
+    const CliRun bad = run(fmt::format("simulate {} --steps 1 --isa sse9 --out '{}'",
+                                       scene("fig12-hole.toml"), scratch("x.bin").string()));
+    EXPECT_EQ(bad.exitCode, 2) << bad.output;
+    EXPECT_NE(bad.output.find("avx512"), std::string::npos) << bad.output;
 }
 
 }  // namespace
