@@ -32,14 +32,16 @@ std::vector<Vec3> pointsOf(const Array& points, const char* what) {
     }
     std::vector<Vec3> out(static_cast<std::size_t>(points.shape(0)));
     auto view = points.unchecked<2>();
-    for (py::ssize_t i = 0; i < points.shape(0); ++i) out[std::size_t(i)] = {view(i, 0), view(i, 1), view(i, 2)};
+    for (py::ssize_t i = 0; i < points.shape(0); ++i)
+        out[std::size_t(i)] = {view(i, 0), view(i, 1), view(i, 2)};
     return out;
 }
 
 // Every node's position, fiber after fiber, into `out` (n_nodes x 3 doubles).
 void copyPositions(const World& world, double* out) {
     static_assert(sizeof(Vec3) == 3 * sizeof(double));
-    world.copyAllNodePositions(std::span<Vec3>(reinterpret_cast<Vec3*>(out), world.totalNodeCount()));
+    world.copyAllNodePositions(
+        std::span<Vec3>(reinterpret_cast<Vec3*>(out), world.totalNodeCount()));
 }
 
 py::dict reportDict(const StepReport& r) {
@@ -63,8 +65,9 @@ E enumArgument(const std::string& name, const char* what) {
 }  // namespace
 
 PYBIND11_MODULE(_anemone, m) {
-    m.doc() = "anemone: fibers (sea-anemone tentacles, seagrass, kelp) animated in real time by a "
-              "field of key-framed singularities (Aliaga and Larboulette, SCCG 2009).";
+    m.doc() =
+        "anemone: fibers (sea-anemone tentacles, seagrass, kelp) animated in real time by a "
+        "field of key-framed singularities (Aliaga and Larboulette, SCCG 2009).";
 
     py::class_<Diagnostic>(m, "Diagnostic", "One problem found in a scene file.")
         .def_readonly("file", &Diagnostic::file)
@@ -73,7 +76,8 @@ PYBIND11_MODULE(_anemone, m) {
         .def_readonly("key_path", &Diagnostic::keyPath, "e.g. fiber[2].radii[3]")
         .def_readonly("message", &Diagnostic::message)
         .def_property_readonly(
-            "is_error", [](const Diagnostic& d) { return d.severity == Diagnostic::Severity::Error; })
+            "is_error",
+            [](const Diagnostic& d) { return d.severity == Diagnostic::Severity::Error; })
         .def("__str__", &Diagnostic::format)
         .def("__repr__", [](const Diagnostic& d) { return "<Diagnostic " + d.format() + ">"; });
 
@@ -81,15 +85,14 @@ PYBIND11_MODULE(_anemone, m) {
         .def_readonly("name", &Scene::name)
         .def_readonly("description", &Scene::description)
         .def_readonly("duration", &Scene::duration, "s, how long a run lasts by default")
-        .def_property_readonly("fiber_count",
-                               [](const Scene& s) { return s.world.fibers.size(); })
-        .def_property_readonly(
-            "node_count",
-            [](const Scene& s) {
-                std::size_t n = 0;
-                for (const FiberDesc& f : s.world.fibers) n += f.restNodes.size();
-                return n;
-            })
+        .def_property_readonly("fiber_count", [](const Scene& s) { return s.world.fibers.size(); })
+        .def_property_readonly("node_count",
+                               [](const Scene& s) {
+                                   std::size_t n = 0;
+                                   for (const FiberDesc& f : s.world.fibers)
+                                       n += f.restNodes.size();
+                                   return n;
+                               })
         .def_property_readonly("singularity_names", [](const Scene& s) {
             std::vector<std::string> names;
             for (const Singularity& x : s.world.field.singularities) names.push_back(x.name);
@@ -150,7 +153,8 @@ PYBIND11_MODULE(_anemone, m) {
         .def_property_readonly("singularity_names",
                                [](const FlowField& f) {
                                    std::vector<std::string> names;
-                                   for (const Singularity& s : f.singularities) names.push_back(s.name);
+                                   for (const Singularity& s : f.singularities)
+                                       names.push_back(s.name);
                                    return names;
                                })
         .def_property_readonly("carrier_names",
@@ -169,15 +173,15 @@ PYBIND11_MODULE(_anemone, m) {
                 s.phi = phi;
                 s.phiMax = phiMax;
                 s.axis = vec3Of(axis, "axis");
-                s.name = name.empty() ? std::string(nameOf(s.kind)) +
-                                            std::to_string(f.singularities.size())
-                                      : name;
+                s.name = name.empty()
+                             ? std::string(nameOf(s.kind)) + std::to_string(f.singularities.size())
+                             : name;
                 f.singularities.push_back(std::move(s));
                 return f.singularities.size() - 1;
             },
-            py::arg("kind"), py::arg("center") = std::vector<double>{0, 0, 0},
-            py::arg("phi") = 1.0, py::arg("phi_max") = 1.0,
-            py::arg("axis") = std::vector<double>{0, 0, 1}, py::arg("name") = "",
+            py::arg("kind"), py::arg("center") = std::vector<double>{0, 0, 0}, py::arg("phi") = 1.0,
+            py::arg("phi_max") = 1.0, py::arg("axis") = std::vector<double>{0, 0, 1},
+            py::arg("name") = "",
             "Adds a singularity (kind: source, hole, whirlwind or directional; phi in m^3/s, or "
             "m/s for directional; phi_max in m/s; axis: the whirlwind's axis or the current's "
             "direction) and returns its index.")
@@ -190,8 +194,10 @@ PYBIND11_MODULE(_anemone, m) {
             "Moves singularity `index` (m; in its carrier's frame when it rides one). A host "
             "moving a fish calls this every step.")
         .def(
-            "set_phi", [](FlowField& f, std::size_t i, double phi) { f.singularities.at(i).phi.set(phi); },
-            py::arg("index"), py::arg("phi"), "Phi of singularity `index` (m^3/s; m/s directional).")
+            "set_phi",
+            [](FlowField& f, std::size_t i, double phi) { f.singularities.at(i).phi.set(phi); },
+            py::arg("index"), py::arg("phi"),
+            "Phi of singularity `index` (m^3/s; m/s directional).")
         .def(
             "set_phi_max",
             [](FlowField& f, std::size_t i, double v) { f.singularities.at(i).phiMax.set(v); },
@@ -208,10 +214,13 @@ PYBIND11_MODULE(_anemone, m) {
                 f.carriers.at(c).path.set(vec3Of(p, "position"));
             },
             py::arg("index"), py::arg("position"), "Puts carrier `index` (a fish) at a point, m.")
-        .def("center_at", [](const FlowField& f, std::size_t i, double t) {
-            const Vec3 c = f.centerAt(i, t);
-            return std::vector<double>{c.x, c.y, c.z};
-        }, py::arg("index"), py::arg("time"), "World position of singularity `index` at time t.");
+        .def(
+            "center_at",
+            [](const FlowField& f, std::size_t i, double t) {
+                const Vec3 c = f.centerAt(i, t);
+                return std::vector<double>{c.x, c.y, c.z};
+            },
+            py::arg("index"), py::arg("time"), "World position of singularity `index` at time t.");
 
     py::class_<World>(m, "World",
                       "Fibers in a flow field and the solver that moves them. Build one from a "
@@ -225,8 +234,7 @@ PYBIND11_MODULE(_anemone, m) {
              }),
              py::arg("scene"), py::arg("threads") = 0, py::arg("instruction_set") = "best")
         .def(py::init([](const std::string& mode, const std::string& precision, double timeStep,
-                         double density, const std::string& drag, double relaxation,
-                         int threads) {
+                         double density, const std::string& drag, double relaxation, int threads) {
                  WorldSettings settings;
                  settings.solver.mode = enumArgument<SolverMode>(mode, "mode");
                  settings.solver.precision = enumArgument<Precision>(precision, "precision");
@@ -276,7 +284,8 @@ PYBIND11_MODULE(_anemone, m) {
         .def(
             "run",
             [](World& w, long long steps, long long every) {
-                if (steps < 0 || every < 1) throw std::invalid_argument("run: steps >= 0, every >= 1");
+                if (steps < 0 || every < 1)
+                    throw std::invalid_argument("run: steps >= 0, every >= 1");
                 const long long frames = steps / every;
                 Array out({py::ssize_t(frames), py::ssize_t(w.totalNodeCount()), py::ssize_t(3)});
                 double* data = out.mutable_data();
@@ -285,7 +294,8 @@ PYBIND11_MODULE(_anemone, m) {
                     const std::size_t frameSize = 3 * w.totalNodeCount();
                     for (long long s = 1; s <= steps; ++s) {
                         w.step();
-                        if (s % every == 0) copyPositions(w, data + std::size_t(s / every - 1) * frameSize);
+                        if (s % every == 0)
+                            copyPositions(w, data + std::size_t(s / every - 1) * frameSize);
                     }
                 }
                 return out;
@@ -363,30 +373,39 @@ PYBIND11_MODULE(_anemone, m) {
         .def("restore_state", &World::restoreState, py::arg("state"),
              "Back to a saved state (of this world, or of one with the same fibers). The field "
              "and the settings stay as they are now.")
-        .def("copy", [](const World& w) { return World(w); }, "A deep copy that steps as this one.")
+        .def(
+            "copy", [](const World& w) { return World(w); }, "A deep copy that steps as this one.")
         .def("__copy__", [](const World& w) { return World(w); })
-        .def("__deepcopy__", [](const World& w, py::dict) { return World(w); }, py::arg("memo"))
+        .def(
+            "__deepcopy__", [](const World& w, py::dict) { return World(w); }, py::arg("memo"))
         .def_property_readonly(
             "field", [](World& w) -> FlowField& { return w.field(); },
             py::return_value_policy::reference_internal,
             "The flow field, editable between steps (a host moves a fish every step).")
         .def_property_readonly(
-            "instruction_set", [](const World& w) { return std::string(nameOf(w.instructionSet())); },
+            "instruction_set",
+            [](const World& w) { return std::string(nameOf(w.instructionSet())); },
             "The build of the solver's kernels the steps run with.")
-        .def_property_readonly("settings", [](const World& w) {
-            const WorldSettings& s = w.settings();
-            return py::dict(py::arg("mode") = std::string(nameOf(s.solver.mode)),
-                            py::arg("precision") = std::string(nameOf(s.solver.precision)),
-                            py::arg("time_step") = s.solver.timeStep,
-                            py::arg("relaxation") = s.solver.relaxation,
-                            py::arg("iterations") = s.solver.iterations,
-                            py::arg("substeps") = s.solver.substeps,
-                            py::arg("cull_speed") = s.solver.cullSpeed,
-                            py::arg("density") = s.fluid.density,
-                            py::arg("viscosity") = s.fluid.viscosity,
-                            py::arg("drag") = std::string(nameOf(s.fluid.drag)));
-        }, "The settings as the scene format names them.")
-        .def("set_solver_mode", [](World& w, const std::string& mode) {
-            w.setSolverMode(enumArgument<SolverMode>(mode, "mode"));
-        }, py::arg("mode"), "paper or dynamic, between steps; the fibers keep their shape.");
+        .def_property_readonly(
+            "settings",
+            [](const World& w) {
+                const WorldSettings& s = w.settings();
+                return py::dict(py::arg("mode") = std::string(nameOf(s.solver.mode)),
+                                py::arg("precision") = std::string(nameOf(s.solver.precision)),
+                                py::arg("time_step") = s.solver.timeStep,
+                                py::arg("relaxation") = s.solver.relaxation,
+                                py::arg("iterations") = s.solver.iterations,
+                                py::arg("substeps") = s.solver.substeps,
+                                py::arg("cull_speed") = s.solver.cullSpeed,
+                                py::arg("density") = s.fluid.density,
+                                py::arg("viscosity") = s.fluid.viscosity,
+                                py::arg("drag") = std::string(nameOf(s.fluid.drag)));
+            },
+            "The settings as the scene format names them.")
+        .def(
+            "set_solver_mode",
+            [](World& w, const std::string& mode) {
+                w.setSolverMode(enumArgument<SolverMode>(mode, "mode"));
+            },
+            py::arg("mode"), "paper or dynamic, between steps; the fibers keep their shape.");
 }

@@ -293,9 +293,9 @@ TEST(Cli, EveryInstructionSetWritesTheSameRun) {
     std::string reference;
     for (const char* isa : {"baseline", "avx2", "avx512", "best"}) {
         const auto out = scratch("isa.bin");
-        const CliRun r = run(fmt::format("simulate {} --steps 30 --isa {} --out '{}'",
-                                         scene("fig01-fish-over-anemones.toml"), isa,
-                                         out.string()));
+        const CliRun r =
+            run(fmt::format("simulate {} --steps 30 --isa {} --out '{}'",
+                            scene("fig01-fish-over-anemones.toml"), isa, out.string()));
         ASSERT_EQ(r.exitCode, 0) << isa << ": " << r.output;
         std::ifstream in(out, std::ios::binary);
         const std::string bytes((std::istreambuf_iterator<char>(in)), {});

@@ -9,8 +9,6 @@
 #include <stb_image.h>
 #include <tiny_gltf.h>
 
-#include <regex>
-
 #include "cli_run.hpp"
 
 namespace anemone {
@@ -170,6 +168,15 @@ TEST(RenderCli, AnExistingFileIsReplacedOnlyWhenTheRenderSucceeded) {
     EXPECT_EQ(text, "precious");
 }
 
+// The validator report's "totalVertexCount" (std::regex is not used: GCC 12 reports its
+// internals as maybe-uninitialised at -O2, GCC bug 105562's kind).
+unsigned long long validatorVertexCount(const std::string& report) {
+    const std::string key = "\"totalVertexCount\":";
+    const std::size_t at = report.find(key);
+    return at == std::string::npos ? 0
+                                   : std::strtoull(report.c_str() + at + key.size(), nullptr, 10);
+}
+
 // Exports a scene to `out` and runs the Khronos validator on it; its report (which must say 0
 // errors and 0 warnings).
 std::string exportAndValidate(const std::string& sceneFile, const std::filesystem::path& out,
@@ -208,9 +215,7 @@ TEST(ExportCli, GlbPassesTheKhronosValidatorAndMatchesTheScene) {
     auto [vertices, joints] = fiberSkinCounts(world);
     const std::uint64_t fishVertices =
         scenery::fishMesh(world.field().carriers[0].look).positions.size();
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(report, m, std::regex("\"totalVertexCount\":(\\d+)")));
-    EXPECT_EQ(std::stoull(m[1]), vertices + fishVertices);
+    EXPECT_EQ(validatorVertexCount(report), vertices + fishVertices) << report;
 
     // Read back: nodes (a skeleton, its joints and a mesh node per fiber, and the fish), the
     // animation's length.
@@ -241,9 +246,7 @@ TEST(ExportCli, ASeascapeWithEveryKindOfMeshPassesTheValidator) {
     vertices += scenery::terrainMesh(*world.obstacles().terrain).positions.size() +
                 scenery::rockMesh(world.obstacles().rocks[0]).positions.size() +
                 scenery::fishMesh(world.field().carriers[0].look).positions.size();
-    std::smatch m;
-    ASSERT_TRUE(std::regex_search(report, m, std::regex("\"totalVertexCount\":(\\d+)")));
-    EXPECT_EQ(std::stoull(m[1]), vertices);
+    EXPECT_EQ(validatorVertexCount(report), vertices) << report;
     tinygltf::TinyGLTF io;
     tinygltf::Model model;
     std::string error, warning;
