@@ -11,7 +11,6 @@
 #include <atomic>
 #include <cmath>
 #include <mutex>
-#include <numbers>
 #include <stdexcept>
 #include <type_traits>
 
