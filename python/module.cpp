@@ -44,6 +44,12 @@ void copyPositions(const World& world, double* out) {
         std::span<Vec3>(reinterpret_cast<Vec3*>(out), world.totalNodeCount()));
 }
 
+std::vector<std::string> singularityNames(const FlowField& field) {
+    std::vector<std::string> names;
+    for (const Singularity& s : field.singularities) names.push_back(s.name);
+    return names;
+}
+
 py::dict reportDict(const StepReport& r) {
     py::list breaks;
     for (const FiberBreak& b : r.breaks) {
@@ -93,11 +99,8 @@ PYBIND11_MODULE(_anemone, m) {
                                        n += f.restNodes.size();
                                    return n;
                                })
-        .def_property_readonly("singularity_names", [](const Scene& s) {
-            std::vector<std::string> names;
-            for (const Singularity& x : s.world.field.singularities) names.push_back(x.name);
-            return names;
-        });
+        .def_property_readonly("singularity_names",
+                               [](const Scene& s) { return singularityNames(s.world.field); });
 
     m.def(
         "_load_scene",
@@ -150,13 +153,7 @@ PYBIND11_MODULE(_anemone, m) {
             },
             py::arg("points"), py::arg("time"),
             "V(p, t) at every row of an (N, 3) array of points (m), as an (N, 3) array (m/s).")
-        .def_property_readonly("singularity_names",
-                               [](const FlowField& f) {
-                                   std::vector<std::string> names;
-                                   for (const Singularity& s : f.singularities)
-                                       names.push_back(s.name);
-                                   return names;
-                               })
+        .def_property_readonly("singularity_names", &singularityNames)
         .def_property_readonly("carrier_names",
                                [](const FlowField& f) {
                                    std::vector<std::string> names;

@@ -45,12 +45,10 @@ void addSceneFlags(CLI::App& command, SceneFlags& flags);
 template <class E>
 CLI::Option* addEnumOption(CLI::App& command, const std::string& flags, std::optional<E>& target,
                            const std::string& help) {
-    std::vector<std::string> names;
-    for (const std::string_view name : enumNames<E>()) names.emplace_back(name);
     return command
         .add_option_function<std::string>(
             flags, [&target](const std::string& name) { target = parseName<E>(name); }, help)
-        ->check(CLI::IsMember(names));
+        ->check(CLI::IsMember(enumNameStrings<E>()));
 }
 
 /// --isa: which build of the solver's kernels runs (bench and simulate).

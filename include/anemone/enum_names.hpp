@@ -13,6 +13,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 // Wraps a nameOf switch: -Wswitch (a case missing from a switch over an enum) is an error there,
 // for GCC and clang alike, whatever the build's warning flags.
@@ -53,6 +54,15 @@ constexpr std::optional<E> parseName(std::string_view name) {
         if (nameOf(value) == name) return value;
     }
     return std::nullopt;
+}
+
+/// Every enumerator's name as a std::string, for APIs that take owned strings (a reader's or a
+/// command line's list of choices).
+template <class E>
+std::vector<std::string> enumNameStrings() {
+    std::vector<std::string> names;
+    for (const std::string_view name : enumNames<E>()) names.emplace_back(name);
+    return names;
 }
 
 /// "a", "b" or "c": the names for a message that lists the choices.

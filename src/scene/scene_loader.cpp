@@ -828,7 +828,7 @@ std::optional<Singularity> readSingularity(TableReader& table, const CarrierName
     Singularity s;
     const toml::node* kindNode = table.require("kind", choiceList<SingularityKind>());
     const auto kind = kindNode ? values.choice(*kindNode, table.pathOf("kind"),
-                                               detail::namesOf<SingularityKind>())
+                                               enumNameStrings<SingularityKind>())
                                : std::nullopt;
     if (!kind) {
         table.acceptAllKeys();

@@ -68,14 +68,6 @@ struct NumberRule {
     [[nodiscard]] bool allows(double v) const;
 };
 
-/// E's names as the readers' choice lists take them.
-template <class E>
-std::vector<std::string> namesOf() {
-    std::vector<std::string> names;
-    for (const std::string_view name : enumNames<E>()) names.emplace_back(name);
-    return names;
-}
-
 /// Converts nodes to values, reporting what is wrong where. Each returns nullopt after reporting.
 class ValueReader {
 public:
@@ -122,7 +114,7 @@ public:
     /// (the error is reported).
     template <class E>
     E enumeration(std::string_view key, E fallback) {
-        const auto index = choice(key, namesOf<E>());
+        const auto index = choice(key, enumNameStrings<E>());
         return index ? static_cast<E>(*index) : fallback;
     }
     /// An integer setting in its range, or `fallback`.
