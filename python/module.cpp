@@ -9,33 +9,17 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
+#include "bindings.hpp"
+
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 
-namespace py = pybind11;
 using namespace anemone;
+using namespace anemone::python;
 
 namespace {
-
-using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
-
-Vec3 vec3Of(const std::vector<double>& v, const char* what) {
-    if (v.size() != 3) throw std::invalid_argument(std::string(what) + ": expected 3 numbers");
-    return {v[0], v[1], v[2]};
-}
-
-// An (n, 3) array of points as Vec3s.
-std::vector<Vec3> pointsOf(const Array& points, const char* what) {
-    if (points.ndim() != 2 || points.shape(1) != 3) {
-        throw std::invalid_argument(std::string(what) + ": expected an (n, 3) array");
-    }
-    std::vector<Vec3> out(static_cast<std::size_t>(points.shape(0)));
-    auto view = points.unchecked<2>();
-    for (py::ssize_t i = 0; i < points.shape(0); ++i)
-        out[std::size_t(i)] = {view(i, 0), view(i, 1), view(i, 2)};
-    return out;
-}
 
 // Every node's position, fiber after fiber, into `out` (n_nodes x 3 doubles).
 void copyPositions(const World& world, double* out) {
@@ -50,6 +34,20 @@ std::vector<std::string> singularityNames(const FlowField& field) {
     return names;
 }
 
+// A linear track through (times[k], points[k]), clamped at both ends.
+Track<Vec3> linearTrack(const std::vector<double>& times, const Array& points, const char* what) {
+    const std::vector<Vec3> at = pointsOf(points, what);
+    if (at.empty() || at.size() != times.size())
+        throw std::invalid_argument(std::string(what) + ": one point per time, at least one");
+    std::vector<Key<Vec3>> keys;
+    for (std::size_t k = 0; k < at.size(); ++k) {
+        if (k > 0 && !(times[k] > times[k - 1]))
+            throw std::invalid_argument(std::string(what) + ": times must increase");
+        keys.push_back({times[k], at[k]});
+    }
+    return Track<Vec3>(std::move(keys), Interpolation::Linear, Extrapolation::Clamp);
+}
+
 py::dict reportDict(const StepReport& r) {
     py::list breaks;
     for (const FiberBreak& b : r.breaks) {
@@ -59,13 +57,6 @@ py::dict reportDict(const StepReport& r) {
     return py::dict(py::arg("time") = r.time, py::arg("node_steps") = r.nodeSteps,
                     py::arg("ok") = r.ok(), py::arg("clamp_count") = r.clampCount,
                     py::arg("nan_guard_count") = r.nanGuardCount, py::arg("breaks") = breaks);
-}
-
-template <class E>
-E enumArgument(const std::string& name, const char* what) {
-    if (auto value = parseName<E>(name)) return *value;
-    throw std::invalid_argument(std::string(what) + ": expected " + choiceList<E>() + ", got \"" +
-                                name + "\"");
 }
 
 }  // namespace
@@ -99,6 +90,29 @@ PYBIND11_MODULE(_anemone, m) {
                                        n += f.restNodes.size();
                                    return n;
                                })
+        .def_property_readonly(
+            "camera",
+            [](const Scene& s) -> py::object {
+                if (!s.camera) return py::none();
+                return py::dict(py::arg("position") = listOf(s.camera->position.at(0.0)),
+                                py::arg("target") = listOf(s.camera->target.at(0.0)),
+                                py::arg("fov") = s.camera->fovDegrees);
+            },
+            "The [camera] table at t = 0 (position, target in m; fov: vertical, degrees), or "
+            "None.")
+        .def(
+            "with_stiffness",
+            [](const Scene& scene, const std::string& group, double stiffness) {
+                if (!(stiffness > 0.0) || !std::isfinite(stiffness))
+                    throw std::invalid_argument("with_stiffness: K must be finite and > 0");
+                Scene edited = scene;
+                for (FiberDesc& f : edited.world.fibers) {
+                    if (f.look.group == group) f.stiffness = stiffness;
+                }
+                return edited;
+            },
+            py::arg("group"), py::arg("stiffness"),
+            "A copy whose fibers of `group` (World.fiber_groups) have stiffness K (N/m^(n+1)).")
         .def_property_readonly("singularity_names",
                                [](const Scene& s) { return singularityNames(s.world.field); });
 
@@ -131,6 +145,22 @@ PYBIND11_MODULE(_anemone, m) {
                            "A world's motion at one time (World.save_state / restore_state).")
         .def_property_readonly("time", &WorldState::time, "s")
         .def_property_readonly("bytes", &WorldState::bytes, "memory held");
+
+    py::class_<Timeline>(m, "Timeline",
+                         "Saved states along a world's time, for a host that scrubs (a DCC's "
+                         "timeline): scrubbing back restores the latest state before the new "
+                         "time and simulates only from there. A state is kept every `interval` "
+                         "s; past `max_bytes`, every other one is dropped and the interval "
+                         "doubles.")
+        .def(py::init<double, std::size_t>(), py::arg("interval") = 0.5,
+             py::arg("max_bytes") = std::size_t(512) << 20)
+        .def("record", &Timeline::record, py::arg("world"),
+             "Keeps the world's state when it has passed the next mark.")
+        .def("restore_before", &Timeline::restoreBefore, py::arg("world"), py::arg("time"),
+             "Puts the world at the latest state at or before `time` (s); False when none.")
+        .def("drop_after", &Timeline::dropAfter, py::arg("time"),
+             "Forgets the states after `time` (an edit changes what comes after it).")
+        .def("__len__", &Timeline::size);
 
     py::class_<FlowField>(m, "Field", "The flow field: singularities and the carriers (fish).")
         .def(
@@ -212,12 +242,74 @@ PYBIND11_MODULE(_anemone, m) {
             },
             py::arg("index"), py::arg("position"), "Puts carrier `index` (a fish) at a point, m.")
         .def(
+            "set_center_path",
+            [](FlowField& f, std::size_t i, const std::vector<double>& times, const Array& points) {
+                f.singularities.at(i).center = linearTrack(times, points, "set_center_path");
+            },
+            py::arg("index"), py::arg("times"), py::arg("points"),
+            "Singularity `index` moves through `points` ((k, 3), m) at `times` (k increasing "
+            "s), linearly, held before the first and after the last. A host that drives a "
+            "singularity frame by frame sets the path from the last frame to the next.")
+        .def(
+            "set_carrier_path",
+            [](FlowField& f, std::size_t c, const std::vector<double>& times, const Array& points) {
+                f.carriers.at(c).path = linearTrack(times, points, "set_carrier_path");
+            },
+            py::arg("index"), py::arg("times"), py::arg("points"),
+            "The same for carrier `index` (a fish); its heading follows its velocity.")
+        .def(
+            "singularity",
+            [](const FlowField& f, std::size_t i, double t) {
+                const Singularity& s = f.singularities.at(i);
+                return py::dict(py::arg("name") = s.name,
+                                py::arg("kind") = std::string(nameOf(s.kind)),
+                                py::arg("center") = listOf(s.center.at(t)),
+                                py::arg("world_center") = listOf(f.centerAt(i, t)),
+                                py::arg("phi") = s.phi.at(t), py::arg("phi_max") = s.phiMax.at(t),
+                                py::arg("axis") = listOf(s.axis.at(t)),
+                                py::arg("carrier") = s.carrier,
+                                py::arg("animated") = !s.center.isConstant());
+            },
+            py::arg("index"), py::arg("time") = 0.0,
+            "Singularity `index` at time t: name, kind, center (in its carrier's frame when "
+            "carrier >= 0), world_center, phi, phi_max, axis, carrier (-1: none), animated "
+            "(whether its centre has keys).")
+        .def(
+            "carrier_pose",
+            [](const FlowField& f, std::size_t c, double t) {
+                if (c >= f.carriers.size()) throw py::index_error("carrier_pose: no such carrier");
+                const CarrierPose pose = f.carrierPose(c, t);
+                return py::dict(py::arg("position") = listOf(pose.position),
+                                py::arg("forward") = listOf(pose.forward),
+                                py::arg("left") = listOf(pose.left), py::arg("up") = listOf(pose.up));
+            },
+            py::arg("index"), py::arg("time"),
+            "Carrier `index`'s frame at time t: position (m) and the unit axes forward, left, up.")
+        .def(
             "center_at",
             [](const FlowField& f, std::size_t i, double t) {
                 const Vec3 c = f.centerAt(i, t);
                 return std::vector<double>{c.x, c.y, c.z};
             },
             py::arg("index"), py::arg("time"), "World position of singularity `index` at time t.");
+
+    m.def(
+        "rewrite_scene",
+        [](const std::string& originalText, const Scene& scene, const FlowField* field) {
+            Scene edited = scene;
+            if (field) edited.world.field = *field;
+            std::string error;
+            std::string text = rewriteScene(originalText, edited, error);
+            if (!error.empty()) throw std::invalid_argument("rewrite_scene: " + error);
+            return text;
+        },
+        py::arg("original_text"), py::arg("scene"), py::arg("field") = nullptr,
+        "A scene file's text with its [solver], [fluid], [camera], [[carrier]] and "
+        "[[singularity]] tables rewritten from `scene`, the singularities and carriers taken "
+        "from `field` when given (a World's, after edits); every other table is kept as it was, "
+        "comments are not.");
+
+    bindGeometry(m);
 
     py::class_<World>(m, "World",
                       "Fibers in a flow field and the solver that moves them. Build one from a "
@@ -303,6 +395,28 @@ PYBIND11_MODULE(_anemone, m) {
         .def_property_readonly("time", &World::time, "simulated time, s")
         .def_property_readonly("fiber_count", &World::fiberCount)
         .def_property_readonly("node_count", &World::totalNodeCount, "nodes of every fiber")
+        .def(
+            "fiber",
+            [](const World& w, FiberId f) {
+                if (f >= w.fiberCount()) throw py::index_error("fiber: no such fiber");
+                const FiberDesc& d = w.fiberDesc(f);
+                return py::dict(py::arg("stiffness") = d.stiffness,
+                                py::arg("exponent") = d.exponent, py::arg("density") = d.density,
+                                py::arg("group") = d.look.group, py::arg("node_count") = w.nodeCount(f));
+            },
+            py::arg("index"),
+            "Fiber `index`'s description: stiffness K (N/m^(n+1)), exponent n, density "
+            "(kg/m^3, 0 = the fluid's), group, node_count.")
+        .def_property_readonly(
+            "fiber_groups",
+            [](const World& w) {
+                std::vector<std::string> groups;
+                for (FiberId f = 0; f < w.fiberCount(); ++f)
+                    groups.push_back(w.fiberDesc(f).look.group);
+                return groups;
+            },
+            "What each fiber is part of, as the builders name it (e.g. \"actinia-fragacea "
+            "tentacle\", \"seagrass blade\"); empty for a plain fiber.")
         .def_property_readonly(
             "fiber_offsets",
             [](const World& w) {

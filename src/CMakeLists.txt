@@ -51,6 +51,7 @@ add_library(anemone_scene
   scene/scene_writer.cpp
   scene/animation_export.cpp
   scene/gltf_export.cpp
+  scene/point_cache_export.cpp
 )
 add_library(anemone::scene ALIAS anemone_scene)
 target_include_directories(anemone_scene PUBLIC

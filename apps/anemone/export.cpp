@@ -1,6 +1,8 @@
-// anemone export SCENE -o OUT.glb: an animated glTF 2.0 binary of the seascape
-// (anemone/gltf_export.hpp, docs/decisions/0004-gltf-export.md).
+// anemone export SCENE -o OUT: the seascape over time, in the format the output's extension names:
+// .glb, an animated glTF 2.0 binary (anemone/gltf_export.hpp, docs/decisions/0004-gltf-export.md);
+// .pc2, the skin as a point cache with its mesh beside it as .obj (anemone/point_cache.hpp).
 #include <anemone/gltf_export.hpp>
+#include <anemone/point_cache.hpp>
 
 #include <fmt/format.h>
 
@@ -15,8 +17,10 @@ namespace anemone::cli {
 void addExportCommand(CLI::App& app) {
     auto* cmd = app.add_subcommand(
         "export",
-        "Export the seascape, animated, as a binary glTF 2.0 file (.glb): skinned "
-        "fiber tubes, terrain, rocks and fish");
+        "Export the seascape over time; the output's extension picks the format: .glb (animated "
+        "glTF 2.0: skinned fiber tubes, terrain, rocks and fish) or .pc2 (the fibers' skin as a "
+        "point cache, with its mesh as OUT.obj beside it, for Blender's Mesh Cache modifier, "
+        "3ds Max and Houdini)");
     struct Options {
         std::string scene, out;
         long long frames = -1;
@@ -26,22 +30,26 @@ void addExportCommand(CLI::App& app) {
     };
     auto o = std::make_shared<Options>();
     cmd->add_option("scene", o->scene, "Scene file (.toml)")->required();
-    cmd->add_option("-o,--out", o->out, "Output .glb")->required();
+    cmd->add_option("-o,--out", o->out, "Output file: .glb or .pc2")->required();
     auto* frames = cmd->add_option("--frames,-n", o->frames, "Number of keyframes")
                        ->check(numberIn(2LL, 1000000LL));
     cmd->add_option("--duration,-d", o->duration, "Seconds of animation (default: the scene's)")
         ->check(numberIn(0.0, 1e5))
         ->excludes(frames);
     cmd->add_option("--fps", o->fps,
-                    "Keyframes per second (default 10; keys fall on solver steps, so at most "
-                    "1 / time_step)")
+                    "Keyframes (.glb) or cache frames (.pc2) per second (default 10; keys fall on "
+                    "solver steps, so at most 1 / time_step)")
         ->check(numberIn(0.01, 240.0));
     cmd->add_option("--threads,-j", o->threads, "Worker threads (0 = all cores)")
         ->check(numberIn(0, 1024));
     addSceneFlags(*cmd, o->sceneFlags);
     cmd->callback([o] {
-        if (o->out.size() < 4 || o->out.substr(o->out.size() - 4) != ".glb") {
-            std::cerr << fmt::format("{}: error: the output must be a .glb file\n", o->out);
+        const std::string format = std::filesystem::path(o->out).extension().string();
+        if (format != ".glb" && format != ".pc2") {
+            std::cerr << fmt::format(
+                "{}: error: unknown export format '{}'; use .glb (glTF 2.0) or .pc2 (point cache "
+                "+ .obj mesh)\n",
+                o->out, format);
             exitCode() = kExitBadInput;
             return;
         }
@@ -49,17 +57,18 @@ void addExportCommand(CLI::App& app) {
         if (!scene) return;  // reported, exit code 2
         RunOutputs outputs(scene->sources);
         std::string error;
+        const std::string meshTarget =
+            std::filesystem::path(o->out).replace_extension(".obj").string();
         const auto out = outputs.file(o->out, error);
-        if (!out) {
-            std::cerr << fmt::format("{}: error: {}\n", o->out, error);
+        const auto mesh = out && format == ".pc2" ? outputs.file(meshTarget, error) : out;
+        if (!out || !mesh) {
+            std::cerr << fmt::format("{}: error: {}\n", out ? meshTarget : o->out, error);
             exitCode() = kExitBadInput;
             return;
         }
-        GltfExportSettings settings;
-        settings.fps = o->fps;
-        settings.duration = o->duration >= 0.0 ? o->duration : scene->duration;
-        if (o->frames > 0) settings.duration = double(o->frames - 1) / o->fps;
-        const auto keys = static_cast<std::uint64_t>(settings.duration * settings.fps) + 2;
+        double duration = o->duration >= 0.0 ? o->duration : scene->duration;
+        if (o->frames > 0) duration = double(o->frames - 1) / o->fps;
+        const auto keys = static_cast<std::uint64_t>(duration * o->fps) + 2;
         const SceneCost cost = estimateCost(scene->world);
         if (!fitsMemoryBudget(o->scene, o->sceneFlags, cost, cost.exportBytes(keys),
                               "an export of this scene")) {
@@ -68,18 +77,37 @@ void addExportCommand(CLI::App& app) {
         }
         scene->world.settings.solver.threads = o->threads;
         World world(scene->world);
-        warnIfLong(o->scene, scene->world, settings.duration / world.settings().solver.timeStep);
-        GltfExportStats stats;
-        if (!exportGltf(world, settings, *out, stats, error) || !outputs.commit(error)) {
+        warnIfLong(o->scene, scene->world, duration / world.settings().solver.timeStep);
+        std::string summary;
+        bool written = false;
+        if (format == ".glb") {
+            GltfExportSettings settings;
+            settings.fps = o->fps;
+            settings.duration = duration;
+            GltfExportStats stats;
+            written = exportGltf(world, settings, *out, stats, error);
+            summary = fmt::format(
+                "{} nodes ({} joints), {} meshes, {} vertices, {} triangles; animation {:g} s, {} "
+                "keys every {:g} s; {} bytes",
+                stats.nodes, stats.joints, stats.meshes, stats.vertices, stats.triangles,
+                stats.duration, stats.keys, stats.keyInterval, stats.bytes);
+        } else {
+            PointCacheExportSettings settings;
+            settings.fps = o->fps;
+            settings.duration = duration;
+            PointCacheExportStats stats;
+            written = exportPointCache(world, settings, *out, *mesh, stats, error);
+            summary = fmt::format(
+                "{} vertices, {} triangles (mesh {}); {} frames every {:g} s; {} bytes",
+                stats.vertices, stats.triangles, meshTarget, stats.frames, stats.frameInterval,
+                stats.bytes);
+        }
+        if (!written || !outputs.commit(error)) {
             std::cerr << fmt::format("{}: error: {}\n", o->out, error);
             exitCode() = kExitFailure;
             return;
         }
-        fmt::print(
-            "exported {}: {} nodes ({} joints), {} meshes, {} vertices, {} triangles; "
-            "animation {:g} s, {} keys every {:g} s; {} bytes\n",
-            o->out, stats.nodes, stats.joints, stats.meshes, stats.vertices, stats.triangles,
-            stats.duration, stats.keys, stats.keyInterval, stats.bytes);
+        fmt::print("exported {}: {}\n", o->out, summary);
     });
 }
 

@@ -3,10 +3,13 @@
 Aliaga and Larboulette, "Physically Based Animation of Sea Anemones in Real-Time", SCCG 2009.
 Units are SI and z is up, as in the scene files (docs/scene-format.md)."""
 
-from ._anemone import Diagnostic, Field, Scene, World, WorldState, _load_scene, meadow_benchmark
+from ._anemone import (Diagnostic, Field, PointCacheWriter, Scene, Skin, Timeline, World,
+                       WorldState, _load_scene, fish_mesh, meadow_benchmark, rewrite_scene,
+                       rock_meshes, terrain_mesh)
 
-__all__ = ["Diagnostic", "Field", "Scene", "SceneError", "World", "WorldState", "load_scene",
-           "meadow_benchmark"]
+__all__ = ["Diagnostic", "Field", "PointCacheWriter", "Scene", "SceneError", "Skin", "Timeline",
+           "World", "WorldState", "fish_mesh", "load_scene", "meadow_benchmark", "rewrite_scene",
+           "rock_meshes", "terrain_mesh"]
 
 
 class SceneError(Exception):

@@ -1,0 +1,163 @@
+// The module's geometry: the skin (what the renderer draws of every fiber), the scenery meshes
+// (terrain, rocks, fish) and point-cache files. Arrays are float32 and laid out for upload as
+// they are: Blender's foreach_set, three.js buffers, a GPU.
+#include <anemone/point_cache.hpp>
+#include <anemone/scenery.hpp>
+#include <anemone/skin.hpp>
+
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include "bindings.hpp"
+
+namespace anemone::python {
+namespace {
+
+// A skin and what stays fixed about it: the vertex colours, from each fiber's look.
+struct Skin {
+    Skin(const World& world, int ringVertices)
+        : builder(world, {ringVertices, 0}), mesh(builder.build(world)),
+          colours(skin::vertexColours(world, mesh)) {}
+    skin::SkinBuilder builder;
+    skin::Mesh mesh;
+    std::vector<glm::vec3> colours;
+};
+
+template <class T, int N>
+py::array_t<float> vectorsView(const std::vector<glm::vec<N, T>>& values, py::handle owner) {
+    return viewOf(values.empty() ? nullptr : &values[0].x, values.size(), N, owner);
+}
+
+// A mesh as a dict of arrays. Scenery meshes are made once, so these are copies (viewOf with no
+// owner copies).
+py::dict meshDict(const scenery::ColouredMesh& mesh) {
+    return py::dict(py::arg("positions") = vectorsView(mesh.positions, py::handle()),
+                    py::arg("normals") = vectorsView(mesh.normals, py::handle()),
+                    py::arg("colours") = vectorsView(mesh.colours, py::handle()),
+                    py::arg("triangles") = viewOf(mesh.indices.data(), mesh.indices.size() / 3, 3,
+                                                  py::handle()));
+}
+
+}  // namespace
+
+void bindGeometry(py::module_& m) {
+    py::class_<Skin>(m, "Skin",
+                     "The skin of every fiber of a world (what the renderer draws): tubes with "
+                     "domed tips, anemone columns closed by their disc, seagrass ribbons. Its "
+                     "arrays are views, not copies: update() rewrites positions and normals in "
+                     "place, so read them after it (copy them to keep a frame).")
+        .def(py::init<const World&, int>(), py::arg("world"), py::arg("ring_vertices") = 8,
+             "Builds the skin of the world's current shape, `ring_vertices` (>= 3) around a tube.")
+        .def(
+            "update",
+            [](Skin& s, const World& world) {
+                if (world.fiberCount() != s.mesh.fibers.size())
+                    throw std::invalid_argument("Skin.update: a world with other fibers");
+                py::gil_scoped_release release;
+                s.builder.update(world, s.mesh);
+            },
+            py::arg("world"), "Rewrites positions and normals for the world's current shape.")
+        .def_property_readonly(
+            "positions", [](py::object self) { return vectorsView(self.cast<Skin&>().mesh.positions, self); },
+            "(n_vertices, 3) float32, m")
+        .def_property_readonly(
+            "normals", [](py::object self) { return vectorsView(self.cast<Skin&>().mesh.normals, self); },
+            "(n_vertices, 3) float32, unit")
+        .def_property_readonly(
+            "uvs", [](py::object self) { return vectorsView(self.cast<Skin&>().mesh.uvs, self); },
+            "(n_vertices, 2) float32: u around (0..1), v along (0 at the root, 1 at the tip)")
+        .def_property_readonly(
+            "colours", [](py::object self) { return vectorsView(self.cast<Skin&>().colours, self); },
+            "(n_vertices, 3) float32, linear RGB, from each fiber's look")
+        .def_property_readonly(
+            "triangles",
+            [](py::object self) {
+                const auto& indices = self.cast<Skin&>().mesh.indices;
+                return viewOf(indices.data(), indices.size() / 3, 3, self);
+            },
+            "(n_triangles, 3) uint32 vertex indices, counter-clockwise seen from outside")
+        .def_property_readonly(
+            "fiber_ranges",
+            [](py::object self) {
+                const auto& fibers = self.cast<Skin&>().mesh.fibers;
+                static_assert(sizeof(skin::Mesh::Range) == 4 * sizeof(std::uint32_t));
+                return viewOf(fibers.empty() ? nullptr : &fibers[0].firstVertex, fibers.size(), 4,
+                              self);
+            },
+            "(n_fibers, 4) uint32 per fiber: first vertex, vertex count, first index, index "
+            "count (indices count triangle corners)");
+
+    m.def(
+        "terrain_mesh",
+        [](const World& world, int stride) -> py::object {
+            if (stride < 1) throw std::invalid_argument("terrain_mesh: stride >= 1");
+            if (!world.obstacles().terrain) return py::none();
+            return meshDict(scenery::terrainMesh(*world.obstacles().terrain, stride));
+        },
+        py::arg("world"), py::arg("stride") = 1,
+        "The sea floor as a dict of float32 arrays positions, normals, colours (n, 3) and uint32 "
+        "triangles (t, 3), every `stride`-th height sample; None when the world has no terrain.");
+    m.def(
+        "rock_meshes",
+        [](const World& world, int subdivisions) {
+            if (subdivisions < 0 || subdivisions > 7)
+                throw std::invalid_argument("rock_meshes: subdivisions 0..7");
+            py::list out;
+            for (const Rock& rock : world.obstacles().rocks)
+                out.append(meshDict(scenery::rockMesh(rock, subdivisions)));
+            return out;
+        },
+        py::arg("world"), py::arg("subdivisions") = 4,
+        "Every rock as a mesh dict (as terrain_mesh), in the world's coordinates: the surface "
+        "the fibers collide with.");
+    m.def(
+        "fish_mesh",
+        [](const World& world, std::size_t carrier) -> py::object {
+            const FlowField& field = world.field();
+            if (carrier >= field.carriers.size()) throw py::index_error("fish_mesh: no such carrier");
+            const Carrier::Look& look = field.carriers[carrier].look;
+            const double length = scenery::fishLength(look, world);
+            if (length <= 0.0) return py::none();
+            scenery::ColouredMesh mesh = scenery::fishMesh(look);
+            for (glm::vec3& p : mesh.positions) p *= float(length);
+            return meshDict(mesh);
+        },
+        py::arg("world"), py::arg("carrier"),
+        "Carrier `carrier`'s fish as a mesh dict in its own frame (x forward, y left, z up), at "
+        "its drawn length; None when it is not drawn.");
+
+    py::class_<PointCacheWriter>(
+        m, "PointCacheWriter",
+        "Writes a mesh's vertices frame by frame as a PC2 point cache (Blender's Mesh Cache "
+        "modifier, 3ds Max, Houdini), in full or not at all: nothing reaches `path` before "
+        "commit().")
+        .def(py::init([](const std::filesystem::path& path, std::uint32_t vertexCount,
+                         float startFrame, float sampleRate) {
+                 auto writer =
+                     std::make_unique<PointCacheWriter>(path, vertexCount, startFrame, sampleRate);
+                 if (!writer->ok())
+                     throw std::runtime_error(path.string() + ": " + writer->error());
+                 return writer;
+             }),
+             py::arg("path"), py::arg("vertex_count"), py::arg("start_frame") = 0.0f,
+             py::arg("sample_rate") = 1.0f)
+        .def(
+            "append",
+            [](PointCacheWriter& w,
+               const py::array_t<float, py::array::c_style | py::array::forcecast>& xyz) {
+                if (!w.append(std::span<const float>(xyz.data(), std::size_t(xyz.size()))))
+                    throw std::runtime_error("PointCacheWriter.append: " + w.error());
+            },
+            py::arg("positions"), "One frame: (vertex_count, 3) positions, m.")
+        .def(
+            "commit",
+            [](PointCacheWriter& w) {
+                std::string error;
+                if (!w.commit(error)) throw std::runtime_error("PointCacheWriter.commit: " + error);
+            },
+            "Writes the header's frame count and puts the file in place.")
+        .def_property_readonly("frame_count", &PointCacheWriter::sampleCount)
+        .def_property_readonly("vertex_count", &PointCacheWriter::vertexCount);
+}
+
+}  // namespace anemone::python
