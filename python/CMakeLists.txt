@@ -16,9 +16,9 @@ file(TOUCH ${CMAKE_CURRENT_BINARY_DIR}/anemone/py.typed)
 set(ANEMONE_PYTHON_INSTALL_DIR
   "${CMAKE_INSTALL_LIBDIR}/python3.${Python3_VERSION_MINOR}/dist-packages/anemone"
   CACHE STRING "Where `cmake --install` puts the anemone package, relative to the prefix")
-install(TARGETS anemone_python LIBRARY DESTINATION ${ANEMONE_PYTHON_INSTALL_DIR})
+install(TARGETS anemone_python LIBRARY DESTINATION ${ANEMONE_PYTHON_INSTALL_DIR} COMPONENT python)
 install(FILES anemone/__init__.py anemone/__init__.pyi ${CMAKE_CURRENT_BINARY_DIR}/anemone/py.typed
-  DESTINATION ${ANEMONE_PYTHON_INSTALL_DIR})
+  DESTINATION ${ANEMONE_PYTHON_INSTALL_DIR} COMPONENT python)
 
 if(ANEMONE_BUILD_TESTS)
   add_test(NAME python_module

@@ -16,7 +16,8 @@ namespace {
 // A skin and what stays fixed about it: the vertex colours, from each fiber's look.
 struct Skin {
     Skin(const World& world, int ringVertices)
-        : builder(world, {ringVertices, 0}), mesh(builder.build(world)),
+        : builder(world, {ringVertices, 0}),
+          mesh(builder.build(world)),
           colours(skin::vertexColours(world, mesh)) {}
     skin::SkinBuilder builder;
     skin::Mesh mesh;
@@ -34,8 +35,8 @@ py::dict meshDict(const scenery::ColouredMesh& mesh) {
     return py::dict(py::arg("positions") = vectorsView(mesh.positions, py::handle()),
                     py::arg("normals") = vectorsView(mesh.normals, py::handle()),
                     py::arg("colours") = vectorsView(mesh.colours, py::handle()),
-                    py::arg("triangles") = viewOf(mesh.indices.data(), mesh.indices.size() / 3, 3,
-                                                  py::handle()));
+                    py::arg("triangles") =
+                        viewOf(mesh.indices.data(), mesh.indices.size() / 3, 3, py::handle()));
 }
 
 }  // namespace
@@ -58,16 +59,19 @@ void bindGeometry(py::module_& m) {
             },
             py::arg("world"), "Rewrites positions and normals for the world's current shape.")
         .def_property_readonly(
-            "positions", [](py::object self) { return vectorsView(self.cast<Skin&>().mesh.positions, self); },
+            "positions",
+            [](py::object self) { return vectorsView(self.cast<Skin&>().mesh.positions, self); },
             "(n_vertices, 3) float32, m")
         .def_property_readonly(
-            "normals", [](py::object self) { return vectorsView(self.cast<Skin&>().mesh.normals, self); },
+            "normals",
+            [](py::object self) { return vectorsView(self.cast<Skin&>().mesh.normals, self); },
             "(n_vertices, 3) float32, unit")
         .def_property_readonly(
             "uvs", [](py::object self) { return vectorsView(self.cast<Skin&>().mesh.uvs, self); },
             "(n_vertices, 2) float32: u around (0..1), v along (0 at the root, 1 at the tip)")
         .def_property_readonly(
-            "colours", [](py::object self) { return vectorsView(self.cast<Skin&>().colours, self); },
+            "colours",
+            [](py::object self) { return vectorsView(self.cast<Skin&>().colours, self); },
             "(n_vertices, 3) float32, linear RGB, from each fiber's look")
         .def_property_readonly(
             "triangles",
@@ -114,7 +118,8 @@ void bindGeometry(py::module_& m) {
         "fish_mesh",
         [](const World& world, std::size_t carrier) -> py::object {
             const FlowField& field = world.field();
-            if (carrier >= field.carriers.size()) throw py::index_error("fish_mesh: no such carrier");
+            if (carrier >= field.carriers.size())
+                throw py::index_error("fish_mesh: no such carrier");
             const Carrier::Look& look = field.carriers[carrier].look;
             const double length = scenery::fishLength(look, world);
             if (length <= 0.0) return py::none();

@@ -261,14 +261,13 @@ PYBIND11_MODULE(_anemone, m) {
             "singularity",
             [](const FlowField& f, std::size_t i, double t) {
                 const Singularity& s = f.singularities.at(i);
-                return py::dict(py::arg("name") = s.name,
-                                py::arg("kind") = std::string(nameOf(s.kind)),
-                                py::arg("center") = listOf(s.center.at(t)),
-                                py::arg("world_center") = listOf(f.centerAt(i, t)),
-                                py::arg("phi") = s.phi.at(t), py::arg("phi_max") = s.phiMax.at(t),
-                                py::arg("axis") = listOf(s.axis.at(t)),
-                                py::arg("carrier") = s.carrier,
-                                py::arg("animated") = !s.center.isConstant());
+                return py::dict(
+                    py::arg("name") = s.name, py::arg("kind") = std::string(nameOf(s.kind)),
+                    py::arg("center") = listOf(s.center.at(t)),
+                    py::arg("world_center") = listOf(f.centerAt(i, t)),
+                    py::arg("phi") = s.phi.at(t), py::arg("phi_max") = s.phiMax.at(t),
+                    py::arg("axis") = listOf(s.axis.at(t)), py::arg("carrier") = s.carrier,
+                    py::arg("animated") = !s.center.isConstant());
             },
             py::arg("index"), py::arg("time") = 0.0,
             "Singularity `index` at time t: name, kind, center (in its carrier's frame when "
@@ -281,7 +280,8 @@ PYBIND11_MODULE(_anemone, m) {
                 const CarrierPose pose = f.carrierPose(c, t);
                 return py::dict(py::arg("position") = listOf(pose.position),
                                 py::arg("forward") = listOf(pose.forward),
-                                py::arg("left") = listOf(pose.left), py::arg("up") = listOf(pose.up));
+                                py::arg("left") = listOf(pose.left),
+                                py::arg("up") = listOf(pose.up));
             },
             py::arg("index"), py::arg("time"),
             "Carrier `index`'s frame at time t: position (m) and the unit axes forward, left, up.")
@@ -402,7 +402,8 @@ PYBIND11_MODULE(_anemone, m) {
                 const FiberDesc& d = w.fiberDesc(f);
                 return py::dict(py::arg("stiffness") = d.stiffness,
                                 py::arg("exponent") = d.exponent, py::arg("density") = d.density,
-                                py::arg("group") = d.look.group, py::arg("node_count") = w.nodeCount(f));
+                                py::arg("group") = d.look.group,
+                                py::arg("node_count") = w.nodeCount(f));
             },
             py::arg("index"),
             "Fiber `index`'s description: stiffness K (N/m^(n+1)), exponent n, density "

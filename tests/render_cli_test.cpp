@@ -6,8 +6,12 @@
 #include <anemone/skin.hpp>
 
 #include <gtest/gtest.h>
+
 #include <stb_image.h>
 #include <tiny_gltf.h>
+#include <cstring>
+#include <fstream>
+#include <iterator>
 
 #include "cli_run.hpp"
 
@@ -252,6 +256,63 @@ TEST(ExportCli, ASeascapeWithEveryKindOfMeshPassesTheValidator) {
     std::string error, warning;
     ASSERT_TRUE(io.LoadBinaryFromFile(&model, &error, &warning, out.string())) << error;
     EXPECT_EQ(model.nodes.size(), joints + 2 * world.fiberCount() + 3);  // + terrain, rock, fish
+}
+
+// A point cache: the skin of every frame, bit for bit as the library builds it, with the mesh
+// beside it (Blender's Mesh Cache modifier reads the pair: blender/tests).
+TEST(ExportCli, APointCacheHoldsTheSkinOfEveryFrameWithItsMeshBeside) {
+    const auto out = scratch("fish.pc2"), mesh = scratch("fish.obj");
+    std::filesystem::remove(out);
+    std::filesystem::remove(mesh);
+    const std::string sceneFile = (kSource / "scenes/fig16-fish-pass.toml").string();
+    const CliRun r =
+        run("export '" + sceneFile + "' -o '" + out.string() + "' --duration 1 --fps 20");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+
+    std::ifstream in(out, std::ios::binary);
+    std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    ASSERT_GE(bytes.size(), 32u);
+    EXPECT_EQ(std::string(bytes.data(), 11), "POINTCACHE2");
+    std::int32_t version = 0, vertices = 0, samples = 0;
+    std::memcpy(&version, bytes.data() + 12, 4);
+    std::memcpy(&vertices, bytes.data() + 16, 4);
+    std::memcpy(&samples, bytes.data() + 28, 4);
+    EXPECT_EQ(version, 1);
+    EXPECT_EQ(samples, 21);  // 0, 0.05, ..., 1 s
+    ASSERT_EQ(bytes.size(), 32u + std::size_t(samples) * std::size_t(vertices) * 12u);
+
+    SceneLoadResult loaded = loadSceneFile(sceneFile);
+    ASSERT_TRUE(loaded.scene);
+    World world(loaded.scene->world);
+    skin::SkinBuilder builder(world);
+    skin::Mesh skinMesh = builder.build(world);
+    ASSERT_EQ(std::size_t(vertices), skinMesh.positions.size());
+    for (int frame = 0; frame < samples; ++frame) {
+        if (frame > 0) world.step();
+        builder.update(world, skinMesh);
+        EXPECT_EQ(std::memcmp(bytes.data() + 32 + std::size_t(frame) * std::size_t(vertices) * 12,
+                              skinMesh.positions.data(), std::size_t(vertices) * 12),
+                  0)
+            << "frame " << frame;
+    }
+    std::ifstream obj(mesh);
+    std::size_t vLines = 0, fLines = 0;
+    for (std::string line; std::getline(obj, line);) {
+        vLines += line.rfind("v ", 0) == 0;
+        fLines += line.rfind("f ", 0) == 0;
+    }
+    EXPECT_EQ(vLines, std::size_t(vertices));
+    EXPECT_EQ(fLines, skinMesh.indices.size() / 3);
+}
+
+TEST(ExportCli, AnUnknownFormatIsRefusedWithTheChoices) {
+    const auto out = scratch("fish.abc");
+    std::filesystem::remove(out);
+    const CliRun r = run("export " + scene("fig12-hole.toml") + " -o '" + out.string() + "'");
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_NE(r.output.find(".glb"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(".pc2"), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out));
 }
 
 // The viewer under Xvfb: 24 frames, the fish dragged 0.3 m to the right in the second quarter.

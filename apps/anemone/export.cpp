@@ -97,10 +97,10 @@ void addExportCommand(CLI::App& app) {
             settings.duration = duration;
             PointCacheExportStats stats;
             written = exportPointCache(world, settings, *out, *mesh, stats, error);
-            summary = fmt::format(
-                "{} vertices, {} triangles (mesh {}); {} frames every {:g} s; {} bytes",
-                stats.vertices, stats.triangles, meshTarget, stats.frames, stats.frameInterval,
-                stats.bytes);
+            summary =
+                fmt::format("{} vertices, {} triangles (mesh {}); {} frames every {:g} s; {} bytes",
+                            stats.vertices, stats.triangles, meshTarget, stats.frames,
+                            stats.frameInterval, stats.bytes);
         }
         if (!written || !outputs.commit(error)) {
             std::cerr << fmt::format("{}: error: {}\n", o->out, error);

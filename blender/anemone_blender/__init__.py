@@ -98,16 +98,20 @@ def bake(context, folder):
         writers[group.name] = (anemone.PointCacheWriter(os.path.join(folder, name),
                                                         len(group.vertex_index)), name)
     followers = list(carriers.values()) + list(singularities.values())
+    # Their keys go in after the run: a keyed carrier or singularity would drive the simulation.
+    poses = []
     for frame in range(scene.frame_start, scene.frame_end + 1):
         scene.frame_set(frame)  # the handler simulates and writes the objects
         for group in session.groups:
             writers[group.name][0].append(session.group_positions(group))
-        for obj in followers:
+        poses.append([(obj.location.copy(), obj.rotation_euler.copy(),
+                       obj.rotation_quaternion.copy()) for obj in followers])
+    for frame, frame_poses in zip(range(scene.frame_start, scene.frame_end + 1), poses):
+        for obj, (location, euler, quaternion) in zip(followers, frame_poses):
+            obj.location, obj.rotation_euler, obj.rotation_quaternion = location, euler, quaternion
             obj.keyframe_insert("location", frame=frame)
-            if obj.rotation_mode == "QUATERNION":
-                obj.keyframe_insert("rotation_quaternion", frame=frame)
-            else:
-                obj.keyframe_insert("rotation_euler", frame=frame)
+            rotation = "rotation_quaternion" if obj.rotation_mode == "QUATERNION" else "rotation_euler"
+            obj.keyframe_insert(rotation, frame=frame)
     for group in session.groups:
         writer, name = writers[group.name]
         writer.commit()

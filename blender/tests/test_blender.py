@@ -62,3 +62,69 @@ def test_play_and_scrub_match_the_python_module(scene, tmp_path):
     if out:
         shutil.copy(render, Path(out) / render.name)
     print(scene, r)
+
+
+def test_a_keyed_empty_drives_its_singularity_as_a_scene_path_does(tmp_path):
+    still = (SCENES / "fig12-source.toml").read_text()
+    assert "position = [40.0, 0.0, 80.0]" in still
+    keyed = still.replace(
+        "position = [40.0, 0.0, 80.0]",
+        'position = { keys = [[0.0, 40.0, 0.0, 80.0], [2.0, 40.0, 30.0, 80.0]], '
+        'interpolation = "linear" }')
+    (tmp_path / "still.toml").write_text(still)
+    (tmp_path / "keyed.toml").write_text(keyed)
+    r = run_blender("drive.py", "--still", tmp_path / "still.toml", "--keyed",
+                    tmp_path / "keyed.toml", "--frame", 40, "--from", "40,0,80", "--to", "40,30,80")
+    assert r["moved_by_path"] > 0.5, r  # the path changes the motion, so the comparison can fail
+    assert r["difference"] <= 1e-6, r
+    assert r["empty_at_end"] == pytest.approx([40, 30, 80]), r
+
+
+def test_a_bake_plays_without_the_add_on(tmp_path):
+    blend, reference, render = tmp_path / "baked.blend", tmp_path / "ref.npz", tmp_path / "baked.png"
+    r = run_blender("bake.py", "--scene", SCENES / "fig16-fish-pass.toml", "--blend", blend,
+                    "--frame", 40, "--reference", reference)
+    assert r["baked"], r
+    caches = sorted(p.name for p in (tmp_path / "anemone_cache").iterdir())
+    assert caches and all(c.endswith(".pc2") for c in caches), caches
+    r = run_blender("reopen.py", "--frame", 40, "--reference", reference, "--render", render,
+                    blend=blend)
+    assert r["caches"] == r["groups"] > 0, r
+    assert r["worst"] <= 1e-6, r
+    assert r["std"] > 0.05, r
+
+
+def test_edits_export_to_a_scene_that_anemone_check_accepts(tmp_path):
+    import anemone
+    out = tmp_path / "edited.toml"
+    r = run_blender("export.py", "--scene", SCENES / "fig16-fish-pass.toml", "--out", out)
+    cli = os.environ.get("ANEMONE_CLI")
+    if cli:
+        done = subprocess.run([cli, "check", str(out)], capture_output=True, text=True)
+        assert done.returncode == 0, done.stdout + done.stderr
+    edited = anemone.World(anemone.load_scene(out))
+    original = anemone.World(anemone.load_scene(SCENES / "fig16-fish-pass.toml"))
+    hole = edited.field.singularity_names.index(r["hole"])
+    assert edited.field.singularity(hole)["phi"] == pytest.approx(r["phi"])
+    assert r["phi"] == pytest.approx(2 * original.field.singularity(hole)["phi"])
+    fish = edited.field.carrier_names.index(r["fish"])
+    # The new path: the keys Blender interpolated, sampled at every frame (20 per second).
+    assert edited.field.carrier_pose(fish, 0.0)["position"] == pytest.approx([-100, -20, 60])
+    assert edited.field.carrier_pose(fish, 5.0)["position"] == pytest.approx([100, 20, 60])
+    assert edited.field.carrier_pose(fish, 2.5)["position"][0] == pytest.approx(0, abs=0.5)
+
+
+def test_a_point_cache_export_plays_in_blenders_mesh_cache(tmp_path):
+    cli = os.environ.get("ANEMONE_CLI")
+    if not cli:
+        pytest.skip("ANEMONE_CLI is not set")
+    scene = SCENES / "fig16-fish-pass.toml"
+    done = subprocess.run([cli, "export", str(scene), "-o", str(tmp_path / "fish.pc2"),
+                           "--duration", "3", "--fps", "20"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
+    r = run_blender("point_cache.py", "--obj", tmp_path / "fish.obj", "--pc2",
+                    tmp_path / "fish.pc2", "--scene", scene, "--frame", 40,
+                    "--steps-per-frame", 1, "--frames", 60)
+    assert r["moved"] > 1.0, r
+    assert r["worst"] <= 1e-5, r  # float32 in the file
+    print("point cache", r)

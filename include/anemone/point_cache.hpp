@@ -25,8 +25,8 @@ class PointCacheWriter {
 public:
     /// A cache of `vertexCount` vertices whose first sample plays at frame `startFrame`, one
     /// sample every `sampleRate` frames. Check ok() (the folder may not be writable).
-    PointCacheWriter(std::filesystem::path target, std::uint32_t vertexCount, float startFrame = 0.0f,
-                     float sampleRate = 1.0f);
+    PointCacheWriter(std::filesystem::path target, std::uint32_t vertexCount,
+                     float startFrame = 0.0f, float sampleRate = 1.0f);
     ~PointCacheWriter();
     PointCacheWriter(const PointCacheWriter&) = delete;
     PointCacheWriter& operator=(const PointCacheWriter&) = delete;

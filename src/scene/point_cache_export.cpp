@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <atomic>
 #include <bit>
 #include <cerrno>
 #include <cstring>
@@ -35,7 +36,9 @@ void put(std::vector<char>& out, T value) {
 PointCacheWriter::PointCacheWriter(std::filesystem::path target, std::uint32_t vertexCount,
                                    float startFrame, float sampleRate)
     : target_(std::move(target)), vertexCount_(vertexCount) {
-    temporary_ = detail::temporaryBeside(target_);
+    // A number per writer: two writers of one target in one process must not share a temporary.
+    static std::atomic<unsigned> writers{0};
+    temporary_ = detail::temporaryBeside(target_, fmt::format(".{}", writers++));
     file_ = std::fopen(temporary_.c_str(), "wb");
     if (!file_) {
         fail(fmt::format("cannot write beside it: {}", std::strerror(errno)));
@@ -90,6 +93,7 @@ bool PointCacheWriter::commit(std::string& error) {
     file_ = nullptr;
     if (!ok()) {
         error = error_;
+        detail::discardTemporary(temporary_);
         return false;
     }
     if (!detail::replaceWith(temporary_, target_, error)) return false;
@@ -136,7 +140,9 @@ public:
     PointCacheExporter(const PointCacheExportSettings& exportSettings,
                        PointCacheExportStats& exportStats, const std::filesystem::path& pc2Path,
                        std::filesystem::path objPath)
-        : settings(exportSettings), stats(exportStats), cachePath(pc2Path),
+        : settings(exportSettings),
+          stats(exportStats),
+          cachePath(pc2Path),
           meshPath(std::move(objPath)) {}
 
     void begin(const World& world, const KeySchedule& schedule) override {
