@@ -54,7 +54,9 @@ py::array_t<T> viewOf(const T* data, std::size_t rows, std::size_t columns, py::
                           {py::ssize_t(columns * sizeof(T)), py::ssize_t(sizeof(T))}, data, owner);
 }
 
-/// The skin, the scenery meshes and point caches (geometry.cpp).
+/// The skin and the scenery meshes (geometry.cpp).
 void bindGeometry(py::module_& m);
+/// Run recordings and point caches (files.cpp).
+void bindFiles(py::module_& m);
 
 }  // namespace anemone::python

@@ -1,12 +1,10 @@
-// The module's geometry: the skin (what the renderer draws of every fiber), the scenery meshes
-// (terrain, rocks, fish) and point-cache files. Arrays are float32 and laid out for upload as
+// The module's geometry: the skin (what the renderer draws of every fiber) and the scenery meshes
+// (terrain, rocks, fish). Arrays are float32 and laid out for upload as
 // they are: Blender's foreach_set, three.js buffers, a GPU.
-#include <anemone/point_cache.hpp>
 #include <anemone/scenery.hpp>
 #include <anemone/skin.hpp>
 
 #include <pybind11/stl.h>
-#include <pybind11/stl/filesystem.h>
 
 #include "bindings.hpp"
 
@@ -130,39 +128,6 @@ void bindGeometry(py::module_& m) {
         py::arg("world"), py::arg("carrier"),
         "Carrier `carrier`'s fish as a mesh dict in its own frame (x forward, y left, z up), at "
         "its drawn length; None when it is not drawn.");
-
-    py::class_<PointCacheWriter>(
-        m, "PointCacheWriter",
-        "Writes a mesh's vertices frame by frame as a PC2 point cache (Blender's Mesh Cache "
-        "modifier, 3ds Max, Houdini), in full or not at all: nothing reaches `path` before "
-        "commit().")
-        .def(py::init([](const std::filesystem::path& path, std::uint32_t vertexCount,
-                         float startFrame, float sampleRate) {
-                 auto writer =
-                     std::make_unique<PointCacheWriter>(path, vertexCount, startFrame, sampleRate);
-                 if (!writer->ok())
-                     throw std::runtime_error(path.string() + ": " + writer->error());
-                 return writer;
-             }),
-             py::arg("path"), py::arg("vertex_count"), py::arg("start_frame") = 0.0f,
-             py::arg("sample_rate") = 1.0f)
-        .def(
-            "append",
-            [](PointCacheWriter& w,
-               const py::array_t<float, py::array::c_style | py::array::forcecast>& xyz) {
-                if (!w.append(std::span<const float>(xyz.data(), std::size_t(xyz.size()))))
-                    throw std::runtime_error("PointCacheWriter.append: " + w.error());
-            },
-            py::arg("positions"), "One frame: (vertex_count, 3) positions, m.")
-        .def(
-            "commit",
-            [](PointCacheWriter& w) {
-                std::string error;
-                if (!w.commit(error)) throw std::runtime_error("PointCacheWriter.commit: " + error);
-            },
-            "Writes the header's frame count and puts the file in place.")
-        .def_property_readonly("frame_count", &PointCacheWriter::sampleCount)
-        .def_property_readonly("vertex_count", &PointCacheWriter::vertexCount);
 }
 
 }  // namespace anemone::python

@@ -100,6 +100,36 @@ PYBIND11_MODULE(_anemone, m) {
             },
             "The [camera] table at t = 0 (position, target in m; fov: vertical, degrees), or "
             "None.")
+        .def_property_readonly(
+            "fiber_node_counts",
+            [](const Scene& s) {
+                std::vector<std::size_t> counts;
+                for (const FiberDesc& f : s.world.fibers) counts.push_back(f.restNodes.size());
+                return counts;
+            },
+            "Nodes per fiber, in fiber order.")
+        .def_property_readonly(
+            "time_step", [](const Scene& s) { return s.world.settings.solver.timeStep; },
+            "The solver's time step, s.")
+        .def_property_readonly(
+            "fiber_families",
+            [](const Scene& s) {
+                const std::vector<FiberId> families = fiberFamilies(s.world);
+                return py::array_t<std::uint32_t>(py::ssize_t(families.size()), families.data());
+            },
+            "Per fiber, its family: the smallest index among the fibers it moves with (its "
+            "anchor, the tentacles on it, its guides). Families meet only through the field, so "
+            "runs of separate families give the bits of the whole run.")
+        .def(
+            "select_fibers",
+            [](const Scene& s, const std::vector<FiberId>& fibers) {
+                Scene selected = s;
+                selected.world = selectFibers(s.world, fibers);
+                return selected;
+            },
+            py::arg("fibers"),
+            "A copy with only `fibers` (increasing indices, whole families), their anchors and "
+            "guides renumbered; ValueError when the selection splits a family.")
         .def(
             "with_stiffness",
             [](const Scene& scene, const std::string& group, double stiffness) {
@@ -310,6 +340,7 @@ PYBIND11_MODULE(_anemone, m) {
         "comments are not.");
 
     bindGeometry(m);
+    bindFiles(m);
 
     py::class_<World>(m, "World",
                       "Fibers in a flow field and the solver that moves them. Build one from a "

@@ -12,6 +12,7 @@ add_library(anemone
   fiber/packing.cpp
   world/world.cpp
   world/builders.cpp
+  world/families.cpp
   model/phyllotaxis.cpp
   model/species.cpp
   model/anemone.cpp
@@ -52,6 +53,7 @@ add_library(anemone_scene
   scene/animation_export.cpp
   scene/gltf_export.cpp
   scene/point_cache_export.cpp
+  scene/simulation_file.cpp
 )
 add_library(anemone::scene ALIAS anemone_scene)
 target_include_directories(anemone_scene PUBLIC

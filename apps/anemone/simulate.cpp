@@ -1,12 +1,12 @@
 // anemone simulate SCENE --out FILE: run a scene and write node positions (CSV or binary; the
 // binary layout is in docs/simulate-format.md).
+#include <anemone/simulation_file.hpp>
+
 #include <fmt/format.h>
 #include <glm/geometric.hpp>
 
-#include <bit>
 #include <chrono>
 #include <cmath>
-#include <cstring>
 #include <iostream>
 #include <limits>
 #include <thread>
@@ -15,66 +15,6 @@
 #include "outputs.hpp"
 
 namespace anemone::cli {
-namespace {
-
-static_assert(std::endian::native == std::endian::little, "the binary output is little-endian");
-
-template <class T>
-void writeRaw(std::ofstream& out, const T& value) {
-    out.write(reinterpret_cast<const char*>(&value), sizeof(T));
-}
-
-struct FrameWriter {
-    bool csv = true;
-    std::vector<Vec3> buffer;
-
-    void header(std::ofstream& out, const World& world, std::uint32_t frames, double dt) {
-        if (csv) {
-            out << "step,time,fiber,node,x,y,z\n";
-            return;
-        }
-        out.write("ANEMSIM", 8);  // 7 characters and the terminating zero
-        writeRaw(out, std::uint32_t{1});
-        writeRaw(out, static_cast<std::uint32_t>(world.fiberCount()));
-        writeRaw(out, static_cast<std::uint64_t>(world.totalNodeCount()));
-        writeRaw(out, frames);
-        writeRaw(out, std::uint32_t{0});
-        writeRaw(out, dt);
-        for (FiberId f = 0; f < world.fiberCount(); ++f) {
-            writeRaw(out, static_cast<std::uint32_t>(world.nodeCount(f)));
-        }
-    }
-
-    void frame(std::ofstream& out, const World& world, std::uint64_t step) {
-        if (!csv) {
-            writeRaw(out, step);
-            writeRaw(out, world.time());
-        }
-        std::string text;
-        for (FiberId f = 0; f < world.fiberCount(); ++f) {
-            buffer.resize(static_cast<std::size_t>(world.nodeCount(f)));
-            world.copyNodePositions(f, buffer);
-            for (std::size_t i = 0; i < buffer.size(); ++i) {
-                const Vec3 p = buffer[i];
-                if (csv) {
-                    text += fmt::format("{},{:.17g},{},{},{:.17g},{:.17g},{:.17g}\n", step,
-                                        world.time(), f, i, p.x, p.y, p.z);
-                } else {
-                    writeRaw(out, p.x);
-                    writeRaw(out, p.y);
-                    writeRaw(out, p.z);
-                }
-            }
-            if (text.size() > (1u << 20)) {
-                out << text;
-                text.clear();
-            }
-        }
-        out << text;
-    }
-};
-
-}  // namespace
 
 void addSimulateCommand(CLI::App& app) {
     auto* cmd = app.add_subcommand("simulate",
@@ -142,22 +82,25 @@ void addSimulateCommand(CLI::App& app) {
         RunOutputs outputs(scene->sources);
         std::string error;
         const auto staged = outputs.file(options->out, error);
-        std::ofstream file;
-        if (staged) file.open(*staged, std::ios::binary | std::ios::trunc);
-        if (!staged || !file) {
-            std::cerr << fmt::format("{}: error: {}\n", options->out,
-                                     staged ? "cannot create the output file" : error);
+        if (!staged) {
+            std::cerr << fmt::format("{}: error: {}\n", options->out, error);
             exitCode() = kExitBadInput;
             return;
         }
         World world(scene->world);
-        FrameWriter writer;
-        writer.csv =
-            options->out.size() >= 4 && options->out.substr(options->out.size() - 4) == ".csv";
+        std::vector<int> nodeCounts;
+        for (FiberId f = 0; f < world.fiberCount(); ++f) nodeCounts.push_back(world.nodeCount(f));
         const auto frames = static_cast<std::uint32_t>(frameTotal);
+        SimulationFileWriter writer(*staged, SimulationFileWriter::formatFor(options->out),
+                                    std::move(nodeCounts), frames, dt);
+        if (!writer.ok()) {
+            std::cerr << fmt::format("{}: error: cannot create the output file: {}\n", options->out,
+                                     writer.error());
+            exitCode() = kExitBadInput;
+            return;
+        }
         warnIfLong(options->scene, scene->world, double(stepCount));
-        writer.header(file, world, frames, dt);
-        writer.frame(file, world, 0);
+        writer.frame(0, world);
 
         double worstLength = 0.0, worstRoot = 0.0, solverSeconds = 0.0;
         FiberId worstRootFiber = 0;
@@ -181,10 +124,9 @@ void addSimulateCommand(CLI::App& app) {
                     worstRootStep = step;
                 }
             }
-            if (step % every == 0 || step == stepCount) writer.frame(file, world, step);
+            if (step % every == 0 || step == stepCount) writer.frame(step, world);
         }
-        file.close();
-        if (!file || !outputs.commit(error)) {
+        if (!writer.commit(error) || !outputs.commit(error)) {
             std::cerr << fmt::format("{}: error: cannot write the output: {}\n", options->out,
                                      error);
             exitCode() = kExitFailure;

@@ -25,6 +25,17 @@ struct WorldDesc {
     Obstacles obstacles;  ///< terrain and rocks the fiber nodes are kept out of
 };
 
+/// Which fibers move together. A fiber, the fiber it is anchored on and the guides it follows
+/// share a family (transitively); the id is the family's smallest fiber index. Families meet only
+/// through the analytic field, so a run splits by families into independent runs that give the
+/// same bits (distributed bakes, docs/python.md).
+[[nodiscard]] std::vector<FiberId> fiberFamilies(const WorldDesc& desc);
+
+/// The description with only `fibers` (increasing indices, whole families), their anchors and
+/// guides renumbered; the field, obstacles and settings as they are. Throws
+/// std::invalid_argument when the selection is not increasing or splits a family.
+[[nodiscard]] WorldDesc selectFibers(const WorldDesc& desc, std::span<const FiberId> fibers);
+
 /// A fiber that broke (paper section 4.3): nodes `node`..top detached at `time`.
 struct FiberBreak {
     FiberId fiber = 0;

@@ -3,11 +3,15 @@
 Aliaga and Larboulette, "Physically Based Animation of Sea Anemones in Real-Time", SCCG 2009.
 Units are SI and z is up, as in the scene files (docs/scene-format.md)."""
 
-from ._anemone import (Diagnostic, Field, PointCacheWriter, Scene, Skin, Timeline, World,
-                       WorldState, _load_scene, fish_mesh, meadow_benchmark, rewrite_scene,
-                       rock_meshes, terrain_mesh)
+from ._anemone import (Diagnostic, Field, PointCacheWriter, Scene, SimulationWriter, Skin,
+                       Timeline, World, WorldState, _load_scene, fish_mesh, meadow_benchmark,
+                       rewrite_scene, rock_meshes, terrain_mesh)
 
-__all__ = ["Diagnostic", "Field", "PointCacheWriter", "Scene", "SceneError", "Skin", "Timeline",
+from .bake import bake, bake_partition, merge_bake, partition, read_bake, read_simulation
+
+__all__ = ["bake", "bake_partition", "merge_bake", "partition", "read_bake", "read_simulation",
+           "Diagnostic", "Field", "PointCacheWriter", "Scene", "SceneError", "SimulationWriter",
+           "Skin", "Timeline",
            "World", "WorldState", "fish_mesh", "load_scene", "meadow_benchmark", "rewrite_scene",
            "rock_meshes", "terrain_mesh"]
 

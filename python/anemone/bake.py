@@ -1,0 +1,176 @@
+"""Bakes larger than one machine: a run split by fiber families over a Dask cluster.
+
+Fibers meet only through the analytic field: a tentacle moves with its foot, an interpolated
+fiber with its guides, and nothing else couples them (Scene.fiber_families). So a bake splits
+into partitions of whole families, each run in its own process, anywhere, and each partition's
+positions are the bits the whole run gives them. Every partition writes a shard in the layout of
+`anemone simulate` (docs/simulate-format.md) and manifest.json says which fibers each shard holds;
+read_bake() and merge_bake() put them back in the scene's order.
+"""
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from . import _anemone
+
+MANIFEST = "manifest.json"
+
+
+def read_simulation(path):
+    """A file written by `anemone simulate` (binary) or SimulationWriter, without copying: a
+    dict with node_counts (per fiber), time_step, steps and times (per frame) and positions, a
+    (frames, n_nodes, 3) float64 array mapped from the file."""
+    raw = np.memmap(path, dtype=np.uint8, mode="r")
+    if bytes(raw[:8]) != b"ANEMSIM\0":
+        raise ValueError(f"{path}: not an anemone simulation file (no ANEMSIM magic)")
+    version, fibers = (int(v) for v in raw[8:16].view("<u4"))
+    if version != 1:
+        raise ValueError(f"{path}: format version {version}, this reader knows 1")
+    nodes = int(raw[16:24].view("<u8")[0])
+    frames = int(raw[24:28].view("<u4")[0])
+    time_step = float(raw[32:40].view("<f8")[0])
+    node_counts = raw[40:40 + 4 * fibers].view("<u4").astype(np.int64)
+    record = np.dtype([("step", "<u8"), ("time", "<f8"), ("xyz", "<f8", (nodes, 3))])
+    offset = 40 + 4 * fibers
+    if len(raw) != offset + frames * record.itemsize:
+        raise ValueError(f"{path}: {len(raw)} bytes, the header announces "
+                         f"{offset + frames * record.itemsize}")
+    data = np.memmap(path, dtype=record, mode="r", offset=offset, shape=(frames,))
+    return {"node_counts": node_counts, "time_step": time_step, "steps": data["step"],
+            "times": data["time"], "positions": data["xyz"]}
+
+
+def partition(scene, partitions):
+    """Splits the scene's fibers into at most `partitions` lists of whole families, balanced by
+    node count (largest family first into the lightest partition)."""
+    families = scene.fiber_families
+    nodes = np.asarray(scene.fiber_node_counts, dtype=np.int64)
+    members = {}
+    for fiber, family in enumerate(families):
+        members.setdefault(int(family), []).append(fiber)
+    weight = sorted(members.values(), key=lambda fibers: -int(nodes[fibers].sum()))
+    bins = [[] for _ in range(max(1, min(partitions, len(weight))))]
+    loads = [0] * len(bins)
+    for fibers in weight:
+        lightest = loads.index(min(loads))
+        bins[lightest].extend(fibers)
+        loads[lightest] += int(nodes[fibers].sum())
+    return [sorted(b) for b in bins if b]
+
+
+def frame_steps(steps, every):
+    """The steps a run of `steps` steps records: 0, every `every`-th, and the last."""
+    recorded = list(range(0, steps + 1, every))
+    if recorded[-1] != steps:
+        recorded.append(steps)
+    return recorded
+
+
+def bake_partition(scene_path, fibers, shard_path, steps, every, threads=1,
+                   allow_unknown_keys=False):
+    """Runs one partition (whole families) of a scene and writes its shard. What each Dask task
+    runs; also usable by hand on any machine that sees the scene file and the output folder."""
+    from . import load_scene
+    scene = load_scene(scene_path, allow_unknown_keys=allow_unknown_keys)
+    world = _anemone.World(scene.select_fibers(fibers), threads=threads)
+    recorded = frame_steps(steps, every)
+    node_counts = [world.fiber(f)["node_count"] for f in range(world.fiber_count)]
+    writer = _anemone.SimulationWriter(shard_path, node_counts, len(recorded),
+                                       world.settings["time_step"])
+    writer.frame(0, world.time, world.positions())
+    for step in range(1, steps + 1):
+        world.step()
+        if step % every == 0 or step == steps:
+            writer.frame(step, world.time, world.positions())
+    writer.commit()
+    return shard_path
+
+
+def bake(scene_path, out, duration=None, fps=None, partitions=2, client=None, threads=1,
+         allow_unknown_keys=False):
+    """Simulates `scene_path` for `duration` s (default: the scene's), recording about `fps`
+    frames per second (default: every step), split into `partitions` of whole fiber families run
+    as tasks on the Dask `client` (default: a LocalCluster with a worker per partition). Writes
+    the shards and manifest.json into the folder `out`; returns the manifest.
+
+    The default LocalCluster starts worker processes that re-import the calling script, so a
+    script that bakes calls bake() under `if __name__ == "__main__":`, as with multiprocessing."""
+    from . import load_scene
+    scene = load_scene(scene_path, allow_unknown_keys=allow_unknown_keys)
+    time_step = scene.time_step
+    duration = scene.duration if duration is None else duration
+    steps = int(round(duration / time_step))
+    every = 1 if not fps else max(1, int(round(1.0 / (fps * time_step))))
+    parts = partition(scene, partitions)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    shards = [{"file": f"shard-{k:04d}.bin", "fibers": fibers} for k, fibers in enumerate(parts)]
+    scene_path = os.path.abspath(scene_path)
+    tasks = [(scene_path, s["fibers"], str(out / s["file"]), steps, every, threads,
+              allow_unknown_keys) for s in shards]
+    if client is None:
+        from distributed import Client, LocalCluster
+        with LocalCluster(n_workers=len(tasks), threads_per_worker=1, processes=True,
+                          dashboard_address=None) as cluster, Client(cluster) as local:
+            _run(local, tasks)
+    else:
+        _run(client, tasks)
+    manifest = {"format": "anemone-bake", "version": 1, "scene": scene_path,
+                "fiber_count": scene.fiber_count, "node_count": scene.node_count,
+                "time_step": time_step, "steps": steps, "every": every,
+                "frame_count": len(frame_steps(steps, every)), "shards": shards}
+    temporary = out / (MANIFEST + ".tmp-%d" % os.getpid())
+    temporary.write_text(json.dumps(manifest, indent=1))
+    os.replace(temporary, out / MANIFEST)  # the manifest appears only when every shard is there
+    return manifest
+
+
+def _run(client, tasks):
+    futures = [client.submit(bake_partition, *task, pure=False) for task in tasks]
+    client.gather(futures)  # raises the first task's error, if any
+
+
+def read_bake(folder):
+    """A bake's frames in the scene's fiber order: (steps, times, positions (frames, n_nodes,
+    3) float64)."""
+    folder = Path(folder)
+    manifest = json.loads((folder / MANIFEST).read_text())
+    shards = [read_simulation(folder / s["file"]) for s in manifest["shards"]]
+    rows = _scene_rows(manifest, shards)
+    frames = manifest["frame_count"]
+    positions = np.empty((frames, manifest["node_count"], 3))
+    for shard, shard_rows in zip(shards, rows):
+        positions[:, shard_rows] = shard["positions"]
+    return np.array(shards[0]["steps"]), np.array(shards[0]["times"]), positions
+
+
+def merge_bake(folder, out_path):
+    """Writes a bake as one file in `anemone simulate`'s layout, frame by frame."""
+    folder = Path(folder)
+    manifest = json.loads((folder / MANIFEST).read_text())
+    shards = [read_simulation(folder / s["file"]) for s in manifest["shards"]]
+    rows = _scene_rows(manifest, shards)
+    node_counts = np.zeros(manifest["fiber_count"], dtype=np.int64)
+    for shard, s in zip(shards, manifest["shards"]):
+        node_counts[s["fibers"]] = shard["node_counts"]
+    writer = _anemone.SimulationWriter(out_path, [int(n) for n in node_counts],
+                                       manifest["frame_count"], manifest["time_step"])
+    frame = np.empty((manifest["node_count"], 3))
+    for k in range(manifest["frame_count"]):
+        for shard, shard_rows in zip(shards, rows):
+            frame[shard_rows] = shard["positions"][k]
+        writer.frame(int(shards[0]["steps"][k]), float(shards[0]["times"][k]), frame)
+    writer.commit()
+
+
+def _scene_rows(manifest, shards):
+    """For each shard, the rows of the whole scene's node array its nodes go to."""
+    counts = np.zeros(manifest["fiber_count"], dtype=np.int64)
+    for shard, s in zip(shards, manifest["shards"]):
+        counts[s["fibers"]] = shard["node_counts"]
+    first = np.concatenate([[0], np.cumsum(counts)])
+    return [np.concatenate([np.arange(first[f], first[f + 1]) for f in s["fibers"]])
+            for s in manifest["shards"]]

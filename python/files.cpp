@@ -1,0 +1,87 @@
+// The module's file writers: run recordings in `anemone simulate`'s layout (shards of a
+// distributed bake are these) and point caches. Both write in full or not at all: nothing reaches
+// the target before commit(); a failed write raises RuntimeError and leaves it untouched.
+#include <anemone/point_cache.hpp>
+#include <anemone/simulation_file.hpp>
+
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include "bindings.hpp"
+
+namespace anemone::python {
+
+void bindFiles(py::module_& m) {
+    py::class_<SimulationFileWriter>(
+        m, "SimulationWriter",
+        "Writes node positions frame by frame in the layout of `anemone simulate --out` "
+        "(docs/simulate-format.md): binary, or CSV for a name ending in .csv.")
+        .def(py::init([](const std::filesystem::path& path, std::vector<int> nodeCounts,
+                         std::uint32_t frameCount, double timeStep) {
+                 auto writer = std::make_unique<SimulationFileWriter>(
+                     path, SimulationFileWriter::formatFor(path), std::move(nodeCounts),
+                     frameCount, timeStep);
+                 if (!writer->ok())
+                     throw std::runtime_error(path.string() + ": " + writer->error());
+                 return writer;
+             }),
+             py::arg("path"), py::arg("node_counts"), py::arg("frame_count"),
+             py::arg("time_step"),
+             "A recording of fibers with `node_counts` nodes each, of exactly `frame_count` "
+             "frames of a run stepped by `time_step` s.")
+        .def(
+            "frame",
+            [](SimulationFileWriter& w, std::uint64_t step, double time, const Array& positions) {
+                if (positions.ndim() != 2 || positions.shape(1) != 3)
+                    throw std::invalid_argument("SimulationWriter.frame: an (n_nodes, 3) array");
+                const std::span<const Vec3> nodes(reinterpret_cast<const Vec3*>(positions.data()),
+                                                  std::size_t(positions.shape(0)));
+                if (!w.frame(step, time, nodes))
+                    throw std::runtime_error("SimulationWriter.frame: " + w.error());
+            },
+            py::arg("step"), py::arg("time"), py::arg("positions"),
+            "One frame: solver step `step` at `time` s, every node's position ((n_nodes, 3) "
+            "float64, m), fiber by fiber.")
+        .def(
+            "commit",
+            [](SimulationFileWriter& w) {
+                std::string error;
+                if (!w.commit(error)) throw std::runtime_error("SimulationWriter.commit: " + error);
+            },
+            "Puts the file in place; every announced frame must have been written.");
+
+    py::class_<PointCacheWriter>(
+        m, "PointCacheWriter",
+        "Writes a mesh's vertices frame by frame as a PC2 point cache (Blender's Mesh Cache "
+        "modifier, 3ds Max, Houdini), in full or not at all: nothing reaches `path` before "
+        "commit().")
+        .def(py::init([](const std::filesystem::path& path, std::uint32_t vertexCount,
+                         float startFrame, float sampleRate) {
+                 auto writer =
+                     std::make_unique<PointCacheWriter>(path, vertexCount, startFrame, sampleRate);
+                 if (!writer->ok())
+                     throw std::runtime_error(path.string() + ": " + writer->error());
+                 return writer;
+             }),
+             py::arg("path"), py::arg("vertex_count"), py::arg("start_frame") = 0.0f,
+             py::arg("sample_rate") = 1.0f)
+        .def(
+            "append",
+            [](PointCacheWriter& w,
+               const py::array_t<float, py::array::c_style | py::array::forcecast>& xyz) {
+                if (!w.append(std::span<const float>(xyz.data(), std::size_t(xyz.size()))))
+                    throw std::runtime_error("PointCacheWriter.append: " + w.error());
+            },
+            py::arg("positions"), "One frame: (vertex_count, 3) positions, m.")
+        .def(
+            "commit",
+            [](PointCacheWriter& w) {
+                std::string error;
+                if (!w.commit(error)) throw std::runtime_error("PointCacheWriter.commit: " + error);
+            },
+            "Writes the header's frame count and puts the file in place.")
+        .def_property_readonly("frame_count", &PointCacheWriter::sampleCount)
+        .def_property_readonly("vertex_count", &PointCacheWriter::vertexCount);
+}
+
+}  // namespace anemone::python
