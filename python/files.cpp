@@ -19,14 +19,13 @@ void bindFiles(py::module_& m) {
         .def(py::init([](const std::filesystem::path& path, std::vector<int> nodeCounts,
                          std::uint32_t frameCount, double timeStep) {
                  auto writer = std::make_unique<SimulationFileWriter>(
-                     path, SimulationFileWriter::formatFor(path), std::move(nodeCounts),
-                     frameCount, timeStep);
+                     path, SimulationFileWriter::formatFor(path), std::move(nodeCounts), frameCount,
+                     timeStep);
                  if (!writer->ok())
                      throw std::runtime_error(path.string() + ": " + writer->error());
                  return writer;
              }),
-             py::arg("path"), py::arg("node_counts"), py::arg("frame_count"),
-             py::arg("time_step"),
+             py::arg("path"), py::arg("node_counts"), py::arg("frame_count"), py::arg("time_step"),
              "A recording of fibers with `node_counts` nodes each, of exactly `frame_count` "
              "frames of a run stepped by `time_step` s.")
         .def(

@@ -54,6 +54,7 @@ add_library(anemone_scene
   scene/gltf_export.cpp
   scene/point_cache_export.cpp
   scene/simulation_file.cpp
+  scene/output_file.cpp
 )
 add_library(anemone::scene ALIAS anemone_scene)
 target_include_directories(anemone_scene PUBLIC

@@ -96,7 +96,9 @@ void addExportCommand(CLI::App& app) {
             settings.fps = o->fps;
             settings.duration = duration;
             PointCacheExportStats stats;
-            written = exportPointCache(world, settings, *out, *mesh, stats, error);
+            // RunOutputs stages both files and commits them together.
+            written = exportPointCache(world, settings, *out, *mesh, stats, error,
+                                       OutputFile::Staging::Direct);
             summary =
                 fmt::format("{} vertices, {} triangles (mesh {}); {} frames every {:g} s; {} bytes",
                             stats.vertices, stats.triangles, meshTarget, stats.frames,

@@ -91,8 +91,9 @@ void addSimulateCommand(CLI::App& app) {
         std::vector<int> nodeCounts;
         for (FiberId f = 0; f < world.fiberCount(); ++f) nodeCounts.push_back(world.nodeCount(f));
         const auto frames = static_cast<std::uint32_t>(frameTotal);
+        // Written straight into the temporary RunOutputs staged; it commits it.
         SimulationFileWriter writer(*staged, SimulationFileWriter::formatFor(options->out),
-                                    std::move(nodeCounts), frames, dt);
+                                    std::move(nodeCounts), frames, dt, OutputFile::Staging::Direct);
         if (!writer.ok()) {
             std::cerr << fmt::format("{}: error: cannot create the output file: {}\n", options->out,
                                      writer.error());

@@ -8,10 +8,10 @@
 // vertices' x, y, z as float32.
 #pragma once
 
+#include <anemone/output_file.hpp>
 #include <anemone/world.hpp>
 
 #include <cstdint>
-#include <cstdio>
 #include <filesystem>
 #include <span>
 #include <string>
@@ -26,14 +26,12 @@ public:
     /// A cache of `vertexCount` vertices whose first sample plays at frame `startFrame`, one
     /// sample every `sampleRate` frames. Check ok() (the folder may not be writable).
     PointCacheWriter(std::filesystem::path target, std::uint32_t vertexCount,
-                     float startFrame = 0.0f, float sampleRate = 1.0f);
-    ~PointCacheWriter();
-    PointCacheWriter(const PointCacheWriter&) = delete;
-    PointCacheWriter& operator=(const PointCacheWriter&) = delete;
+                     float startFrame = 0.0f, float sampleRate = 1.0f,
+                     OutputFile::Staging staging = OutputFile::Staging::Temporary);
 
     /// False once anything failed; error() says what.
-    [[nodiscard]] bool ok() const { return error_.empty(); }
-    [[nodiscard]] const std::string& error() const { return error_; }
+    [[nodiscard]] bool ok() const { return file_.ok(); }
+    [[nodiscard]] const std::string& error() const { return file_.error(); }
     [[nodiscard]] std::uint32_t vertexCount() const { return vertexCount_; }
     [[nodiscard]] std::uint32_t sampleCount() const { return samples_; }
 
@@ -45,18 +43,15 @@ public:
     bool commit(std::string& error);
 
 private:
-    bool fail(std::string message);
-    std::filesystem::path target_, temporary_;
-    std::FILE* file_ = nullptr;
+    OutputFile file_;
     std::uint32_t vertexCount_ = 0, samples_ = 0;
-    std::string error_;
-    bool committed_ = false;
 };
 
 /// Writes a triangle mesh as Wavefront OBJ (`v` and `f` lines only, so that every importer keeps
 /// the vertex order a point cache relies on), in full or not at all.
 bool writeObjMesh(const std::filesystem::path& path, std::span<const float> xyz,
-                  std::span<const std::uint32_t> triangles, std::string& error);
+                  std::span<const std::uint32_t> triangles, std::string& error,
+                  OutputFile::Staging staging = OutputFile::Staging::Temporary);
 
 struct PointCacheExportSettings {
     double duration = 10.0;  ///< s
@@ -72,9 +67,11 @@ struct PointCacheExportStats {
 
 /// Steps `world` through `settings.duration` and writes the skin of every fiber: its rest mesh to
 /// `meshPath` (OBJ) and its vertices at every frame to `cachePath` (PC2), both in full or not at
-/// all. The PC2's sample rate is 1 and its start frame 0: frame k is at k * frameInterval s.
+/// all (`staging` as for OutputFile). The PC2's sample rate is 1 and its start frame 0: frame k
+/// is at k * frameInterval s.
 bool exportPointCache(World& world, const PointCacheExportSettings& settings,
                       const std::filesystem::path& cachePath, const std::filesystem::path& meshPath,
-                      PointCacheExportStats& stats, std::string& error);
+                      PointCacheExportStats& stats, std::string& error,
+                      OutputFile::Staging staging = OutputFile::Staging::Temporary);
 
 }  // namespace anemone

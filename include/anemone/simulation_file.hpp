@@ -4,10 +4,10 @@
 // group of fibers) all write through this.
 #pragma once
 
+#include <anemone/output_file.hpp>
 #include <anemone/world.hpp>
 
 #include <cstdint>
-#include <cstdio>
 #include <filesystem>
 #include <span>
 #include <string>
@@ -23,15 +23,13 @@ public:
 
     /// A recording of fibers with `nodeCounts` nodes each (their order is the file's), of
     /// exactly `frameCount` frames, stepped by `timeStep` s. Frames go to a temporary file
-    /// beside `target`; only commit() puts it in place. Check ok().
+    /// beside `target` (unless `staging` is Direct); only commit() puts it in place. Check ok().
     SimulationFileWriter(std::filesystem::path target, Format format, std::vector<int> nodeCounts,
-                         std::uint32_t frameCount, double timeStep);
-    ~SimulationFileWriter();
-    SimulationFileWriter(const SimulationFileWriter&) = delete;
-    SimulationFileWriter& operator=(const SimulationFileWriter&) = delete;
+                         std::uint32_t frameCount, double timeStep,
+                         OutputFile::Staging staging = OutputFile::Staging::Temporary);
 
-    [[nodiscard]] bool ok() const { return error_.empty(); }
-    [[nodiscard]] const std::string& error() const { return error_; }
+    [[nodiscard]] bool ok() const { return file_.ok(); }
+    [[nodiscard]] const std::string& error() const { return file_.error(); }
     [[nodiscard]] std::size_t nodeCount() const { return nodes_; }
 
     /// One frame: solver step `step` at `time` s, every node fiber by fiber, root first.
@@ -43,16 +41,12 @@ public:
     bool commit(std::string& error);
 
 private:
-    bool fail(std::string message);
-    std::filesystem::path target_, temporary_;
+    OutputFile file_;
     Format format_;
     std::vector<int> nodeCounts_;
     std::size_t nodes_ = 0;
     std::uint32_t frameCount_ = 0, framesWritten_ = 0;
-    std::FILE* file_ = nullptr;
     std::vector<Vec3> scratch_;
-    std::string error_;
-    bool committed_ = false;
 };
 
 }  // namespace anemone

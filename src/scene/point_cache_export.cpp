@@ -6,15 +6,11 @@
 #include <fmt/format.h>
 
 #include <array>
-#include <atomic>
 #include <bit>
-#include <cerrno>
-#include <cstring>
+#include <climits>
+#include <iterator>
 #include <optional>
 #include <utility>
-#include <vector>
-
-#include "../io/replace_file.hpp"
 
 namespace anemone {
 
@@ -22,109 +18,72 @@ namespace anemone {
 static_assert(std::endian::native == std::endian::little);
 
 namespace {
-
-constexpr std::size_t kSampleCountOffset = 28;  // after magic[12], version, count, start, rate
-
-template <class T>
-void put(std::vector<char>& out, T value) {
-    const auto* bytes = reinterpret_cast<const char*>(&value);
-    out.insert(out.end(), bytes, bytes + sizeof(T));
+constexpr std::uint64_t kSampleCountOffset = 28;  // after magic[12], version, count, start, rate
 }
-
-}  // namespace
 
 PointCacheWriter::PointCacheWriter(std::filesystem::path target, std::uint32_t vertexCount,
-                                   float startFrame, float sampleRate)
-    : target_(std::move(target)), vertexCount_(vertexCount) {
-    // A number per writer: two writers of one target in one process must not share a temporary.
-    static std::atomic<unsigned> writers{0};
-    temporary_ = detail::temporaryBeside(target_, fmt::format(".{}", writers++));
-    file_ = std::fopen(temporary_.c_str(), "wb");
-    if (!file_) {
-        fail(fmt::format("cannot write beside it: {}", std::strerror(errno)));
-        return;
-    }
-    std::vector<char> header;
+                                   float startFrame, float sampleRate, OutputFile::Staging staging)
+    : file_(std::move(target), staging), vertexCount_(vertexCount) {
     const std::array<char, 12> magic{'P', 'O', 'I', 'N', 'T', 'C', 'A', 'C', 'H', 'E', '2', '\0'};
-    header.insert(header.end(), magic.begin(), magic.end());
-    put<std::int32_t>(header, 1);
-    put<std::int32_t>(header, std::int32_t(vertexCount));
-    put<float>(header, startFrame);
-    put<float>(header, sampleRate);
-    put<std::int32_t>(header, 0);  // the sample count, set by commit()
-    if (std::fwrite(header.data(), 1, header.size(), file_) != header.size()) {
-        fail(std::strerror(errno));
-    }
-}
-
-PointCacheWriter::~PointCacheWriter() {
-    if (file_) std::fclose(file_);
-    if (!committed_) detail::discardTemporary(temporary_);
-}
-
-bool PointCacheWriter::fail(std::string message) {
-    if (error_.empty()) error_ = std::move(message);
-    return false;
+    file_.write(magic.data(), magic.size());
+    file_.writeValue(std::int32_t{1});
+    file_.writeValue(std::int32_t(vertexCount));
+    file_.writeValue(startFrame);
+    file_.writeValue(sampleRate);
+    file_.writeValue(std::int32_t{0});  // the sample count, set by commit()
 }
 
 bool PointCacheWriter::append(std::span<const float> xyz) {
     if (!ok()) return false;
     if (xyz.size() != 3 * std::size_t(vertexCount_)) {
-        return fail(fmt::format("a frame of {} floats for a cache of {} vertices (wants {})",
-                                xyz.size(), vertexCount_, 3 * std::size_t(vertexCount_)));
+        return file_.fail(fmt::format("a frame of {} floats for a cache of {} vertices (wants {})",
+                                      xyz.size(), vertexCount_, 3 * std::size_t(vertexCount_)));
     }
-    if (samples_ == std::uint32_t(INT32_MAX)) return fail("more frames than PC2 can count");
-    if (std::fwrite(xyz.data(), sizeof(float), xyz.size(), file_) != xyz.size()) {
-        return fail(std::strerror(errno));
-    }
+    if (samples_ == std::uint32_t(INT32_MAX)) return file_.fail("more frames than PC2 can count");
+    if (!file_.write(xyz.data(), xyz.size_bytes())) return false;
     ++samples_;
     return true;
 }
 
 bool PointCacheWriter::commit(std::string& error) {
-    if (ok() && file_) {
-        const auto count = std::int32_t(samples_);
-        if (std::fseek(file_, long(kSampleCountOffset), SEEK_SET) != 0 ||
-            std::fwrite(&count, sizeof count, 1, file_) != 1) {
-            fail(std::strerror(errno));
-        }
-    }
-    if (file_ && std::fclose(file_) != 0) fail(std::strerror(errno));
-    file_ = nullptr;
-    if (!ok()) {
-        error = error_;
-        detail::discardTemporary(temporary_);
-        return false;
-    }
-    if (!detail::replaceWith(temporary_, target_, error)) return false;
-    committed_ = true;
-    return true;
+    const auto count = std::int32_t(samples_);
+    file_.writeAt(kSampleCountOffset, &count, sizeof count);
+    return file_.commit(error);
 }
 
+namespace {
+
+// OBJ text of a mesh into `file`, in pieces of about a megabyte.
+void writeObj(OutputFile& file, std::span<const float> xyz,
+              std::span<const std::uint32_t> triangles) {
+    std::string text = fmt::format("# anemone skin, {} vertices, {} triangles; z up, metres\n",
+                                   xyz.size() / 3, triangles.size() / 3);
+    const auto flush = [&](bool last) {
+        if (text.size() > (1u << 20) || last) {
+            file.write(text.data(), text.size());
+            text.clear();
+        }
+    };
+    for (std::size_t i = 0; i + 2 < xyz.size(); i += 3) {
+        fmt::format_to(std::back_inserter(text), "v {} {} {}\n", xyz[i], xyz[i + 1], xyz[i + 2]);
+        flush(false);
+    }
+    for (std::size_t i = 0; i + 2 < triangles.size(); i += 3) {
+        fmt::format_to(std::back_inserter(text), "f {} {} {}\n", triangles[i] + 1,
+                       triangles[i + 1] + 1, triangles[i + 2] + 1);
+        flush(false);
+    }
+    flush(true);
+}
+
+}  // namespace
+
 bool writeObjMesh(const std::filesystem::path& path, std::span<const float> xyz,
-                  std::span<const std::uint32_t> triangles, std::string& error) {
-    const std::filesystem::path temporary = detail::temporaryBeside(path);
-    std::FILE* file = std::fopen(temporary.c_str(), "w");
-    bool ok = file != nullptr;
-    if (ok) {
-        fmt::print(file, "# anemone skin, {} vertices, {} triangles; z up, metres\n",
-                   xyz.size() / 3, triangles.size() / 3);
-        for (std::size_t i = 0; i + 2 < xyz.size(); i += 3) {
-            fmt::print(file, "v {} {} {}\n", xyz[i], xyz[i + 1], xyz[i + 2]);
-        }
-        for (std::size_t i = 0; i + 2 < triangles.size(); i += 3) {
-            fmt::print(file, "f {} {} {}\n", triangles[i] + 1, triangles[i + 1] + 1,
-                       triangles[i + 2] + 1);
-        }
-        ok = std::ferror(file) == 0;
-        ok = std::fclose(file) == 0 && ok;
-    }
-    if (!ok) {
-        error = std::strerror(errno);
-        detail::discardTemporary(temporary);
-        return false;
-    }
-    return detail::replaceWith(temporary, path, error);
+                  std::span<const std::uint32_t> triangles, std::string& error,
+                  OutputFile::Staging staging) {
+    OutputFile file(path, staging);
+    writeObj(file, xyz, triangles);
+    return file.commit(error);
 }
 
 namespace {
@@ -134,16 +93,18 @@ std::span<const float> flat(const skin::Mesh& mesh) {
     return {&mesh.positions.data()->x, 3 * mesh.positions.size()};
 }
 
-// The PC2 format as an AnimationExporter: the rest mesh at begin, a cache sample per key.
+// The PC2 format as an AnimationExporter: the rest mesh at begin, a cache sample per key, both
+// files committed together at the end.
 class PointCacheExporter final : public AnimationExporter {
 public:
     PointCacheExporter(const PointCacheExportSettings& exportSettings,
-                       PointCacheExportStats& exportStats, const std::filesystem::path& pc2Path,
-                       std::filesystem::path objPath)
+                       PointCacheExportStats& exportStats, const std::filesystem::path& cachePath,
+                       const std::filesystem::path& meshPath, OutputFile::Staging staging)
         : settings(exportSettings),
           stats(exportStats),
-          cachePath(pc2Path),
-          meshPath(std::move(objPath)) {}
+          cacheTarget(cachePath),
+          meshFile(meshPath, staging),
+          outputStaging(staging) {}
 
     void begin(const World& world, const KeySchedule& schedule) override {
         builder.emplace(world, skin::SkinSettings{settings.ringVertices, 0});
@@ -151,8 +112,8 @@ public:
         stats.vertices = mesh.positions.size();
         stats.triangles = mesh.indices.size() / 3;
         stats.frameInterval = schedule.keyInterval();
-        haveMesh = writeObjMesh(meshPath, flat(mesh), mesh.indices, meshError);
-        cache.emplace(cachePath, std::uint32_t(mesh.positions.size()));
+        writeObj(meshFile, flat(mesh), mesh.indices);
+        cache.emplace(cacheTarget, std::uint32_t(mesh.positions.size()), 0.0f, 1.0f, outputStaging);
     }
 
     void key(const World& world) override {
@@ -161,11 +122,7 @@ public:
     }
 
     bool finish(const World&, const std::filesystem::path&, std::string& error) override {
-        if (!haveMesh) {
-            error = fmt::format("{}: {}", meshPath.string(), meshError);
-            return false;
-        }
-        if (!cache->commit(error)) return false;
+        if (!cache->commit(error) || !meshFile.commit(error)) return false;
         stats.frames = cache->sampleCount();
         stats.bytes = 32 + stats.frames * stats.vertices * 12;
         return true;
@@ -174,20 +131,21 @@ public:
 private:
     const PointCacheExportSettings& settings;
     PointCacheExportStats& stats;
-    std::filesystem::path cachePath, meshPath;
+    std::filesystem::path cacheTarget;
+    OutputFile meshFile;
+    OutputFile::Staging outputStaging;
     std::optional<skin::SkinBuilder> builder;
-    skin::Mesh mesh;
     std::optional<PointCacheWriter> cache;
-    bool haveMesh = false;
-    std::string meshError;
+    skin::Mesh mesh;
 };
 
 }  // namespace
 
 bool exportPointCache(World& world, const PointCacheExportSettings& settings,
                       const std::filesystem::path& cachePath, const std::filesystem::path& meshPath,
-                      PointCacheExportStats& stats, std::string& error) {
-    PointCacheExporter exporter(settings, stats, cachePath, meshPath);
+                      PointCacheExportStats& stats, std::string& error,
+                      OutputFile::Staging staging) {
+    PointCacheExporter exporter(settings, stats, cachePath, meshPath, staging);
     const KeySchedule schedule =
         keySchedule(settings.duration, settings.fps, world.settings().solver.timeStep);
     return exportAnimation(world, exporter, schedule, cachePath, error);

@@ -70,7 +70,8 @@ WorldDesc selectFibers(const WorldDesc& desc, std::span<const FiberId> fibers) {
     selected.fibers.reserve(fibers.size());
     for (FiberId f : fibers) {
         FiberDesc fiber = desc.fibers[f];
-        if (fiber.anchorFiber >= 0) fiber.anchorFiber = int(renumber(FiberId(fiber.anchorFiber), f));
+        if (fiber.anchorFiber >= 0)
+            fiber.anchorFiber = int(renumber(FiberId(fiber.anchorFiber), f));
         for (FiberId& guide : fiber.guides) guide = renumber(guide, f);
         selected.fibers.push_back(std::move(fiber));
     }
