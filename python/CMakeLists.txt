@@ -2,7 +2,8 @@
 # /usr/bin/python3 (which Blender 3.4 shares). The package is laid out in the build folder as it
 # is installed, so PYTHONPATH=<build>/python imports it without installing.
 # NO_EXTRAS: no link-time optimisation (its serial-compilation note would be a build warning).
-pybind11_add_module(anemone_python NO_EXTRAS module.cpp geometry.cpp files.cpp)
+pybind11_add_module(anemone_python NO_EXTRAS module.cpp geometry.cpp files.cpp
+  description.cpp)
 set_target_properties(anemone_python PROPERTIES OUTPUT_NAME _anemone
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/anemone)
 target_link_libraries(anemone_python PRIVATE anemone::anemone anemone::scene)

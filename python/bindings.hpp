@@ -58,5 +58,7 @@ py::array_t<T> viewOf(const T* data, std::size_t rows, std::size_t columns, py::
 void bindGeometry(py::module_& m);
 /// Run recordings and point caches (files.cpp).
 void bindFiles(py::module_& m);
+/// Worlds described in Python: WorldDesc and its builders (description.cpp).
+void bindDescription(py::module_& m);
 
 }  // namespace anemone::python

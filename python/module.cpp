@@ -223,8 +223,13 @@ PYBIND11_MODULE(_anemone, m) {
         .def(
             "add_singularity",
             [](FlowField& f, const std::string& kind, const std::vector<double>& center, double phi,
-               double phiMax, const std::vector<double>& axis, const std::string& name) {
+               double phiMax, const std::vector<double>& axis, const std::string& name,
+               int carrier) {
+                if (carrier < -1 || carrier >= int(f.carriers.size()))
+                    throw std::invalid_argument("add_singularity: no carrier " +
+                                                std::to_string(carrier));
                 Singularity s;
+                s.carrier = carrier;
                 s.kind = enumArgument<SingularityKind>(kind, "kind");
                 s.center = vec3Of(center, "center");
                 s.phi = phi;
@@ -238,10 +243,33 @@ PYBIND11_MODULE(_anemone, m) {
             },
             py::arg("kind"), py::arg("center") = std::vector<double>{0, 0, 0}, py::arg("phi") = 1.0,
             py::arg("phi_max") = 1.0, py::arg("axis") = std::vector<double>{0, 0, 1},
-            py::arg("name") = "",
+            py::arg("name") = "", py::arg("carrier") = -1,
             "Adds a singularity (kind: source, hole, whirlwind or directional; phi in m^3/s, or "
             "m/s for directional; phi_max in m/s; axis: the whirlwind's axis or the current's "
-            "direction) and returns its index.")
+            "direction; carrier: the index of a carrier it rides on, its center then in the "
+            "carrier's frame) and returns its index.")
+        .def(
+            "add_carrier",
+            [](FlowField& f, const std::string& name, const std::vector<double>& times,
+               const Array& points, const std::vector<double>& up, double length) {
+                for (const Carrier& c : f.carriers) {
+                    if (c.name == name)
+                        throw std::invalid_argument("add_carrier: a carrier named \"" + name +
+                                                    "\" exists");
+                }
+                Carrier carrier;
+                carrier.name = name;
+                carrier.path = linearTrack(times, points, "add_carrier");
+                carrier.up = vec3Of(up, "add_carrier: up");
+                carrier.look.length = length;
+                f.carriers.push_back(std::move(carrier));
+                return f.carriers.size() - 1;
+            },
+            py::arg("name"), py::arg("times"), py::arg("points"),
+            py::arg("up") = std::vector<double>{0, 0, 1}, py::arg("length") = -1.0,
+            "Adds a carrier (a fish) moving linearly through `points` ((k, 3), m) at `times` "
+            "(s), its frame's z leaning to `up`; `length` m of fish drawn (negative: automatic, "
+            "0: none). Returns its index; add_singularity(..., carrier=index) rides on it.")
         .def(
             "set_center",
             [](FlowField& f, std::size_t i, const std::vector<double>& c) {
@@ -341,6 +369,7 @@ PYBIND11_MODULE(_anemone, m) {
 
     bindGeometry(m);
     bindFiles(m);
+    bindDescription(m);
 
     py::class_<World>(m, "World",
                       "Fibers in a flow field and the solver that moves them. Build one from a "
@@ -353,6 +382,14 @@ PYBIND11_MODULE(_anemone, m) {
                  return World(desc);
              }),
              py::arg("scene"), py::arg("threads") = 0, py::arg("instruction_set") = "best")
+        .def(py::init([](const WorldDesc& desc, int threads, const std::string& isa) {
+                 WorldDesc built = desc;
+                 built.settings.solver.threads = threads;
+                 built.settings.solver.instructionSet =
+                     enumArgument<InstructionSet>(isa, "instruction_set");
+                 return World(built);
+             }),
+             py::arg("desc"), py::arg("threads") = 0, py::arg("instruction_set") = "best")
         .def(py::init([](const std::string& mode, const std::string& precision, double timeStep,
                          double density, const std::string& drag, double relaxation, int threads) {
                  WorldSettings settings;

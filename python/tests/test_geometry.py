@@ -149,3 +149,77 @@ def test_a_scene_written_back_keeps_the_edits(tmp_path):
     stiff = scene.with_stiffness("", 2.0e5)
     assert anemone.World(stiff).fiber(0)["stiffness"] == 2.0e5
     assert world.fiber(0)["stiffness"] == 1.0e5
+
+
+def test_a_world_described_in_python_equals_the_same_scene_file(tmp_path):
+    (tmp_path / "described.toml").write_text('''
+[terrain]
+size = [1.0, 1.0]
+cell_size = 0.05
+amplitude = 0.03
+seed = 3
+
+[[rock]]
+position = [0.3, 0.3, 0.0]
+radius = 0.08
+
+[[anemone]]
+species = "actinia-fragacea"
+position = [-0.1, 0.05, 0.0]
+seed = 4
+
+[[seagrass]]
+size = [0.3, 0.3]
+center = [0.2, -0.2, 0.0]
+shoot_density = 60
+seed = 2
+
+[[carrier]]
+name = "fish"
+path = { keys = [[0.0, -0.4, 0.0, 0.15], [2.0, 0.4, 0.0, 0.15]], interpolation = "linear" }
+
+[[singularity]]
+kind = "hole"
+carrier = "fish"
+phi = 0.002
+phi_max = 0.3
+
+[[singularity]]
+kind = "directional"
+direction = [1.0, 0.0, 0.0]
+phi = 0.05
+''')
+    from_file = anemone.World(anemone.load_scene(tmp_path / "described.toml"))
+    desc = anemone.WorldDesc()
+    desc.set_terrain(size=[1.0, 1.0], cell_size=0.05, amplitude=0.03, seed=3)
+    desc.add_rock([0.3, 0.3, desc.ground_height(0.3, 0.3)], radius=0.08)
+    made = desc.add_anemone("actinia-fragacea", [-0.1, 0.05, desc.ground_height(-0.1, 0.05)],
+                            seed=4)
+    assert made["foot"] == 0 and made["tentacle_count"] > 10
+    assert desc.add_seagrass([0.3, 0.3], center=[0.2, -0.2, 0.0], shoot_density=60, seed=2) > 0
+    fish = desc.field.add_carrier("fish", [0.0, 2.0], np.array([[-0.4, 0, 0.15], [0.4, 0, 0.15]]))
+    desc.field.add_singularity("hole", phi=0.002, phi_max=0.3, carrier=fish)
+    desc.field.add_singularity("directional", phi=0.05, axis=[1.0, 0.0, 0.0])
+    built = anemone.World(desc)
+    assert built.fiber_count == from_file.fiber_count and built.node_count == from_file.node_count
+    assert np.array_equal(built.positions(), from_file.positions())
+    for _ in range(20):
+        built.step()
+        from_file.step()
+    assert np.array_equal(built.positions(), from_file.positions())
+    assert np.abs(built.positions() - anemone.World(desc).positions()).max() > 1e-4
+
+
+def test_hostile_descriptions_raise_instead_of_crashing():
+    desc = anemone.WorldDesc()
+    with pytest.raises(ValueError, match="unknown species"):
+        desc.add_anemone("kraken", [0, 0, 0])
+    with pytest.raises(ValueError, match="nodes in one world"):
+        desc.add_seagrass([1e4, 1e4], shoot_density=1e5)
+    with pytest.raises(ValueError, match="finite"):
+        desc.add_rock([0, 0, 0], radius=float("nan"))
+    with pytest.raises(ValueError, match="samples"):
+        desc.set_terrain(size=[1e6, 1e6], cell_size=1e-3)
+    with pytest.raises(ValueError):
+        desc.field.add_singularity("source", carrier=3)
+    assert set(anemone.species_names()) >= {"actinia-fragacea", "stomphia-coccinea"}
