@@ -156,8 +156,7 @@ void bindDescription(py::module_& m) {
                 grass.bladesPerShoot = bladesPerShoot;
                 grass.stiffness = positive(stiffness, "add_seagrass: stiffness");
                 const std::array<double, 2> shoots = model::meadowShootCounts(meadow);
-                requireRoom(d, shoots[0] * shoots[1] * bladesPerShoot * bladeNodes,
-                            "add_seagrass");
+                requireRoom(d, shoots[0] * shoots[1] * bladesPerShoot * bladeNodes, "add_seagrass");
                 return model::addSeagrassMeadow(d, grass, meadow);
             },
             py::arg("size"), py::kw_only(), py::arg("center") = std::vector<double>{0, 0, 0},

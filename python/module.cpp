@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -499,12 +500,27 @@ PYBIND11_MODULE(_anemone, m) {
             "positions().")
         .def(
             "positions",
-            [](const World& w) {
-                Array out({py::ssize_t(w.totalNodeCount()), py::ssize_t(3)});
-                copyPositions(w, out.mutable_data());
-                return out;
+            [](const World& w, std::optional<py::array> out) -> py::array {
+                const auto rows = py::ssize_t(w.totalNodeCount());
+                if (!out) {
+                    Array fresh({rows, py::ssize_t(3)});
+                    copyPositions(w, fresh.mutable_data());
+                    return fresh;
+                }
+                // Reusing one array saves the allocation and its page faults every frame.
+                constexpr int kWritableC = py::array::c_style;
+                if (!py::isinstance<py::array_t<double, kWritableC>>(*out) || out->ndim() != 2 ||
+                    out->shape(0) != rows || out->shape(1) != 3 || !out->writeable()) {
+                    throw std::invalid_argument(
+                        "positions: out must be a writable C-contiguous float64 array of shape "
+                        "(n_nodes, 3)");
+                }
+                copyPositions(w, static_cast<double*>(out->mutable_data()));
+                return *out;
             },
-            "Every node's position, fiber after fiber, as an (n_nodes, 3) float64 array (m).")
+            py::arg("out") = py::none(),
+            "Every node's position, fiber after fiber, as an (n_nodes, 3) float64 array (m): a "
+            "new one, or written into `out` (the same shape and dtype) and returned.")
         .def(
             "transmitted_moments",
             [](const World& w) {

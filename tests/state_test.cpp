@@ -197,3 +197,29 @@ TEST(EnumNames, EveryEnumeratorHasANameThatParsesBack) {
 
 }  // namespace
 }  // namespace anemone
+
+namespace anemone {
+namespace {
+
+// The bulk read gathers chunks of fibers in parallel: every row is still the node it names.
+TEST(BulkRead, EveryRowIsItsFibersNode) {
+    for (const Precision precision : {Precision::Double, Precision::Single}) {
+        WorldDesc desc = builders::paperBenchmark();  // 1,476 fibers: several chunks
+        desc.settings.solver.precision = precision;
+        desc.settings.solver.threads = 2;
+        World world(desc);
+        for (int k = 0; k < 5; ++k) world.step();
+        std::vector<Vec3> all(world.totalNodeCount());
+        world.copyAllNodePositions(all);
+        std::size_t row = 0;
+        for (FiberId f = 0; f < world.fiberCount(); ++f) {
+            for (int i = 0; i < world.nodeCount(f); ++i, ++row) {
+                ASSERT_EQ(all[row], world.nodePosition(f, i)) << f << " " << i;
+            }
+        }
+        EXPECT_EQ(row, all.size());
+    }
+}
+
+}  // namespace
+}  // namespace anemone

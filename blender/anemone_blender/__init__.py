@@ -35,10 +35,11 @@ def collection_of(scene):
     return bpy.data.collections.get(scene.get("anemone_collection", ""))
 
 
-def session_of(scene):
-    """The scene's session, or None when it has none (or it is baked)."""
+def session_of(scene, baked_too=False):
+    """The scene's session, or None when it has none, or when it is baked (unless `baked_too`:
+    a baked scene can still be exported)."""
     path = scene.get("anemone_scene_path")
-    if not path or scene.get("anemone_baked"):
+    if not path or (scene.get("anemone_baked") and not baked_too):
         return None
     session = _sessions.get(scene.name)
     if session is None or session.path != path:
@@ -132,7 +133,7 @@ def export_scene(context, path):
     import numpy as np
 
     scene = context.scene
-    session, collection = session_of(scene), collection_of(scene)
+    session, collection = session_of(scene, baked_too=True), collection_of(scene)
     if session is None:
         raise RuntimeError("this scene has no anemone simulation to export")
     objects.read_edits(session, collection)

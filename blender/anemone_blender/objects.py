@@ -125,6 +125,21 @@ def build(session, collection):
             empty.matrix_parent_inverse = Matrix.Identity(4)
         empty.location = s["center"]
     add_camera(session, collection)
+    add_water(bpy.context.scene)
+
+
+# The colour of open water, linear RGB: what the renderers show behind the scene.
+WATER = (0.015, 0.07, 0.1)
+
+
+def add_water(scene):
+    """A world the colour of open water, for Workbench (its colour) and EEVEE/Cycles (its
+    background node)."""
+    world = bpy.data.worlds.new("anemone water")
+    world.color = WATER
+    world.use_nodes = True
+    world.node_tree.nodes["Background"].inputs["Color"].default_value = (*WATER, 1.0)
+    scene.world = world
 
 
 def add_camera(session, collection):

@@ -46,7 +46,7 @@ def run_blender(script, *arguments, blend=None, addon=True):
     return json.loads(lines[-1][len("RESULT "):])
 
 
-@pytest.mark.parametrize("scene", ["fig16-fish-pass", "paper-performance"])
+@pytest.mark.parametrize("scene", ["fig16-fish-pass", "paper-performance", "reef"])
 def test_play_and_scrub_match_the_python_module(scene, tmp_path):
     render = tmp_path / f"{scene}.png"
     r = run_blender("play.py", "--scene", SCENES / f"{scene}.toml", "--frame", 40, "--back", 20,
@@ -56,11 +56,12 @@ def test_play_and_scrub_match_the_python_module(scene, tmp_path):
     import anemone
     duration = anemone.load_scene(SCENES / f"{scene}.toml").duration
     assert r["fps"] == 20 and r["frame_end"] == round(20 * duration), r  # one frame per step
+    assert r["import_seconds"] < 30, r  # the reef takes about 1 s here (docs/blender.md)
     # A frame of the scene, not an empty picture.
-    assert r["rendered"]["width"] == 640 and r["rendered"]["std"] > 0.05, r
-    out = os.environ.get("ANEMONE_BLENDER_PICTURES")
+    assert r["rendered"]["width"] == 960 and r["rendered"]["std"] > 0.05, r
+    out = os.environ.get("ANEMONE_BLENDER_PICTURES")  # where docs/images' renders come from
     if out:
-        shutil.copy(render, Path(out) / render.name)
+        shutil.copy(render, Path(out) / f"blender-{render.name}")
     print(scene, r)
 
 
@@ -128,3 +129,25 @@ def test_a_point_cache_export_plays_in_blenders_mesh_cache(tmp_path):
     assert r["moved"] > 1.0, r
     assert r["worst"] <= 1e-5, r  # float32 in the file
     print("point cache", r)
+
+
+def test_the_complete_example_in_docs_blender_md_runs(tmp_path):
+    import re
+    text = (SOURCE / "docs/blender.md").read_text()
+    code = re.search(r"```python\n(.*?)```", text.split("## A complete example", 1)[1],
+                     re.S).group(1)
+    # The example enables the installed add-on; here the build's module and the source tree's
+    # add-on come first on the path.
+    preamble = (f"import sys\nsys.path[:0] = [{module_path()!r}, "
+                f"{str(SOURCE / 'blender')!r}]\n")
+    script = tmp_path / "example.py"
+    script.write_text(preamble + code)
+    done = subprocess.run([BLENDER, "-b", "--factory-startup", "--python-exit-code", "1",
+                           "--python", str(script)], capture_output=True, text=True,
+                          cwd=SOURCE, timeout=600)
+    output = done.stdout + done.stderr
+    assert done.returncode == 0, output[-6000:]
+    assert "imported 5 objects; frames 0 to 200 at 20 fps" in output, output[-3000:]
+    wrote = next(l for l in output.splitlines() if l.startswith("wrote "))
+    for name in ("edited.toml", "fish.blend", "frame30.png", "fibers.pc2"):
+        assert name in wrote, wrote

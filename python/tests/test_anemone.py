@@ -148,3 +148,16 @@ def test_errors_from_cpp_are_exceptions():
         world.step(-1.0)
     with pytest.raises(IndexError):
         world.field.set_phi(5, 1.0)
+
+
+def test_positions_can_be_read_into_one_reused_array():
+    world = anemone.World(anemone.load_scene(SCENES / "fig16-fish-pass.toml"))
+    out = np.empty((world.node_count, 3))
+    for _ in range(3):
+        world.step()
+        assert world.positions(out=out) is out
+        assert np.array_equal(out, world.positions())
+    for wrong in (np.empty((world.node_count, 3), dtype=np.float32),
+                  np.empty((world.node_count + 1, 3)), np.empty((3, world.node_count)).T):
+        with pytest.raises(ValueError, match="out must be"):
+            world.positions(out=wrong)

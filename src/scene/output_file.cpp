@@ -43,7 +43,8 @@ bool OutputFile::write(const void* data, std::size_t bytes) {
 bool OutputFile::writeAt(std::uint64_t offset, const void* data, std::size_t bytes) {
     if (!ok()) return false;
     const long end = std::ftell(file_);
-    if (end < 0 || std::fseek(file_, long(offset), SEEK_SET) != 0) return fail(std::strerror(errno));
+    if (end < 0 || std::fseek(file_, long(offset), SEEK_SET) != 0)
+        return fail(std::strerror(errno));
     if (std::fwrite(data, 1, bytes, file_) != bytes) return fail(std::strerror(errno));
     if (std::fseek(file_, end, SEEK_SET) != 0) return fail(std::strerror(errno));
     return true;

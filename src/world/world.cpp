@@ -470,15 +470,27 @@ void World::copyAllNodePositions(std::span<Vec3> out) const {
     if (out.size() < impl_->nodeTotal) {
         throw std::invalid_argument("anemone::World::copyAllNodePositions: output span too small");
     }
+    // Every fiber's rows start at the sum of the node counts before it; chunks of fibers are
+    // gathered out of the lanes in parallel (a host that reads every node every frame pays for
+    // this copy as much as for a good part of the step).
+    const std::size_t fiberCount = impl_->fibers.size();
+    std::vector<std::size_t> firstRow(fiberCount + 1, 0);
+    for (FiberId f = 0; f < fiberCount; ++f)
+        firstRow[f + 1] = firstRow[f] + static_cast<std::size_t>(nodeCount(f));
+    constexpr std::size_t kFibersPerChunk = 256;
+    const std::size_t chunks = (fiberCount + kFibersPerChunk - 1) / kFibersPerChunk;
     impl_->visit([&](const auto& p) {
         constexpr std::size_t kLanes = std::decay_t<decltype(p)>::kLanes;
-        std::size_t at = 0;
-        for (FiberId f = 0; f < impl_->fibers.size(); ++f) {
-            const std::size_t lane = p.lane(f);
-            const std::size_t first = p.slot(f, 0);
-            const auto n = static_cast<std::size_t>(nodeCount(f));
-            for (std::size_t i = 0; i < n; ++i) out[at++] = p.position(first + i * kLanes, lane);
-        }
+        detail::parallelFor(*impl_->arena, chunks, [&](std::size_t chunk) {
+            const std::size_t end = std::min(fiberCount, (chunk + 1) * kFibersPerChunk);
+            for (std::size_t f = chunk * kFibersPerChunk; f < end; ++f) {
+                const std::size_t lane = p.lane(FiberId(f));
+                const std::size_t first = p.slot(FiberId(f), 0);
+                std::size_t at = firstRow[f];
+                for (std::size_t i = firstRow[f]; i < firstRow[f + 1]; ++i, ++at)
+                    out[at] = p.position(first + (i - firstRow[f]) * kLanes, lane);
+            }
+        });
     });
 }
 

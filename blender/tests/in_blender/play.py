@@ -48,7 +48,7 @@ if "render" in args:
     scene.render.engine = "BLENDER_WORKBENCH"
     scene.display.shading.light = "STUDIO"
     scene.display.shading.color_type = "VERTEX"
-    scene.render.resolution_x, scene.render.resolution_y = 640, 360
+    scene.render.resolution_x, scene.render.resolution_y = 960, 540
     scene.render.filepath = args["render"]
     scene.frame_set(frame)
     bpy.ops.render.render(write_still=True)
