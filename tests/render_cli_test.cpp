@@ -9,6 +9,7 @@
 
 #include <stb_image.h>
 #include <tiny_gltf.h>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
@@ -196,12 +197,12 @@ std::string exportAndValidate(const std::string& sceneFile, const std::filesyste
     return report;
 }
 
-// Skin vertices and nodes (one joint each) of every fiber of a world.
+// Skin vertices and joints (one per segment) of every fiber of a world.
 std::pair<std::uint64_t, std::uint64_t> fiberSkinCounts(const World& world) {
     std::uint64_t vertices = 0, joints = 0;
     for (FiberId f = 0; f < world.fiberCount(); ++f) {
         vertices += skin::skinCounts(world.fiberDesc(f).look.skin, world.nodeCount(f), 8).vertices;
-        joints += std::uint64_t(world.nodeCount(f));
+        joints += std::uint64_t(world.nodeCount(f) - 1);
     }
     return {vertices, joints};
 }
@@ -227,14 +228,28 @@ TEST(ExportCli, GlbPassesTheKhronosValidatorAndMatchesTheScene) {
     tinygltf::Model model;
     std::string error, warning;
     ASSERT_TRUE(io.LoadBinaryFromFile(&model, &error, &warning, out.string())) << error;
-    EXPECT_EQ(model.nodes.size(), joints + 2 * world.fiberCount() + 1);
+    // + the fish and the root that turns the scene's z up into glTF's y up.
+    EXPECT_EQ(model.nodes.size(), joints + 2 * world.fiberCount() + 2);
     EXPECT_EQ(model.skins.size(), world.fiberCount());
     ASSERT_EQ(model.animations.size(), 1u);
     const tinygltf::Accessor& input =
         model.accessors[std::size_t(model.animations[0].samplers[0].input)];
     EXPECT_DOUBLE_EQ(input.minValues[0], 0.0);
     EXPECT_NEAR(input.maxValues[0], 1.5, 1e-6);
-    EXPECT_EQ(model.animations[0].channels.size(), 2 * (joints + 1));
+    // The fibers stand in the ground: only their joints' rotations move (a segment's joint hangs
+    // from the one below at its constant length), and the fish is keyed in both.
+    EXPECT_EQ(model.animations[0].channels.size(), joints + 2);
+    std::size_t translations = 0;
+    for (const tinygltf::AnimationChannel& c : model.animations[0].channels)
+        translations += c.target_path == "translation";
+    EXPECT_EQ(translations, 1u);
+    // 0.5 s keyed at every step, then 10 keys a second: 11 + 10.
+    EXPECT_EQ(input.count, 21u);
+    const tinygltf::Node& up = model.nodes[std::size_t(model.scenes[0].nodes[0])];
+    EXPECT_EQ(up.name, "z_up");
+    ASSERT_EQ(up.rotation.size(), 4u);
+    EXPECT_NEAR(up.rotation[0], -std::sqrt(0.5), 1e-12);
+    EXPECT_NEAR(up.rotation[3], std::sqrt(0.5), 1e-12);
 }
 
 // Terrain, a rock, a foot column, tube tentacles, seagrass ribbons and a fish in one file.
@@ -255,7 +270,8 @@ TEST(ExportCli, ASeascapeWithEveryKindOfMeshPassesTheValidator) {
     tinygltf::Model model;
     std::string error, warning;
     ASSERT_TRUE(io.LoadBinaryFromFile(&model, &error, &warning, out.string())) << error;
-    EXPECT_EQ(model.nodes.size(), joints + 2 * world.fiberCount() + 3);  // + terrain, rock, fish
+    // + terrain, rock, fish and the z-up root.
+    EXPECT_EQ(model.nodes.size(), joints + 2 * world.fiberCount() + 4);
 }
 
 // A point cache: the skin of every frame, bit for bit as the library builds it, with the mesh

@@ -88,9 +88,11 @@ void addExportCommand(CLI::App& app) {
             written = exportGltf(world, settings, *out, stats, error);
             summary = fmt::format(
                 "{} nodes ({} joints), {} meshes, {} vertices, {} triangles; animation {:g} s, {} "
-                "keys every {:g} s; {} bytes",
+                "keys ({} a solver step apart at the start, then every {:g} s), {} channels; {} "
+                "bytes",
                 stats.nodes, stats.joints, stats.meshes, stats.vertices, stats.triangles,
-                stats.duration, stats.keys, stats.keyInterval, stats.bytes);
+                stats.duration, stats.keys, stats.denseKeys, stats.keyInterval, stats.channels,
+                stats.bytes);
         } else {
             PointCacheExportSettings settings;
             settings.fps = o->fps;

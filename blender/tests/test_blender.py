@@ -151,3 +151,23 @@ def test_the_complete_example_in_docs_blender_md_runs(tmp_path):
     wrote = next(l for l in output.splitlines() if l.startswith("wrote "))
     for name in ("edited.toml", "fish.blend", "frame30.png", "fibers.pc2"):
         assert name in wrote, wrote
+
+
+def test_a_gltf_export_imports_upright_with_bones_on_the_simulated_nodes(tmp_path):
+    cli = os.environ.get("ANEMONE_CLI")
+    if not cli:
+        pytest.skip("ANEMONE_CLI is not set")
+    scene = SCENES / "fig16-fish-pass.toml"
+    glb = tmp_path / "fish.glb"
+    done = subprocess.run([cli, "export", str(scene), "-o", str(glb), "--duration", "4"],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
+    r = run_blender("gltf_import.py", "--glb", glb, "--scene", scene, "--fps", 20,
+                    "--keys", "10,20,40,60")
+    assert r["bones"] == 25 * 11 and r["armatures"] == 25, r  # a bone per segment
+    # At keys: the simulated nodes, z up, to float precision (fig16's units are ~100).
+    assert all(absolute < 1e-4 for absolute, _ in r["keys"].values()), r
+    # Halfway between keys (10 per second after the first 0.5 s): the stated tolerance, 0.5 %
+    # of the segment's length (docs/decisions/0004-gltf-export.md).
+    assert all(relative < 0.005 for _, relative in r["mids"].values()), r
+    print("glTF in Blender", r)

@@ -11,18 +11,24 @@
 namespace anemone {
 
 /// When an export's keys fall: on solver steps, so that every key is a simulated state, not an
-/// interpolated one. `keyCount` keys, the first at the world's current time, then one every
-/// `stepsPerKey` steps of `timeStep`.
+/// interpolated one. `keyCount` keys: the first at the world's current time, then `denseKeys` one
+/// step of `timeStep` apart, then one every `stepsPerKey` steps.
 struct KeySchedule {
     double timeStep = 0.05;  ///< s
     long long stepsPerKey = 1;
     long long keyCount = 2;
+    long long denseKeys = 0;
     [[nodiscard]] double keyInterval() const { return timeStep * double(stepsPerKey); }
+    /// Solver steps from key k - 1 to key k (k >= 1).
+    [[nodiscard]] long long stepsBefore(long long k) const {
+        return k <= denseKeys ? 1 : stepsPerKey;
+    }
 };
 
 /// The schedule for `duration` s at about `fps` keys per second (every round(1 / (fps dt))
-/// steps, at least every step), at least two keys.
-[[nodiscard]] KeySchedule keySchedule(double duration, double fps, double timeStep);
+/// steps, at least every step), at least two keys; the first `denseStart` s keyed at every step.
+[[nodiscard]] KeySchedule keySchedule(double duration, double fps, double timeStep,
+                                      double denseStart = 0.0);
 
 /// A file format that records a world over time.
 class AnimationExporter {

@@ -21,16 +21,22 @@ struct GltfExportSettings {
     /// Keys per second wanted. Keys fall on solver steps (every round(1 / (fps dt)) steps, at
     /// least every step), so that every key is a simulated state, not an interpolated one.
     double fps = 10.0;
+    /// The first seconds keyed at every solver step: fibers at rest meet the flow and bend fast
+    /// there, faster than `fps` keys follow (docs/decisions/0004).
+    double denseStart = 0.5;
     int ringVertices = 8;
 };
 
 struct GltfExportStats {
-    std::uint64_t nodes = 0;      ///< glTF nodes
-    std::uint64_t joints = 0;     ///< of which fiber joints
+    std::uint64_t nodes = 0;   ///< glTF nodes
+    std::uint64_t joints = 0;  ///< of which fiber joints (one per segment)
+    std::uint64_t channels =
+        0;  ///< animation channels (a rotation per joint; translations that move)
     std::uint64_t meshes = 0;     ///< glTF meshes
     std::uint64_t vertices = 0;   ///< all meshes
     std::uint64_t triangles = 0;  ///< all meshes
     std::uint64_t keys = 0;       ///< keyframes per animated node
+    std::uint64_t denseKeys = 0;  ///< of which the ones a solver step apart at the start
     double keyInterval = 0.0;     ///< s between keys
     double duration = 0.0;        ///< s, the animation's length (the last key's time)
     std::uint64_t bytes = 0;      ///< of the .glb

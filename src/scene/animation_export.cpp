@@ -6,11 +6,17 @@
 
 namespace anemone {
 
-KeySchedule keySchedule(double duration, double fps, double timeStep) {
+KeySchedule keySchedule(double duration, double fps, double timeStep, double denseStart) {
     KeySchedule schedule;
     schedule.timeStep = timeStep;
     schedule.stepsPerKey = std::max<long long>(1, std::llround(1.0 / (fps * timeStep)));
-    schedule.keyCount = std::max<long long>(2, std::llround(duration / schedule.keyInterval()) + 1);
+    const long long steps = std::max<long long>(1, std::llround(duration / timeStep));
+    if (schedule.stepsPerKey > 1) {
+        schedule.denseKeys = std::clamp<long long>(std::llround(denseStart / timeStep), 0, steps);
+    }
+    const long long rest = steps - schedule.denseKeys;
+    schedule.keyCount = std::max<long long>(
+        2, 1 + schedule.denseKeys + std::llround(double(rest) / double(schedule.stepsPerKey)));
     return schedule;
 }
 
@@ -19,7 +25,7 @@ bool exportAnimation(World& world, AnimationExporter& exporter, const KeySchedul
     exporter.begin(world, schedule);
     for (long long k = 0; k < schedule.keyCount; ++k) {
         if (k > 0) {
-            for (long long s = 0; s < schedule.stepsPerKey; ++s) world.step(schedule.timeStep);
+            for (long long s = 0; s < schedule.stepsBefore(k); ++s) world.step(schedule.timeStep);
         }
         exporter.key(world);
     }

@@ -85,16 +85,6 @@ std::vector<float> flatten(const std::vector<glm::vec3>& v) {
 }
 
 // The joint's rotation: local x, y, z to the frame's normal, binormal, tangent.
-glm::dquat frameRotation(const skin::SkinFrame& f) {
-    return glm::normalize(glm::quat_cast(glm::dmat3(f.normal, f.binormal, f.tangent)));
-}
-
-glm::dmat4 frameMatrix(const skin::SkinFrame& f) {
-    glm::dmat4 m(glm::dmat3(f.normal, f.binormal, f.tangent));
-    m[3] = glm::dvec4(f.position, 1.0);
-    return m;
-}
-
 // Keys of one animated node: translations and rotations, quaternions kept on one hemisphere so
 // that interpolation takes the short way.
 struct NodeKeys {
@@ -109,7 +99,57 @@ struct NodeKeys {
         translation.insert(translation.end(), {float(t.x), float(t.y), float(t.z)});
         rotation.insert(rotation.end(), {float(q.x), float(q.y), float(q.z), float(q.w)});
     }
+    // Whether any key's translation leaves `rest` by more than float rounding of its size.
+    [[nodiscard]] bool translationMoves(Vec3 rest) const {
+        const double tolerance = 1e-6 * std::max(1e-30, glm::length(rest)) + 1e-30;
+        for (std::size_t k = 0; k + 2 < translation.size(); k += 3) {
+            const Vec3 t(translation[k], translation[k + 1], translation[k + 2]);
+            if (glm::length(t - rest) > tolerance) return true;
+        }
+        return false;
+    }
 };
+
+glm::dquat poseRotation(const CarrierPose& pose) {
+    return glm::normalize(glm::quat_cast(glm::dmat3(pose.forward, pose.left, pose.up)));
+}
+
+// glTF is +Y up and the scene +Z up: one root node turned -90 degrees about x carries every
+// node of the scene, so (x, y, z) is seen as (x, z, -y).
+constexpr std::array<double, 4> kZUpToYUp{-0.70710678118654752, 0.0, 0.0, 0.70710678118654752};
+
+// A fiber's joints are its segments: joint j (0-based) is segment j + 1, with its origin at node
+// j and the orientation of node j + 1's skin frame, so that node j + 1's ring (and node 0's, which
+// has the same orientation) rides rigidly on it. Joint j hangs from joint j - 1 at (0, 0, L_j) in
+// its frame: a constant, so only the rotations are animated and the segments keep their lengths
+// however the keys are interpolated. A chain restarts from the skeleton every kChainLength joints
+// (keyed in world coordinates there), so that importers that walk the hierarchy recursively are
+// never asked for thousands of levels.
+constexpr int kChainLength = 64;
+
+bool chainHead(int joint) {
+    return joint % kChainLength == 0;
+}
+
+// The world transform of joint j, from the fiber's skin frames.
+glm::dmat4 jointMatrix(const std::vector<skin::SkinFrame>& frames, int joint) {
+    glm::dmat4 m(glm::dmat3(frames[std::size_t(joint) + 1].normal,
+                            frames[std::size_t(joint) + 1].binormal,
+                            frames[std::size_t(joint) + 1].tangent));
+    m[3] = glm::dvec4(frames[std::size_t(joint)].position, 1.0);
+    return m;
+}
+
+// Joint j's transform relative to its parent (the skeleton, in world coordinates, for a chain's
+// head): what its keys hold.
+void localJoint(const std::vector<skin::SkinFrame>& frames, int joint, Vec3& translation,
+                glm::dquat& rotation) {
+    const glm::dmat4 world = jointMatrix(frames, joint);
+    const glm::dmat4 local =
+        chainHead(joint) ? world : glm::inverse(jointMatrix(frames, joint - 1)) * world;
+    translation = Vec3(local[3]);
+    rotation = glm::normalize(glm::quat_cast(glm::dmat3(local)));
+}
 
 int addMaterial(tinygltf::Model& model, const std::string& name, glm::vec3 colour,
                 double roughness) {
@@ -173,6 +213,10 @@ public:
 
     void begin(const World& world, const KeySchedule& keys) override {
         schedule = keys;
+        tinygltf::Node up;
+        up.name = "z_up";
+        up.rotation.assign(kZUpToYUp.begin(), kZUpToYUp.end());
+        upNode = addNode(up, true);
         // The ground: static meshes in world coordinates.
         const Obstacles& obstacles = world.obstacles();
         if (obstacles.terrain) {
@@ -182,7 +226,7 @@ public:
             node.name = "terrain";
             node.mesh = addColouredMesh(model, writer, ground, "terrain",
                                         addMaterial(model, "sand", sand, 0.95), sand, stats);
-            addNode(node, true);
+            addNode(node, false, upNode);
         }
         if (!obstacles.rocks.empty()) {
             const glm::vec3 stone(0.5f, 0.48f, 0.42f);
@@ -192,7 +236,7 @@ public:
                 node.name = fmt::format("rock_{}", r);
                 node.mesh = addColouredMesh(model, writer, scenery::rockMesh(obstacles.rocks[r]),
                                             node.name, material, stone, stats);
-                addNode(node, true);
+                addNode(node, false, upNode);
             }
         }
 
@@ -235,8 +279,8 @@ public:
             std::vector<std::uint16_t> joints(std::size_t(range.vertexCount) * 4, 0);
             std::vector<float> weights(std::size_t(range.vertexCount) * 4, 0.0f);
             for (std::uint32_t v = 0; v < range.vertexCount; ++v) {
-                joints[4 * v] =
-                    std::uint16_t(skin::vertexNode(look.skin, n, settings.ringVertices, int(v)));
+                const int node = skin::vertexNode(look.skin, n, settings.ringVertices, int(v));
+                joints[4 * v] = std::uint16_t(std::max(node, 1) - 1);  // node i rides on joint i-1
                 weights[4 * v] = 1.0f;
             }
             tinygltf::Primitive p;
@@ -268,27 +312,29 @@ public:
             stats.vertices += range.vertexCount;
             stats.triangles += range.indexCount / 3;
 
-            // Joints under one skeleton node; inverse bind matrices from the rest frames.
+            // The joints (one per segment) under one skeleton node; inverse bind matrices from
+            // the rest frames.
             skin::skinFrames(world, f, frames);
             tinygltf::Node skeleton;
             skeleton.name = fmt::format("fiber_{}_skeleton", f);
-            const int skeletonIndex = addNode(skeleton, true);
+            const int skeletonIndex = addNode(skeleton, false, upNode);
             tinygltf::Skin skinObject;
             skinObject.name = fmt::format("fiber_{}_skin", f);
             skinObject.skeleton = skeletonIndex;
             std::vector<float> inverseBind;
             firstJoint[f] = int(model.nodes.size());
-            for (int i = 0; i < n; ++i) {
-                const skin::SkinFrame& frame = frames[std::size_t(i)];
+            for (int j = 0; j + 1 < n; ++j) {
                 tinygltf::Node joint;
-                joint.name = fmt::format("fiber_{}_node_{}", f, i);
-                const glm::dquat q = frameRotation(frame);
-                joint.translation = {frame.position.x, frame.position.y, frame.position.z};
+                joint.name = fmt::format("fiber_{}_segment_{}", f, j + 1);
+                Vec3 t;
+                glm::dquat q;
+                localJoint(frames, j, t, q);
+                joint.translation = {t.x, t.y, t.z};
                 joint.rotation = {q.x, q.y, q.z, q.w};
-                const int index = addNode(joint, false);
-                model.nodes[std::size_t(skeletonIndex)].children.push_back(index);
+                const int parent = chainHead(j) ? skeletonIndex : int(model.nodes.size()) - 1;
+                const int index = addNode(joint, false, parent);
                 skinObject.joints.push_back(index);
-                const glm::dmat4 inverse = glm::inverse(frameMatrix(frame));
+                const glm::dmat4 inverse = glm::inverse(jointMatrix(frames, j));
                 for (int c = 0; c < 4; ++c) {
                     for (int r = 0; r < 4; ++r) {
                         // Exactly affine, as the validator checks.
@@ -296,6 +342,7 @@ public:
                                                      : float(inverse[c][r]));
                     }
                 }
+                restJoints.push_back({t, q});
                 ++stats.joints;
             }
             skinObject.inverseBindMatrices = writer.floats(inverseBind, TINYGLTF_TYPE_MAT4, 16);
@@ -321,7 +368,11 @@ public:
             node.mesh = addColouredMesh(model, writer, scenery::fishMesh(carrier.look), node.name,
                                         addMaterial(model, node.name, factor, 0.4), factor, stats);
             node.scale = {length, length, length};
-            fishNodes[c] = addNode(node, true);
+            const CarrierPose pose = field.carrierPose(c, world.time());  // its first key
+            const glm::dquat q = poseRotation(pose);
+            node.translation = {pose.position.x, pose.position.y, pose.position.z};
+            node.rotation = {q.x, q.y, q.z, q.w};
+            fishNodes[c] = addNode(node, false, upNode);
         }
 
         jointKeys.assign(stats.joints, NodeKeys{});
@@ -331,20 +382,21 @@ public:
     void key(const World& world) override {
         const double t = world.time();
         times.push_back(float(t));
-        std::size_t j = 0;
+        std::size_t k = 0;
         for (FiberId f = 0; f < world.fiberCount(); ++f) {
             skin::skinFrames(world, f, frames);
-            for (const skin::SkinFrame& frame : frames) {
-                jointKeys[j++].add(frame.position, frameRotation(frame));
+            for (int j = 0; j + 1 < world.nodeCount(f); ++j) {
+                Vec3 translation;
+                glm::dquat rotation;
+                localJoint(frames, j, translation, rotation);
+                jointKeys[k++].add(translation, rotation);
             }
         }
         const FlowField& field = world.field();
         for (std::size_t c = 0; c < fishNodes.size(); ++c) {
             if (fishNodes[c] < 0) continue;
             const CarrierPose pose = field.carrierPose(c, t);
-            fishKeys[c].add(
-                pose.position,
-                glm::normalize(glm::quat_cast(glm::dmat3(pose.forward, pose.left, pose.up))));
+            fishKeys[c].add(pose.position, poseRotation(pose));
         }
     }
 
@@ -353,10 +405,13 @@ public:
         tinygltf::Animation animation;
         animation.name = "swim";
         const int input = writer.floats(times, TINYGLTF_TYPE_SCALAR, 1, true);
-        auto animate = [&](int node, const NodeKeys& keys) {
+        // Only what moves is keyed: a translation that stays at the rest value (every chained
+        // joint in the paper mode, a root fixed in the ground) has no channel.
+        auto animate = [&](int node, const NodeKeys& keys, bool translationMoves) {
             for (const auto& [pathName, values, type, components] :
                  {std::tuple{"translation", &keys.translation, TINYGLTF_TYPE_VEC3, 3},
                   std::tuple{"rotation", &keys.rotation, TINYGLTF_TYPE_VEC4, 4}}) {
+                if (values == &keys.translation && !translationMoves) continue;
                 tinygltf::AnimationSampler sampler;
                 sampler.input = input;
                 sampler.output = writer.floats(*values, type, components);
@@ -369,18 +424,25 @@ public:
                 animation.channels.push_back(channel);
             }
         };
-        std::size_t j = 0;
+        std::size_t k = 0;
         for (FiberId f = 0; f < world.fiberCount(); ++f) {
-            for (int i = 0; i < world.nodeCount(f); ++i) animate(firstJoint[f] + i, jointKeys[j++]);
+            for (int j = 0; j + 1 < world.nodeCount(f); ++j, ++k) {
+                const bool moves = jointKeys[k].translationMoves(restJoints[k].translation);
+                stats.channels += moves ? 2 : 1;
+                animate(firstJoint[f] + j, jointKeys[k], moves);
+            }
         }
         for (std::size_t c = 0; c < fishNodes.size(); ++c) {
-            if (fishNodes[c] >= 0) animate(fishNodes[c], fishKeys[c]);
+            if (fishNodes[c] < 0) continue;
+            animate(fishNodes[c], fishKeys[c], true);
+            stats.channels += 2;
         }
         model.animations.push_back(animation);
         model.scenes.push_back(scene);
         model.defaultScene = 0;
         model.buffers[0].name = "seascape";
         stats.keys = std::uint64_t(schedule.keyCount);
+        stats.denseKeys = std::uint64_t(schedule.denseKeys);
         stats.keyInterval = schedule.keyInterval();
         stats.duration = times.back() - times.front();
 
@@ -397,10 +459,12 @@ public:
     }
 
 private:
-    int addNode(tinygltf::Node node, bool root) {
+    // A node at the scene's root, or a child of `parent`.
+    int addNode(tinygltf::Node node, bool root, int parent = -1) {
         model.nodes.push_back(std::move(node));
         const int index = int(model.nodes.size() - 1);
         if (root) scene.nodes.push_back(index);
+        if (parent >= 0) model.nodes[std::size_t(parent)].children.push_back(index);
         ++stats.nodes;
         return index;
     }
@@ -411,8 +475,14 @@ private:
     Writer writer;
     tinygltf::Scene scene;
     KeySchedule schedule;
+    int upNode = -1;
     std::vector<int> firstJoint, fishNodes;  // per fiber, per carrier (-1: not drawn)
-    std::vector<skin::SkinFrame> frames;     // scratch
+    struct RestJoint {
+        Vec3 translation;
+        glm::dquat rotation;
+    };
+    std::vector<RestJoint> restJoints;    // per joint, its bind pose
+    std::vector<skin::SkinFrame> frames;  // scratch
     std::vector<NodeKeys> jointKeys, fishKeys;
     std::vector<float> times;
 };
@@ -422,8 +492,8 @@ private:
 bool exportGltf(World& world, const GltfExportSettings& settings, const std::filesystem::path& path,
                 GltfExportStats& stats, std::string& error) {
     GltfExporter exporter(settings, stats);
-    const KeySchedule schedule =
-        keySchedule(settings.duration, settings.fps, world.settings().solver.timeStep);
+    const KeySchedule schedule = keySchedule(settings.duration, settings.fps,
+                                             world.settings().solver.timeStep, settings.denseStart);
     return exportAnimation(world, exporter, schedule, path, error);
 }
 
