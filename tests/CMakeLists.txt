@@ -46,6 +46,16 @@ if(ANEMONE_BUILD_RENDER)
   endif()
   gtest_discover_tests(anemone_render_tests DISCOVERY_TIMEOUT 60
                        PROPERTIES TIMEOUT 300 ${render_test_environment})
+  # three.js in headless Chromium (npm ci --prefix tools/gltf/three; Debian's chromium), when
+  # both are there: the release preset in scripts/test has them.
+  find_program(CHROMIUM_EXECUTABLE chromium)
+  find_program(NODE_EXECUTABLE node)
+  if(CHROMIUM_EXECUTABLE AND NODE_EXECUTABLE AND NOT ANEMONE_SANITIZE)
+    add_test(NAME three_gltf
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/three/run.sh $<TARGET_FILE:anemone_cli>
+              ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/three)
+    set_tests_properties(three_gltf PROPERTIES TIMEOUT 300)
+  endif()
 endif()
 
 # The hostile generator (tests/hostile/hostile.py): random hostile scenes, imports and command

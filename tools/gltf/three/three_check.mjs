@@ -1,7 +1,9 @@
 // Serves index.html and a .glb on 127.0.0.1, loads them in headless Chromium (three.js, WebGL2 via
-// SwiftShader), plays the animation, and writes screenshots at the start and the middle; exits 1
-// if the model does not load or nothing moves.
-//   npm install --prefix tools/gltf/three && node tools/gltf/three/three_check.mjs FILE.glb OUTDIR
+// SwiftShader), plays the animation, and writes screenshots at the start and the middle. Exits 1
+// if the model does not load, nothing moves, the page logs an error, or, with --upright (a scene
+// with a floor), the default +Y-up camera does not see water above and the floor below. Prints
+// the load, first-frame and animation-evaluation times.
+//   npm ci --prefix tools/gltf/three && node tools/gltf/three/three_check.mjs FILE.glb OUTDIR [--upright]
 import fs from 'node:fs';
 import http from 'node:http';
 import os from 'node:os';
@@ -9,10 +11,13 @@ import path from 'node:path';
 import { chromium } from 'playwright-core';
 
 const here = path.dirname(new URL(import.meta.url).pathname);
-const [glb, outDir] = process.argv.slice(2);
+const [glb, outDir, ...flags] = process.argv.slice(2);
+const upright = flags.includes('--upright');
+const errors = [];
 const types = { '.html': 'text/html', '.js': 'text/javascript', '.glb': 'model/gltf-binary' };
 const server = http.createServer((req, res) => {
   const url = req.url.split('?')[0];
+  if (url === '/favicon.ico') { res.writeHead(204); res.end(); return; }  // not an error
   const file = url === '/model.glb' ? glb : path.join(here, url === '/' ? 'index.html' : url);
   fs.readFile(file, (err, data) => {
     if (err) { res.writeHead(404); res.end(); return; }
@@ -27,7 +32,8 @@ const context = await chromium.launchPersistentContext(fs.mkdtempSync(path.join(
   args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-background-networking',
          '--disable-component-update', '--disable-sync', '--no-first-run', '--disable-quic'] });
 const page = await context.newPage();
-page.on('pageerror', (e) => console.log('page error:', e.message));
+page.on('pageerror', (e) => { console.log('page error:', e.message); errors.push(e.message); });
+page.on('console', (m) => { if (m.type() === 'error') { console.log('console error:', m.text()); errors.push(m.text()); } });
 await page.goto(`http://127.0.0.1:${port}/index.html`);
 await page.waitForFunction(() => window.report !== undefined, null, { timeout: 60000 });
 const report = await page.evaluate(() => window.report);
@@ -40,8 +46,19 @@ for (const t of [0, report.duration / 2]) {
   fs.writeFileSync(path.join(outDir, `three-${t.toFixed(2)}s.png`), bytes);
   shots.push(bytes);
 }
+const halves = await page.evaluate(() => window.halvesAt(0));
 await context.close();
 server.close();
 const moved = !shots[0].equals(shots[1]);
 console.log(`frames at 0 s and ${(report.duration / 2).toFixed(2)} s differ: ${moved}`);
-process.exit(report.skinned > 0 && report.duration > 0 && moved ? 0 : 1);
+// Water: the top quarter within a few levels of the background; the floor: the bottom quarter
+// far from it.
+const distance = (c) => Math.hypot(...c.map((v, i) => v - report.background[i]));
+const isUpright = distance(halves.top) < 12 && distance(halves.bottom) > 40;
+console.log(`top quarter ${halves.top.map(Math.round)}, bottom quarter ${halves.bottom.map(Math.round)}` +
+            ` (water ${report.background}): upright ${isUpright}`);
+console.log(`load ${report.loadMs.toFixed(0)} ms, first frame ${report.firstFrameMs.toFixed(0)} ms, ` +
+            `evaluate ${report.evaluateMs.toFixed(1)} ms per frame, ${report.tracks} tracks`);
+const ok = report.skinned > 0 && report.duration > 0 && moved && errors.length === 0 &&
+           (!upright || isUpright);
+process.exit(ok ? 0 : 1);
