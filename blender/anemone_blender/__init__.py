@@ -155,6 +155,18 @@ def export_scene(context, path):
     os.replace(temporary, path)  # in full or not at all
 
 
+def _reported(operator, work):
+    """Runs an operator's work; an error (a bad scene file, one the engine refuses, a file that
+    cannot be written) is reported in Blender's status bar with its message, never raised into
+    Blender."""
+    try:
+        work()
+    except Exception as error:  # noqa: BLE001: every failure is the user's to read
+        operator.report({"ERROR"}, str(error))
+        return {"CANCELLED"}
+    return {"FINISHED"}
+
+
 class ANEMONE_OT_import(bpy.types.Operator, ImportHelper):
     """Import an anemone scene file (.toml) and simulate it on the timeline"""
     bl_idname = "anemone.import_scene"
@@ -164,13 +176,7 @@ class ANEMONE_OT_import(bpy.types.Operator, ImportHelper):
     filter_glob: bpy.props.StringProperty(default="*.toml", options={"HIDDEN"})
 
     def execute(self, context):
-        import anemone
-        try:
-            import_scene(context, self.filepath)
-        except anemone.SceneError as error:
-            self.report({"ERROR"}, str(error))
-            return {"CANCELLED"}
-        return {"FINISHED"}
+        return _reported(self, lambda: import_scene(context, self.filepath))
 
 
 class ANEMONE_OT_bake(bpy.types.Operator):
@@ -183,8 +189,7 @@ class ANEMONE_OT_bake(bpy.types.Operator):
         if not bpy.data.filepath:
             self.report({"ERROR"}, "save the .blend first: the caches are written beside it")
             return {"CANCELLED"}
-        bake(context, bpy.path.abspath("//anemone_cache"))
-        return {"FINISHED"}
+        return _reported(self, lambda: bake(context, bpy.path.abspath("//anemone_cache")))
 
 
 class ANEMONE_OT_reset(bpy.types.Operator):
@@ -208,8 +213,7 @@ class ANEMONE_OT_export(bpy.types.Operator, ExportHelper):
     filter_glob: bpy.props.StringProperty(default="*.toml", options={"HIDDEN"})
 
     def execute(self, context):
-        export_scene(context, self.filepath)
-        return {"FINISHED"}
+        return _reported(self, lambda: export_scene(context, self.filepath))
 
 
 class ANEMONE_PT_panel(bpy.types.Panel):

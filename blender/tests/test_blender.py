@@ -171,3 +171,11 @@ def test_a_gltf_export_imports_upright_with_bones_on_the_simulated_nodes(tmp_pat
     # of the segment's length (docs/decisions/0004-gltf-export.md).
     assert all(relative < 0.005 for _, relative in r["mids"].values()), r
     print("glTF in Blender", r)
+
+
+def test_a_bad_scene_is_reported_and_blender_goes_on(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[[fiber]]\nnodes = [[0, 0, 0], [0, 0, 1]]\nradius = -1.0\n")
+    r = run_blender("bad_scene.py", "--scene", bad)
+    assert "bad.toml:3" in r["raised"], r  # the file and the line of the problem
+    assert r["objects"] == 0, r
