@@ -53,7 +53,7 @@ class Session:
         self.path = str(path)
         with open(self.path, encoding="utf-8") as f:
             self.text = f.read()
-        self.scene = anemone.load_scene(self.path, allow_unknown_keys=True)
+        self.scene = anemone.load_scene(self.path)
         self.ring_vertices = ring_vertices
         self.world = anemone.World(self.scene)
         time_step = self.world.settings["time_step"]

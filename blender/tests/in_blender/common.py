@@ -43,7 +43,7 @@ def reference_groups(scene_path, steps):
     """The skin of each fiber group after `steps` solver steps, by the Python module alone."""
     import anemone
     from anemone_blender.session import group_fibers
-    world = anemone.World(anemone.load_scene(scene_path, allow_unknown_keys=True))
+    world = anemone.World(anemone.load_scene(scene_path))
     for _ in range(steps):
         world.step()
     skin = anemone.Skin(world)
