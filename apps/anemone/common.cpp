@@ -8,8 +8,6 @@
 #include <cstdlib>
 #include <iostream>
 
-#include "io/replace_file.hpp"
-
 namespace anemone::cli {
 
 int& exitCode() {
@@ -121,26 +119,16 @@ std::optional<Scene> loadSceneOrReport(const std::string& path, const SceneFlags
     return std::move(result.scene);
 }
 
-AtomicOutputFile::AtomicOutputFile(std::filesystem::path target)
-    : target_(std::move(target)), temporary_(detail::temporaryBeside(target_)) {
-    stream_.open(temporary_, std::ios::binary | std::ios::trunc);
-}
-
-AtomicOutputFile::~AtomicOutputFile() {
-    if (committed_) return;
-    stream_.close();
-    detail::discardTemporary(temporary_);
-}
-
-bool AtomicOutputFile::commit(std::string& error) {
-    stream_.flush();
-    if (!stream_) {
-        error = "writing failed (disk full?)";
-        return false;
-    }
-    stream_.close();
-    committed_ = detail::replaceWith(temporary_, target_, error);
-    return committed_;
+void showProgress(const char* what, long long done, long long total, double elapsedSeconds,
+                  const char* unit) {
+    if (!::isatty(STDERR_FILENO)) return;
+    constexpr long long kWidth = 30;
+    const long long filled = total > 0 ? done * kWidth / total : kWidth;
+    const double eta = done > 0 ? elapsedSeconds / double(done) * double(total - done) : 0.0;
+    std::cerr << fmt::format("\r{} [{:<{}}] {:3d}% {}/{} {}, ETA {:.1f} s ", what,
+                             std::string(std::size_t(filled), '#'), kWidth,
+                             total > 0 ? done * 100 / total : 100, done, total, unit, eta);
+    if (done == total) std::cerr << '\n';
 }
 
 }  // namespace anemone::cli

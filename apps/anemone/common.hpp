@@ -6,7 +6,6 @@
 #include <CLI/CLI.hpp>
 
 #include <filesystem>
-#include <fstream>
 #include <optional>
 #include <string>
 
@@ -74,24 +73,10 @@ inline CLI::Option* addInstructionSetOption(CLI::App& command,
 /// Warns on stderr when a run of `steps` steps of this scene will take hours.
 void warnIfLong(const std::string& scene, const WorldDesc& world, double steps);
 
-/// A file written in full or not at all: data goes to a temporary file beside the target, which
-/// replaces the target only on commit(). Nothing already on disk is lost or half-written.
-class AtomicOutputFile {
-public:
-    explicit AtomicOutputFile(std::filesystem::path target);
-    ~AtomicOutputFile();
-    AtomicOutputFile(const AtomicOutputFile&) = delete;
-    AtomicOutputFile& operator=(const AtomicOutputFile&) = delete;
-    [[nodiscard]] bool isOpen() const { return stream_.is_open(); }
-    [[nodiscard]] std::ofstream& stream() { return stream_; }
-    /// Flushes and renames onto the target; false (with the reason) on failure.
-    bool commit(std::string& error);
-
-private:
-    std::filesystem::path target_, temporary_;
-    std::ofstream stream_;
-    bool committed_ = false;
-};
+/// A progress bar with ETA on stderr, when it is a terminal: "WHAT [####  ] 42% 21/50 UNIT,
+/// ETA 3.1 s"; the last call (done == total) ends the line.
+void showProgress(const char* what, long long done, long long total, double elapsedSeconds,
+                  const char* unit);
 
 void addCheckCommand(CLI::App& app);
 void addFieldCommand(CLI::App& app);

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <filesystem>
 #include <iostream>
 
@@ -80,10 +81,18 @@ void addExportCommand(CLI::App& app) {
         warnIfLong(o->scene, scene->world, duration / world.settings().solver.timeStep);
         std::string summary;
         bool written = false;
+        const auto started = std::chrono::steady_clock::now();
+        const auto progress = [&](long long done, long long total) {
+            showProgress(
+                "export", done, total,
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(),
+                format == ".glb" ? "keys" : "frames");
+        };
         if (format == ".glb") {
             GltfExportSettings settings;
             settings.fps = o->fps;
             settings.duration = duration;
+            settings.progress = progress;
             GltfExportStats stats;
             written = exportGltf(world, settings, *out, stats, error);
             summary = fmt::format(
@@ -97,6 +106,7 @@ void addExportCommand(CLI::App& app) {
             PointCacheExportSettings settings;
             settings.fps = o->fps;
             settings.duration = duration;
+            settings.progress = progress;
             PointCacheExportStats stats;
             // RunOutputs stages both files and commits them together.
             written = exportPointCache(world, settings, *out, *mesh, stats, error,

@@ -105,17 +105,6 @@ private:
     std::FILE* pipe_ = nullptr;
 };
 
-void progress(int done, int total, double elapsed) {
-    if (!::isatty(STDERR_FILENO)) return;
-    constexpr int kWidth = 30;
-    const int filled = total > 0 ? done * kWidth / total : kWidth;
-    const double eta = done > 0 ? elapsed / done * (total - done) : 0.0;
-    std::cerr << fmt::format("\rrender [{:<{}}] {:3d}% {}/{} frames, ETA {:.1f} s ",
-                             std::string(std::size_t(filled), '#'), kWidth,
-                             total > 0 ? done * 100 / total : 100, done, total, eta);
-    if (done == total) std::cerr << '\n';
-}
-
 }  // namespace
 
 void addRenderCommand(CLI::App& app) {
@@ -278,7 +267,8 @@ void addRenderCommand(CLI::App& app) {
                 exitCode() = kExitFailure;
                 return;
             }
-            progress(frame + 1, single ? 1 : frameCount, secondsSince(started));
+            showProgress("render", frame + 1, single ? 1 : frameCount, secondsSince(started),
+                         "frames");
             if (single) break;
         }
         const auto s = Clock::now();

@@ -4,6 +4,7 @@
 // For tests and scripts: --screenshot FILE --frames N [--drag NAME:DX,DY,DZ] runs N frames of
 // fixed length, drags NAME by the given offset during them through the same code the mouse uses,
 // writes the last frame and exits.
+#include <anemone/output_file.hpp>
 #include <anemone/timeline.hpp>
 
 #include <epoxy/gl.h>
@@ -534,12 +535,8 @@ bool Viewer::saveScene(std::string& error) {
     saved.camera = c;
     const std::string text = rewriteScene(sceneText_, saved, error);
     if (text.empty()) return false;
-    AtomicOutputFile file(savePath_);
-    if (!file.isOpen()) {
-        error = "cannot create the file (does its folder exist?)";
-        return false;
-    }
-    file.stream() << text;
+    OutputFile file(savePath_);
+    file.write(text.data(), text.size());
     return file.commit(error);
 }
 

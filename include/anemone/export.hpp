@@ -6,6 +6,7 @@
 #include <anemone/world.hpp>
 
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace anemone {
@@ -44,9 +45,13 @@ public:
                         std::string& error) = 0;
 };
 
+/// Told after each key: keys done so far and the schedule's total (a progress bar).
+using ExportProgress = std::function<void(long long done, long long total)>;
+
 /// Steps `world` from its current state through `schedule`, calling `exporter` at every key,
 /// then has it write `path`.
 bool exportAnimation(World& world, AnimationExporter& exporter, const KeySchedule& schedule,
-                     const std::filesystem::path& path, std::string& error);
+                     const std::filesystem::path& path, std::string& error,
+                     const ExportProgress& progress = {});
 
 }  // namespace anemone

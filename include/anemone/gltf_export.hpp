@@ -12,6 +12,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 namespace anemone {
@@ -25,6 +26,8 @@ struct GltfExportSettings {
     /// there, faster than `fps` keys follow (docs/decisions/0004).
     double denseStart = 0.5;
     int ringVertices = 8;
+    /// Told after each key (frame): done, total.
+    std::function<void(long long, long long)> progress;
 };
 
 struct GltfExportStats {

@@ -13,6 +13,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <span>
 #include <string>
 
@@ -58,6 +59,8 @@ struct PointCacheExportSettings {
     /// Frames per second wanted; frames fall on solver steps as glTF keys do (keySchedule).
     double fps = 20.0;
     int ringVertices = 8;
+    /// Told after each key (frame): done, total.
+    std::function<void(long long, long long)> progress;
 };
 
 struct PointCacheExportStats {

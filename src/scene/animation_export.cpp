@@ -21,13 +21,15 @@ KeySchedule keySchedule(double duration, double fps, double timeStep, double den
 }
 
 bool exportAnimation(World& world, AnimationExporter& exporter, const KeySchedule& schedule,
-                     const std::filesystem::path& path, std::string& error) {
+                     const std::filesystem::path& path, std::string& error,
+                     const ExportProgress& progress) {
     exporter.begin(world, schedule);
     for (long long k = 0; k < schedule.keyCount; ++k) {
         if (k > 0) {
             for (long long s = 0; s < schedule.stepsBefore(k); ++s) world.step(schedule.timeStep);
         }
         exporter.key(world);
+        if (progress) progress(k + 1, schedule.keyCount);
     }
     return exporter.finish(world, path, error);
 }

@@ -494,7 +494,7 @@ bool exportGltf(World& world, const GltfExportSettings& settings, const std::fil
     GltfExporter exporter(settings, stats);
     const KeySchedule schedule = keySchedule(settings.duration, settings.fps,
                                              world.settings().solver.timeStep, settings.denseStart);
-    return exportAnimation(world, exporter, schedule, path, error);
+    return exportAnimation(world, exporter, schedule, path, error, settings.progress);
 }
 
 }  // namespace anemone

@@ -148,7 +148,7 @@ bool exportPointCache(World& world, const PointCacheExportSettings& settings,
     PointCacheExporter exporter(settings, stats, cachePath, meshPath, staging);
     const KeySchedule schedule =
         keySchedule(settings.duration, settings.fps, world.settings().solver.timeStep);
-    return exportAnimation(world, exporter, schedule, cachePath, error);
+    return exportAnimation(world, exporter, schedule, cachePath, error, settings.progress);
 }
 
 }  // namespace anemone
