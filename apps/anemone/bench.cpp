@@ -54,8 +54,7 @@ void addBenchCommand(CLI::App& app) {
     cmd->add_option("--seconds", options->seconds, "Target duration of one repetition, s")
         ->check(numberIn(0.001, 600.0))
         ->capture_default_str();
-    cmd->add_option("--threads,-j", options->threads, "Worker threads (0 = all cores)")
-        ->check(numberIn(0, 1024));
+    addThreadsOption(*cmd, options->threads);
     addEnumOption(*cmd, "--mode", options->mode, "Solver mode, overriding the scene's");
     auto* meadow =
         cmd->add_option("--meadow", options->meadow,

@@ -51,6 +51,13 @@ CLI::Option* addEnumOption(CLI::App& command, const std::string& flags, std::opt
 }
 
 /// --isa: which build of the solver's kernels runs (bench and simulate).
+/// --threads / -j: worker threads, in SolverSettings::kThreadsRange (0 = all cores).
+inline CLI::Option* addThreadsOption(CLI::App& command, int& threads) {
+    return command.add_option("--threads,-j", threads, "Worker threads (0 = all cores)")
+        ->check(numberIn(double(SolverSettings::kThreadsRange.min),
+                         double(SolverSettings::kThreadsRange.max)));
+}
+
 inline CLI::Option* addInstructionSetOption(CLI::App& command,
                                             std::optional<InstructionSet>& target) {
     return addEnumOption(command, "--isa", target,

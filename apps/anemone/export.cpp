@@ -41,8 +41,7 @@ void addExportCommand(CLI::App& app) {
                     "Keyframes (.glb) or cache frames (.pc2) per second (default 10; keys fall on "
                     "solver steps, so at most 1 / time_step)")
         ->check(numberIn(0.01, 240.0));
-    cmd->add_option("--threads,-j", o->threads, "Worker threads (0 = all cores)")
-        ->check(numberIn(0, 1024));
+    addThreadsOption(*cmd, o->threads);
     addSceneFlags(*cmd, o->sceneFlags);
     cmd->callback([o] {
         const std::string format = std::filesystem::path(o->out).extension().string();

@@ -142,8 +142,7 @@ void addRenderCommand(CLI::App& app) {
                   "Fiber colours: look (the species') or moment (transmitted moment, fig. 11)");
     cmd->add_flag("--singularities", o->gizmos, "Draw the singularities as spheres (figure 1)");
     cmd->add_option("--poster", o->poster, "Also write the last frame to this PNG");
-    cmd->add_option("--threads,-j", o->threads, "Worker threads (0 = all cores)")
-        ->check(numberIn(0, 1024));
+    addThreadsOption(*cmd, o->threads);
     addSceneFlags(*cmd, o->sceneFlags);
     cmd->callback([o] {
         auto scene = loadSceneOrReport(o->scene, o->sceneFlags);

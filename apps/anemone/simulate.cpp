@@ -42,8 +42,7 @@ void addSimulateCommand(CLI::App& app) {
         ->excludes(steps);
     cmd->add_option("--dt", options->dt, "Solver time step, s (default: the scene's, 0.05)")
         ->check(numberIn(SolverSettings::kTimeStepRange.min, SolverSettings::kTimeStepRange.max));
-    cmd->add_option("--threads,-j", options->threads, "Worker threads (0 = all cores)")
-        ->check(numberIn(0, 1024));
+    addThreadsOption(*cmd, options->threads);
     cmd->add_option("--every", options->every,
                     "Write every K-th step (the first and the last always)")
         ->check(numberIn(1LL, 1LL << 40));

@@ -698,8 +698,7 @@ void addViewCommand(CLI::App& app) {
                     "Save button writes)")
         ->needs(shot);
     cmd->add_flag("--hide-ui", o->hideUi, "Start with the panels hidden (H shows them)");
-    cmd->add_option("--threads,-j", o->threads, "Worker threads (0 = all cores)")
-        ->check(numberIn(0, 1024));
+    addThreadsOption(*cmd, o->threads);
     addSceneFlags(*cmd, o->sceneFlags);
     cmd->callback([o] {
         if (!o->screenshot.empty() && o->frames < 1) o->frames = 30;
