@@ -321,6 +321,19 @@ TEST(ExportCli, APointCacheHoldsTheSkinOfEveryFrameWithItsMeshBeside) {
     EXPECT_EQ(fLines, skinMesh.indices.size() / 3);
 }
 
+// A skin's joint indices are 16-bit: a longer fiber is refused before anything is written.
+TEST(ExportCli, AFiberTooLongForAGltfSkinIsRefused) {
+    const auto sceneFile = scratch("long-fiber.toml"), out = scratch("long-fiber.glb");
+    std::filesystem::remove(out);
+    std::ofstream(sceneFile) << "[[fiber_grid]]\ncount = [1, 1]\nspacing = [1.0, 1.0]\n"
+                                "node_count = 70000\nsegment_length = 0.001\nradius = 0.0001\n";
+    const CliRun r = run("export '" + sceneFile.string() + "' -o '" + out.string() + "'");
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_NE(r.output.find("fiber 0 has 70000 nodes"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(".pc2"), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out));
+}
+
 TEST(ExportCli, AnUnknownFormatIsRefusedWithTheChoices) {
     const auto out = scratch("fish.abc");
     std::filesystem::remove(out);

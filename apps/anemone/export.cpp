@@ -55,6 +55,12 @@ void addExportCommand(CLI::App& app) {
         }
         auto scene = loadSceneOrReport(o->scene, o->sceneFlags);
         if (!scene) return;  // reported, exit code 2
+        if (const std::string problem = format == ".glb" ? gltfExportProblem(scene->world) : "";
+            !problem.empty()) {
+            std::cerr << fmt::format("{}: error: {}\n", o->scene, problem);
+            exitCode() = kExitBadInput;
+            return;
+        }
         RunOutputs outputs(scene->sources);
         std::string error;
         const std::string meshTarget =

@@ -45,9 +45,17 @@ struct GltfExportStats {
     std::uint64_t bytes = 0;      ///< of the .glb
 };
 
+/// The most nodes a fiber may have in a glTF export: JOINTS_0 indexes a skin's joints with 16
+/// bits, and a fiber's joints are its segments.
+inline constexpr std::size_t kMaxGltfFiberNodes = 65536;
+
+/// Empty when `world` can be exported as glTF, else why not (a fiber over kMaxGltfFiberNodes).
+[[nodiscard]] std::string gltfExportProblem(const WorldDesc& world);
+
 /// Steps `world` (from its current state, normally at rest) through `settings.duration`,
 /// sampling keys, and writes a binary glTF to `path` in full or not at all (a temporary file,
-/// then renamed). False, with the reason in `error`, when it cannot be written.
+/// then renamed). False, with the reason in `error`, when it cannot be written or the world
+/// cannot be exported (gltfExportProblem).
 bool exportGltf(World& world, const GltfExportSettings& settings, const std::filesystem::path& path,
                 GltfExportStats& stats, std::string& error);
 

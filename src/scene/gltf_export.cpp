@@ -489,8 +489,34 @@ private:
 
 }  // namespace
 
+namespace {
+
+std::string tooManyNodes(std::size_t fiber, std::size_t nodes) {
+    return fmt::format(
+        "fiber {} has {} nodes; the glTF export gives a fiber at most {} joints, one per "
+        "segment, as its skin's joint indices are 16-bit (use fewer nodes, or export a point "
+        "cache: -o FILE.pc2)",
+        fiber, nodes, kMaxGltfFiberNodes - 1);
+}
+
+}  // namespace
+
+std::string gltfExportProblem(const WorldDesc& world) {
+    for (std::size_t f = 0; f < world.fibers.size(); ++f) {
+        const std::size_t nodes = world.fibers[f].restNodes.size();
+        if (nodes > kMaxGltfFiberNodes) return tooManyNodes(f, nodes);
+    }
+    return {};
+}
+
 bool exportGltf(World& world, const GltfExportSettings& settings, const std::filesystem::path& path,
                 GltfExportStats& stats, std::string& error) {
+    for (FiberId f = 0; f < world.fiberCount(); ++f) {
+        if (std::size_t(world.nodeCount(f)) > kMaxGltfFiberNodes) {
+            error = tooManyNodes(f, std::size_t(world.nodeCount(f)));
+            return false;
+        }
+    }
     GltfExporter exporter(settings, stats);
     const KeySchedule schedule = keySchedule(settings.duration, settings.fps,
                                              world.settings().solver.timeStep, settings.denseStart);
