@@ -40,6 +40,13 @@ inline std::vector<Vec3> pointsOf(const Array& points, const char* what) {
     return out;
 }
 
+// Nodes of every fiber of a description.
+inline std::size_t nodeTotal(const WorldDesc& desc) {
+    std::size_t n = 0;
+    for (const FiberDesc& f : desc.fibers) n += f.restNodes.size();
+    return n;
+}
+
 template <class E>
 E enumArgument(const std::string& name, const char* what) {
     if (auto value = parseName<E>(name)) return *value;

@@ -30,12 +30,6 @@ double positive(double value, const char* what) {
     return value;
 }
 
-std::size_t nodeTotal(const WorldDesc& desc) {
-    std::size_t n = 0;
-    for (const FiberDesc& f : desc.fibers) n += f.restNodes.size();
-    return n;
-}
-
 // Refuses a build that would pass the scene format's node limit.
 void requireRoom(const WorldDesc& desc, double adding, const char* what) {
     require(double(nodeTotal(desc)) + adding <= double(kMaxSceneNodes),

@@ -84,13 +84,7 @@ PYBIND11_MODULE(_anemone, m) {
         .def_readonly("description", &Scene::description)
         .def_readonly("duration", &Scene::duration, "s, how long a run lasts by default")
         .def_property_readonly("fiber_count", [](const Scene& s) { return s.world.fibers.size(); })
-        .def_property_readonly("node_count",
-                               [](const Scene& s) {
-                                   std::size_t n = 0;
-                                   for (const FiberDesc& f : s.world.fibers)
-                                       n += f.restNodes.size();
-                                   return n;
-                               })
+        .def_property_readonly("node_count", [](const Scene& s) { return nodeTotal(s.world); })
         .def_property_readonly(
             "camera",
             [](const Scene& s) -> py::object {

@@ -136,12 +136,8 @@ def _run(client, tasks):
 def read_bake(folder):
     """A bake's frames in the scene's fiber order: (steps, times, positions (frames, n_nodes,
     3) float64)."""
-    folder = Path(folder)
-    manifest = json.loads((folder / MANIFEST).read_text())
-    shards = [read_simulation(folder / s["file"]) for s in manifest["shards"]]
-    rows = _scene_rows(manifest, shards)
-    frames = manifest["frame_count"]
-    positions = np.empty((frames, manifest["node_count"], 3))
+    manifest, shards, _, rows = _open_bake(folder)
+    positions = np.empty((manifest["frame_count"], manifest["node_count"], 3))
     for shard, shard_rows in zip(shards, rows):
         positions[:, shard_rows] = shard["positions"]
     return np.array(shards[0]["steps"]), np.array(shards[0]["times"]), positions
@@ -149,13 +145,7 @@ def read_bake(folder):
 
 def merge_bake(folder, out_path):
     """Writes a bake as one file in `anemone simulate`'s layout, frame by frame."""
-    folder = Path(folder)
-    manifest = json.loads((folder / MANIFEST).read_text())
-    shards = [read_simulation(folder / s["file"]) for s in manifest["shards"]]
-    rows = _scene_rows(manifest, shards)
-    node_counts = np.zeros(manifest["fiber_count"], dtype=np.int64)
-    for shard, s in zip(shards, manifest["shards"]):
-        node_counts[s["fibers"]] = shard["node_counts"]
+    manifest, shards, node_counts, rows = _open_bake(folder)
     writer = _anemone.SimulationWriter(out_path, [int(n) for n in node_counts],
                                        manifest["frame_count"], manifest["time_step"])
     frame = np.empty((manifest["node_count"], 3))
@@ -166,11 +156,16 @@ def merge_bake(folder, out_path):
     writer.commit()
 
 
-def _scene_rows(manifest, shards):
-    """For each shard, the rows of the whole scene's node array its nodes go to."""
+def _open_bake(folder):
+    """A bake's manifest, its shards (mapped), every fiber's node count in scene order, and for
+    each shard the rows of the whole scene's node array its nodes go to."""
+    folder = Path(folder)
+    manifest = json.loads((folder / MANIFEST).read_text())
+    shards = [read_simulation(folder / s["file"]) for s in manifest["shards"]]
     counts = np.zeros(manifest["fiber_count"], dtype=np.int64)
     for shard, s in zip(shards, manifest["shards"]):
         counts[s["fibers"]] = shard["node_counts"]
     first = np.concatenate([[0], np.cumsum(counts)])
-    return [np.concatenate([np.arange(first[f], first[f + 1]) for f in s["fibers"]])
+    rows = [np.concatenate([np.arange(first[f], first[f + 1]) for f in s["fibers"]])
             for s in manifest["shards"]]
+    return manifest, shards, counts, rows
