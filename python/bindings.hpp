@@ -61,6 +61,56 @@ py::array_t<T> viewOf(const T* data, std::size_t rows, std::size_t columns, py::
                           {py::ssize_t(columns * sizeof(T)), py::ssize_t(sizeof(T))}, data, owner);
 }
 
+// ---- what World and WorldDesc share (description.cpp) ----------------------------------------
+
+/// Settings from the keyword arguments World(...) and WorldDesc(...) take (kSettingsArguments),
+/// checked against the ranges a scene file has (ValueError otherwise).
+struct SettingsArguments {
+    std::string mode, precision, bending;
+    double timeStep, relaxation;
+    int iterations;
+    double maxJointTurn;
+    int substeps;
+    double structuralDamping, density, viscosity;
+    std::string drag;
+    std::vector<double> gravity;
+    int threads;
+};
+WorldSettings settingsOf(const SettingsArguments& a);
+
+/// A py::init for a class built from settings: make(settings) builds it.
+template <class Make>
+auto settingsConstructor(Make make) {
+    return py::init([make](const std::string& mode, const std::string& precision,
+                           const std::string& bending, double timeStep, double relaxation,
+                           int iterations, double maxJointTurn, int substeps,
+                           double structuralDamping, double density, double viscosity,
+                           const std::string& drag, const py::object& gravity, int threads) {
+        // Any sequence of three numbers (taken as an object: a list of ints would not match a
+        // typed parameter when pybind11 picks the constructor overload).
+        const Array g = Array::ensure(gravity);
+        if (!g) throw std::invalid_argument("gravity: three numbers, m/s^2");
+        return make(settingsOf({mode, precision, bending, timeStep, relaxation, iterations,
+                                maxJointTurn, substeps, structuralDamping, density, viscosity, drag,
+                                std::vector<double>(g.data(), g.data() + g.size()), threads}));
+    });
+}
+// The keyword arguments of settingsConstructor, with the defaults of WorldSettings.
+#define ANEMONE_SETTINGS_ARGUMENTS                                                              \
+    py::kw_only(), py::arg("mode") = "paper", py::arg("precision") = "double",                  \
+        py::arg("bending") = "paper", py::arg("time_step") = kReferenceTimeStep,                \
+        py::arg("relaxation") = 0.5, py::arg("iterations") = 1, py::arg("max_joint_turn") = 0.15, \
+        py::arg("substeps") = 10, py::arg("structural_damping") = 0.1,                          \
+        py::arg("density") = 1025.0, py::arg("viscosity") = 1.15e-3, py::arg("drag") = "linear", \
+        py::arg("gravity") = py::make_tuple(0.0, 0.0, -9.81), py::arg("threads") = 0
+
+/// A fiber from add_fiber's arguments, checked (ValueError naming `what`).
+FiberDesc fiberOf(const Array& nodes, const Array& radii, double stiffness, double exponent,
+                  double density, double youngModulus, double thickness, const char* what);
+#define ANEMONE_FIBER_ARGUMENTS                                                               \
+    py::arg("nodes"), py::arg("radii"), py::arg("stiffness") = 1.0, py::arg("exponent") = 2.0, \
+        py::arg("density") = 0.0, py::arg("young_modulus") = 1e6, py::arg("thickness") = 0.0
+
 /// The skin and the scenery meshes (geometry.cpp).
 void bindGeometry(py::module_& m);
 /// Run recordings and point caches (files.cpp).

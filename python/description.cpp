@@ -37,20 +37,56 @@ void requireRoom(const WorldDesc& desc, double adding, const char* what) {
                 " nodes in one world");
 }
 
-WorldSettings settingsOf(const std::string& mode, const std::string& precision, double timeStep,
-                         double density, const std::string& drag, double relaxation, int threads) {
+}  // namespace
+
+WorldSettings settingsOf(const SettingsArguments& a) {
     WorldSettings settings;
-    settings.solver.mode = enumArgument<SolverMode>(mode, "mode");
-    settings.solver.precision = enumArgument<Precision>(precision, "precision");
-    settings.solver.timeStep = positive(timeStep, "time_step");
-    settings.solver.relaxation = finite(relaxation, "relaxation");
-    settings.solver.threads = threads;
-    settings.fluid.density = positive(density, "density");
-    settings.fluid.drag = enumArgument<DragModel>(drag, "drag");
+    SolverSettings& solver = settings.solver;
+    using Ranges = SolverSettings;
+    auto inRange = [](double value, SettingRange range, const char* what) {
+        require(range.contains(value), std::string(what) + ": out of its range (scene format)");
+        return value;
+    };
+    auto countInRange = [](int value, CountRange range, const char* what) {
+        require(range.contains(value), std::string(what) + ": out of its range (scene format)");
+        return value;
+    };
+    solver.mode = enumArgument<SolverMode>(a.mode, "mode");
+    solver.precision = enumArgument<Precision>(a.precision, "precision");
+    solver.bending = enumArgument<BendingLaw>(a.bending, "bending");
+    solver.timeStep = inRange(a.timeStep, Ranges::kTimeStepRange, "time_step");
+    solver.relaxation = inRange(a.relaxation, Ranges::kRelaxationRange, "relaxation");
+    solver.iterations = countInRange(a.iterations, Ranges::kIterationsRange, "iterations");
+    solver.maxJointTurn = inRange(a.maxJointTurn, Ranges::kMaxJointTurnRange, "max_joint_turn");
+    solver.substeps = countInRange(a.substeps, Ranges::kSubstepsRange, "substeps");
+    solver.structuralDamping =
+        inRange(a.structuralDamping, Ranges::kStructuralDampingRange, "structural_damping");
+    solver.threads = countInRange(a.threads, Ranges::kThreadsRange, "threads");
+    FluidSettings& fluid = settings.fluid;
+    fluid.density = inRange(a.density, FluidSettings::kDensityRange, "density");
+    fluid.viscosity = inRange(a.viscosity, FluidSettings::kViscosityRange, "viscosity");
+    fluid.drag = enumArgument<DragModel>(a.drag, "drag");
+    fluid.gravity = vec3Of(a.gravity, "gravity");
+    for (int axis = 0; axis < 3; ++axis) finite(fluid.gravity[axis], "gravity");
     return settings;
 }
 
-}  // namespace
+FiberDesc fiberOf(const Array& nodes, const Array& radii, double stiffness, double exponent,
+                  double density, double youngModulus, double thickness, const char* what) {
+    FiberDesc f;
+    f.restNodes = pointsOf(nodes, what);
+    require(radii.ndim() == 1 && std::size_t(radii.shape(0)) == f.restNodes.size(),
+            std::string(what) + ": radii must have one value per node");
+    f.radii.assign(radii.data(), radii.data() + radii.shape(0));
+    f.stiffness = stiffness;
+    f.exponent = exponent;
+    f.density = density;
+    f.youngModulus = youngModulus;
+    f.thickness = thickness;
+    const std::string problem = validate(f);
+    require(problem.empty(), std::string(what) + ": " + problem);
+    return f;
+}
 
 void bindDescription(py::module_& m) {
     m.def(
@@ -65,16 +101,12 @@ void bindDescription(py::module_& m) {
     py::class_<WorldDesc>(m, "WorldDesc",
                           "A world being described in Python, before it is built: World(desc). "
                           "Add the sea floor first, so that anemones and seagrass stand on it.")
-        .def(py::init([](const std::string& mode, const std::string& precision, double timeStep,
-                         double density, const std::string& drag, double relaxation, int threads) {
+        .def(settingsConstructor([](const WorldSettings& settings) {
                  WorldDesc desc;
-                 desc.settings =
-                     settingsOf(mode, precision, timeStep, density, drag, relaxation, threads);
+                 desc.settings = settings;
                  return desc;
              }),
-             py::kw_only(), py::arg("mode") = "paper", py::arg("precision") = "double",
-             py::arg("time_step") = kReferenceTimeStep, py::arg("density") = 1025.0,
-             py::arg("drag") = "linear", py::arg("relaxation") = 0.5, py::arg("threads") = 0)
+             ANEMONE_SETTINGS_ARGUMENTS)
         .def_readwrite("field", &WorldDesc::field,
                        "The flow field: add singularities and carriers to it.")
         .def_property_readonly("fiber_count", [](const WorldDesc& d) { return d.fibers.size(); })
@@ -82,23 +114,14 @@ void bindDescription(py::module_& m) {
         .def(
             "add_fiber",
             [](WorldDesc& d, const Array& nodes, const Array& radii, double stiffness,
-               double exponent, double density) {
-                FiberDesc f;
-                f.restNodes = pointsOf(nodes, "add_fiber: nodes");
-                require(radii.ndim() == 1 && std::size_t(radii.shape(0)) == f.restNodes.size(),
-                        "add_fiber: radii must have one value per node");
+               double exponent, double density, double youngModulus, double thickness) {
+                FiberDesc f = fiberOf(nodes, radii, stiffness, exponent, density, youngModulus,
+                                      thickness, "add_fiber");
                 requireRoom(d, double(f.restNodes.size()), "add_fiber");
-                f.radii.assign(radii.data(), radii.data() + radii.shape(0));
-                f.stiffness = stiffness;
-                f.exponent = exponent;
-                f.density = density;
-                const std::string problem = validate(f);
-                require(problem.empty(), "add_fiber: " + problem);
                 d.fibers.push_back(std::move(f));
                 return d.fibers.size() - 1;
             },
-            py::arg("nodes"), py::arg("radii"), py::arg("stiffness") = 1.0,
-            py::arg("exponent") = 2.0, py::arg("density") = 0.0,
+            ANEMONE_FIBER_ARGUMENTS,
             "A fiber at rest, as World.add_fiber; returns its index.")
         .def(
             "add_anemone",

@@ -385,41 +385,31 @@ PYBIND11_MODULE(_anemone, m) {
                  return World(built);
              }),
              py::arg("desc"), py::arg("threads") = 0, py::arg("instruction_set") = "best")
-        .def(py::init([](const std::string& mode, const std::string& precision, double timeStep,
-                         double density, const std::string& drag, double relaxation, int threads) {
-                 WorldSettings settings;
-                 settings.solver.mode = enumArgument<SolverMode>(mode, "mode");
-                 settings.solver.precision = enumArgument<Precision>(precision, "precision");
-                 settings.solver.timeStep = timeStep;
-                 settings.solver.relaxation = relaxation;
-                 settings.solver.threads = threads;
-                 settings.fluid.density = density;
-                 settings.fluid.drag = enumArgument<DragModel>(drag, "drag");
-                 return World(settings);
-             }),
-             py::kw_only(), py::arg("mode") = "paper", py::arg("precision") = "double",
-             py::arg("time_step") = kReferenceTimeStep, py::arg("density") = 1025.0,
-             py::arg("drag") = "linear", py::arg("relaxation") = 0.5, py::arg("threads") = 0)
+        .def(settingsConstructor([](const WorldSettings& settings) { return World(settings); }),
+             ANEMONE_SETTINGS_ARGUMENTS)
         .def(
             "add_fiber",
             [](World& w, const Array& nodes, const Array& radii, double stiffness, double exponent,
-               double density) {
-                FiberDesc f;
-                f.restNodes = pointsOf(nodes, "add_fiber: nodes");
-                if (radii.ndim() != 1 || std::size_t(radii.shape(0)) != f.restNodes.size()) {
-                    throw std::invalid_argument("add_fiber: radii must have one value per node");
-                }
-                f.radii.assign(radii.data(), radii.data() + radii.shape(0));
-                f.stiffness = stiffness;
-                f.exponent = exponent;
-                f.density = density;
-                return w.addFiber(f);
+               double density, double youngModulus, double thickness) {
+                return w.addFiber(fiberOf(nodes, radii, stiffness, exponent, density,
+                                          youngModulus, thickness, "add_fiber"));
             },
-            py::arg("nodes"), py::arg("radii"), py::arg("stiffness") = 1.0,
-            py::arg("exponent") = 2.0, py::arg("density") = 0.0,
+            ANEMONE_FIBER_ARGUMENTS,
             "Adds a fiber at rest: nodes an (n, 3) array (m, the first is the root), radii (n,) "
-            "(m), stiffness K (N/m^(n+1)), exponent n (eq. 11: k = r^n K), density (kg/m^3, 0 = "
-            "the fluid's). Before the first step only. Returns its id.")
+            "(m), stiffness K (N/m^(n+1)) and exponent n of the paper's law (eq. 11: k = r^n K), "
+            "density (kg/m^3, 0 = the fluid's), young_modulus E (Pa) and thickness (m, 0 = a "
+            "round section) of the beam law. Before the first step only. Returns its id.")
+        .def(
+            "set_external_force",
+            [](World& w, FiberId fiber, int node, const std::vector<double>& force) {
+                if (fiber >= w.fiberCount() || node < 0 || node >= w.nodeCount(fiber))
+                    throw std::invalid_argument("set_external_force: no such fiber or node");
+                w.setExternalForce(fiber, node, vec3Of(force, "set_external_force: force"));
+            },
+            py::arg("fiber"), py::arg("node"), py::arg("force"),
+            "An extra force on one node (N, world), added to its loads until changed.")
+        .def("clear_external_forces", &World::clearExternalForces,
+             "Removes every force set_external_force set.")
         .def(
             "step",
             [](World& w, std::optional<double> dt) {
@@ -581,6 +571,7 @@ PYBIND11_MODULE(_anemone, m) {
             [](const World& w) {
                 const WorldSettings& s = w.settings();
                 return py::dict(py::arg("mode") = std::string(nameOf(s.solver.mode)),
+                                py::arg("bending") = std::string(nameOf(s.solver.bending)),
                                 py::arg("precision") = std::string(nameOf(s.solver.precision)),
                                 py::arg("time_step") = s.solver.timeStep,
                                 py::arg("relaxation") = s.solver.relaxation,

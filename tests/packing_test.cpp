@@ -26,7 +26,7 @@ void expectSharedSlices() {
     for (int i = 0; i < 64; ++i) fibers.push_back(blade({0.05 * i, 0, 0}, 0.3));   // identical
     for (int i = 0; i < 16; ++i) fibers.push_back(blade({0.05 * i, 1, 0}, 0.31));  // another
     detail::Packing<Real> packing;
-    detail::pack(std::span<const FiberDesc>(fibers), 1025.0, packing);
+    detail::pack(std::span<const FiberDesc>(fibers), 1025.0, BendingLaw::Paper, packing);
     constexpr std::size_t kLanes = detail::Packing<Real>::kLanes;
     const std::size_t blocks = packing.model.blocks.size();
     EXPECT_EQ(blocks, 80 / kLanes);
@@ -49,7 +49,7 @@ void expectRowsOnCacheLines() {
     std::vector<FiberDesc> fibers;
     for (int i = 0; i < 40; ++i) fibers.push_back(blade({0.05 * i, 0, 0}, 0.3 + 0.001 * i));
     detail::Packing<Real> packing;
-    detail::pack(std::span<const FiberDesc>(fibers), 1025.0, packing);
+    detail::pack(std::span<const FiberDesc>(fibers), 1025.0, BendingLaw::Paper, packing);
     const auto onLine = [](const auto& array) {
         return reinterpret_cast<std::uintptr_t>(array.data()) % detail::kCacheLine == 0;
     };

@@ -39,6 +39,7 @@ void addBenchCommand(CLI::App& app) {
         int repetitions = 5, threads = 0;
         double seconds = 0.5;
         std::optional<SolverMode> mode;
+        std::optional<BendingLaw> bending;
         std::optional<Precision> precision;
         std::optional<InstructionSet> instructionSet;
         SceneFlags sceneFlags;
@@ -56,6 +57,7 @@ void addBenchCommand(CLI::App& app) {
         ->capture_default_str();
     addThreadsOption(*cmd, options->threads);
     addEnumOption(*cmd, "--mode", options->mode, "Solver mode, overriding the scene's");
+    addEnumOption(*cmd, "--bending", options->bending, "Bending law, overriding the scene's");
     auto* meadow =
         cmd->add_option("--meadow", options->meadow,
                         "Instead of a scene: a meadow of this many blades (100000 = 1M nodes) "
@@ -102,6 +104,7 @@ void addBenchCommand(CLI::App& app) {
         desc.settings.solver.threads = options->threads;
         SolverSettings& solver = desc.settings.solver;
         solver.mode = options->mode.value_or(solver.mode);
+        solver.bending = options->bending.value_or(solver.bending);
         if (options->cull >= 0.0) solver.cullSpeed = options->cull;
         solver.precision = options->precision.value_or(solver.precision);
         solver.instructionSet = options->instructionSet.value_or(solver.instructionSet);

@@ -28,6 +28,7 @@ void addSimulateCommand(CLI::App& app) {
         int threads = 0;
         long long every = 1;
         std::optional<SolverMode> mode;
+        std::optional<BendingLaw> bending;
         std::optional<InstructionSet> instructionSet;
         bool strict = false;
         SceneFlags sceneFlags;
@@ -49,6 +50,7 @@ void addSimulateCommand(CLI::App& app) {
     cmd->add_option("--out,-o", options->out, "Output file: .csv, or anything else for binary")
         ->required();
     addEnumOption(*cmd, "--mode", options->mode, "Solver mode, overriding the scene's");
+    addEnumOption(*cmd, "--bending", options->bending, "Bending law, overriding the scene's");
     addInstructionSetOption(*cmd, options->instructionSet);
     cmd->add_flag(
         "--strict", options->strict,
@@ -61,6 +63,7 @@ void addSimulateCommand(CLI::App& app) {
         if (options->dt > 0.0) scene->world.settings.solver.timeStep = options->dt;
         SolverSettings& solver = scene->world.settings.solver;
         solver.mode = options->mode.value_or(solver.mode);
+        solver.bending = options->bending.value_or(solver.bending);
         solver.instructionSet = options->instructionSet.value_or(solver.instructionSet);
         scene->world.settings.solver.threads = options->threads;
         const double dt = scene->world.settings.solver.timeStep;

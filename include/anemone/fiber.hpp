@@ -44,6 +44,14 @@ struct FiberDesc {
     double stiffness = 1.0;
     /// Exponent n of eq. 11: larger n bends more locally (figure 10).
     double exponent = 2.0;
+    /// Young's modulus E of the material, Pa: the beam bending law's stiffness (joint i resists
+    /// with E I / l, I the section's second moment). The paper's law ignores it. The default is a
+    /// soft rubber's; docs/species.md gives measured values for tissues and plants.
+    double youngModulus = 1e6;
+    /// Thickness of a flat section, m; 0 = a round one. The beam law then takes the section as a
+    /// 2 r wide, `thickness` thick strip (a seagrass or kelp blade, bending across its flat
+    /// side): I = 2 r t^3 / 12 and area 2 r t, instead of pi r^4 / 4 and pi r^2.
+    double thickness = 0.0;
     /// Density of the fiber's material, kg/m^3; 0 = the fluid's (neutrally buoyant). Gravity and
     /// buoyancy act on the difference; the dynamic mode also uses it for the nodes' mass.
     double density = 0.0;

@@ -26,6 +26,18 @@ enum class SolverMode {
     Dynamic,
 };
 
+/// How a joint's bend follows from the loads on the fiber (docs/validation.md).
+enum class BendingLaw {
+    /// The paper's eq. 10-12: a joint bends by the force across its segment plus the force the
+    /// joint above transmits, with the stiffness k_i = r_i^n K of eq. 11. Visually tuned; K has
+    /// no unit a measured material gives.
+    Paper,
+    /// An Euler-Bernoulli beam, discretised: a joint turns by the true bending moment of every
+    /// load above it (lever arms included) over the section's EI, with E each fiber's Young's
+    /// modulus. Calibrated against the classical cantilever solutions.
+    Beam,
+};
+
 /// The solver's arithmetic (decision 0007, docs/performance.md).
 enum class Precision {
     Double,  ///< the reference: double precision, 8 fibers per SIMD block
@@ -61,6 +73,15 @@ constexpr std::string_view nameOf(SolverMode v) {
             return "paper";
         case SolverMode::Dynamic:
             return "dynamic";
+    }
+    return {};
+}
+constexpr std::string_view nameOf(BendingLaw v) {
+    switch (v) {
+        case BendingLaw::Paper:
+            return "paper";
+        case BendingLaw::Beam:
+            return "beam";
     }
     return {};
 }
@@ -140,6 +161,9 @@ struct SolverSettings {
     static constexpr CountRange kThreadsRange{0, 4096};
 
     SolverMode mode = SolverMode::Paper;
+    /// The paper's bending or a beam's (fixed when the world first steps or is read, like the
+    /// precision: it decides how the fibers are packed).
+    BendingLaw bending = BendingLaw::Paper;
     /// s, the paper's 50 ms; step() with no argument advances by this
     double timeStep = kReferenceTimeStep;
     /// Fraction of the way to the new equilibrium shape taken per kReferenceTimeStep

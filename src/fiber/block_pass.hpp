@@ -100,6 +100,11 @@ inline void dragForce(Real reynoldsPerSpeedRadius, Real area, Real radius, Real 
 template <class Real>
 inline constexpr Real kMaxTangent = std::is_same_v<Real, float> ? Real(1e18) : Real(1e100);
 
+// Beam: the largest turn of one joint, rad (tan = 1e3): a joint stands for a short piece of
+// fiber, so only a load that folds the fiber back on itself reaches it.
+template <class Real>
+inline constexpr Real kMaxBeamAngle = Real(1.5697963);
+
 // x - x is 0 for a finite x and NaN otherwise: a finiteness test that vectorises.
 template <class Real>
 inline bool finite3(Real x, Real y, Real z) {
@@ -207,6 +212,8 @@ struct JointPolicy<SolverMode::Dynamic, Real> {
 
     // Backward Euler on m T'' = k (T_t - T) - c T': with w2 = k / m and g = c / m,
     // T'_new = (T' + h w2 (T_t - T)) / (1 + h g + h^2 w2).
+    // Paper: the spring k L (per unit of T) carries the mass and drag slope above, summed here.
+    // Beam: the rotary spring E I / l carries the rotary inertia and drag the beam chain found.
     template <class Pass>
     void move(Pass& pass, std::size_t slot, std::size_t modelSlot, std::size_t k, int l,
               Real attached, Real& ex, Real& ey, Real& ez, Real& e2) {
@@ -215,12 +222,18 @@ struct JointPolicy<SolverMode::Dynamic, Real> {
         const std::size_t o = slot + static_cast<std::size_t>(l);
         const std::size_t mo = modelSlot + static_cast<std::size_t>(l);
         const Real h = pass.passDuration;
-        const Real length = model.length[mo];
-        massAbove[l] += attached * model.nodeMass[mo];
-        slopeAbove[l] += pass.dragSlope[k];
-        const Real w2 = Real(1) / (model.bendCompliance[mo] * length * massAbove[l]);
-        const Real gamma =
-            slopeAbove[l] / massAbove[l] + Real(2) * structuralDamping * std::sqrt(w2);
+        Real w2, gamma;
+        if (pass.beam) {
+            const Real inertia = std::max(pass.rotaryInertia[k], kTiny<Real>);
+            w2 = Real(1) / (model.bendCompliance[mo] * inertia);
+            gamma = pass.rotaryDrag[k] / inertia + Real(2) * structuralDamping * std::sqrt(w2);
+        } else {
+            const Real length = model.length[mo];
+            massAbove[l] += attached * model.nodeMass[mo];
+            slopeAbove[l] += pass.dragSlope[k];
+            w2 = Real(1) / (model.bendCompliance[mo] * length * massAbove[l]);
+            gamma = slopeAbove[l] / massAbove[l] + Real(2) * structuralDamping * std::sqrt(w2);
+        }
         const Real denominator = Real(1) + h * gamma + h * h * w2;
         Real jx = state.tanX[o], jy = state.tanY[o], jz = state.tanZ[o];
         const Real vx = (state.rateX[o] + h * w2 * (pass.targetX[k] - jx)) / denominator;
@@ -298,9 +311,12 @@ struct BlockPass {
     const Real *externalX = nullptr, *externalY = nullptr, *externalZ = nullptr;  // host, N
     Real *acrossX = nullptr, *acrossY = nullptr, *acrossZ = nullptr;              // F_T / |F_T|
     Real* acrossNorm = nullptr;                                                   // |F_T|, N
-    // The joint's target (JointPolicy::target) and, Dynamic, the drag slope.
+    // The joint's target (JointPolicy::target) and, Dynamic, the drag slope; Dynamic with the
+    // beam law, the joint's rotary inertia (kg m^2) and drag (N m s) about its node.
     Real *targetX = nullptr, *targetY = nullptr, *targetZ = nullptr;
     Real* dragSlope = nullptr;
+    Real *rotaryInertia = nullptr, *rotaryDrag = nullptr;
+    const bool beam;  // the beam bending law (docs/validation.md), else the paper's
 
     BlockPass(const FiberBlockT<kLanes>& theBlock, const FiberModelT<Real>& theModel,
               FiberStateT<Real>& theState, const SnapshotData& theField, double duration,
@@ -319,7 +335,8 @@ struct BlockPass {
           gravityZ(static_cast<Real>(theConstants.fluid->gravity.z)),
           reynoldsPerSpeedRadius(static_cast<Real>(theConstants.reynoldsPerSpeedRadius)),
           brokenAt(&theState.brokenAt[theBlock.laneBase]),
-          scratch(passScratch<Real>()) {}
+          scratch(passScratch<Real>()),
+          beam(theConstants.bending == BendingLaw::Beam) {}
 
     [[nodiscard]] std::size_t slotOf(int node) const {
         return block.base + static_cast<std::size_t>(node) * kLanes;
@@ -466,8 +483,9 @@ struct BlockPass {
     // of waiting, node after node, on one long chain of roots and divisions (decision 0008).
     void sumForcesDownTheChain() {
         LaneArray<Real>& bend = scratch.bend;
-        const std::size_t bendSize = (Joints::kUsesDragSlope ? 8 : 7) * blockSlots;
-        if (bend.size() < bendSize) bend.resize(bendSize);
+        const std::size_t rows =
+            Joints::kUsesDragSlope ? (beam ? 10 : 8) : 7;  // the arrays below that are used
+        if (bend.size() < rows * blockSlots) bend.resize(rows * blockSlots);
         acrossX = bend.data();
         acrossY = acrossX + blockSlots;
         acrossZ = acrossY + blockSlots;
@@ -476,12 +494,128 @@ struct BlockPass {
         targetY = targetX + blockSlots;
         targetZ = targetY + blockSlots;
         dragSlope = targetZ + blockSlots;
+        rotaryInertia = dragSlope + blockSlots;
+        rotaryDrag = rotaryInertia + blockSlots;
         // The net forces are almost always finite: the chain runs without the guard on its
         // critical path, and once more with it where some force was not.
-        chain<false>();
+        beam ? beamChain<false>() : chain<false>();
         unsigned nonFinite = 0;
         ANEMONE_LANES nonFinite += guards[l];
-        if (nonFinite != 0) chain<true>();
+        if (nonFinite != 0) beam ? beamChain<true>() : chain<true>();
+    }
+
+    // The loads on node i, N: drag (eq. 9 or 6-8), weight less buoyancy, the host's force; and
+    // the drag's slope.
+    void nodeLoad(std::size_t mo, std::size_t k, Real& fx, Real& fy, Real& fz, Real& slope) const {
+        const FiberModelT<Real>& m = model;
+        dragForce<kDrag>(reynoldsPerSpeedRadius, m.dragArea[mo], m.radius[mo], velocityX[k],
+                         velocityY[k], velocityZ[k], fx, fy, fz, slope);
+        const Real weight = m.buoyantMass[mo];
+        fx += weight * gravityX + externalX[k];
+        fy += weight * gravityY + externalY[k];
+        fz += weight * gravityZ + externalZ[k];
+    }
+
+    // The beam law's force pass (docs/validation.md): going down, S_i = the loads on nodes i..top
+    // and the bending moment about node i-1, M_i = M_{i+1} + (N_i - N_{i-1}) x S_i, which is
+    // sum_{j >= i} (N_j - N_{i-1}) x F_j with every lever arm. A joint bends by M_i (its unit
+    // vector and norm go to `across`); S_i is the force carried to node i (breaking) and, at the
+    // end, to the root. Dynamic: each joint's rotary inertia and drag about node i-1 as well,
+    // from the masses and drag slopes above and their first moments, shifted node by node.
+    template <bool kGuard>
+    void beamChain() {
+        FiberStateT<Real>& s = state;
+        const std::size_t lb = laneBase;
+        const int n = nodeCount;
+        Real sumX[kLanes], sumY[kLanes], sumZ[kLanes], momentX[kLanes], momentY[kLanes],
+            momentZ[kLanes];
+        Real mass[kLanes], massX[kLanes], massY[kLanes], massZ[kLanes], inertia[kLanes];
+        Real drag[kLanes], dragX[kLanes], dragY[kLanes], dragZ[kLanes], dragInertia[kLanes];
+        ANEMONE_LANES {
+            sumX[l] = sumY[l] = sumZ[l] = momentX[l] = momentY[l] = momentZ[l] = Real(0);
+            mass[l] = massX[l] = massY[l] = massZ[l] = inertia[l] = Real(0);
+            drag[l] = dragX[l] = dragY[l] = dragZ[l] = dragInertia[l] = Real(0);
+            breakCandidate[l] = brokenAt[l];
+            guards[l] = 0u;
+        }
+        for (int i = n - 1; i >= 1; --i) {
+            const std::size_t slot = slotOf(i);
+            const std::size_t parentSlot = slot - kLanes;  // node i-1
+            const std::size_t modelSlot = modelSlotOf(i);
+            ANEMONE_LANES {
+                const Real attached = attachedAt(i, l);
+                const std::size_t o = slot + static_cast<std::size_t>(l);
+                const std::size_t mo = modelSlot + static_cast<std::size_t>(l);
+                const std::size_t k = o - block.base;
+                Real fx, fy, fz, slope;
+                nodeLoad(mo, k, fx, fy, fz, slope);
+                fx = attached * fx + sumX[l];
+                fy = attached * fy + sumY[l];
+                fz = attached * fz + sumZ[l];
+                // The lever of segment i, N_{i-1}N_i.
+                const Real lx = s.posX[o] - s.posX[parentSlot + l];
+                const Real ly = s.posY[o] - s.posY[parentSlot + l];
+                const Real lz = s.posZ[o] - s.posZ[parentSlot + l];
+                Real mx = momentX[l] + (ly * fz - lz * fy);
+                Real my = momentY[l] + (lz * fx - lx * fz);
+                Real mz = momentZ[l] + (lx * fy - ly * fx);
+                const bool finite = finite3(fx, fy, fz) && finite3(mx, my, mz);
+                guards[l] += finite ? 0u : 1u;
+                if constexpr (kGuard) {
+                    fx = finite ? fx : Real(0);
+                    fy = finite ? fy : Real(0);
+                    fz = finite ? fz : Real(0);
+                    mx = finite ? mx : Real(0);
+                    my = finite ? my : Real(0);
+                    mz = finite ? mz : Real(0);
+                }
+                if constexpr (kBreaking) {
+                    const Real force2 = fx * fx + fy * fy + fz * fz;
+                    const Real threshold2 = model.breakingForceSquared[lb + l];
+                    breakCandidate[l] =
+                        ((brokenAt[l] == n) & (force2 > threshold2)) ? i : breakCandidate[l];
+                }
+                sumX[l] = fx;
+                sumY[l] = fy;
+                sumZ[l] = fz;
+                momentX[l] = mx;
+                momentY[l] = my;
+                momentZ[l] = mz;
+                const Real norm = std::sqrt(mx * mx + my * my + mz * mz);
+                s.moment[o] = norm;
+                const Real inverseNorm = norm >= kTiny<Real> ? Real(1) / norm : Real(0);
+                acrossX[k] = mx * inverseNorm;
+                acrossY[k] = my * inverseNorm;
+                acrossZ[k] = mz * inverseNorm;
+                acrossNorm[k] = norm;
+                if constexpr (Joints::kUsesDragSlope) {
+                    // About node i: the first moments c = sum m_j (N_j - N_i) and J = sum m_j
+                    // |N_j - N_i|^2 over j > i; node i joins at zero lever, then all shift by
+                    // the lever to node i-1: J += 2 lever.c + |lever|^2 m, c += lever m.
+                    const Real lever2 = lx * lx + ly * ly + lz * lz;
+                    mass[l] += attached * model.nodeMass[mo];
+                    inertia[l] += Real(2) * (lx * massX[l] + ly * massY[l] + lz * massZ[l]) +
+                                  lever2 * mass[l];
+                    massX[l] += lx * mass[l];
+                    massY[l] += ly * mass[l];
+                    massZ[l] += lz * mass[l];
+                    drag[l] += attached * slope;
+                    dragInertia[l] +=
+                        Real(2) * (lx * dragX[l] + ly * dragY[l] + lz * dragZ[l]) + lever2 * drag[l];
+                    dragX[l] += lx * drag[l];
+                    dragY[l] += ly * drag[l];
+                    dragZ[l] += lz * drag[l];
+                    rotaryInertia[k] = inertia[l];
+                    rotaryDrag[k] = dragInertia[l];
+                }
+            }
+        }
+        ANEMONE_LANES {
+            carryLX[l] = sumX[l];
+            carryLY[l] = sumY[l];
+            carryLZ[l] = sumZ[l];
+            carryMX[l] = carryMY[l] = carryMZ[l] = Real(0);
+        }
     }
 
     // kGuard: a net force that is not finite (a NaN or an infinity, which would otherwise reach
@@ -619,21 +753,35 @@ struct BlockPass {
                 const std::size_t k = slot - block.base + static_cast<std::size_t>(l);
                 const std::size_t parent = parentSlot + static_cast<std::size_t>(l);
                 const std::size_t mo = modelSlot + static_cast<std::size_t>(l);
-                const Real transverse = acrossNorm[k];
-                // Bending, eq. 10: tan a = |F_T| / (k L).
-                const Real rawTangent = transverse * m.bendCompliance[mo];
-                clamps[l] += rawTangent > kMaxTangent<Real> ? 1u : 0u;
-                const Real tangent = std::min(rawTangent, kMaxTangent<Real>);
-                // F_T's direction in the parent's frame (inverse rotation by G_{i-1}), then its
-                // unit part across the rest direction r: T_target = tan a * that
-                // (#bend-direction). Within 1e-20 rad of r, F_T has no direction across it (and
-                // tan a / |b| would overflow).
+                // F_T's (Beam: M's) direction in the parent's frame (inverse rotation by
+                // G_{i-1}).
                 Real gx, gy, gz;
                 rotate(s.frameW[parent], -s.frameX[parent], -s.frameY[parent], -s.frameZ[parent],
                        acrossX[k], acrossY[k], acrossZ[k], gx, gy, gz);
                 const Real rx = m.restX[mo], ry = m.restY[mo], rz = m.restZ[mo];
-                const Real gr = gx * rx + gy * ry + gz * rz;
-                const Real bx = gx - gr * rx, by = gy - gr * ry, bz = gz - gr * rz;
+                Real bx, by, bz, tangent;
+                if (beam) {
+                    // The joint turns r about M by a = |M across r| l / (E I): towards M x r.
+                    bx = gy * rz - gz * ry;
+                    by = gz * rx - gx * rz;
+                    bz = gx * ry - gy * rx;
+                    const Real angle = acrossNorm[k] * m.bendCompliance[mo] *
+                                       std::sqrt(bx * bx + by * by + bz * bz);
+                    clamps[l] += angle > kMaxBeamAngle<Real> ? 1u : 0u;
+                    tangent = std::tan(std::min(angle, kMaxBeamAngle<Real>));
+                } else {
+                    // Bending, eq. 10: tan a = |F_T| / (k L), towards F_T's unit part across r
+                    // (#bend-direction).
+                    const Real rawTangent = acrossNorm[k] * m.bendCompliance[mo];
+                    clamps[l] += rawTangent > kMaxTangent<Real> ? 1u : 0u;
+                    tangent = std::min(rawTangent, kMaxTangent<Real>);
+                    const Real gr = gx * rx + gy * ry + gz * rz;
+                    bx = gx - gr * rx;
+                    by = gy - gr * ry;
+                    bz = gz - gr * rz;
+                }
+                // T_target = tan a * the unit bend direction b / |b|. Within 1e-20 rad of r, the
+                // load has no direction across it (and tan a / |b| would overflow).
                 const Real bNorm = std::sqrt(bx * bx + by * by + bz * bz);
                 const bool bends = bNorm > Real(1e-20);
                 const Real toward = bends ? tangent / bNorm : Real(0);

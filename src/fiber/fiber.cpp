@@ -70,6 +70,12 @@ std::string validate(const FiberDesc& fiber) {
     if (!(fiber.density >= 0.0) || !std::isfinite(fiber.density)) {
         return "density must be finite and >= 0 (0 = the fluid's)";
     }
+    if (!(fiber.youngModulus > 0.0) || !std::isfinite(fiber.youngModulus)) {
+        return "Young's modulus must be finite and > 0 (Pa)";
+    }
+    if (!(fiber.thickness >= 0.0) || !std::isfinite(fiber.thickness)) {
+        return "thickness must be finite and >= 0 (m, 0 = a round section)";
+    }
     if (!(fiber.breakingForce > 0.0)) return "breaking force must be > 0 (infinity = never)";
     return {};
 }

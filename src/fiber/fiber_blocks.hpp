@@ -68,7 +68,8 @@ struct FiberModelT {
     LaneArray<Real> length;         ///< L_i, m; node 0 holds L_1 (docs/paper-map.md#root-segment)
     LaneArray<Real> inverseLength;  ///< 1 / L_i, 1/m: the pass multiplies, never divides
     LaneArray<Real> radius;         ///< r_i, m
-    /// 1 / (k_i L_i) = 1 / (r_i^n K L_i), 1/N: tan a_i per newton across the segment (eq. 10-11)
+    /// Paper: 1 / (k_i L_i) = 1 / (r_i^n K L_i), 1/N: tan a_i per newton across the segment (eq.
+    /// 10-11). Beam: l_i / (E I_{i-1}), rad per N m: joint i's turn per unit of bending moment.
     LaneArray<Real> bendCompliance;
     LaneArray<Real> dragArea;  ///< A_i = 1/2 rho L_i r_i, kg/m (eq. 9); node 0 uses L_1
     /// (rho_fiber - rho_fluid) pi r_i^2 L_i, kg: times gravity, the node's weight less buoyancy.
@@ -168,9 +169,11 @@ struct Packing {
 };
 
 /// Groups fibers by node count (ties by id, so the layout never depends on anything but the
-/// fibers) and fills blocks of kLanes lanes, every fiber at rest.
+/// fibers) and fills blocks of kLanes lanes, every fiber at rest, with the model of the bending
+/// law (the compliances, and how loads and masses are lumped at the nodes).
 template <class Real>
-void pack(std::span<const FiberDesc> fibers, double fluidDensity, Packing<Real>& out);
+void pack(std::span<const FiberDesc> fibers, double fluidDensity, BendingLaw bending,
+          Packing<Real>& out);
 
 /// Dynamic mode keeps each joint as T = local / (local . rest) - rest, at rest rate. Allocates
 /// those arrays the first time.
@@ -196,6 +199,7 @@ struct SolverConstants {
     /// Culling of the pass's snapshot (docs/paper-map.md#culling), or none: the exact field.
     const CullIndex* cull = nullptr;
     bool externalForces = false;  ///< any host force set: otherwise the solver reads none
+    BendingLaw bending = BendingLaw::Paper;
 };
 
 /// The spring elongation T = e / (e . r) - r of a joint whose direction is e and rest direction r

@@ -81,10 +81,43 @@ void shareIdenticalBlocks(FiberModelT<Real>& model) {
     }
 }
 
+// What the beam law needs of a fiber's section and its nodes' share of the fiber
+// (docs/validation.md#discretisation): loads and masses are lumped at the nodes by half of each
+// neighbouring segment, and joint i (at node i-1) is a rotational spring E I / l over the length
+// l it stands for, half a segment at the clamped root.
+struct BeamSection {
+    double area, secondMoment;  ///< m^2, m^4
+};
+BeamSection beamSection(const FiberDesc& f, double radius) {
+    if (f.thickness > 0.0) {
+        const double width = 2.0 * radius, t = f.thickness;
+        return {width * t, width * t * t * t / 12.0};
+    }
+    return {std::numbers::pi * radius * radius, std::numbers::pi * std::pow(radius, 4) / 4.0};
+}
+double segmentLength(const FiberDesc& f, std::size_t segment) {
+    return glm::length(f.restNodes[segment] - f.restNodes[segment - 1]);
+}
+// The length of fiber a node carries the loads and the mass of.
+double lumpedLength(const FiberDesc& f, std::size_t node) {
+    const std::size_t top = f.restNodes.size() - 1;
+    const double below = node > 0 ? segmentLength(f, node) : 0.0;
+    const double above = node < top ? segmentLength(f, node + 1) : 0.0;
+    return 0.5 * (below + above);
+}
+// l / (E I) of joint i >= 1 (node 0 holds joint 1's), rad per N m.
+double beamCompliance(const FiberDesc& f, std::size_t node) {
+    const std::size_t joint = std::max<std::size_t>(node, 1);
+    const double cell = joint == 1 ? 0.5 * segmentLength(f, 1)
+                                   : 0.5 * (segmentLength(f, joint - 1) + segmentLength(f, joint));
+    return cell / (f.youngModulus * beamSection(f, f.radii[joint - 1]).secondMoment);
+}
+
 }  // namespace
 
 template <class Real>
-void pack(std::span<const FiberDesc> fibers, double density, Packing<Real>& out) {
+void pack(std::span<const FiberDesc> fibers, double density, BendingLaw bending,
+          Packing<Real>& out) {
     constexpr int kLanes = Packing<Real>::kLanes;
     using Model = FiberModelT<Real>;
     auto real = [](double v) { return static_cast<Real>(v); };
@@ -223,12 +256,26 @@ void pack(std::span<const FiberDesc> fibers, double density, Packing<Real>& out)
                 model.radius[o] = real(radius);
                 // eq. 11: k_i = r_i^n K, segment N_{i-1}N_i uses its upper node's radius
                 // (docs/paper-map.md#segment-radius).
-                model.bendCompliance[o] =
-                    reciprocal(std::pow(radius, f.exponent) * f.stiffness * length);
-                model.dragArea[o] = real(0.5 * density * length * radius);  // eq. 9
-                const double volume = std::numbers::pi * radius * radius * length;
-                model.buoyantMass[o] = real((fiberDensity - density) * volume);
-                model.nodeMass[o] = positive((fiberDensity + density) * volume);  // + added mass
+                if (bending == BendingLaw::Paper) {
+                    model.bendCompliance[o] =
+                        reciprocal(std::pow(radius, f.exponent) * f.stiffness * length);
+                    model.dragArea[o] = real(0.5 * density * length * radius);  // eq. 9
+                    const double volume = std::numbers::pi * radius * radius * length;
+                    model.buoyantMass[o] = real((fiberDensity - density) * volume);
+                    model.nodeMass[o] =
+                        positive((fiberDensity + density) * volume);  // + added mass
+                } else {
+                    const auto node = static_cast<std::size_t>(i);
+                    const double share = lumpedLength(f, node);
+                    const double area = beamSection(f, radius).area;
+                    model.bendCompliance[o] = reciprocal(1.0 / beamCompliance(f, node));
+                    model.dragArea[o] = real(0.5 * density * share * radius);  // eq. 9 per length
+                    model.buoyantMass[o] = real((fiberDensity - density) * area * share);
+                    // The added mass of a round section and of a strip across its flat side are
+                    // both rho pi r^2 per length.
+                    const double addedMass = density * std::numbers::pi * radius * radius * share;
+                    model.nodeMass[o] = positive(fiberDensity * area * share + addedMass);
+                }
                 const Vec3 offset = f.restNodes[static_cast<std::size_t>(i)] - f.restNodes[0];
                 state.posX[o] = real(offset.x);
                 state.posY[o] = real(offset.y);
@@ -285,8 +332,8 @@ void jointsToSpringElongations(Packing<Real>& packing) {
 
 template struct Packing<double>;
 template struct Packing<float>;
-template void pack(std::span<const FiberDesc>, double, Packing<double>&);
-template void pack(std::span<const FiberDesc>, double, Packing<float>&);
+template void pack(std::span<const FiberDesc>, double, BendingLaw, Packing<double>&);
+template void pack(std::span<const FiberDesc>, double, BendingLaw, Packing<float>&);
 template void jointsToSpringElongations(Packing<double>&);
 template void jointsToSpringElongations(Packing<float>&);
 

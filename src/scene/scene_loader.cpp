@@ -298,6 +298,9 @@ void readMaterial(TableReader& table, FiberDesc& fiber) {
     fiber.stiffness = table.number("stiffness", 1.0, NumberRule::positive("N/m^(n+1)"));
     fiber.exponent = table.number("exponent", 2.0, NumberRule::between(0.0, 64.0, ""));
     fiber.density = table.number("density", 0.0, NumberRule::nonNegative("kg/m^3"));
+    fiber.youngModulus =
+        table.number("young_modulus", fiber.youngModulus, NumberRule::positive("Pa"));
+    fiber.thickness = table.number("thickness", 0.0, NumberRule::nonNegative("m"));
     fiber.breakingForce =
         table.number("breaking_force", fiber.breakingForce, NumberRule::positive("N"));
 }
@@ -1004,6 +1007,7 @@ Scene readScene(TableReader& root, std::string_view fileName, const SceneLoadOpt
         SolverSettings& solver = settings.solver;
         using Ranges = SolverSettings;
         solver.mode = t.enumeration("mode", solver.mode);
+        solver.bending = t.enumeration("bending", solver.bending);
         solver.timeStep =
             t.number("time_step", solver.timeStep, NumberRule::of(Ranges::kTimeStepRange));
         solver.relaxation =

@@ -58,6 +58,7 @@ std::string rewriteScene(std::string_view originalText, const Scene& scene, std:
     const WorldSettings& settings = scene.world.settings;
     toml::table solver;
     solver.insert("mode", nameOf(settings.solver.mode));
+    solver.insert("bending", nameOf(settings.solver.bending));
     solver.insert("time_step", settings.solver.timeStep);
     solver.insert("relaxation", settings.solver.relaxation);
     solver.insert("iterations", settings.solver.iterations);

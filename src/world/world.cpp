@@ -78,9 +78,11 @@ struct World::Impl {
         const std::lock_guard<std::mutex> lock(packMutex);
         if (packed.load(std::memory_order_relaxed)) return;
         if (settings.solver.precision == Precision::Single) {
-            detail::pack(std::span<const FiberDesc>(fibers), settings.fluid.density, fast);
+            detail::pack(std::span<const FiberDesc>(fibers), settings.fluid.density,
+                         settings.solver.bending, fast);
         } else {
-            detail::pack(std::span<const FiberDesc>(fibers), settings.fluid.density, exact);
+            detail::pack(std::span<const FiberDesc>(fibers), settings.fluid.density,
+                         settings.solver.bending, exact);
         }
         jointsHeldFor = SolverMode::Paper;  // at rest: local = rest, T = 0, consistent for both
         packed.store(true, std::memory_order_release);
@@ -326,6 +328,7 @@ StepReport World::Impl::step(detail::Packing<Real>& packing, double dt) {
     constants.instructionSet = detail::resolveInstructionSet(solver.instructionSet);
     constants.reynoldsPerSpeedRadius = fluid.density * 2.0 / fluid.viscosity;
     constants.externalForces = w.externalForces;
+    constants.bending = solver.bending;
     constants.obstacles = &w.obstacles;
     if (solver.mode == SolverMode::Dynamic && w.jointsHeldFor != SolverMode::Dynamic) {
         detail::jointsToSpringElongations(packing);
