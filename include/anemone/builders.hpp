@@ -18,6 +18,7 @@ struct FiberGrid {
     std::vector<double> radii;   ///< one per node, m
     double stiffness = 1.0, exponent = 2.0;
     double density = 0.0;                                            ///< kg/m^3, 0 = the fluid's
+    double youngModulus = 1e6, thickness = 0.0;  ///< Pa, m: the beam law's (FiberDesc)
     double breakingForce = std::numeric_limits<double>::infinity();  ///< N
 };
 void addFiberGrid(WorldDesc& desc, const FiberGrid& grid);

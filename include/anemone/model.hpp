@@ -54,6 +54,7 @@ struct AnemoneSpecies {
     double footRadius = 0.04, footHeight = 0.05;
     int footNodes = 10;
     double footStiffness = 2e6, footExponent = 2.0;
+    double footYoungModulus = 1e4;  ///< Pa, the beam law's (docs/species.md#materials)
     // The oral disc and the tentacles on it.
     double mouthRadius = 0.008;
     double tentacleBaseRadiusAtMouth = 0.002, tentacleBaseRadiusAtRim = 0.0025;
@@ -62,7 +63,8 @@ struct AnemoneSpecies {
     int tentacleNodes = 10;
     double tentacleTaper = 0.4;  ///< tip radius over base radius
     double tentacleStiffness = 5e5, tentacleExponent = 2.0;
-    double tentacleDensity = 1040.0;  ///< kg/m^3 (sea water is 1025)
+    double tentacleYoungModulus = 1e4;  ///< Pa, the beam law's (docs/species.md#materials)
+    double tentacleDensity = 1040.0;    ///< kg/m^3 (sea water is 1025)
     double outwardTilt = 0.5;         ///< rad: rim tentacles lean out this much; mouth ones stand
     double curl = 0.4;                ///< rad: extra outward turn from base to tip
     // Look (for renderers and exports).
@@ -123,6 +125,9 @@ struct SeagrassParams {
     int bladesPerShoot = 4;  ///< (Zostera: 3 to 7)
     double stiffness = 1.5e6;
     double exponent = 2.0;
+    /// The beam law's material and section: a Zostera leaf (docs/species.md#materials).
+    double youngModulus = 5e8;    ///< Pa
+    double bladeThickness = 3e-4;  ///< m
     double density = 950.0;  ///< kg/m^3: air lacunae make the blades float upright
     double spread = 0.25;    ///< rad: how far the blades of a shoot fan out
     Colour baseColour{0.18f, 0.35f, 0.1f}, tipColour{0.45f, 0.6f, 0.2f};
@@ -158,6 +163,7 @@ struct GuidedPlantParams {
     double fiberRadius = 0.003;   ///< m
     double stiffness = 4e6;
     double exponent = 2.0;
+    double youngModulus = 1e7;  ///< Pa, the beam law's: a kelp stipe's (docs/species.md#materials)
     double density = 1100.0;  ///< kg/m^3: heavier than water, the stems droop under gravity
     double lean = 0.5;        ///< rad: stems lean outward by up to this much
     std::uint64_t seed = 1;

@@ -26,6 +26,7 @@ AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
         linearRadii(species.footNodes, species.footRadius * s * 1.1, species.footRadius * s);
     foot.stiffness = species.footStiffness;
     foot.exponent = species.footExponent;
+    foot.youngModulus = species.footYoungModulus;
     foot.look.skin = FiberLook::Skin::Column;
     foot.look.baseColour = species.columnColour;
     foot.look.tipColour = species.columnColour;
@@ -75,6 +76,7 @@ AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
         tentacle.radii = linearRadii(n, base, base * species.tentacleTaper);
         tentacle.stiffness = species.tentacleStiffness;
         tentacle.exponent = species.tentacleExponent;
+        tentacle.youngModulus = species.tentacleYoungModulus;
         tentacle.density = species.tentacleDensity;
         tentacle.anchorFiber = static_cast<int>(out.foot);
         tentacle.anchorNode = -1;

@@ -26,6 +26,7 @@ FiberDesc stem(const GuidedPlantParams& p, Vec3 root, double lean) {
     f.radii.assign(static_cast<std::size_t>(p.nodeCount), p.fiberRadius);
     f.stiffness = p.stiffness;
     f.exponent = p.exponent;
+    f.youngModulus = p.youngModulus;
     f.density = p.density;
     f.look.baseColour = p.baseColour;
     f.look.tipColour = p.tipColour;

@@ -53,6 +53,8 @@ std::size_t addSeagrassMeadow(WorldDesc& world, const SeagrassParams& grass,
                     linearRadii(grass.bladeNodes, 0.5 * grass.bladeWidth, 0.35 * grass.bladeWidth);
                 blade.stiffness = grass.stiffness;
                 blade.exponent = grass.exponent;
+                blade.youngModulus = grass.youngModulus;
+                blade.thickness = grass.bladeThickness;
                 blade.density = grass.density;
                 blade.look.skin = FiberLook::Skin::Ribbon;
                 blade.look.baseColour = grass.baseColour;

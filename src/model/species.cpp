@@ -44,6 +44,9 @@ AnemoneSpecies anthopleuraXanthogrammica() {
     s.footRadius = 0.085;
     s.footHeight = 0.12;
     s.footStiffness = 2e4;
+    // Its mesoglea is stiffer and less extensible than Metridium's (Koehl 1977).
+    s.footYoungModulus = 1e5;
+    s.tentacleYoungModulus = 3e4;
     s.mouthRadius = 0.02;
     s.tentacleBaseRadiusAtMouth = 0.003;
     s.tentacleBaseRadiusAtRim = 0.004;

@@ -440,6 +440,8 @@ bool readFiberGrid(TableReader& table, WorldDesc& world, NodeBudget& budget) {
     grid.stiffness = material.stiffness;
     grid.exponent = material.exponent;
     grid.density = material.density;
+    grid.youngModulus = material.youngModulus;
+    grid.thickness = material.thickness;
     grid.breakingForce = material.breakingForce;
     const std::size_t first = world.fibers.size();
     builders::addFiberGrid(world, grid);
@@ -589,6 +591,10 @@ bool readAnemone(TableReader& table, WorldDesc& world, NodeBudget& budget) {
                                              NumberRule::positive("N/m^(n+1)"));
     species.footStiffness =
         table.number("foot_stiffness", species.footStiffness, NumberRule::positive("N/m^(n+1)"));
+    species.tentacleYoungModulus = table.number(
+        "tentacle_young_modulus", species.tentacleYoungModulus, NumberRule::positive("Pa"));
+    species.footYoungModulus =
+        table.number("foot_young_modulus", species.footYoungModulus, NumberRule::positive("Pa"));
     // One anemone, built aside, tells how many nodes each of this table's will have (tentacle
     // lengths vary, so the estimate has a margin; the actual count is settled afterwards).
     WorldDesc sample;
@@ -637,6 +643,10 @@ bool readSeagrass(TableReader& table, WorldDesc& world, NodeBudget& budget) {
     grass.stiffness = table.number("stiffness", grass.stiffness, NumberRule::positive("N/m^(n+1)"));
     grass.exponent = table.number("exponent", grass.exponent, NumberRule::between(0.0, 64.0, ""));
     grass.density = table.number("material_density", grass.density, NumberRule::positive("kg/m^3"));
+    grass.youngModulus =
+        table.number("young_modulus", grass.youngModulus, NumberRule::positive("Pa"));
+    grass.bladeThickness =
+        table.number("blade_thickness", grass.bladeThickness, NumberRule::positive("m"));
     grass.spread = table.number("spread", grass.spread, NumberRule::between(0.0, 1.5, "rad"));
     if (!hasSize || !size) return false;
     meadow.ground = &world.obstacles;
@@ -665,6 +675,7 @@ void readGuidedPlant(TableReader& t, WorldDesc& world, NodeBudget& budget) {
     p.stiffness = t.number("stiffness", p.stiffness, NumberRule::positive("N/m^(n+1)"));
     p.exponent = t.number("exponent", p.exponent, NumberRule::between(0.0, 64.0, ""));
     p.density = t.number("material_density", p.density, NumberRule::positive("kg/m^3"));
+    p.youngModulus = t.number("young_modulus", p.youngModulus, NumberRule::positive("Pa"));
     p.lean = t.number("lean", p.lean, NumberRule::between(0.0, 1.5, "rad"));
     p.seed = static_cast<std::uint64_t>(t.integer("seed", 1, 0, 1LL << 62).value_or(1));
     if (!budget.reserve(t, (double(p.guides) + p.interpolated) * p.nodeCount)) return;

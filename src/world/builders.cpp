@@ -65,6 +65,8 @@ void addFiberGrid(WorldDesc& desc, const FiberGrid& grid) {
             f.stiffness = grid.stiffness;
             f.exponent = grid.exponent;
             f.density = grid.density;
+            f.youngModulus = grid.youngModulus;
+            f.thickness = grid.thickness;
             f.breakingForce = grid.breakingForce;
             desc.fibers.push_back(std::move(f));
         }

@@ -1,0 +1,214 @@
+// The beam bending law (docs/validation.md): Euler-Bernoulli's closed forms in both precisions,
+// the same equilibrium in both solver modes, and the scene format's keys for it. The large
+// deflections and the drag-bent blades are checked against SciPy in
+// python/tests/test_validation.py.
+#include <gtest/gtest.h>
+
+#include <anemone/scene.hpp>
+#include <anemone/world.hpp>
+
+#include <cmath>
+#include <numbers>
+#include <string>
+
+namespace anemone {
+namespace {
+
+constexpr double kLength = 0.5, kRadius = 0.005, kYoung = 1e6;
+constexpr int kNodes = 40;
+
+double bendingStiffness() { return kYoung * std::numbers::pi * std::pow(kRadius, 4) / 4.0; }
+
+// A round cantilever on the z axis in still water, neutrally buoyant: only host forces load it.
+World cantilever(SolverMode mode, Precision precision) {
+    WorldSettings settings;
+    settings.solver.bending = BendingLaw::Beam;
+    settings.solver.mode = mode;
+    settings.solver.precision = precision;
+    settings.solver.relaxation = 0.3;
+    World world(settings);
+    FiberDesc f;
+    f.restNodes = straightNodes({0, 0, 0}, {0, 0, 1}, kNodes, kLength / (kNodes - 1));
+    f.radii.assign(kNodes, kRadius);
+    f.youngModulus = kYoung;
+    world.addFiber(f);
+    return world;
+}
+
+// Steps until the tip stops moving (or `limit` steps); returns the tip.
+Vec3 settle(World& world, int limit = 5000) {
+    Vec3 tip = world.nodePosition(0, kNodes - 1);
+    for (int step = 0; step < limit; ++step) {
+        world.step();
+        const Vec3 now = world.nodePosition(0, kNodes - 1);
+        if (glm::length(now - tip) < 1e-14) return now;
+        tip = now;
+    }
+    return tip;
+}
+
+struct LawCase {
+    SolverMode mode;
+    Precision precision;
+    double tolerance;  // relative, on the tip deflection
+};
+
+class BeamLaw : public ::testing::TestWithParam<LawCase> {};
+
+TEST_P(BeamLaw, TipLoadDeflectsAsPLCubedOverThreeEI) {
+    const LawCase c = GetParam();
+    World world = cantilever(c.mode, c.precision);
+    const double EI = bendingStiffness();
+    const double load = 3.0 * EI * 1e-3 / (kLength * kLength);  // deflection 1e-3 L
+    world.setExternalForce(0, kNodes - 1, {load, 0, 0});
+    const Vec3 tip = settle(world);
+    const double expected = load * std::pow(kLength, 3) / (3.0 * EI);
+    EXPECT_NEAR(tip.x / expected, 1.0, c.tolerance);
+    EXPECT_NEAR(tip.y, 0.0, 1e-12);
+}
+
+TEST_P(BeamLaw, UniformLoadDeflectsAsQLToTheFourthOverEightEI) {
+    const LawCase c = GetParam();
+    World world = cantilever(c.mode, c.precision);
+    const double EI = bendingStiffness();
+    const double q = 8.0 * EI * 1e-3 / std::pow(kLength, 3);
+    const double h = kLength / (kNodes - 1);
+    for (int i = 1; i < kNodes; ++i)  // the trapezoidal rule's lumping: half a segment on the tip
+        world.setExternalForce(0, i, {q * h * (i == kNodes - 1 ? 0.5 : 1.0), 0, 0});
+    const Vec3 tip = settle(world);
+    EXPECT_NEAR(tip.x / (q * std::pow(kLength, 4) / (8.0 * EI)), 1.0, c.tolerance);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    ModesAndPrecisions, BeamLaw,
+    ::testing::Values(LawCase{SolverMode::Paper, Precision::Double, 5e-3},
+                      LawCase{SolverMode::Paper, Precision::Single, 6e-3},
+                      LawCase{SolverMode::Dynamic, Precision::Double, 5e-3},
+                      LawCase{SolverMode::Dynamic, Precision::Single, 6e-3}),
+    [](const ::testing::TestParamInfo<LawCase>& info) {
+        return std::string(nameOf(info.param.mode)) + "_" +
+               std::string(nameOf(info.param.precision));
+    });
+
+TEST(BeamLaw, TheDiscreteErrorIsSecondOrderInTheSpacing) {
+    // With the root's joint standing for half a segment the tip deflection is the trapezoidal
+    // rule's sum of the moment, exact up to O(h^2); a full segment there would make it O(h).
+    const double EI = bendingStiffness();
+    const double load = 3.0 * EI * 1e-3 / (kLength * kLength);
+    const double expected = load * std::pow(kLength, 3) / (3.0 * EI);
+    double errors[2];
+    const int counts[2] = {11, 21};
+    for (int k = 0; k < 2; ++k) {
+        WorldSettings settings;
+        settings.solver.bending = BendingLaw::Beam;
+        World world(settings);
+        FiberDesc f;
+        f.restNodes = straightNodes({0, 0, 0}, {0, 0, 1}, counts[k], kLength / (counts[k] - 1));
+        f.radii.assign(std::size_t(counts[k]), kRadius);
+        f.youngModulus = kYoung;
+        world.addFiber(f);
+        world.setExternalForce(0, counts[k] - 1, {load, 0, 0});
+        for (int step = 0; step < 200; ++step) world.step();
+        errors[k] = std::abs(world.nodePosition(0, counts[k] - 1).x / expected - 1.0);
+    }
+    EXPECT_NEAR(std::log2(errors[0] / errors[1]), 2.0, 0.1);
+}
+
+TEST(BeamLaw, AFlatSectionBendsAsItsThicknessCubed) {
+    // I = w t^3 / 12: half the thickness, eight times the deflection.
+    double tips[2];
+    const double thickness[2] = {2e-3, 1e-3};
+    for (int k = 0; k < 2; ++k) {
+        WorldSettings settings;
+        settings.solver.bending = BendingLaw::Beam;
+        World world(settings);
+        FiberDesc f;
+        f.restNodes = straightNodes({0, 0, 0}, {0, 0, 1}, kNodes, kLength / (kNodes - 1));
+        f.radii.assign(kNodes, kRadius);
+        f.youngModulus = kYoung;
+        f.thickness = thickness[k];
+        world.addFiber(f);
+        world.setExternalForce(0, kNodes - 1, {1e-9, 0, 0});  // small: 1e-4 L at most
+        tips[k] = settle(world).x;
+    }
+    EXPECT_NEAR(tips[1] / tips[0], 8.0, 8.0 * 1e-3);
+}
+
+TEST(BeamLaw, ThePaperLawIsTheDefaultAndIgnoresTheModulus) {
+    // Two worlds that differ only in E step to the same bits under the paper's law.
+    Vec3 tips[2];
+    for (int k = 0; k < 2; ++k) {
+        World world;
+        FiberDesc f;
+        f.restNodes = straightNodes({0, 0, 0}, {0, 0, 1}, 10, 0.05);
+        f.radii.assign(10, 0.004);
+        f.stiffness = 2e5;
+        f.youngModulus = k == 0 ? 1e3 : 1e9;
+        world.addFiber(f);
+        world.setExternalForce(0, 9, {1e-3, 0, 0});
+        for (int step = 0; step < 20; ++step) world.step();
+        tips[k] = world.nodePosition(0, 9);
+    }
+    EXPECT_EQ(tips[0], tips[1]);
+}
+
+TEST(BeamLaw, SceneFilesSetTheLawAndTheMaterial) {
+    const char* text = R"(
+[solver]
+bending = "beam"
+[[fiber]]
+nodes = [[0, 0, 0], [0, 0, 0.1], [0, 0, 0.2]]
+radius = 0.003
+young_modulus = 2.5e7
+thickness = 4e-4
+[[seagrass]]
+size = [0.2, 0.2]
+shoot_density = 50
+young_modulus = 3e8
+blade_thickness = 2e-4
+[[anemone]]
+species = "actinia-fragacea"
+position = [1, 0, 0]
+tentacle_young_modulus = 2e4
+foot_young_modulus = 5e4
+)";
+    const SceneLoadResult r = parseScene(text, "beam.toml");
+    ASSERT_TRUE(r.scene.has_value());
+    EXPECT_TRUE(r.diagnostics.empty());
+    const WorldDesc& world = r.scene->world;
+    EXPECT_EQ(world.settings.solver.bending, BendingLaw::Beam);
+    EXPECT_EQ(world.fibers[0].youngModulus, 2.5e7);
+    EXPECT_EQ(world.fibers[0].thickness, 4e-4);
+    bool blade = false, tentacle = false, foot = false;
+    for (const FiberDesc& f : world.fibers) {
+        if (f.look.group == "seagrass blade")
+            blade = f.youngModulus == 3e8 && f.thickness == 2e-4;
+        if (f.look.group == "actinia-fragacea tentacle") tentacle = f.youngModulus == 2e4;
+        if (f.look.group == "actinia-fragacea foot") foot = f.youngModulus == 5e4;
+    }
+    EXPECT_TRUE(blade && tentacle && foot);
+}
+
+TEST(BeamLaw, BadMaterialValuesAreLocatedErrors) {
+    const char* text = R"(
+[solver]
+bending = "elastic"
+[[fiber]]
+nodes = [[0, 0, 0], [0, 0, 0.1]]
+radius = 0.003
+young_modulus = -1
+thickness = -0.1
+)";
+    const SceneLoadResult r = parseScene(text, "bad.toml");
+    EXPECT_FALSE(r.scene.has_value());
+    std::string all;
+    for (const Diagnostic& d : r.diagnostics) all += d.format() + "\n";
+    EXPECT_EQ(r.diagnostics.size(), 3u) << all;
+    EXPECT_NE(all.find("bad.toml:3:11"), std::string::npos) << all;
+    EXPECT_NE(all.find("\"paper\", \"beam\""), std::string::npos) << all;
+    EXPECT_NE(all.find("bad.toml:7:17"), std::string::npos) << all;
+    EXPECT_NE(all.find("bad.toml:8:13"), std::string::npos) << all;
+}
+
+}  // namespace
+}  // namespace anemone
