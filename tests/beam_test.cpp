@@ -85,9 +85,9 @@ INSTANTIATE_TEST_SUITE_P(
                       LawCase{SolverMode::Paper, Precision::Single, 6e-3},
                       LawCase{SolverMode::Dynamic, Precision::Double, 5e-3},
                       LawCase{SolverMode::Dynamic, Precision::Single, 6e-3}),
-    [](const ::testing::TestParamInfo<LawCase>& info) {
-        return std::string(nameOf(info.param.mode)) + "_" +
-               std::string(nameOf(info.param.precision));
+    [](const ::testing::TestParamInfo<LawCase>& param) {
+        return std::string(nameOf(param.param.mode)) + "_" +
+               std::string(nameOf(param.param.precision));
     });
 
 TEST(BeamLaw, TheDiscreteErrorIsSecondOrderInTheSpacing) {
