@@ -96,20 +96,22 @@ auto settingsConstructor(Make make) {
     });
 }
 // The keyword arguments of settingsConstructor, with the defaults of WorldSettings.
-#define ANEMONE_SETTINGS_ARGUMENTS                                                              \
-    py::kw_only(), py::arg("mode") = "paper", py::arg("precision") = "double",                  \
-        py::arg("bending") = "paper", py::arg("time_step") = kReferenceTimeStep,                \
-        py::arg("relaxation") = 0.5, py::arg("iterations") = 1, py::arg("max_joint_turn") = 0.15, \
-        py::arg("substeps") = 10, py::arg("structural_damping") = 0.1,                          \
-        py::arg("density") = 1025.0, py::arg("viscosity") = 1.15e-3, py::arg("drag") = "linear", \
-        py::arg("gravity") = py::make_tuple(0.0, 0.0, -9.81), py::arg("threads") = 0
+#define ANEMONE_SETTINGS_ARGUMENTS                                                          \
+    py::kw_only(), py::arg("mode") = "paper", py::arg("precision") = "double",              \
+                   py::arg("bending") = "paper", py::arg("time_step") = kReferenceTimeStep, \
+                   py::arg("relaxation") = 0.5, py::arg("iterations") = 1,                  \
+                   py::arg("max_joint_turn") = 0.15, py::arg("substeps") = 10,              \
+                   py::arg("structural_damping") = 0.1, py::arg("density") = 1025.0,        \
+                   py::arg("viscosity") = 1.15e-3, py::arg("drag") = "linear",              \
+                   py::arg("gravity") = py::make_tuple(0.0, 0.0, -9.81), py::arg("threads") = 0
 
 /// A fiber from add_fiber's arguments, checked (ValueError naming `what`).
 FiberDesc fiberOf(const Array& nodes, const Array& radii, double stiffness, double exponent,
                   double density, double youngModulus, double thickness, const char* what);
-#define ANEMONE_FIBER_ARGUMENTS                                                               \
-    py::arg("nodes"), py::arg("radii"), py::arg("stiffness") = 1.0, py::arg("exponent") = 2.0, \
-        py::arg("density") = 0.0, py::arg("young_modulus") = 1e6, py::arg("thickness") = 0.0
+#define ANEMONE_FIBER_ARGUMENTS                                                                   \
+    py::arg("nodes"), py::arg("radii"), py::arg("stiffness") = 1.0, py::arg("exponent") = 2.0,    \
+                                        py::arg("density") = 0.0, py::arg("young_modulus") = 1e6, \
+                                        py::arg("thickness") = 0.0
 
 /// The skin and the scenery meshes (geometry.cpp).
 void bindGeometry(py::module_& m);

@@ -121,8 +121,7 @@ void bindDescription(py::module_& m) {
                 d.fibers.push_back(std::move(f));
                 return d.fibers.size() - 1;
             },
-            ANEMONE_FIBER_ARGUMENTS,
-            "A fiber at rest, as World.add_fiber; returns its index.")
+            ANEMONE_FIBER_ARGUMENTS, "A fiber at rest, as World.add_fiber; returns its index.")
         .def(
             "add_anemone",
             [](WorldDesc& d, const std::string& species, const std::vector<double>& position,

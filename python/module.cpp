@@ -391,8 +391,8 @@ PYBIND11_MODULE(_anemone, m) {
             "add_fiber",
             [](World& w, const Array& nodes, const Array& radii, double stiffness, double exponent,
                double density, double youngModulus, double thickness) {
-                return w.addFiber(fiberOf(nodes, radii, stiffness, exponent, density,
-                                          youngModulus, thickness, "add_fiber"));
+                return w.addFiber(fiberOf(nodes, radii, stiffness, exponent, density, youngModulus,
+                                          thickness, "add_fiber"));
             },
             ANEMONE_FIBER_ARGUMENTS,
             "Adds a fiber at rest: nodes an (n, 3) array (m, the first is the root), radii (n,) "

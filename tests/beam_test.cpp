@@ -17,7 +17,9 @@ namespace {
 constexpr double kLength = 0.5, kRadius = 0.005, kYoung = 1e6;
 constexpr int kNodes = 40;
 
-double bendingStiffness() { return kYoung * std::numbers::pi * std::pow(kRadius, 4) / 4.0; }
+double bendingStiffness() {
+    return kYoung * std::numbers::pi * std::pow(kRadius, 4) / 4.0;
+}
 
 // A round cantilever on the z axis in still water, neutrally buoyant: only host forces load it.
 World cantilever(SolverMode mode, Precision precision) {
@@ -79,16 +81,15 @@ TEST_P(BeamLaw, UniformLoadDeflectsAsQLToTheFourthOverEightEI) {
     EXPECT_NEAR(tip.x / (q * std::pow(kLength, 4) / (8.0 * EI)), 1.0, c.tolerance);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    ModesAndPrecisions, BeamLaw,
-    ::testing::Values(LawCase{SolverMode::Paper, Precision::Double, 5e-3},
-                      LawCase{SolverMode::Paper, Precision::Single, 6e-3},
-                      LawCase{SolverMode::Dynamic, Precision::Double, 5e-3},
-                      LawCase{SolverMode::Dynamic, Precision::Single, 6e-3}),
-    [](const ::testing::TestParamInfo<LawCase>& param) {
-        return std::string(nameOf(param.param.mode)) + "_" +
-               std::string(nameOf(param.param.precision));
-    });
+INSTANTIATE_TEST_SUITE_P(ModesAndPrecisions, BeamLaw,
+                         ::testing::Values(LawCase{SolverMode::Paper, Precision::Double, 5e-3},
+                                           LawCase{SolverMode::Paper, Precision::Single, 6e-3},
+                                           LawCase{SolverMode::Dynamic, Precision::Double, 5e-3},
+                                           LawCase{SolverMode::Dynamic, Precision::Single, 6e-3}),
+                         [](const ::testing::TestParamInfo<LawCase>& param) {
+                             return std::string(nameOf(param.param.mode)) + "_" +
+                                    std::string(nameOf(param.param.precision));
+                         });
 
 TEST(BeamLaw, TheDiscreteErrorIsSecondOrderInTheSpacing) {
     // With the root's joint standing for half a segment the tip deflection is the trapezoidal
@@ -181,8 +182,7 @@ foot_young_modulus = 5e4
     EXPECT_EQ(world.fibers[0].thickness, 4e-4);
     bool blade = false, tentacle = false, foot = false;
     for (const FiberDesc& f : world.fibers) {
-        if (f.look.group == "seagrass blade")
-            blade = f.youngModulus == 3e8 && f.thickness == 2e-4;
+        if (f.look.group == "seagrass blade") blade = f.youngModulus == 3e8 && f.thickness == 2e-4;
         if (f.look.group == "actinia-fragacea tentacle") tentacle = f.youngModulus == 2e4;
         if (f.look.group == "actinia-fragacea foot") foot = f.youngModulus == 5e4;
     }

@@ -17,7 +17,7 @@ struct FiberGrid {
     double segmentLength = 0.1;  ///< m
     std::vector<double> radii;   ///< one per node, m
     double stiffness = 1.0, exponent = 2.0;
-    double density = 0.0;                                            ///< kg/m^3, 0 = the fluid's
+    double density = 0.0;                        ///< kg/m^3, 0 = the fluid's
     double youngModulus = 1e6, thickness = 0.0;  ///< Pa, m: the beam law's (FiberDesc)
     double breakingForce = std::numeric_limits<double>::infinity();  ///< N
 };

@@ -65,8 +65,8 @@ struct AnemoneSpecies {
     double tentacleStiffness = 5e5, tentacleExponent = 2.0;
     double tentacleYoungModulus = 1e4;  ///< Pa, the beam law's (docs/species.md#materials)
     double tentacleDensity = 1040.0;    ///< kg/m^3 (sea water is 1025)
-    double outwardTilt = 0.5;         ///< rad: rim tentacles lean out this much; mouth ones stand
-    double curl = 0.4;                ///< rad: extra outward turn from base to tip
+    double outwardTilt = 0.5;           ///< rad: rim tentacles lean out this much; mouth ones stand
+    double curl = 0.4;                  ///< rad: extra outward turn from base to tip
     // Look (for renderers and exports).
     Colour columnColour{0.6f, 0.05f, 0.05f}, columnSpotColour{0.2f, 0.6f, 0.2f};
     Colour discColour{0.5f, 0.05f, 0.08f};
@@ -126,10 +126,10 @@ struct SeagrassParams {
     double stiffness = 1.5e6;
     double exponent = 2.0;
     /// The beam law's material and section: a Zostera leaf (docs/species.md#materials).
-    double youngModulus = 5e8;    ///< Pa
+    double youngModulus = 5e8;     ///< Pa
     double bladeThickness = 3e-4;  ///< m
-    double density = 950.0;  ///< kg/m^3: air lacunae make the blades float upright
-    double spread = 0.25;    ///< rad: how far the blades of a shoot fan out
+    double density = 950.0;        ///< kg/m^3: air lacunae make the blades float upright
+    double spread = 0.25;          ///< rad: how far the blades of a shoot fan out
     Colour baseColour{0.18f, 0.35f, 0.1f}, tipColour{0.45f, 0.6f, 0.2f};
 };
 
@@ -164,8 +164,8 @@ struct GuidedPlantParams {
     double stiffness = 4e6;
     double exponent = 2.0;
     double youngModulus = 1e7;  ///< Pa, the beam law's: a kelp stipe's (docs/species.md#materials)
-    double density = 1100.0;  ///< kg/m^3: heavier than water, the stems droop under gravity
-    double lean = 0.5;        ///< rad: stems lean outward by up to this much
+    double density = 1100.0;    ///< kg/m^3: heavier than water, the stems droop under gravity
+    double lean = 0.5;          ///< rad: stems lean outward by up to this much
     std::uint64_t seed = 1;
     Colour baseColour{0.25f, 0.3f, 0.1f}, tipColour{0.55f, 0.65f, 0.25f};
 };

@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "../collision/contact_response.hpp"
+#include "../core/cosine.hpp"
 #include "../core/instruction_set.hpp"
 #include "../core/vectorize.hpp"
 #include "../field/culling.hpp"
@@ -559,7 +560,7 @@ struct BlockPass {
                 Real mx = momentX[l] + (ly * fz - lz * fy);
                 Real my = momentY[l] + (lz * fx - lx * fz);
                 Real mz = momentZ[l] + (lx * fy - ly * fx);
-                const bool finite = finite3(fx, fy, fz) && finite3(mx, my, mz);
+                const bool finite = finite3(fx, fy, fz) & finite3(mx, my, mz);  // no branch
                 guards[l] += finite ? 0u : 1u;
                 if constexpr (kGuard) {
                     fx = finite ? fx : Real(0);
@@ -600,8 +601,8 @@ struct BlockPass {
                     massY[l] += ly * mass[l];
                     massZ[l] += lz * mass[l];
                     drag[l] += attached * slope;
-                    dragInertia[l] +=
-                        Real(2) * (lx * dragX[l] + ly * dragY[l] + lz * dragZ[l]) + lever2 * drag[l];
+                    dragInertia[l] += Real(2) * (lx * dragX[l] + ly * dragY[l] + lz * dragZ[l]) +
+                                      lever2 * drag[l];
                     dragX[l] += lx * drag[l];
                     dragY[l] += ly * drag[l];
                     dragZ[l] += lz * drag[l];
@@ -768,7 +769,7 @@ struct BlockPass {
                     const Real angle = acrossNorm[k] * m.bendCompliance[mo] *
                                        std::sqrt(bx * bx + by * by + bz * bz);
                     clamps[l] += angle > kMaxBeamAngle<Real> ? 1u : 0u;
-                    tangent = std::tan(std::min(angle, kMaxBeamAngle<Real>));
+                    tangent = tangentBelowQuarterTurn(std::min(angle, kMaxBeamAngle<Real>));
                 } else {
                     // Bending, eq. 10: tan a = |F_T| / (k L), towards F_T's unit part across r
                     // (#bend-direction).
