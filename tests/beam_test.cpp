@@ -14,7 +14,7 @@
 namespace anemone {
 namespace {
 
-constexpr double kLength = 0.5, kRadius = 0.005, kYoung = 1e6;
+constexpr double kLength = 0.5, kRadius = 0.005, kYoung = 1e8;  // sways at 1.2 Hz
 constexpr int kNodes = 40;
 
 double bendingStiffness() {
@@ -28,6 +28,10 @@ World cantilever(SolverMode mode, Precision precision) {
     settings.solver.mode = mode;
     settings.solver.precision = precision;
     settings.solver.relaxation = 0.3;
+    // Dynamic: the quadratic drag damps nothing in still water, and the joints' own damping
+    // settles the sway in a few periods.
+    settings.fluid.drag = DragModel::Quadratic;
+    settings.solver.structuralDamping = 1.0;
     World world(settings);
     FiberDesc f;
     f.restNodes = straightNodes({0, 0, 0}, {0, 0, 1}, kNodes, kLength / (kNodes - 1));
@@ -43,7 +47,7 @@ Vec3 settle(World& world, int limit = 5000) {
     for (int step = 0; step < limit; ++step) {
         world.step();
         const Vec3 now = world.nodePosition(0, kNodes - 1);
-        if (glm::length(now - tip) < 1e-14) return now;
+        if (glm::length(now - tip) < 1e-12) return now;
         tip = now;
     }
     return tip;

@@ -72,8 +72,21 @@ def test_the_paper_law_matched_at_small_loads_departs_from_the_beam(results):
     assert max(abs(r["error_deflection"]) for r in paper["large"]) > 0.05
 
 
-def test_the_report_and_its_plots_are_written(tmp_path):
-    assert beam.main(["--out", str(tmp_path)]) == 0
+def test_the_dynamic_mode_sways_at_euler_bernoullis_first_frequency_within_two_percent(results):
+    sway = results["sway"]
+    assert sway["frequency"] == pytest.approx(sway["euler_bernoulli"], rel=2e-2)
+
+
+def test_the_linear_drag_damps_the_sway_as_its_linearisation_says(results):
+    # Against the physics within 3 %, and within 0.5 % once backward Euler's own damping at the
+    # substep (about 2 % here) is counted: the scheme is what the docs say it is.
+    damping = results["damping"]
+    assert damping["decay_rate"] == pytest.approx(damping["expected"], rel=3e-2)
+    assert damping["decay_rate"] == pytest.approx(damping["backward_euler"], rel=5e-3)
+
+
+def test_the_report_and_its_plots_are_written(results, tmp_path):
+    beam.write_report(results, tmp_path)
     text = (tmp_path / "validation.md").read_text()
     assert "| tip load, P L^3 / (3 E I) |" in text
     for name in ("validation-elastica.png", "validation-convergence.png"):

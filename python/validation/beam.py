@@ -274,35 +274,65 @@ def paper_law(beam: Cantilever, alphas) -> dict:
             "large": large_deflection(beam, alphas, matched)}
 
 
-def sway(beam: Cantilever, seconds: float = 6.0, time_step: float = 0.01) -> dict:
-    """The dynamic mode released from a small tip deflection in still water: the period of the
-    sway and its decay against Euler-Bernoulli's first mode."""
-    settings = Settings(mode="dynamic")
-    world = anemone.World(bending="beam", mode="dynamic", time_step=time_step, substeps=2,
-                          structural_damping=0.0, threads=1)
+def released(beam: Cantilever, drag: str, seconds: float, time_step: float, substeps: int):
+    """The dynamic mode released from a small tip deflection in still water: the tip's
+    deflection every step after the release."""
+    world = anemone.World(bending="beam", mode="dynamic", drag=drag, time_step=time_step,
+                          substeps=substeps, structural_damping=0.0, threads=1)
     z = np.linspace(0.0, beam.length, beam.nodes)
     world.add_fiber(np.stack([np.zeros_like(z), np.zeros_like(z), z], axis=1),
                     np.full(beam.nodes, beam.radius), density=beam.density,
                     young_modulus=beam.young_modulus)
-    del settings
+    # Held bent by a tip load at 1e-2 L until still, then let go.
     world.set_external_force(0, beam.nodes - 1,
                              [3.0 * beam.bending_stiffness * 1e-2 / beam.length**2, 0.0, 0.0])
-    for _ in range(int(round(3.0 / natural_frequency(beam) / time_step))):
-        world.step()
+    settle(world, tolerance=1e-9)
     world.clear_external_forces()
-    times, tips = [], []
-    for k in range(int(round(seconds / time_step))):
+    steps = int(round(seconds / time_step))
+    times = time_step * np.arange(1, steps + 1)
+    tips = np.empty(steps)
+    for k in range(steps):
         world.step()
-        times.append((k + 1) * time_step)
-        tips.append(world.positions()[-1, 0])
-    times, tips = np.array(times), np.array(tips)
-    # Upward zero crossings of the tip's deflection, interpolated.
+        tips[k] = world.positions()[-1, 0]
+    return times, tips
+
+
+def sway_frequency(beam: Cantilever, seconds: float = 5.0) -> dict:
+    """The first natural frequency in still water against Euler-Bernoulli's. The quadratic drag
+    is zero at rest and damps nothing to first order, so the sway is free: its period is the
+    mean spacing of the upward zero crossings."""
+    time_step = 0.01
+    times, tips = released(beam, "quadratic", seconds, time_step, substeps=10)
     up = np.nonzero((tips[:-1] < 0.0) & (tips[1:] >= 0.0))[0]
     crossings = times[up] - tips[up] * time_step / (tips[up + 1] - tips[up])
-    period = float(np.mean(np.diff(crossings))) if crossings.size >= 2 else float("nan")
+    frequency = 1.0 / float(np.mean(np.diff(crossings))) if crossings.size >= 2 else math.nan
     expected = natural_frequency(beam)
-    return {"frequency": 1.0 / period if period == period else float("nan"),
-            "euler_bernoulli": expected, "times": times, "tips": tips}
+    return {"frequency": frequency, "euler_bernoulli": expected,
+            "error": frequency / expected - 1.0, "times": times, "tips": tips}
+
+
+def sway_damping(beam: Cantilever, seconds: float = 2.0) -> dict:
+    """The sway's decay under the linear drag against the linearised drag's: a drag c = 1/2 rho r
+    per length on a fiber of mass mu per length (with the added mass) damps every mode alike,
+    its amplitude as exp(-c t / (2 mu)). Measured from successive peaks; fine substeps, so that
+    backward Euler's own damping (about omega^2 h / 2) stays small."""
+    time_step, substeps = 0.005, 20
+    times, tips = released(beam, "linear", seconds, time_step, substeps)
+    peaks = np.nonzero((tips[1:-1] > tips[:-2]) & (tips[1:-1] >= tips[2:]) & (tips[1:-1] > 0))[0]
+    peaks += 1
+    rate = -np.polyfit(times[peaks], np.log(tips[peaks]), 1)[0] if peaks.size >= 3 else math.nan
+    fiber_density = beam.density if beam.density > 0 else WATER
+    mass = (fiber_density + WATER) * math.pi * beam.radius**2
+    expected = 0.5 * WATER * beam.radius / (2.0 * mass)
+    # What backward Euler itself gives a mode x'' + 2 sigma x' + omega^2 x = 0 at the substep h:
+    # the decay of the largest eigenvalue of its update of (x', x).
+    h, omega = time_step / substeps, 2.0 * math.pi * natural_frequency(beam)
+    d = 1.0 + 2.0 * expected * h + (omega * h) ** 2
+    update = np.array([[1.0 / d, -h * omega**2 / d], [h / d, 1.0 - (h * omega) ** 2 / d]])
+    discrete = -math.log(max(abs(np.linalg.eigvals(update)))) / h
+    return {"decay_rate": float(rate), "expected": expected, "error": rate / expected - 1.0,
+            "backward_euler": discrete, "error_backward_euler": rate / discrete - 1.0,
+            "times": times, "tips": tips}
 
 
 # ---- the report ---------------------------------------------------------------------------------
@@ -322,7 +352,10 @@ def run_all() -> dict:
         "drag": [drag_bent(blade, "linear", 0.2), drag_bent(blade, "quadratic", 0.2)],
         "convergence": convergence(beam, 1.0, NODE_COUNTS),
         "paper": paper_law(beam, ALPHAS),
-        "sway": sway(Cantilever(length=0.5, radius=0.005, young_modulus=6.5e7, nodes=20)),
+        "sway": sway_frequency(Cantilever(length=0.5, radius=0.005, young_modulus=6.5e7,
+                                          nodes=20)),
+        "damping": sway_damping(Cantilever(length=0.5, radius=0.02, young_modulus=3.7e7,
+                                           nodes=20)),
     }
 
 
@@ -353,10 +386,15 @@ def markdown(results: dict) -> str:
     for row in results["convergence"]:
         order = f"{row['order']:.2f}" if "order" in row else ""
         lines.append(f"| {row['nodes']} | {row['error']:.2e} | {order} |")
-    sway_result = results["sway"]
-    lines += ["", "| sway in still water | Hz |", "|---|---|",
-              f"| Euler-Bernoulli, first mode | {sway_result['euler_bernoulli']:.3f} |",
-              f"| dynamic mode, beam law | {sway_result['frequency']:.3f} |"]
+    sway, damping = results["sway"], results["damping"]
+    lines += ["", "| dynamic mode, 20 nodes | reference | beam law | error |", "|---|---|---|---|",
+              f"| first natural frequency, Hz | {sway['euler_bernoulli']:.4f} (Euler-Bernoulli) "
+              f"| {sway['frequency']:.4f} | {percent(sway['error'])} |",
+              f"| decay rate of the sway, 1/s | {damping['expected']:.4f} (c / (2 mu)) "
+              f"| {damping['decay_rate']:.4f} | {percent(damping['error'])} |",
+              f"| same, with backward Euler's own damping at the substep | "
+              f"{damping['backward_euler']:.4f} | {damping['decay_rate']:.4f} | "
+              f"{percent(damping['error_backward_euler'])} |"]
     return "\n".join(lines) + "\n"
 
 
@@ -414,21 +452,26 @@ def plot(results: dict, out: pathlib.Path) -> list[pathlib.Path]:
     return written
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=pathlib.Path, required=True, help="folder for the report")
-    args = parser.parse_args(argv)
-    args.out.mkdir(parents=True, exist_ok=True)
-    results = run_all()
-    (args.out / "validation.md").write_text(markdown(results))
-    plot(results, args.out)
+def write_report(results: dict, out: pathlib.Path) -> None:
+    """validation.md (the tables), results.json and the plots, into `out`."""
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "validation.md").write_text(markdown(results))
+    plot(results, out)
 
     def plain(value):
         if isinstance(value, np.ndarray):
             return value.tolist()
         raise TypeError(type(value))
 
-    (args.out / "results.json").write_text(json.dumps(results, default=plain, indent=1))
+    (out / "results.json").write_text(json.dumps(results, default=plain, indent=1))
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=pathlib.Path, required=True, help="folder for the report")
+    args = parser.parse_args(argv)
+    results = run_all()
+    write_report(results, args.out)
     print(markdown(results))
     return 0
 

@@ -48,6 +48,7 @@
 #include "../core/vectorize.hpp"
 #include "../field/culling.hpp"
 #include "../field/field_kernels.hpp"
+#include "beam_dynamics.hpp"
 #include "fiber_blocks.hpp"
 #include "joint_math.hpp"
 
@@ -213,8 +214,6 @@ struct JointPolicy<SolverMode::Dynamic, Real> {
 
     // Backward Euler on m T'' = k (T_t - T) - c T': with w2 = k / m and g = c / m,
     // T'_new = (T' + h w2 (T_t - T)) / (1 + h g + h^2 w2).
-    // Paper: the spring k L (per unit of T) carries the mass and drag slope above, summed here.
-    // Beam: the rotary spring E I / l carries the rotary inertia and drag the beam chain found.
     template <class Pass>
     void move(Pass& pass, std::size_t slot, std::size_t modelSlot, std::size_t k, int l,
               Real attached, Real& ex, Real& ey, Real& ez, Real& e2) {
@@ -223,18 +222,12 @@ struct JointPolicy<SolverMode::Dynamic, Real> {
         const std::size_t o = slot + static_cast<std::size_t>(l);
         const std::size_t mo = modelSlot + static_cast<std::size_t>(l);
         const Real h = pass.passDuration;
-        Real w2, gamma;
-        if (pass.beam) {
-            const Real inertia = std::max(pass.rotaryInertia[k], kTiny<Real>);
-            w2 = Real(1) / (model.bendCompliance[mo] * inertia);
-            gamma = pass.rotaryDrag[k] / inertia + Real(2) * structuralDamping * std::sqrt(w2);
-        } else {
-            const Real length = model.length[mo];
-            massAbove[l] += attached * model.nodeMass[mo];
-            slopeAbove[l] += pass.dragSlope[k];
-            w2 = Real(1) / (model.bendCompliance[mo] * length * massAbove[l]);
-            gamma = slopeAbove[l] / massAbove[l] + Real(2) * structuralDamping * std::sqrt(w2);
-        }
+        const Real length = model.length[mo];
+        massAbove[l] += attached * model.nodeMass[mo];
+        slopeAbove[l] += pass.dragSlope[k];
+        const Real w2 = Real(1) / (model.bendCompliance[mo] * length * massAbove[l]);
+        const Real gamma =
+            slopeAbove[l] / massAbove[l] + Real(2) * structuralDamping * std::sqrt(w2);
         const Real denominator = Real(1) + h * gamma + h * h * w2;
         Real jx = state.tanX[o], jy = state.tanY[o], jz = state.tanZ[o];
         const Real vx = (state.rateX[o] + h * w2 * (pass.targetX[k] - jx)) / denominator;
@@ -312,11 +305,9 @@ struct BlockPass {
     const Real *externalX = nullptr, *externalY = nullptr, *externalZ = nullptr;  // host, N
     Real *acrossX = nullptr, *acrossY = nullptr, *acrossZ = nullptr;              // F_T / |F_T|
     Real* acrossNorm = nullptr;                                                   // |F_T|, N
-    // The joint's target (JointPolicy::target) and, Dynamic, the drag slope; Dynamic with the
-    // beam law, the joint's rotary inertia (kg m^2) and drag (N m s) about its node.
+    // The joint's target (JointPolicy::target) and, Dynamic, the drag slope.
     Real *targetX = nullptr, *targetY = nullptr, *targetZ = nullptr;
     Real* dragSlope = nullptr;
-    Real *rotaryInertia = nullptr, *rotaryDrag = nullptr;
     const bool beam;  // the beam bending law (docs/validation.md), else the paper's
 
     BlockPass(const FiberBlockT<kLanes>& theBlock, const FiberModelT<Real>& theModel,
@@ -484,8 +475,7 @@ struct BlockPass {
     // of waiting, node after node, on one long chain of roots and divisions (decision 0008).
     void sumForcesDownTheChain() {
         LaneArray<Real>& bend = scratch.bend;
-        const std::size_t rows =
-            Joints::kUsesDragSlope ? (beam ? 10 : 8) : 7;  // the arrays below that are used
+        const std::size_t rows = Joints::kUsesDragSlope ? 8 : 7;  // the arrays below that are used
         if (bend.size() < rows * blockSlots) bend.resize(rows * blockSlots);
         acrossX = bend.data();
         acrossY = acrossX + blockSlots;
@@ -495,8 +485,6 @@ struct BlockPass {
         targetY = targetX + blockSlots;
         targetZ = targetY + blockSlots;
         dragSlope = targetZ + blockSlots;
-        rotaryInertia = dragSlope + blockSlots;
-        rotaryDrag = rotaryInertia + blockSlots;
         // The net forces are almost always finite: the chain runs without the guard on its
         // critical path, and once more with it where some force was not.
         beam ? beamChain<false>() : chain<false>();
@@ -530,12 +518,8 @@ struct BlockPass {
         const int n = nodeCount;
         Real sumX[kLanes], sumY[kLanes], sumZ[kLanes], momentX[kLanes], momentY[kLanes],
             momentZ[kLanes];
-        Real mass[kLanes], massX[kLanes], massY[kLanes], massZ[kLanes], inertia[kLanes];
-        Real drag[kLanes], dragX[kLanes], dragY[kLanes], dragZ[kLanes], dragInertia[kLanes];
         ANEMONE_LANES {
             sumX[l] = sumY[l] = sumZ[l] = momentX[l] = momentY[l] = momentZ[l] = Real(0);
-            mass[l] = massX[l] = massY[l] = massZ[l] = inertia[l] = Real(0);
-            drag[l] = dragX[l] = dragY[l] = dragZ[l] = dragInertia[l] = Real(0);
             breakCandidate[l] = brokenAt[l];
             guards[l] = 0u;
         }
@@ -589,26 +573,7 @@ struct BlockPass {
                 acrossY[k] = my * inverseNorm;
                 acrossZ[k] = mz * inverseNorm;
                 acrossNorm[k] = norm;
-                if constexpr (Joints::kUsesDragSlope) {
-                    // About node i: the first moments c = sum m_j (N_j - N_i) and J = sum m_j
-                    // |N_j - N_i|^2 over j > i; node i joins at zero lever, then all shift by
-                    // the lever to node i-1: J += 2 lever.c + |lever|^2 m, c += lever m.
-                    const Real lever2 = lx * lx + ly * ly + lz * lz;
-                    mass[l] += attached * model.nodeMass[mo];
-                    inertia[l] += Real(2) * (lx * massX[l] + ly * massY[l] + lz * massZ[l]) +
-                                  lever2 * mass[l];
-                    massX[l] += lx * mass[l];
-                    massY[l] += ly * mass[l];
-                    massZ[l] += lz * mass[l];
-                    drag[l] += attached * slope;
-                    dragInertia[l] += Real(2) * (lx * dragX[l] + ly * dragY[l] + lz * dragZ[l]) +
-                                      lever2 * drag[l];
-                    dragX[l] += lx * drag[l];
-                    dragY[l] += ly * drag[l];
-                    dragZ[l] += lz * drag[l];
-                    rotaryInertia[k] = inertia[l];
-                    rotaryDrag[k] = dragInertia[l];
-                }
+                if constexpr (Joints::kUsesDragSlope) dragSlope[k] = attached * slope;
             }
         }
         ANEMONE_LANES {
@@ -792,8 +757,12 @@ struct BlockPass {
         }
     }
 
-    // The joints move towards their targets (the mode's policy), top down.
+    // The joints move towards their targets (the mode's policy), top down; Dynamic under the beam
+    // law, by its implicit step instead.
     void moveJoints() {
+        if constexpr (kMode == SolverMode::Dynamic) {
+            if (beam) return moveBeamJoints();
+        }
         FiberStateT<Real>& s = state;
         Joints joints(constants);
         for (int i = nodeCount - 1; i >= 1; --i) {
@@ -811,6 +780,97 @@ struct BlockPass {
             }
         }
     }
+
+    // Dynamic under the beam law: one implicit step of the joints' equations of motion
+    // (beam_dynamics.hpp), fiber by fiber, in double. Only the attached joints move; a joint the
+    // step cannot solve for (a non-finite load) keeps its state and is counted as a guard.
+    void moveBeamJoints() {
+        FiberStateT<Real>& s = state;
+        const FiberModelT<Real>& m = model;
+        thread_local BeamScratch beamScratch;
+        thread_local std::vector<BeamJoint> joints;
+        thread_local std::vector<BeamNode> nodes;
+        const double damping =
+            SolverSettings::kStructuralDampingRange.clamp(constants.solver->structuralDamping);
+        for (int l = 0; l < block.activeLanes; ++l) {
+            const int count = (kBreaking ? std::min(brokenAt[l], nodeCount) : nodeCount) - 1;
+            if (count < 1) continue;
+            joints.resize(std::size_t(count));
+            nodes.resize(std::size_t(count));
+            for (int i = 1; i <= count; ++i) {
+                const std::size_t o = slotOf(i) + std::size_t(l),
+                                  mo = modelSlotOf(i) + std::size_t(l);
+                const std::size_t parent = o - kLanes, k = o - block.base;
+                const Rotation<double> frame{s.frameW[parent], s.frameX[parent], s.frameY[parent],
+                                             s.frameZ[parent]};
+                const Vec3 r{m.restX[mo], m.restY[mo], m.restZ[mo]};
+                const auto [u, v] = acrossAxes(r);
+                BeamJoint& joint = joints[std::size_t(i - 1)];
+                joint.pivot = {s.posX[parent], s.posY[parent], s.posZ[parent]};
+                joint.axisU = rotated(frame, u);
+                joint.axisV = rotated(frame, v);
+                const double compliance = m.bendCompliance[mo];
+                joint.stiffness = 1.0 / compliance;
+                const Vec3 moment =
+                    double(acrossNorm[k]) * Vec3{acrossX[k], acrossY[k], acrossZ[k]};
+                const Vec3 momentInFrame = rotated(inverse(frame), moment);
+                joint.targetU = compliance * glm::dot(momentInFrame, u);
+                joint.targetV = compliance * glm::dot(momentInFrame, v);
+                const Vec3 t{s.tanX[o], s.tanY[o], s.tanZ[o]};
+                const double tangent = glm::length(t);
+                const Vec3 axis = tangent > 0.0 ? glm::cross(r, t) / tangent : Vec3{0, 0, 0};
+                const double turn = std::atan(tangent);
+                joint.phiU = turn * glm::dot(axis, u);
+                joint.phiV = turn * glm::dot(axis, v);
+                const Vec3 rate{s.rateX[o], s.rateY[o], s.rateZ[o]};
+                joint.rateU = glm::dot(rate, u);
+                joint.rateV = glm::dot(rate, v);
+                nodes[std::size_t(i - 1)] = {Vec3{s.posX[o], s.posY[o], s.posZ[o]},
+                                             double(m.nodeMass[mo]), double(dragSlope[k])};
+            }
+            if (!stepBeamJoints(joints, nodes, passDuration, damping, beamScratch)) {
+                ++guards[l];
+                continue;
+            }
+            for (int i = 1; i <= count; ++i) {
+                const std::size_t o = slotOf(i) + std::size_t(l),
+                                  mo = modelSlotOf(i) + std::size_t(l);
+                const BeamJoint& joint = joints[std::size_t(i - 1)];
+                const Vec3 r{m.restX[mo], m.restY[mo], m.restZ[mo]};
+                const auto [u, v] = acrossAxes(r);
+                const Vec3 phi = joint.phiU * u + joint.phiV * v;  // in the parent's frame
+                double turn = glm::length(phi);
+                clamps[l] += turn > double(kMaxBeamAngle<Real>) ? 1u : 0u;
+                const Vec3 axis = turn > 0.0 ? phi / turn : Vec3{0, 0, 0};
+                turn = std::min(turn, double(kMaxBeamAngle<Real>));
+                const Vec3 t = std::tan(turn) * glm::cross(axis, r);
+                const Vec3 rate = joint.rateU * u + joint.rateV * v;
+                const Vec3 e = glm::normalize(r + t);
+                s.tanX[o] = Real(t.x);
+                s.tanY[o] = Real(t.y);
+                s.tanZ[o] = Real(t.z);
+                s.rateX[o] = Real(rate.x);
+                s.rateY[o] = Real(rate.y);
+                s.rateZ[o] = Real(rate.z);
+                s.localX[o] = Real(e.x);
+                s.localY[o] = Real(e.y);
+                s.localZ[o] = Real(e.z);
+            }
+        }
+    }
+
+    // Two unit axes across the unit r, fixed by r alone.
+    static std::pair<Vec3, Vec3> acrossAxes(Vec3 r) {
+        const Vec3 other = std::abs(r.x) < 0.9 ? Vec3{1, 0, 0} : Vec3{0, 1, 0};
+        const Vec3 u = glm::normalize(glm::cross(r, other));
+        return {u, glm::cross(r, u)};
+    }
+    static Vec3 rotated(Rotation<double> q, Vec3 v) {
+        Vec3 out;
+        rotate(q.w, q.x, q.y, q.z, v.x, v.y, v.z, out.x, out.y, out.z);
+        return out;
+    }
+    static Rotation<double> inverse(Rotation<double> q) { return {q.w, -q.x, -q.y, -q.z}; }
 
     // The root: what the chain carries plus the drag and weight at the root itself
     // (#root-segment); then the lanes' counters and breaks go to the state.
