@@ -453,14 +453,17 @@ PYBIND11_MODULE(_anemone, m) {
             [](const World& w, FiberId f) {
                 if (f >= w.fiberCount()) throw py::index_error("fiber: no such fiber");
                 const FiberDesc& d = w.fiberDesc(f);
-                return py::dict(py::arg("stiffness") = d.stiffness,
-                                py::arg("exponent") = d.exponent, py::arg("density") = d.density,
-                                py::arg("group") = d.look.group,
-                                py::arg("node_count") = w.nodeCount(f));
+                std::vector<double> radii(d.radii.begin(), d.radii.end());
+                return py::dict(
+                    py::arg("stiffness") = d.stiffness, py::arg("exponent") = d.exponent,
+                    py::arg("density") = d.density, py::arg("young_modulus") = d.youngModulus,
+                    py::arg("thickness") = d.thickness, py::arg("radii") = radii,
+                    py::arg("group") = d.look.group, py::arg("node_count") = w.nodeCount(f));
             },
             py::arg("index"),
             "Fiber `index`'s description: stiffness K (N/m^(n+1)), exponent n, density "
-            "(kg/m^3, 0 = the fluid's), group, node_count.")
+            "(kg/m^3, 0 = the fluid's), young_modulus (Pa), thickness (m, 0 = round), radii "
+            "(m), group, node_count.")
         .def_property_readonly(
             "fiber_groups",
             [](const World& w) {

@@ -8,6 +8,7 @@
 #include <anemone/world.hpp>
 
 #include <cmath>
+#include <filesystem>
 #include <numbers>
 #include <string>
 
@@ -155,6 +156,82 @@ TEST(BeamLaw, ThePaperLawIsTheDefaultAndIgnoresTheModulus) {
         tips[k] = world.nodePosition(0, 9);
     }
     EXPECT_EQ(tips[0], tips[1]);
+}
+
+TEST(BeamLaw, ACurvedFiberReturnsToItsRestShapeWhenTheLoadGoes) {
+    for (const SolverMode mode : enumerators<SolverMode>()) {
+        WorldSettings settings;
+        settings.solver.bending = BendingLaw::Beam;
+        settings.solver.mode = mode;
+        settings.solver.structuralDamping = 1.0;
+        settings.fluid.drag = DragModel::Quadratic;  // still water: no drag at all
+        World world(settings);
+        FiberDesc curved;
+        curved.restNodes = {{0, 0, 0}, {0.01, 0, 0.1}, {0.04, 0.01, 0.19}, {0.09, 0.03, 0.26}};
+        curved.radii = {0.005, 0.004, 0.003, 0.002};
+        curved.youngModulus = 1e8;
+        world.addFiber(curved);
+        world.setExternalForce(0, 3, {0, 0.05, 0});
+        for (int k = 0; k < 50; ++k) world.step();
+        EXPECT_GT(glm::length(world.nodePosition(0, 3) - curved.restNodes[3]), 1e-3)
+            << nameOf(mode);
+        world.clearExternalForces();
+        for (int k = 0; k < 400; ++k) world.step();
+        for (int i = 0; i < 4; ++i) {
+            EXPECT_LT(glm::length(world.nodePosition(0, i) - curved.restNodes[std::size_t(i)]),
+                      1e-9)
+                << nameOf(mode) << " node " << i;
+        }
+    }
+}
+
+TEST(BeamLaw, AFiberBreaksWhereTheForceItCarriesPassesItsThreshold) {
+    // The force carried to node i is the sum of the loads above it: a tip load P reaches every
+    // node, so the lowest one (the root's joint) breaks first.
+    WorldSettings settings;
+    settings.solver.bending = BendingLaw::Beam;
+    World world(settings);
+    FiberDesc f;
+    f.restNodes = straightNodes({0, 0, 0}, {0, 0, 1}, 10, 0.05);
+    f.radii.assign(10, 0.005);
+    f.youngModulus = 1e8;
+    f.breakingForce = 0.5;
+    world.addFiber(f);
+    world.setExternalForce(0, 9, {0.4, 0, 0});
+    for (int k = 0; k < 10; ++k) world.step();
+    EXPECT_EQ(world.brokenAt(0), 10);  // 0.4 N < 0.5 N
+    world.setExternalForce(0, 9, {0.6, 0, 0});
+    world.step();
+    EXPECT_EQ(world.brokenAt(0), 1);
+}
+
+TEST(BeamLaw, EveryShippedSceneRunsFiniteWithExactLengthsInBothModes) {
+    // Anchored tentacles, terrain and rock contacts, interpolated plants, fish: everything the
+    // scenes hold, under the beam law.
+    int scenes = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(ANEMONE_SOURCE_DIR "/scenes")) {
+        if (entry.path().extension() != ".toml") continue;
+        for (const SolverMode mode : enumerators<SolverMode>()) {
+            SceneLoadResult loaded = loadSceneFile(entry.path());
+            ASSERT_TRUE(loaded.scene) << entry.path();
+            WorldDesc desc = loaded.scene->world;
+            desc.settings.solver.bending = BendingLaw::Beam;
+            desc.settings.solver.mode = mode;
+            World world(desc);
+            StepReport report;
+            for (int k = 0; k < 10; ++k) report = world.step();
+            EXPECT_EQ(report.nanGuardCount, 0u) << entry.path().filename() << " " << nameOf(mode);
+            EXPECT_LT(world.maxSegmentLengthError(), 1e-9)
+                << entry.path().filename() << " " << nameOf(mode);
+            for (FiberId fiber = 0; fiber < world.fiberCount(); ++fiber) {
+                const Vec3 tip = world.nodePosition(fiber, world.nodeCount(fiber) - 1);
+                ASSERT_TRUE(std::isfinite(tip.x) && std::isfinite(tip.y) && std::isfinite(tip.z))
+                    << entry.path().filename() << " " << nameOf(mode) << " fiber " << fiber;
+            }
+        }
+        ++scenes;
+    }
+    EXPECT_GE(scenes, 13);
 }
 
 TEST(BeamLaw, SceneFilesSetTheLawAndTheMaterial) {

@@ -4,6 +4,7 @@ into a temporary folder, as `beam.py --out` writes them for the docs."""
 
 import math
 import pathlib
+import re
 import sys
 
 import numpy as np
@@ -85,11 +86,22 @@ def test_the_linear_drag_damps_the_sway_as_its_linearisation_says(results):
     assert damping["decay_rate"] == pytest.approx(damping["backward_euler"], rel=5e-3)
 
 
+def test_the_kelp_scene_sways_at_the_period_the_docs_state(results):
+    # docs/validation.md states the period; the scene's stipe, released in still water, sways
+    # at it (and at Euler-Bernoulli's) within 2 %.
+    docs = pathlib.Path(__file__).resolve().parents[2] / "docs" / "validation.md"
+    stated = re.search(r"sways freely with a period of \*\*([0-9.]+) s\*\*", docs.read_text())
+    assert stated, "docs/validation.md no longer states the kelp scene's period"
+    kelp = results["kelp"]
+    assert kelp["period"] == pytest.approx(float(stated.group(1)), rel=2e-2)
+    assert kelp["period"] == pytest.approx(kelp["euler_bernoulli_period"], rel=2e-2)
+
+
 def test_the_report_and_its_plots_are_written(results, tmp_path):
     beam.write_report(results, tmp_path)
     text = (tmp_path / "validation.md").read_text()
     assert "| tip load, P L^3 / (3 E I) |" in text
-    for name in ("validation-elastica.png", "validation-convergence.png"):
+    for name in ("validation-elastica.png", "validation-convergence.png", "validation-sway.png"):
         image = tmp_path / name
         assert image.stat().st_size > 10000
         import matplotlib.image

@@ -36,6 +36,7 @@ from scipy.optimize import brentq
 import anemone
 
 WATER = 1025.0  # kg/m^3, the default fluid density
+SCENES = pathlib.Path(__file__).resolve().parents[2] / "scenes"
 GRAVITY = 9.81  # m/s^2
 
 
@@ -275,18 +276,20 @@ def paper_law(beam: Cantilever, alphas) -> dict:
 
 
 def released(beam: Cantilever, drag: str, seconds: float, time_step: float, substeps: int):
-    """The dynamic mode released from a small tip deflection in still water: the tip's
-    deflection every step after the release."""
-    world = anemone.World(bending="beam", mode="dynamic", drag=drag, time_step=time_step,
+    """A fiber released from a small tip deflection in still water: the tip's deflection every
+    step after the release, in the dynamic mode."""
+    world = anemone.World(bending="beam", mode="paper", drag=drag, time_step=time_step,
                           substeps=substeps, structural_damping=0.0, threads=1)
     z = np.linspace(0.0, beam.length, beam.nodes)
     world.add_fiber(np.stack([np.zeros_like(z), np.zeros_like(z), z], axis=1),
                     np.full(beam.nodes, beam.radius), density=beam.density,
                     young_modulus=beam.young_modulus)
-    # Held bent by a tip load at 1e-2 L until still, then let go.
+    # Bent by a tip load to 1e-2 L by the quasi-static solver, then let go at rest in the
+    # dynamic mode (which keeps the shape and starts with every rate at zero).
     world.set_external_force(0, beam.nodes - 1,
                              [3.0 * beam.bending_stiffness * 1e-2 / beam.length**2, 0.0, 0.0])
-    settle(world, tolerance=1e-9)
+    settle(world)
+    world.set_solver_mode("dynamic")
     world.clear_external_forces()
     steps = int(round(seconds / time_step))
     times = time_step * np.arange(1, steps + 1)
@@ -335,6 +338,21 @@ def sway_damping(beam: Cantilever, seconds: float = 2.0) -> dict:
             "times": times, "tips": tips}
 
 
+def kelp_scene() -> dict:
+    """scenes/kelp-beam.toml's stipe, as the scene describes it (length, radius, E, density,
+    nodes), released in still water: its free sway period against Euler-Bernoulli's."""
+    scene = anemone.load_scene(SCENES / "kelp-beam.toml")
+    world = anemone.World(scene.select_fibers([0]))
+    fiber, rest = world.fiber(0), world.positions()
+    stipe = Cantilever(length=float(np.sum(np.linalg.norm(np.diff(rest, axis=0), axis=1))),
+                       radius=fiber["radii"][0], young_modulus=fiber["young_modulus"],
+                       density=fiber["density"], nodes=fiber["node_count"])
+    sway = sway_frequency(stipe, seconds=12.0)
+    return {"young_modulus": stipe.young_modulus, "length": stipe.length,
+            "radius": stipe.radius, "period": 1.0 / sway["frequency"],
+            "euler_bernoulli_period": 1.0 / sway["euler_bernoulli"]}
+
+
 # ---- the report ---------------------------------------------------------------------------------
 
 ALPHAS = (0.1, 0.5, 1.0, 2.0, 5.0, 10.0)
@@ -356,6 +374,7 @@ def run_all() -> dict:
                                           nodes=20)),
         "damping": sway_damping(Cantilever(length=0.5, radius=0.02, young_modulus=3.7e7,
                                            nodes=20)),
+        "kelp": kelp_scene(),
     }
 
 
@@ -395,6 +414,11 @@ def markdown(results: dict) -> str:
               f"| same, with backward Euler's own damping at the substep | "
               f"{damping['backward_euler']:.4f} | {damping['decay_rate']:.4f} | "
               f"{percent(damping['error_backward_euler'])} |"]
+    kelp = results["kelp"]
+    lines += ["", "| scenes/kelp-beam.toml, free sway in still water | period, s |", "|---|---|",
+              f"| Euler-Bernoulli, E = {kelp['young_modulus']:.3g} Pa | "
+              f"{kelp['euler_bernoulli_period']:.3f} |",
+              f"| dynamic mode, beam law | {kelp['period']:.3f} |"]
     return "\n".join(lines) + "\n"
 
 
@@ -446,6 +470,26 @@ def plot(results: dict, out: pathlib.Path) -> list[pathlib.Path]:
     axis.legend()
     figure.tight_layout()
     path = out / "validation-convergence.png"
+    figure.savefig(path, dpi=110)
+    written.append(path)
+    plt.close(figure)
+
+    figure, axes = plt.subplots(1, 2, figsize=(10, 3.4))
+    sway, damping = results["sway"], results["damping"]
+    axes[0].plot(sway["times"], 1e3 * sway["tips"], "-", lw=1)
+    axes[0].set_title(f"Free sway: {sway['frequency']:.4f} Hz "
+                      f"(Euler-Bernoulli {sway['euler_bernoulli']:.4f} Hz)")
+    axes[0].set_xlabel("s after the release")
+    axes[0].set_ylabel("tip deflection (mm)")
+    envelope = damping["tips"][0] * np.exp(-damping["expected"] * damping["times"])
+    axes[1].plot(damping["times"], 1e3 * damping["tips"], "-", lw=1, label="beam law")
+    axes[1].plot(damping["times"], 1e3 * envelope, "k--", lw=1,
+                 label="exp(-c t / (2 mu)), linearised drag")
+    axes[1].set_title("Sway damped by the linear drag")
+    axes[1].set_xlabel("s after the release")
+    axes[1].legend(fontsize=8)
+    figure.tight_layout()
+    path = out / "validation-sway.png"
     figure.savefig(path, dpi=110)
     written.append(path)
     plt.close(figure)

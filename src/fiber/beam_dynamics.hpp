@@ -34,12 +34,12 @@ namespace anemone::detail {
 /// One fiber's joints, gathered in double by the pass (world vectors; the joint's frame is its
 /// parent node's).
 struct BeamJoint {
-    Vec3 pivot;              ///< N_{i-1}, relative to the root, m
-    Vec3 axisU, axisV;       ///< the two bend axes, across the rest direction, world
-    double stiffness = 0.0;  ///< E I / l, N m per rad
-    double phiU = 0.0, phiV = 0.0;              ///< the bend now, rad, on axisU / axisV
-    double targetU = 0.0, targetV = 0.0;        ///< the loads' quasi-static bend, rad
-    double rateU = 0.0, rateV = 0.0;            ///< rad/s
+    Vec3 pivot;                           ///< N_{i-1}, relative to the root, m
+    Vec3 axisU, axisV;                    ///< the two bend axes, across the rest direction, world
+    double stiffness = 0.0;               ///< E I / l, N m per rad
+    double phiU = 0.0, phiV = 0.0;        ///< the bend now, rad, on axisU / axisV
+    double targetU = 0.0, targetV = 0.0;  ///< the loads' quasi-static bend, rad
+    double rateU = 0.0, rateV = 0.0;      ///< rad/s
 };
 
 /// The node a joint's weights sit on (node i for joint i): position, mass (kg, with the added
@@ -143,7 +143,8 @@ inline bool stepBeamJoints(std::vector<BeamJoint>& joints, const std::vector<Bea
             for (int r = 0; r < 2; ++r) {
                 for (int c = 0; c < 2; ++c) {
                     const std::size_t row = 2 * i + r, column = 2 * k + c;
-                    scratch.matrix[row * n + column] = scratch.matrix[column * n + row] = b[2 * r + c];
+                    scratch.matrix[row * n + column] = scratch.matrix[column * n + row] =
+                        b[2 * r + c];
                     scratch.massMatrix[row * n + column] = scratch.massMatrix[column * n + row] =
                         m[2 * r + c];
                 }
@@ -153,7 +154,8 @@ inline bool stepBeamJoints(std::vector<BeamJoint>& joints, const std::vector<Bea
     for (std::size_t i = 0; i < count; ++i) {
         const BeamJoint& joint = joints[i];
         const std::size_t u = 2 * i, v = u + 1;
-        const double inertia = 0.5 * (scratch.massMatrix[u * n + u] + scratch.massMatrix[v * n + v]);
+        const double inertia =
+            0.5 * (scratch.massMatrix[u * n + u] + scratch.massMatrix[v * n + v]);
         const double damping = 2.0 * structuralDamping * std::sqrt(joint.stiffness * inertia);
         const double diagonal = h * h * joint.stiffness + h * damping;
         scratch.matrix[u * n + u] += diagonal;
