@@ -500,21 +500,30 @@ struct BlockPass {
         dragForce<kDrag>(reynoldsPerSpeedRadius, m.dragArea[mo], m.radius[mo], velocityX[k],
                          velocityY[k], velocityZ[k], fx, fy, fz, slope);
         const Real weight = m.buoyantMass[mo];
-        fx += weight * gravityX + externalX[k];
-        fy += weight * gravityY + externalY[k];
-        fz += weight * gravityZ + externalZ[k];
+        fx = fx + weight * gravityX + externalX[k];
+        fy = fy + weight * gravityY + externalY[k];
+        fz = fz + weight * gravityZ + externalZ[k];
+    }
+
+    // The force carried to node i breaks a whole fiber above a threshold (section 4.3); going
+    // down, the lowest node over the threshold wins. A fiber breaks once: the stump stays.
+    void noteBreak(int l, int i, Real fx, Real fy, Real fz) {
+        if constexpr (kBreaking) {
+            const Real force2 = fx * fx + fy * fy + fz * fz;
+            const Real threshold2 = model.breakingForceSquared[laneBase + std::size_t(l)];
+            breakCandidate[l] =
+                ((brokenAt[l] == nodeCount) & (force2 > threshold2)) ? i : breakCandidate[l];
+        }
     }
 
     // The beam law's force pass (docs/validation.md): going down, S_i = the loads on nodes i..top
     // and the bending moment about node i-1, M_i = M_{i+1} + (N_i - N_{i-1}) x S_i, which is
     // sum_{j >= i} (N_j - N_{i-1}) x F_j with every lever arm. A joint bends by M_i (its unit
     // vector and norm go to `across`); S_i is the force carried to node i (breaking) and, at the
-    // end, to the root. Dynamic: each joint's rotary inertia and drag about node i-1 as well,
-    // from the masses and drag slopes above and their first moments, shifted node by node.
+    // end, to the root. Dynamic: the drag slopes, for moveBeamJoints.
     template <bool kGuard>
     void beamChain() {
         FiberStateT<Real>& s = state;
-        const std::size_t lb = laneBase;
         const int n = nodeCount;
         Real sumX[kLanes], sumY[kLanes], sumZ[kLanes], momentX[kLanes], momentY[kLanes],
             momentZ[kLanes];
@@ -554,12 +563,7 @@ struct BlockPass {
                     my = finite ? my : Real(0);
                     mz = finite ? mz : Real(0);
                 }
-                if constexpr (kBreaking) {
-                    const Real force2 = fx * fx + fy * fy + fz * fz;
-                    const Real threshold2 = model.breakingForceSquared[lb + l];
-                    breakCandidate[l] =
-                        ((brokenAt[l] == n) & (force2 > threshold2)) ? i : breakCandidate[l];
-                }
+                noteBreak(l, i, fx, fy, fz);
                 sumX[l] = fx;
                 sumY[l] = fy;
                 sumZ[l] = fz;
@@ -643,13 +647,11 @@ struct BlockPass {
                 const std::size_t k = o - block.base;
                 // Net force (eq. 13).
                 Real fx, fy, fz, slope;
-                dragForce<kDrag>(reynoldsPerSpeedRadius, m.dragArea[mo], m.radius[mo], velocityX[k],
-                                 velocityY[k], velocityZ[k], fx, fy, fz, slope);
+                nodeLoad(mo, k, fx, fy, fz, slope);
                 if constexpr (Joints::kUsesDragSlope) dragSlope[k] = attached * slope;
-                const Real weight = m.buoyantMass[mo];
-                fx = attached * (fx + weight * gravityX + externalX[k]) + carryLX[l] + carryMX[l];
-                fy = attached * (fy + weight * gravityY + externalY[k]) + carryLY[l] + carryMY[l];
-                fz = attached * (fz + weight * gravityZ + externalZ[k]) + carryLZ[l] + carryMZ[l];
+                fx = attached * fx + carryLX[l] + carryMX[l];
+                fy = attached * fy + carryLY[l] + carryMY[l];
+                fz = attached * fz + carryLZ[l] + carryMZ[l];
                 const bool finite = finite3(fx, fy, fz);
                 guards[l] += finite ? 0u : 1u;
                 if constexpr (kGuard) {
@@ -657,15 +659,7 @@ struct BlockPass {
                     fy = finite ? fy : Real(0);
                     fz = finite ? fz : Real(0);
                 }
-                // The force carried to the node breaks a whole fiber above a threshold
-                // (section 4.3); going down, the lowest node over the threshold wins. A fiber
-                // breaks once: the stump stays.
-                if constexpr (kBreaking) {
-                    const Real force2 = fx * fx + fy * fy + fz * fz;
-                    const Real threshold2 = m.breakingForceSquared[lb + l];
-                    breakCandidate[l] =
-                        ((brokenAt[l] == n) & (force2 > threshold2)) ? i : breakCandidate[l];
-                }
+                noteBreak(l, i, fx, fy, fz);
 
                 // F = F_L + F_T, F_L passed down as the same world vector (#axial-force).
                 const Real dx = dirX[l], dy = dirY[l], dz = dirZ[l];
