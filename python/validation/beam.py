@@ -428,6 +428,12 @@ def plot(results: dict, out: pathlib.Path) -> list[pathlib.Path]:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    def save(figure, path: pathlib.Path) -> pathlib.Path:
+        figure.tight_layout()
+        figure.savefig(path, dpi=110)
+        plt.close(figure)
+        return path
+
     written = []
     figure, axes = plt.subplots(1, 2, figsize=(10, 4.2))
     alphas = [r["alpha"] for r in results["large"]]
@@ -453,11 +459,7 @@ def plot(results: dict, out: pathlib.Path) -> list[pathlib.Path]:
     axes[1].set_ylabel("z (m)")
     axes[1].set_title("Buoyant blade in a 0.2 m/s current")
     axes[1].legend(fontsize=8)
-    figure.tight_layout()
-    path = out / "validation-elastica.png"
-    figure.savefig(path, dpi=110)
-    written.append(path)
-    plt.close(figure)
+    written.append(save(figure, out / "validation-elastica.png"))
 
     figure, axis = plt.subplots(figsize=(5, 3.6))
     rows = results["convergence"]
@@ -468,11 +470,7 @@ def plot(results: dict, out: pathlib.Path) -> list[pathlib.Path]:
     axis.set_xlabel("nodes")
     axis.set_ylabel("|tip error| at P L² / (E I) = 1")
     axis.legend()
-    figure.tight_layout()
-    path = out / "validation-convergence.png"
-    figure.savefig(path, dpi=110)
-    written.append(path)
-    plt.close(figure)
+    written.append(save(figure, out / "validation-convergence.png"))
 
     figure, axes = plt.subplots(1, 2, figsize=(10, 3.4))
     sway, damping = results["sway"], results["damping"]
@@ -488,11 +486,7 @@ def plot(results: dict, out: pathlib.Path) -> list[pathlib.Path]:
     axes[1].set_title("Sway damped by the linear drag")
     axes[1].set_xlabel("s after the release")
     axes[1].legend(fontsize=8)
-    figure.tight_layout()
-    path = out / "validation-sway.png"
-    figure.savefig(path, dpi=110)
-    written.append(path)
-    plt.close(figure)
+    written.append(save(figure, out / "validation-sway.png"))
     return written
 
 
