@@ -167,7 +167,8 @@ public:
     [[nodiscard]] Vec3 rootForce(FiberId fiber) const;
     /// The first detached node of a broken fiber, or nodeCount(fiber) while it is whole.
     [[nodiscard]] int brokenAt(FiberId fiber) const;
-    /// |M| = |F_T| L at each node (N m), eq. 12: the transmitted moment of figure 11.
+    /// |M| = |F_T| L at each node (N m), eq. 12: the transmitted moment of figure 11. Under the
+    /// beam law, the bending moment about the node below, |sum_{j >= i} (N_j - N_{i-1}) x F_j|.
     [[nodiscard]] double transmittedMoment(FiberId fiber, int node) const;
     /// Largest |(|N_i N_{i-1}| - L_i)| / L_i over every segment still attached, now.
     [[nodiscard]] double maxSegmentLengthError() const;

@@ -109,8 +109,8 @@ struct FiberStateT {
     /// ones, built from the root by minimal rotations (twist-free,
     /// docs/paper-map.md#twist-free-frames, #curved-rest-shapes).
     LaneArray<Real> frameW, frameX, frameY, frameZ;
-    LaneArray<Real> externalX, externalY, externalZ;     ///< host forces, N
-    LaneArray<Real> moment;                              ///< |M(N_i)| = |F_T| L_i, N m
+    LaneArray<Real> externalX, externalY, externalZ;  ///< host forces, N
+    LaneArray<Real> moment;  ///< |M(N_i)| = |F_T| L_i, N m (beam law: the bending moment)
     LaneArray<Real> rootForceX, rootForceY, rootForceZ;  ///< per lane, N
     /// Dynamic mode: the joint as the spring elongation over length T = tan(a) * bend direction
     /// (u / L of eq. 10), in node i-1's frame, perpendicular to the rest direction, and its rate.
