@@ -293,3 +293,55 @@ thickness = -0.1
 
 }  // namespace
 }  // namespace anemone
+
+// The articulated-body recursion against the dense matrix it eliminates: a curved chain with
+// random bends, rates, loads and masses, in every direction.
+#include "fiber/beam_dynamics.hpp"
+
+namespace anemone {
+namespace {
+
+TEST(BeamDynamics, TheRecursionSolvesTheDenseSystem) {
+    std::uint64_t seed = 12345;
+    auto uniform = [&](double lo, double hi) {
+        seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+        return lo + (hi - lo) * double(seed >> 11) / double(1ull << 53);
+    };
+    for (int trial = 0; trial < 20; ++trial) {
+        const int count = 1 + trial;
+        std::vector<detail::BeamJoint> joints(static_cast<std::size_t>(count));
+        std::vector<detail::BeamNode> nodes(static_cast<std::size_t>(count));
+        Vec3 at{0, 0, 0};
+        for (int k = 0; k < count; ++k) {
+            detail::BeamJoint& j = joints[std::size_t(k)];
+            j.pivot = at;
+            const Vec3 along = glm::normalize(Vec3{uniform(-0.5, 0.5), uniform(-0.5, 0.5), 1.0});
+            j.axisU = glm::normalize(glm::cross(along, Vec3{1, 0, 0}));
+            j.axisV = glm::cross(along, j.axisU);
+            j.stiffness = uniform(0.1, 10.0);
+            j.phiU = uniform(-0.2, 0.2);
+            j.phiV = uniform(-0.2, 0.2);
+            j.targetU = uniform(-0.2, 0.2);
+            j.targetV = uniform(-0.2, 0.2);
+            j.rateU = uniform(-1, 1);
+            j.rateV = uniform(-1, 1);
+            at += uniform(0.02, 0.1) * along;
+            nodes[std::size_t(k)] = {at, uniform(0.01, 1.0), uniform(0.0, 2.0)};
+        }
+        std::vector<detail::BeamJoint> dense = joints, recursive = joints;
+        detail::BeamScratch scratch;
+        ASSERT_TRUE(detail::denseBeamStep(dense, nodes, 0.005, 0.3, scratch));
+        ASSERT_TRUE(detail::stepBeamJoints(recursive, nodes, 0.005, 0.3, scratch));
+        for (int k = 0; k < count; ++k) {
+            const auto& a = dense[std::size_t(k)];
+            const auto& b = recursive[std::size_t(k)];
+            const double scale = std::max(std::abs(a.rateU) + std::abs(a.rateV), 1.0);
+            EXPECT_NEAR(a.rateU, b.rateU, 1e-10 * scale) << count << " joints, joint " << k;
+            EXPECT_NEAR(a.rateV, b.rateV, 1e-10 * scale) << count << " joints, joint " << k;
+            EXPECT_NEAR(a.phiU, b.phiU, 1e-12) << count << " joints, joint " << k;
+        }
+    }
+}
+
+}  // namespace
+}  // namespace anemone

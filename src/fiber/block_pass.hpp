@@ -553,7 +553,8 @@ struct BlockPass {
                 Real mx = momentX[l] + (ly * fz - lz * fy);
                 Real my = momentY[l] + (lz * fx - lx * fz);
                 Real mz = momentZ[l] + (lx * fy - ly * fx);
-                const bool finite = finite3(fx, fy, fz) & finite3(mx, my, mz);  // no branch
+                const bool finite =
+                    (int(finite3(fx, fy, fz)) & int(finite3(mx, my, mz))) != 0;  // no branch
                 guards[l] += finite ? 0u : 1u;
                 if constexpr (kGuard) {
                     fx = finite ? fx : Real(0);
