@@ -268,7 +268,7 @@ void pack(std::span<const FiberDesc> fibers, double density, BendingLaw bending,
                     const auto node = static_cast<std::size_t>(i);
                     const double share = lumpedLength(f, node);
                     const double area = beamSection(f, radius).area;
-                    model.bendCompliance[o] = reciprocal(1.0 / beamCompliance(f, node));
+                    model.bendCompliance[o] = positive(beamCompliance(f, node));
                     model.dragArea[o] = real(0.5 * density * share * radius);  // eq. 9 per length
                     model.buoyantMass[o] = real((fiberDensity - density) * area * share);
                     // The added mass of a round section and of a strip across its flat side are
