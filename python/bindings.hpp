@@ -63,8 +63,9 @@ py::array_t<T> viewOf(const T* data, std::size_t rows, std::size_t columns, py::
 
 // ---- what World and WorldDesc share (description.cpp) ----------------------------------------
 
-/// Settings from the keyword arguments World(...) and WorldDesc(...) take (kSettingsArguments),
-/// checked against the ranges a scene file has (ValueError otherwise).
+/// Settings from the keyword arguments World(...) and WorldDesc(...) take
+/// (ANEMONE_SETTINGS_ARGUMENTS), checked against the ranges a scene file has (ValueError
+/// otherwise).
 struct SettingsArguments {
     std::string mode, precision, bending;
     double timeStep, relaxation;
@@ -95,15 +96,25 @@ auto settingsConstructor(Make make) {
                                 std::vector<double>(g.data(), g.data() + g.size()), threads}));
     });
 }
-// The keyword arguments of settingsConstructor, with the defaults of WorldSettings.
-#define ANEMONE_SETTINGS_ARGUMENTS                                                          \
-    py::kw_only(), py::arg("mode") = "paper", py::arg("precision") = "double",              \
-                   py::arg("bending") = "paper", py::arg("time_step") = kReferenceTimeStep, \
-                   py::arg("relaxation") = 0.5, py::arg("iterations") = 1,                  \
-                   py::arg("max_joint_turn") = 0.15, py::arg("substeps") = 10,              \
-                   py::arg("structural_damping") = 0.1, py::arg("density") = 1025.0,        \
-                   py::arg("viscosity") = 1.15e-3, py::arg("drag") = "linear",              \
-                   py::arg("gravity") = py::make_tuple(0.0, 0.0, -9.81), py::arg("threads") = 0
+// The arguments of settingsConstructor, with the defaults of WorldSettings. Not keyword-only:
+// pybind11 (2.10) converts an int to a float in its second pass over an overload set only for
+// arguments that may be positional, and World has three constructors.
+#define ANEMONE_SETTINGS_ARGUMENTS                                                            \
+    py::arg("mode") = std::string(nameOf(SolverSettings{}.mode)),                             \
+    py::arg("precision") = std::string(nameOf(SolverSettings{}.precision)),                   \
+    py::arg("bending") = std::string(nameOf(SolverSettings{}.bending)),                       \
+    py::arg("time_step") = SolverSettings{}.timeStep,                                         \
+    py::arg("relaxation") = SolverSettings{}.relaxation,                                      \
+    py::arg("iterations") = SolverSettings{}.iterations,                                      \
+    py::arg("max_joint_turn") = SolverSettings{}.maxJointTurn,                                \
+    py::arg("substeps") = SolverSettings{}.substeps,                                          \
+    py::arg("structural_damping") = SolverSettings{}.structuralDamping,                       \
+    py::arg("density") = FluidSettings{}.density,                                             \
+    py::arg("viscosity") = FluidSettings{}.viscosity,                                         \
+    py::arg("drag") = std::string(nameOf(FluidSettings{}.drag)),                              \
+    py::arg("gravity") = py::make_tuple(FluidSettings{}.gravity.x, FluidSettings{}.gravity.y, \
+                                        FluidSettings{}.gravity.z),                           \
+    py::arg("threads") = SolverSettings{}.threads
 
 /// A fiber from add_fiber's arguments, checked (ValueError naming `what`).
 FiberDesc fiberOf(const Array& nodes, const Array& radii, double stiffness, double exponent,

@@ -10,6 +10,7 @@
 #include <pybind11/stl.h>
 
 #include <cmath>
+#include <sstream>
 
 #include "bindings.hpp"
 
@@ -43,12 +44,21 @@ WorldSettings settingsOf(const SettingsArguments& a) {
     WorldSettings settings;
     SolverSettings& solver = settings.solver;
     using Ranges = SolverSettings;
-    auto inRange = [](double value, SettingRange range, const char* what) {
-        require(range.contains(value), std::string(what) + ": out of its range (scene format)");
+    auto number = [](double v) {
+        std::ostringstream out;
+        out << v;
+        return out.str();
+    };
+    auto inRange = [&](double value, SettingRange range, const char* what) {
+        require(range.contains(value), std::string(what) + ": " + number(value) +
+                                           " is out of range " + (range.minExclusive ? "(" : "[") +
+                                           number(range.min) + ", " + number(range.max) + "]");
         return value;
     };
     auto countInRange = [](int value, CountRange range, const char* what) {
-        require(range.contains(value), std::string(what) + ": out of its range (scene format)");
+        require(range.contains(value), std::string(what) + ": " + std::to_string(value) +
+                                           " is out of range [" + std::to_string(range.min) + ", " +
+                                           std::to_string(range.max) + "]");
         return value;
     };
     solver.mode = enumArgument<SolverMode>(a.mode, "mode");
@@ -106,7 +116,7 @@ void bindDescription(py::module_& m) {
                  desc.settings = settings;
                  return desc;
              }),
-             ANEMONE_SETTINGS_ARGUMENTS)
+             py::kw_only(), ANEMONE_SETTINGS_ARGUMENTS)
         .def_readwrite("field", &WorldDesc::field,
                        "The flow field: add singularities and carriers to it.")
         .def_property_readonly("fiber_count", [](const WorldDesc& d) { return d.fibers.size(); })

@@ -369,6 +369,8 @@ PYBIND11_MODULE(_anemone, m) {
     py::class_<World>(m, "World",
                       "Fibers in a flow field and the solver that moves them. Build one from a "
                       "Scene, or empty with settings and add fibers and singularities.")
+        .def(settingsConstructor([](const WorldSettings& settings) { return World(settings); }),
+             ANEMONE_SETTINGS_ARGUMENTS)
         .def(py::init([](const Scene& scene, int threads, const std::string& isa) {
                  WorldDesc desc = scene.world;
                  desc.settings.solver.threads = threads;
@@ -385,8 +387,6 @@ PYBIND11_MODULE(_anemone, m) {
                  return World(built);
              }),
              py::arg("desc"), py::arg("threads") = 0, py::arg("instruction_set") = "best")
-        .def(settingsConstructor([](const WorldSettings& settings) { return World(settings); }),
-             ANEMONE_SETTINGS_ARGUMENTS)
         .def(
             "add_fiber",
             [](World& w, const Array& nodes, const Array& radii, double stiffness, double exponent,

@@ -3,6 +3,7 @@
 
 import copy
 import os
+import re
 import subprocess
 import tempfile
 from pathlib import Path
@@ -161,3 +162,16 @@ def test_positions_can_be_read_into_one_reused_array():
                   np.empty((world.node_count + 1, 3)), np.empty((3, world.node_count)).T):
         with pytest.raises(ValueError, match="out must be"):
             world.positions(out=wrong)
+
+
+def test_world_settings_take_ints_and_refuse_what_a_scene_file_refuses():
+    world = anemone.World(density=1000, relaxation=1, time_step=1, gravity=[0, 0, 0],
+                          bending="beam")
+    assert world.settings["density"] == 1000.0 and world.settings["bending"] == "beam"
+    for bad, message in [(dict(relaxation=1.5), "relaxation: 1.5 is out of range (0, 1]"),
+                         (dict(substeps=0), "substeps: 0 is out of range [1, 10000]"),
+                         (dict(bending="elastic"), "bending: expected"),
+                         (dict(gravity=[0, 0]), "gravity")]:
+        for build in (anemone.World, anemone.WorldDesc):
+            with pytest.raises(ValueError, match=re.escape(message)):
+                build(**bad)
