@@ -345,7 +345,8 @@ struct BlockPass {
         sampleFlow();
         readHostForces();
         sumForcesDownTheChain();
-        findJointTargets();
+        // Dynamic under the beam law, moveBeamJoints takes its targets from the moments itself.
+        if (!(kMode == SolverMode::Dynamic && beam)) findJointTargets();
         moveJoints();
         collectRootForces();
         rebuildFromTheRoot();
