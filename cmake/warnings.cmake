@@ -17,6 +17,13 @@ add_library(anemone_build_flags INTERFACE)
 if(ANEMONE_NATIVE)
   target_compile_options(anemone_build_flags INTERFACE -march=native)
 endif()
+if(EMSCRIPTEN)
+  # WebAssembly's 128-bit SIMD: the lane loops vectorise as they do for SSE2 on x86-64.
+  target_compile_options(anemone_build_flags INTERFACE -msimd128)
+  target_link_options(anemone_build_flags INTERFACE -msimd128)
+  # Single-threaded: no oneTBB (src/core/parallel.hpp).
+  target_compile_definitions(anemone_build_flags INTERFACE ANEMONE_SERIAL=1)
+endif()
 if(ANEMONE_BUILD_FUZZERS)
   # The libraries are instrumented for coverage; the fuzzer target adds the libFuzzer driver.
   target_compile_options(anemone_build_flags INTERFACE -fsanitize=fuzzer-no-link,address,undefined)

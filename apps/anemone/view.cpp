@@ -52,14 +52,6 @@ bool enumCombo(const char* label, E& value) {
     return changed;
 }
 
-template <class T>
-Track<T> offsetTrack(const Track<T>& track, T delta) {
-    if (track.isConstant()) return Track<T>(track.at(0.0) + delta);
-    std::vector<Key<T>> keys(track.keys().begin(), track.keys().end());
-    for (Key<T>& k : keys) k.value += delta;
-    return Track<T>(std::move(keys), track.interpolation(), track.extrapolation());
-}
-
 struct Selection {
     enum class Kind { None, Carrier, Singularity } kind = Kind::None;
     std::size_t index = 0;

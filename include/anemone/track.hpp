@@ -8,6 +8,7 @@
 
 #include <array>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace anemone {
@@ -97,5 +98,15 @@ private:
 
 extern template class Track<double>;
 extern template class Track<Vec3>;
+
+/// The track moved by `delta`: every key's value, or the constant (dragging a fish moves its
+/// whole path).
+template <class T>
+[[nodiscard]] Track<T> offsetTrack(const Track<T>& track, T delta) {
+    if (track.isConstant()) return Track<T>(track.at(0.0) + delta);
+    std::vector<Key<T>> keys(track.keys().begin(), track.keys().end());
+    for (Key<T>& k : keys) k.value += delta;
+    return Track<T>(std::move(keys), track.interpolation(), track.extrapolation());
+}
 
 }  // namespace anemone

@@ -1,8 +1,8 @@
 // Packing: fibers into blocks of lanes, in either precision (fiber_blocks.hpp).
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <numeric>
@@ -45,9 +45,10 @@ void shareIdenticalBlocks(FiberModelT<Real>& model) {
         std::uint64_t hash = 1469598103934665603ull ^ size;  // FNV-1a over the slice's bits
         for (const LaneArray<Real>* a : arrays) {
             for (std::size_t k = 0; k < size; ++k) {
-                hash ^= std::bit_cast<
-                    std::conditional_t<sizeof(Real) == 8, std::uint64_t, std::uint32_t>>(
-                    (*a)[block.base + k]);
+                // memcpy, not std::bit_cast: emscripten 3.1.6's libc++ has no bit_cast.
+                std::conditional_t<sizeof(Real) == 8, std::uint64_t, std::uint32_t> bits;
+                std::memcpy(&bits, &(*a)[block.base + k], sizeof bits);
+                hash ^= bits;
                 hash *= 1099511628211ull;
             }
         }

@@ -78,6 +78,12 @@ public:
 private:
     /// A staged folder of frames: its files, then itself, with raw system calls only.
     static void removeFlatFolder(const char* path) {
+#if defined(__EMSCRIPTEN__)
+        // WebAssembly has no signals, so nothing here runs in a signal handler; and no raw
+        // getdents64 system call either.
+        std::error_code ignored;
+        std::filesystem::remove_all(path, ignored);
+#else
         const int dir = ::open(path, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
         if (dir < 0) return;
         alignas(8) char buffer[4096];
@@ -100,6 +106,7 @@ private:
         }
         ::close(dir);
         ::rmdir(path);
+#endif
     }
 
     static constexpr std::size_t kPathBytes = PATH_MAX;

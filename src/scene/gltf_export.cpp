@@ -375,7 +375,7 @@ public:
             fishNodes[c] = addNode(node, false, upNode);
         }
 
-        jointKeys.assign(stats.joints, NodeKeys{});
+        jointKeys.assign(static_cast<std::size_t>(stats.joints), NodeKeys{});
         fishKeys.assign(field.carriers.size(), NodeKeys{});
     }
 

@@ -40,7 +40,7 @@ public:
         const std::uint64_t fixed = estimateMemory(0, 0, precision);
         const std::uint64_t perNode = estimateMemory(0, 1, precision) - fixed;
         const std::uint64_t fits = memoryBytes > fixed ? (memoryBytes - fixed) / perNode : 0;
-        limit_ = std::min<std::uint64_t>(kMaxSceneNodes, fits);
+        limit_ = static_cast<std::size_t>(std::min<std::uint64_t>(kMaxSceneNodes, fits));
     }
     /// Counts `nodes` for the table (a double: an estimate from hostile sizes may be huge);
     /// false, after an error located at the table, when they do not fit.

@@ -57,7 +57,7 @@ struct SkinBuilder::Impl {
     SkinSettings settings;
     std::vector<FiberInfo> fibers;
     std::vector<double> ringCos, ringSin;  // (ringVertices x 1): the ring's directions, once
-    std::unique_ptr<tbb::task_arena> arena;
+    std::unique_ptr<detail::WorkerThreads> workers;
 
     // Positions and normals of fiber f into the mesh, from the world's current skeleton.
     void shape(const World& world, FiberId f, Mesh& mesh, std::vector<SkinFrame>& frames) const;
@@ -73,9 +73,7 @@ SkinBuilder::SkinBuilder(const World& world, const SkinSettings& settings)
         impl_->ringCos.push_back(std::cos(angle));
         impl_->ringSin.push_back(std::sin(angle));
     }
-    const int threads =
-        settings.threads > 0 ? settings.threads : tbb::this_task_arena::max_concurrency();
-    impl_->arena = std::make_unique<tbb::task_arena>(std::max(threads, 1));
+    impl_->workers = std::make_unique<detail::WorkerThreads>(settings.threads);
     for (FiberId f = 0; f < world.fiberCount(); ++f) {
         const FiberDesc& d = world.fiberDesc(f);
         impl_->fibers.push_back({d.look.skin, static_cast<int>(d.restNodes.size()), d.radii});
@@ -280,7 +278,7 @@ void SkinBuilder::update(const World& world, Mesh& mesh) {
         throw std::invalid_argument(
             "anemone::skin::SkinBuilder::update: the mesh is not this world's");
     }
-    detail::parallelFor(*impl_->arena, impl_->fibers.size(), [&](std::size_t f) {
+    impl_->workers->parallelFor(impl_->fibers.size(), [&](std::size_t f) {
         thread_local std::vector<SkinFrame> frames;
         impl_->shape(world, static_cast<FiberId>(f), mesh, frames);
     });

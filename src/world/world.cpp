@@ -41,9 +41,9 @@ struct World::Impl {
     bool externalForces = false;           // a host force was set since the last clear
     std::size_t nodeTotal = 0;             // nodes of every fiber
     SolverMode jointsHeldFor = SolverMode::Paper;  // which mode the joint state is current for
-    std::unique_ptr<tbb::task_arena> arena;
+    std::unique_ptr<detail::WorkerThreads> workers;
 
-    explicit Impl(const WorldSettings& s) : settings(s) { configureArena(); }
+    explicit Impl(const WorldSettings& s) : settings(s) { startWorkers(); }
     // A copy steps as the original would; only the scratch and the thread pool are its own.
     Impl(const Impl& other)
         : settings(other.settings),
@@ -57,13 +57,11 @@ struct World::Impl {
           externalForces(other.externalForces),
           nodeTotal(other.nodeTotal),
           jointsHeldFor(other.jointsHeldFor) {
-        configureArena();
+        startWorkers();
     }
 
-    void configureArena() {
-        const int threads = settings.solver.threads > 0 ? settings.solver.threads
-                                                        : tbb::this_task_arena::max_concurrency();
-        arena = std::make_unique<tbb::task_arena>(std::max(threads, 1));
+    void startWorkers() {
+        workers = std::make_unique<detail::WorkerThreads>(settings.solver.threads);
     }
 
     /// Calls f with the packing in use.
@@ -293,7 +291,7 @@ const Obstacles& World::obstacles() const {
 
 void World::setThreadCount(int threads) {
     impl_->settings.solver.threads = threads;
-    impl_->configureArena();
+    impl_->startWorkers();
 }
 
 void World::setSolverMode(SolverMode mode) {
@@ -379,7 +377,7 @@ StepReport World::Impl::step(detail::Packing<Real>& packing, double dt) {
         for (int level = 0; level <= packing.maxLevel; ++level) {
             std::size_t last = first;
             while (last < model.blocks.size() && model.blocks[last].level == level) ++last;
-            detail::parallelFor(*w.arena, last - first, [&](std::size_t b) {
+            w.workers->parallelFor(last - first, [&](std::size_t b) {
                 const auto& block = model.blocks[first + b];
                 if (block.interpolated) {
                     detail::interpolateBlock(block, model, state);
@@ -484,7 +482,7 @@ void World::copyAllNodePositions(std::span<Vec3> out) const {
     const std::size_t chunks = (fiberCount + kFibersPerChunk - 1) / kFibersPerChunk;
     impl_->visit([&](const auto& p) {
         constexpr std::size_t kLanes = std::decay_t<decltype(p)>::kLanes;
-        detail::parallelFor(*impl_->arena, chunks, [&](std::size_t chunk) {
+        impl_->workers->parallelFor(chunks, [&](std::size_t chunk) {
             const std::size_t end = std::min(fiberCount, (chunk + 1) * kFibersPerChunk);
             for (std::size_t f = chunk * kFibersPerChunk; f < end; ++f) {
                 const std::size_t lane = p.lane(FiberId(f));

@@ -1,0 +1,446 @@
+// The JavaScript API of the WebAssembly build (docs/web.md#the-javascript-api), through embind.
+//
+// A page loads a scene from TOML text and gets a Simulation, or the scene's diagnostics: the
+// same located messages the command line prints, never an abort. A Simulation steps the world,
+// exposes node positions, the skin and the transmitted moments as typed arrays that view the
+// module's memory (no copy; a view is valid until the next call that may allocate, so a page
+// asks for it again each frame), and takes the edits the viewer offers: drag a fish or a
+// singularity, toggle Source and Hole, scale K, set n, the relaxation and the current.
+#include <anemone/anemone.hpp>
+#include <anemone/enum_names.hpp>
+#include <anemone/scene.hpp>
+#include <anemone/scenery.hpp>
+#include <anemone/skin.hpp>
+
+#include <emscripten/bind.h>
+#include <emscripten/val.h>
+
+#include <cmath>
+#include <exception>
+#include <memory>
+#include <numbers>
+#include <string>
+#include <vector>
+
+namespace anemone::web {
+namespace {
+
+using emscripten::val;
+
+// What a page may ask for: the most a wasm32 heap can hold, less room for the page's own use.
+constexpr std::uint64_t kMemoryBudget = 1536ull << 20;
+// The paper's 8 vertices a ring.
+constexpr int kRingVertices = 8;
+// The largest exponent n a scene file accepts.
+constexpr double kMaxExponent = 64.0;
+
+// Views of the module's memory, no copy.
+template <class T>
+val view(const std::vector<T>& data) {
+    return val(emscripten::typed_memory_view(data.size(), data.data()));
+}
+val view(const std::vector<glm::vec3>& data) {
+    return val(emscripten::typed_memory_view(data.size() * 3,
+                                             reinterpret_cast<const float*>(data.data())));
+}
+val view(const std::vector<Vec3>& data) {
+    return val(emscripten::typed_memory_view(data.size() * 3,
+                                             reinterpret_cast<const double*>(data.data())));
+}
+
+val vec3(Vec3 v) {
+    val a = val::array();
+    a.call<void>("push", v.x, v.y, v.z);
+    return a;
+}
+
+// A mesh's arrays copied into JS typed arrays: scenery is built once, so it is not worth a view.
+val meshObject(const std::string& name, const scenery::ColouredMesh& mesh) {
+    const auto floats = [](const std::vector<glm::vec3>& v) {
+        return val::global("Float32Array").new_(view(v));
+    };
+    val m = val::object();
+    m.set("name", name);
+    m.set("positions", floats(mesh.positions));
+    m.set("normals", floats(mesh.normals));
+    m.set("colours", floats(mesh.colours));
+    m.set("indices", val::global("Uint32Array").new_(view(mesh.indices)));
+    return m;
+}
+
+val diagnosticObject(const Diagnostic& d) {
+    val o = val::object();
+    o.set("severity", std::string(d.severity == Diagnostic::Severity::Error ? "error" : "warning"));
+    o.set("file", d.file);
+    o.set("line", d.line);
+    o.set("column", d.column);
+    o.set("keyPath", d.keyPath);
+    o.set("message", d.message);
+    o.set("text", d.format());
+    return o;
+}
+
+class Simulation {
+public:
+    explicit Simulation(Scene scene) : scene_(std::move(scene)) {
+        scene_.world.settings.solver.threads = 1;
+        rebuild(/*keepMotion=*/false);
+    }
+
+    // ---- stepping and reading ---------------------------------------------------------------
+    /// `count` solver steps of the scene's time step; returns the last step's report flags
+    /// (0 = nothing to report).
+    unsigned step(int count) {
+        unsigned flags = 0;
+        for (int k = 0; k < count; ++k) flags = world_->step().flags;
+        world_->copyAllNodePositions(positions_);
+        return flags;
+    }
+    double time() const { return world_->time(); }
+    double timeStep() const { return world_->settings().solver.timeStep; }
+    std::size_t fiberCount() const { return world_->fiberCount(); }
+    std::size_t nodeCount() const { return world_->totalNodeCount(); }
+    std::string precision() const {
+        return std::string(nameOf(world_->settings().solver.precision));
+    }
+    std::string name() const { return scene_.name; }
+    double duration() const { return scene_.duration; }
+
+    /// x, y, z of every node, fiber after fiber, as of the last step (Float64Array view).
+    val positions() const { return view(positions_); }
+    /// The first node of each fiber in positions(), and the total at the end (Uint32Array).
+    val fiberOffsets() const { return view(fiberOffsets_); }
+    /// |moment| each node's joint transmits, N m, figure 11's colouring (Float32Array view).
+    val moments() {
+        std::size_t at = 0;
+        for (FiberId f = 0; f < world_->fiberCount(); ++f) {
+            for (int i = 0; i < world_->nodeCount(f); ++i)
+                moments_[at++] = float(world_->transmittedMoment(f, i));
+        }
+        return view(moments_);
+    }
+
+    // ---- the skin ---------------------------------------------------------------------------
+    /// Rebuilds the skin's positions and normals from the current shape.
+    void updateSkin() { skinBuilder_->update(*world_, mesh_); }
+    val skinPositions() const { return view(mesh_.positions); }
+    val skinNormals() const { return view(mesh_.normals); }
+    val skinColours() const { return view(colours_); }
+    val skinIndices() const { return view(mesh_.indices); }
+    /// The node (an index into positions() / 3) each skin vertex rides on (Uint32Array), to
+    /// colour the skin by a per-node value such as moments().
+    val skinVertexNodes() const { return view(vertexNodes_); }
+
+    // ---- scenery ----------------------------------------------------------------------------
+    /// Terrain and rocks, in world coordinates: [{name, positions, normals, colours, indices}].
+    val sceneryMeshes() const {
+        val meshes = val::array();
+        const Obstacles& o = scene_.world.obstacles;
+        if (o.terrain)
+            meshes.call<void>("push", meshObject("terrain", scenery::terrainMesh(*o.terrain)));
+        for (std::size_t i = 0; i < o.rocks.size(); ++i) {
+            meshes.call<void>(
+                "push", meshObject("rock " + std::to_string(i), scenery::rockMesh(o.rocks[i])));
+        }
+        return meshes;
+    }
+    /// Carrier i's fish in its own frame, one metre long (scale it by fishLength(i)).
+    val fishMesh(std::size_t i) const {
+        return meshObject(field().carriers.at(i).name,
+                          scenery::fishMesh(field().carriers.at(i).look));
+    }
+    double fishLength(std::size_t i) const {
+        return scenery::fishLength(field().carriers.at(i).look, *world_);
+    }
+
+    // ---- the field's objects ----------------------------------------------------------------
+    std::size_t carrierCount() const { return field().carriers.size(); }
+    /// {name, position, forward, left, up} of carrier i now.
+    val carrier(std::size_t i) const {
+        const CarrierPose pose = field().carrierPose(i, world_->time());
+        val o = val::object();
+        o.set("name", field().carriers.at(i).name);
+        o.set("position", vec3(pose.position));
+        o.set("forward", vec3(pose.forward));
+        o.set("left", vec3(pose.left));
+        o.set("up", vec3(pose.up));
+        return o;
+    }
+    std::size_t singularityCount() const { return field().singularities.size(); }
+    /// {name, kind, carrier (-1: none), center (in the world, now), phi, axis} of singularity i.
+    val singularity(std::size_t i) const {
+        const Singularity& s = field().singularities.at(i);
+        const double t = world_->time();
+        val o = val::object();
+        o.set("name", s.name);
+        o.set("kind", std::string(nameOf(s.kind)));
+        o.set("carrier", s.carrier);
+        o.set("center", vec3(field().centerAt(i, t)));
+        o.set("phi", s.phi.at(t));
+        o.set("axis", vec3(s.axis.at(t)));
+        return o;
+    }
+    /// Moves carrier i's whole path by (dx, dy, dz) m: a dragged fish.
+    std::string moveCarrier(std::size_t i, double dx, double dy, double dz) {
+        if (i >= field().carriers.size()) return "moveCarrier: no carrier " + std::to_string(i);
+        if (!finite(dx, dy, dz)) return "moveCarrier: the offset must be finite";
+        Carrier& c = editableField().carriers[i];
+        c.path = offsetTrack(c.path, Vec3(dx, dy, dz));
+        fieldEdited();
+        return {};
+    }
+    /// Moves singularity i's centre track by (dx, dy, dz) m; one riding a carrier moves it.
+    std::string moveSingularity(std::size_t i, double dx, double dy, double dz) {
+        if (i >= field().singularities.size())
+            return "moveSingularity: no singularity " + std::to_string(i);
+        if (field().singularities[i].carrier >= 0)
+            return moveCarrier(std::size_t(field().singularities[i].carrier), dx, dy, dz);
+        if (!finite(dx, dy, dz)) return "moveSingularity: the offset must be finite";
+        Singularity& s = editableField().singularities[i];
+        s.center = offsetTrack(s.center, Vec3(dx, dy, dz));
+        fieldEdited();
+        return {};
+    }
+    /// A Source becomes a Hole and the other way round.
+    std::string toggleSourceHole(std::size_t i) {
+        if (i >= field().singularities.size())
+            return "toggleSourceHole: no singularity " + std::to_string(i);
+        Singularity& s = editableField().singularities[i];
+        if (s.kind == SingularityKind::Source) {
+            s.kind = SingularityKind::Hole;
+        } else if (s.kind == SingularityKind::Hole) {
+            s.kind = SingularityKind::Source;
+        } else {
+            return "toggleSourceHole: singularity " + std::to_string(i) + " is a " +
+                   std::string(nameOf(s.kind)) + ", not a source or a hole";
+        }
+        fieldEdited();
+        return {};
+    }
+    /// The current: every Directional singularity's speed (m/s) and heading (degrees from +x,
+    /// about z); with none, one is added. Its tilt out of the horizontal is kept.
+    std::string setCurrent(double speed, double headingDegrees) {
+        if (!std::isfinite(speed) || !std::isfinite(headingDegrees))
+            return "setCurrent: the speed and the heading must be finite";
+        FlowField& f = editableField();
+        bool found = false;
+        for (Singularity& s : f.singularities) found |= s.kind == SingularityKind::Directional;
+        if (!found) {
+            Singularity current;
+            current.kind = SingularityKind::Directional;
+            current.name = "current";
+            current.axis.set(Vec3(1, 0, 0));
+            f.singularities.push_back(current);
+        }
+        const double a = headingDegrees * std::numbers::pi / 180.0;
+        for (Singularity& s : f.singularities) {
+            if (s.kind != SingularityKind::Directional) continue;
+            const Vec3 d = s.axis.at(world_->time());
+            s.axis.set(Vec3(std::cos(a), std::sin(a), d.z));
+            s.phi.set(speed);
+        }
+        fieldEdited();
+        return {};
+    }
+    /// Speed (m/s) and heading (degrees) of the first Directional singularity, or [0, 0].
+    val current() const {
+        val a = val::array();
+        for (const Singularity& s : field().singularities) {
+            if (s.kind != SingularityKind::Directional) continue;
+            const Vec3 d = s.axis.at(world_->time());
+            a.call<void>("push", s.phi.at(world_->time()),
+                         std::atan2(d.y, d.x) * 180.0 / std::numbers::pi);
+            return a;
+        }
+        a.call<void>("push", 0.0, 0.0);
+        return a;
+    }
+
+    // ---- the solver's parameters (each rebuilds the world and keeps its motion) -------------
+    /// Multiplies every fiber's K by `scale` (of the scene's).
+    std::string setStiffnessScale(double scale) {
+        if (!(scale > 0.0 && scale < 1e6))
+            return "setStiffnessScale: the scale must be in (0, 1e6)";
+        stiffnessScale_ = scale;
+        return rebuild(true);
+    }
+    /// Sets every fiber's exponent n (eq. 11); 0 or less restores each fiber's own.
+    std::string setExponent(double n) {
+        if (!(n <= kMaxExponent)) return "setExponent: n must be at most 64";
+        exponent_ = n;
+        return rebuild(true);
+    }
+    std::string setRelaxation(double relaxation) {
+        const SettingRange range = SolverSettings::kRelaxationRange;
+        if (!range.contains(relaxation)) {
+            return "setRelaxation: the relaxation must be in (" + std::to_string(range.min) + ", " +
+                   std::to_string(range.max) + "]";
+        }
+        scene_.world.settings.solver.relaxation = relaxation;
+        return rebuild(true);
+    }
+    double stiffnessScale() const { return stiffnessScale_; }
+    double exponent() const { return exponent_; }
+    double relaxation() const { return world_->settings().solver.relaxation; }
+    /// Back to t = 0 with the edits kept.
+    void reset() { rebuild(false); }
+
+    // ---- the field itself --------------------------------------------------------------------
+    /// V(p, t) at the points of a Float64Array (x, y, z, ...) as a new Float64Array.
+    val velocities(const val& points, double time) const {
+        const std::vector<double> p = emscripten::convertJSArrayToNumberVector<double>(points);
+        std::vector<double> v(p.size() - p.size() % 3);
+        for (std::size_t i = 0; i + 2 < p.size(); i += 3) {
+            const Vec3 u = field().velocityAt(Vec3(p[i], p[i + 1], p[i + 2]), time);
+            v[i] = u.x;
+            v[i + 1] = u.y;
+            v[i + 2] = u.z;
+        }
+        return val::global("Float64Array").new_(view(v));
+    }
+
+private:
+    static bool finite(double x, double y, double z) {
+        return std::isfinite(x) && std::isfinite(y) && std::isfinite(z);
+    }
+    const FlowField& field() const { return scene_.world.field; }
+    FlowField& editableField() { return scene_.world.field; }
+    void fieldEdited() { world_->field() = scene_.world.field; }
+
+    // The world for the edited description: from t = 0, or going on from the old world's motion.
+    std::string rebuild(bool keepMotion) {
+        WorldDesc desc = scene_.world;
+        for (FiberDesc& f : desc.fibers) {
+            f.stiffness *= stiffnessScale_;
+            if (exponent_ > 0.0) f.exponent = exponent_;
+        }
+        try {
+            auto world = std::make_unique<World>(desc);
+            if (keepMotion && world_) world->restoreState(world_->saveState());
+            world_ = std::move(world);
+        } catch (const std::exception& e) {
+            return e.what();
+        }
+        skinBuilder_ =
+            std::make_unique<skin::SkinBuilder>(*world_, skin::SkinSettings{kRingVertices, 1});
+        mesh_ = skinBuilder_->build(*world_);
+        colours_ = skin::vertexColours(*world_, mesh_);
+        fiberOffsets_.assign(1, 0);
+        vertexNodes_.assign(mesh_.positions.size(), 0);
+        for (FiberId f = 0; f < world_->fiberCount(); ++f) {
+            const int nodes = world_->nodeCount(f);
+            const skin::Mesh::Range& range = mesh_.fibers[f];
+            for (std::uint32_t v = 0; v < range.vertexCount; ++v) {
+                vertexNodes_[range.firstVertex + v] =
+                    fiberOffsets_.back() +
+                    std::uint32_t(skin::vertexNode(world_->fiberDesc(f).look.skin, nodes,
+                                                   kRingVertices, int(v)));
+            }
+            fiberOffsets_.push_back(fiberOffsets_.back() + std::uint32_t(nodes));
+        }
+        positions_.resize(world_->totalNodeCount());
+        moments_.resize(world_->totalNodeCount());
+        world_->copyAllNodePositions(positions_);
+        return {};
+    }
+
+    Scene scene_;
+    double stiffnessScale_ = 1.0, exponent_ = 0.0;
+    std::unique_ptr<World> world_;
+    std::unique_ptr<skin::SkinBuilder> skinBuilder_;
+    skin::Mesh mesh_;
+    std::vector<glm::vec3> colours_;
+    std::vector<std::uint32_t> fiberOffsets_, vertexNodes_;
+    std::vector<Vec3> positions_;
+    std::vector<float> moments_;
+};
+
+/// {simulation: Simulation or null, diagnostics: [{severity, file, line, column, keyPath,
+/// message, text}]}. `text` is a string or the file's bytes (a Uint8Array). Options:
+/// precision "double" or "single" overrides the scene's; allowUnknownKeys: true accepts a scene
+/// whose only problems are unknown keys, as the command line's --allow-unknown-keys does.
+val loadScene(const std::string& text, const std::string& fileName, const val& options) {
+    val result = val::object();
+    val diagnostics = val::array();
+    result.set("simulation", val::null());
+    result.set("diagnostics", diagnostics);
+    const auto fail = [&](const std::string& message) {
+        Diagnostic d;
+        d.file = fileName;
+        d.message = message;
+        diagnostics.call<void>("push", diagnosticObject(d));
+        return result;
+    };
+    const bool given = options.typeOf().as<std::string>() == "object" && !options.isNull();
+    std::optional<Precision> forced;
+    if (given && options["precision"].typeOf().as<std::string>() == "string") {
+        const std::string precision = options["precision"].as<std::string>();
+        forced = parseName<Precision>(precision);
+        if (!forced) return fail("precision \"" + precision + "\": use \"double\" or \"single\"");
+    }
+    const bool allowUnknownKeys = given && options["allowUnknownKeys"].as<bool>();
+    SceneLoadOptions loadOptions;
+    loadOptions.memoryBudget = kMemoryBudget;
+    SceneLoadResult loaded = parseScene(text, fileName, loadOptions);
+    for (const Diagnostic& d : loaded.diagnostics)
+        diagnostics.call<void>("push", diagnosticObject(d));
+    if (!loaded.scene) return result;
+    if (loaded.hasUnknownKeys() && !allowUnknownKeys) {
+        return fail(
+            "unknown keys (see the warnings above); fix them or load with "
+            "allowUnknownKeys to ignore them");
+    }
+    if (forced) loaded.scene->world.settings.solver.precision = *forced;
+    try {
+        result.set("simulation", val(std::make_unique<Simulation>(std::move(*loaded.scene))));
+    } catch (const std::exception& e) {
+        return fail(std::string("the scene could not be built: ") + e.what());
+    }
+    return result;
+}
+
+}  // namespace
+}  // namespace anemone::web
+
+EMSCRIPTEN_BINDINGS(anemone) {
+    using namespace anemone::web;
+    emscripten::function("loadScene", &loadScene);
+    emscripten::class_<Simulation>("Simulation")
+        .function("step", &Simulation::step)
+        .property("time", &Simulation::time)
+        .property("timeStep", &Simulation::timeStep)
+        .property("fiberCount", &Simulation::fiberCount)
+        .property("nodeCount", &Simulation::nodeCount)
+        .property("precision", &Simulation::precision)
+        .property("name", &Simulation::name)
+        .property("duration", &Simulation::duration)
+        .function("positions", &Simulation::positions)
+        .function("fiberOffsets", &Simulation::fiberOffsets)
+        .function("moments", &Simulation::moments)
+        .function("updateSkin", &Simulation::updateSkin)
+        .function("skinPositions", &Simulation::skinPositions)
+        .function("skinNormals", &Simulation::skinNormals)
+        .function("skinColours", &Simulation::skinColours)
+        .function("skinIndices", &Simulation::skinIndices)
+        .function("skinVertexNodes", &Simulation::skinVertexNodes)
+        .function("sceneryMeshes", &Simulation::sceneryMeshes)
+        .function("fishMesh", &Simulation::fishMesh)
+        .function("fishLength", &Simulation::fishLength)
+        .property("carrierCount", &Simulation::carrierCount)
+        .function("carrier", &Simulation::carrier)
+        .property("singularityCount", &Simulation::singularityCount)
+        .function("singularity", &Simulation::singularity)
+        .function("moveCarrier", &Simulation::moveCarrier)
+        .function("moveSingularity", &Simulation::moveSingularity)
+        .function("toggleSourceHole", &Simulation::toggleSourceHole)
+        .function("setCurrent", &Simulation::setCurrent)
+        .function("current", &Simulation::current)
+        .function("setStiffnessScale", &Simulation::setStiffnessScale)
+        .function("setExponent", &Simulation::setExponent)
+        .function("setRelaxation", &Simulation::setRelaxation)
+        .property("stiffnessScale", &Simulation::stiffnessScale)
+        .property("exponent", &Simulation::exponent)
+        .property("relaxation", &Simulation::relaxation)
+        .function("reset", &Simulation::reset)
+        .function("velocities", &Simulation::velocities);
+}
