@@ -131,6 +131,31 @@ public:
     /// colour the skin by a per-node value such as moments().
     val skinVertexNodes() const { return view(vertexNodes_); }
 
+    // The skin built by a vertex shader instead: every vertex rides rigidly on its node's skin
+    // frame, so a page needs only the frames each frame (3 x 4 floats a node, a tenth of the
+    // skin's size) and, once, each vertex's place in its frame.
+    /// Rebuilds nodeFrames() from the current shape.
+    void updateNodeFrames() {
+        std::size_t at = 0;
+        for (FiberId f = 0; f < world_->fiberCount(); ++f) {
+            skin::skinFrames(*world_, f, frameScratch_);
+            for (const skin::SkinFrame& frame : frameScratch_) {
+                for (const Vec3& v : {frame.position, frame.tangent, frame.normal}) {
+                    nodeFrames_[at++] = float(v.x);
+                    nodeFrames_[at++] = float(v.y);
+                    nodeFrames_[at++] = float(v.z);
+                    nodeFrames_[at++] = 0.0f;
+                }
+            }
+        }
+    }
+    /// Per node: position, tangent, normal, each as x, y, z, 0 (the binormal is tangent x
+    /// normal), as of the last updateNodeFrames() (Float32Array view).
+    val nodeFrames() const { return view(nodeFrames_); }
+    /// Per skin vertex: its position and its normal in its node's frame, as (normal, binormal,
+    /// tangent) components: 6 floats (Float32Array view).
+    val skinLocalFrames() const { return view(localFrames_); }
+
     // ---- scenery ----------------------------------------------------------------------------
     /// Terrain and rocks, in world coordinates: [{name, positions, normals, colours, indices}].
     val sceneryMeshes() const {
@@ -338,6 +363,24 @@ private:
             }
             fiberOffsets_.push_back(fiberOffsets_.back() + std::uint32_t(nodes));
         }
+        nodeFrames_.resize(world_->totalNodeCount() * 12);
+        localFrames_.assign(mesh_.positions.size() * 6, 0.0f);
+        for (FiberId f = 0; f < world_->fiberCount(); ++f) {
+            skin::skinFrames(*world_, f, frameScratch_);
+            const skin::Mesh::Range& range = mesh_.fibers[f];
+            for (std::uint32_t v = range.firstVertex; v < range.firstVertex + range.vertexCount;
+                 ++v) {
+                const skin::SkinFrame& frame = frameScratch_[vertexNodes_[v] - fiberOffsets_[f]];
+                const Vec3 d = Vec3(mesh_.positions[v]) - frame.position;
+                const Vec3 n = Vec3(mesh_.normals[v]);
+                float* local = &localFrames_[6 * std::size_t(v)];
+                for (const Vec3& axis : {frame.normal, frame.binormal, frame.tangent}) {
+                    local[0] = float(glm::dot(d, axis));
+                    local[3] = float(glm::dot(n, axis));
+                    ++local;
+                }
+            }
+        }
         positions_.resize(world_->totalNodeCount());
         moments_.resize(world_->totalNodeCount());
         world_->copyAllNodePositions(positions_);
@@ -352,7 +395,8 @@ private:
     std::vector<glm::vec3> colours_;
     std::vector<std::uint32_t> fiberOffsets_, vertexNodes_;
     std::vector<Vec3> positions_;
-    std::vector<float> moments_;
+    std::vector<float> moments_, nodeFrames_, localFrames_;
+    std::vector<skin::SkinFrame> frameScratch_;
 };
 
 /// {simulation: Simulation or null, diagnostics: [{severity, file, line, column, keyPath,
@@ -423,6 +467,9 @@ EMSCRIPTEN_BINDINGS(anemone) {
         .function("skinColours", &Simulation::skinColours)
         .function("skinIndices", &Simulation::skinIndices)
         .function("skinVertexNodes", &Simulation::skinVertexNodes)
+        .function("updateNodeFrames", &Simulation::updateNodeFrames)
+        .function("nodeFrames", &Simulation::nodeFrames)
+        .function("skinLocalFrames", &Simulation::skinLocalFrames)
         .function("sceneryMeshes", &Simulation::sceneryMeshes)
         .function("fishMesh", &Simulation::fishMesh)
         .function("fishLength", &Simulation::fishLength)

@@ -23,8 +23,9 @@ controls.enableDamping = true;
 const caustics = { uniforms: { causticTime: { value: 0 }, causticScale: { value: 1 } } };
 // Two crossed, drifting sine lattices, sharpened: the bright web that light through a wavy
 // surface throws on the floor. Added to the diffuse light of surfaces facing up.
-function withCaustics(material) {
+function withCaustics(material, patch = null) {
   material.onBeforeCompile = (shader) => {
+    patch?.(shader);
     Object.assign(shader.uniforms, caustics.uniforms);
     shader.vertexShader = shader.vertexShader
       .replace('#include <common>', '#include <common>\nvarying vec3 vWorld;\nvarying vec3 vWorldNormal;')
@@ -124,18 +125,7 @@ function buildScene() {
   fishes.length = 0;
   selected = null;
 
-  sim.updateSkin();
-  skinGeometry = new THREE.BufferGeometry();
-  skinGeometry.setAttribute('position', new THREE.BufferAttribute(new Float32Array(sim.skinPositions()), 3)
-    .setUsage(THREE.DynamicDrawUsage));
-  skinGeometry.setAttribute('normal', new THREE.BufferAttribute(new Float32Array(sim.skinNormals()), 3)
-    .setUsage(THREE.DynamicDrawUsage));
-  skinGeometry.setAttribute('color', new THREE.BufferAttribute(new Float32Array(sim.skinColours()), 3)
-    .setUsage(THREE.DynamicDrawUsage));
-  skinGeometry.setIndex(new THREE.BufferAttribute(new Uint32Array(sim.skinIndices()), 1));
-  skinMesh = new THREE.Mesh(skinGeometry, withCaustics(new THREE.MeshLambertMaterial({ vertexColors: true })));
-  skinMesh.frustumCulled = false;
-  scene.add(skinMesh);
+  buildSkin();
 
   const meshes = sim.sceneryMeshes();
   let hasTerrain = false;
@@ -262,17 +252,94 @@ function placeObjects() {
   }
 }
 
-// ---- the skin, every frame ----------------------------------------------------------------
+// ---- the skin: built in WebAssembly, or by a vertex shader from the nodes' frames ----------
+// 'wasm': the Skin class rebuilds every vertex; the page copies positions and normals to the
+// GPU. 'shader': WebAssembly computes only each node's frame; a float texture carries them and
+// the vertex shader places each vertex in its node's frame (docs/web.md#two-ways-to-skin).
+// WebAssembly is the default: the frame was faster with it where it was measured (Chromium's
+// software GPU, docs/web.md#two-ways-to-skin), though the shader costs the CPU less than half
+// as much; ?skin=shader picks the shader.
+const kDefaultSkinMode = new URLSearchParams(location.search).get('skin') === 'shader' ? 'shader' : 'wasm';
+let skinMode = kDefaultSkinMode;
+const kFrameTexels = 3;                     // position, tangent, normal
+const kFramesWidth = kFrameTexels * 1024;   // texels a row
+let frameTexture = null;
+
+function dynamicAttribute(array, size) {
+  return new THREE.BufferAttribute(array, size).setUsage(THREE.DynamicDrawUsage);
+}
+
+function buildSkin() {
+  if (skinMesh) { scene.remove(skinMesh); skinGeometry.dispose(); skinMesh.material.dispose(); }
+  frameTexture?.dispose();
+  frameTexture = null;
+  skinGeometry = new THREE.BufferGeometry();
+  skinGeometry.setAttribute('color', dynamicAttribute(new Float32Array(sim.skinColours()), 3));
+  skinGeometry.setIndex(new THREE.BufferAttribute(new Uint32Array(sim.skinIndices()), 1));
+  let patch = null;
+  if (skinMode === 'wasm') {
+    sim.updateSkin();
+    skinGeometry.setAttribute('position', dynamicAttribute(new Float32Array(sim.skinPositions()), 3));
+    skinGeometry.setAttribute('normal', dynamicAttribute(new Float32Array(sim.skinNormals()), 3));
+  } else {
+    const local = sim.skinLocalFrames();
+    const count = local.length / 6;
+    const position = new Float32Array(count * 3), normal = new Float32Array(count * 3);
+    for (let v = 0; v < count; v++) {
+      for (let a = 0; a < 3; a++) {
+        position[3 * v + a] = local[6 * v + a];
+        normal[3 * v + a] = local[6 * v + 3 + a];
+      }
+    }
+    // 'position' and 'normal' hold the vertex in its node's frame; the shader turns them out.
+    skinGeometry.setAttribute('position', new THREE.BufferAttribute(position, 3));
+    skinGeometry.setAttribute('normal', new THREE.BufferAttribute(normal, 3));
+    skinGeometry.setAttribute('nodeIndex', new THREE.BufferAttribute(new Float32Array(sim.skinVertexNodes()), 1));
+    const rows = Math.ceil(sim.nodeCount * kFrameTexels / kFramesWidth);
+    frameTexture = new THREE.DataTexture(new Float32Array(kFramesWidth * rows * 4), kFramesWidth, rows,
+                                         THREE.RGBAFormat, THREE.FloatType);
+    frameTexture.minFilter = frameTexture.magFilter = THREE.NearestFilter;
+    const uniforms = { nodeFrames: { value: frameTexture } };
+    patch = (shader) => {
+      Object.assign(shader.uniforms, uniforms);
+      shader.vertexShader = shader.vertexShader
+        .replace('#include <common>', `#include <common>
+          uniform highp sampler2D nodeFrames;
+          attribute float nodeIndex;
+          vec3 frameTexel(int i) { return texelFetch(nodeFrames, ivec2(i % ${kFramesWidth}, i / ${kFramesWidth}), 0).xyz; }`)
+        .replace('#include <beginnormal_vertex>', `
+          int frameAt = ${kFrameTexels} * int(nodeIndex + 0.5);
+          vec3 framePosition = frameTexel(frameAt);
+          vec3 frameTangent = frameTexel(frameAt + 1);
+          vec3 frameNormal = frameTexel(frameAt + 2);
+          vec3 frameBinormal = cross(frameTangent, frameNormal);
+          vec3 objectNormal = normal.x * frameNormal + normal.y * frameBinormal + normal.z * frameTangent;`)
+        .replace('#include <begin_vertex>', `
+          vec3 transformed = framePosition + position.x * frameNormal + position.y * frameBinormal +
+                             position.z * frameTangent;`);
+    };
+  }
+  skinMesh = new THREE.Mesh(skinGeometry, withCaustics(new THREE.MeshLambertMaterial({ vertexColors: true }), patch));
+  skinMesh.frustumCulled = false;
+  scene.add(skinMesh);
+}
+
 const momentColour = new THREE.Color();
+// Returns the ms spent in WebAssembly on the skin and copying it for the GPU.
 function updateSkin() {
   const t0 = performance.now();
-  sim.updateSkin();
+  if (skinMode === 'wasm') sim.updateSkin(); else sim.updateNodeFrames();
   const t1 = performance.now();
   // The views are re-read each frame: they are invalid once the module's memory grows.
-  skinGeometry.attributes.position.array.set(sim.skinPositions());
-  skinGeometry.attributes.normal.array.set(sim.skinNormals());
-  skinGeometry.attributes.position.needsUpdate = true;
-  skinGeometry.attributes.normal.needsUpdate = true;
+  if (skinMode === 'wasm') {
+    skinGeometry.attributes.position.array.set(sim.skinPositions());
+    skinGeometry.attributes.normal.array.set(sim.skinNormals());
+    skinGeometry.attributes.position.needsUpdate = true;
+    skinGeometry.attributes.normal.needsUpdate = true;
+  } else {
+    frameTexture.image.data.set(sim.nodeFrames());
+    frameTexture.needsUpdate = true;
+  }
   const colours = skinGeometry.attributes.color.array;
   if ($('show-moments').checked) {
     // Figure 11: blue (no moment) to red (the largest now), per node, on a log scale.
@@ -332,7 +399,7 @@ function updateHud() {
     `${sim.name}  t = ${sim.time.toFixed(2)} s  ${playing ? '' : '(paused)'}\n` +
     `${(1000 / Math.max(frameMs.frame, 1e-3)).toFixed(0)} fps   ${frameMs.solve.toFixed(2)} ms per step\n` +
     `skin ${frameMs.skin.toFixed(2)} ms  upload ${frameMs.upload.toFixed(2)} ms  draw ${frameMs.draw.toFixed(2)} ms\n` +
-    `${sim.nodeCount.toLocaleString('en')} nodes  ${vertices.toLocaleString('en')} vertices  ${sim.precision}`;
+    `${sim.nodeCount.toLocaleString('en')} nodes  ${vertices.toLocaleString('en')} vertices  ${sim.precision}  ${skinMode} skin`;
 }
 
 function resize() {
@@ -518,5 +585,21 @@ window.playground = {
     return total;
   },
   counts: () => ({ nodes: sim.nodeCount, vertices: skinGeometry.attributes.position.count }),
+  skinMode: () => skinMode,
+  defaultSkinMode: kDefaultSkinMode,
+  showSkin: (on) => { skinMesh.visible = on; },
+  setSkinMode: (mode) => { skinMode = mode; buildSkin(); updateSkin(); },
+  // Luminance of the picture drawn now, 320 x 180, for comparing two renders.
+  render: () => {
+    renderer.render(scene, camera);
+    const canvas = document.createElement('canvas');
+    canvas.width = 320; canvas.height = 180;
+    const g = canvas.getContext('2d');
+    g.drawImage(renderer.domElement, 0, 0, canvas.width, canvas.height);
+    const { data } = g.getImageData(0, 0, canvas.width, canvas.height);
+    const out = [];
+    for (let i = 0; i < data.length; i += 4) out.push(0.2126 * data[i] + 0.7152 * data[i + 1] + 0.0722 * data[i + 2]);
+    return out;
+  },
   error: () => ($('error').hidden ? '' : $('error').textContent),
 };

@@ -81,18 +81,59 @@ await check('the paper\'s scene appears: the screenshot is not blank', async () 
   assert.ok(stats.variance > 100, `pixel variance ${stats.variance}`);
 });
 
-await check('frame time, split into solve, skin, upload and draw', async () => {
-  const times = await hook(() => {
+await check('the vertex shader\'s skin draws what the WebAssembly skin draws', async () => {
+  const [wasm, shader, none] = await hook(() => {
     window.playground.play(false);
-    const t = window.playground.timedFrames(20);
-    window.playground.play(true);
-    return t;
+    window.playground.setSkinMode('wasm');
+    const a = window.playground.render();
+    window.playground.setSkinMode('shader');
+    const b = window.playground.render();
+    window.playground.showSkin(false);
+    const c = window.playground.render();
+    window.playground.setSkinMode(window.playground.defaultSkinMode);
+    return [a, b, c];
   });
-  times.frame = times.solve + times.skin + times.upload + times.draw;
-  fs.writeFileSync(path.join(outDir, 'frame-times.json'), JSON.stringify(times, null, 2) + '\n');
-  console.log(`     frame ${times.frame.toFixed(1)} ms: solve ${times.solve.toFixed(1)}, skin ` +
-              `${times.skin.toFixed(1)}, upload ${times.upload.toFixed(1)}, draw ${times.draw.toFixed(1)} ms`);
-  assert.ok(times.solve > 0 && times.draw > 0);
+  const compare = (x, y) => {
+    let sum = 0, differing = 0;
+    for (let i = 0; i < x.length; i++) {
+      const d = Math.abs(x[i] - y[i]);
+      sum += d;
+      if (d > 8) differing++;
+    }
+    return { mean: sum / x.length, differing: differing / x.length };
+  };
+  const same = compare(wasm, shader), without = compare(wasm, none);
+  console.log(`     shader against wasm skin: mean luminance difference ${same.mean.toFixed(3)}, ` +
+              `${(100 * same.differing).toFixed(2)} % of pixels by more than 8 levels ` +
+              `(no skin at all: ${without.mean.toFixed(2)}, ${(100 * without.differing).toFixed(1)} %)`);
+  // The skin covers much of the picture, so the comparison means something.
+  assert.ok(without.differing > 0.05, 'the skin hardly shows');
+  assert.ok(same.mean < 1 && same.differing < 0.01);
+});
+
+await check('frame time of both skins, split into solve, skin, upload and draw', async () => {
+  // Interleaved rounds of 10 frames each, so that both see the same machine noise.
+  const rounds = 4;
+  const all = {};
+  for (let r = 0; r < rounds; r++) {
+    for (const mode of ['wasm', 'shader']) {
+      const times = await hook((m) => {
+        window.playground.play(false);
+        window.playground.setSkinMode(m);
+        return window.playground.timedFrames(10);
+      }, mode);
+      all[mode] ??= { solve: 0, skin: 0, upload: 0, draw: 0 };
+      for (const key in times) all[mode][key] += times[key] / rounds;
+    }
+  }
+  for (const [mode, times] of Object.entries(all)) {
+    times.frame = times.solve + times.skin + times.upload + times.draw;
+    console.log(`     ${mode} skin: frame ${times.frame.toFixed(1)} ms = solve ${times.solve.toFixed(2)} + skin ` +
+                `${times.skin.toFixed(2)} + upload ${times.upload.toFixed(2)} + draw ${times.draw.toFixed(1)} ms`);
+    assert.ok(times.solve > 0 && times.draw > 0);
+  }
+  fs.writeFileSync(path.join(outDir, 'frame-times.json'), JSON.stringify(all, null, 2) + '\n');
+  await hook(() => { window.playground.setSkinMode(window.playground.defaultSkinMode); window.playground.play(true); });
 });
 
 await check('after 200 steps in double, the page\'s positions are the native ones', async () => {
