@@ -18,9 +18,13 @@ if(ANEMONE_NATIVE)
   target_compile_options(anemone_build_flags INTERFACE -march=native)
 endif()
 if(EMSCRIPTEN)
-  # WebAssembly's 128-bit SIMD: the lane loops vectorise as they do for SSE2 on x86-64.
-  target_compile_options(anemone_build_flags INTERFACE -msimd128)
-  target_link_options(anemone_build_flags INTERFACE -msimd128)
+  # WebAssembly's 128-bit SIMD: the lane loops vectorise as they do for SSE2 on x86-64. Off only
+  # to measure what it brings (docs/web.md#speed).
+  option(ANEMONE_WASM_SIMD "Build the WebAssembly module with 128-bit SIMD" ON)
+  if(ANEMONE_WASM_SIMD)
+    target_compile_options(anemone_build_flags INTERFACE -msimd128)
+    target_link_options(anemone_build_flags INTERFACE -msimd128)
+  endif()
   # Single-threaded: no oneTBB (src/core/parallel.hpp).
   target_compile_definitions(anemone_build_flags INTERFACE ANEMONE_SERIAL=1)
 endif()

@@ -1,20 +1,23 @@
 // The WebAssembly solver's speed under node against the native solver on one thread built for the
-// baseline x86-64 instruction set, side by side in one run (docs/web.md#speed).
-// Usage: node --no-experimental-fetch web/bench.mjs BUILD_WEB_DIR ANEMONE_CLI [SCENE] [REPETITIONS]
+// baseline x86-64 instruction set, side by side in one run (docs/web.md#speed). A second module
+// (say one built with -DANEMONE_WASM_SIMD=OFF) is measured in the same run when given.
+// Usage: node --no-experimental-fetch web/bench.mjs BUILD_WEB_DIR ANEMONE_CLI [SCENE]
+//          [REPETITIONS] [OTHER_BUILD_WEB_DIR]
 import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import path from 'node:path';
 import { createRequire } from 'node:module';
 
-const [webDir, cli, sceneArg, repetitionsArg] = process.argv.slice(2);
+const [webDir, cli, sceneArg, repetitionsArg, otherDir] = process.argv.slice(2);
 const sourceDir = path.resolve(path.dirname(new URL(import.meta.url).pathname), '..');
 const scene = sceneArg ?? path.join(sourceDir, 'scenes', 'paper-performance.toml');
 const repetitions = Number(repetitionsArg ?? 7);
-const anemone = await createRequire(import.meta.url)(path.resolve(webDir, 'anemone.js'))();
+const load = async (dir) => createRequire(import.meta.url)(path.resolve(dir, 'anemone.js'))();
+const modules = [await load(webDir), ...(otherDir ? [await load(otherDir)] : [])];
 
 const median = (v) => [...v].sort((a, b) => a - b)[Math.floor(v.length / 2)];
 
-function wasmNodeStepsPerSecond(precision) {
+function wasmNodeStepsPerSecond(anemone, precision) {
   const { simulation: sim, diagnostics } =
     anemone.loadScene(fs.readFileSync(scene, 'utf8'), scene, { precision });
   if (!sim) throw new Error(diagnostics.map((d) => d.text).join('\n'));
@@ -43,10 +46,12 @@ function nativeNodeStepsPerSecond(precision) {
 }
 
 console.log(`scene ${path.basename(scene)}, ${repetitions} repetitions, median node-steps/s`);
-console.log('precision | WebAssembly (node) | native baseline x86-64, 1 thread | ratio');
+console.log(`precision | WebAssembly (node)${otherDir ? ` | ${otherDir}` : ''} | ` +
+            'native baseline x86-64, 1 thread | ratio');
 for (const precision of ['single', 'double']) {
-  const wasm = wasmNodeStepsPerSecond(precision);
+  const wasm = modules.map((m) => wasmNodeStepsPerSecond(m, precision));
   const native = nativeNodeStepsPerSecond(precision);
-  console.log(`${precision} | ${wasm.rate.toExponential(3)} | ${native.toExponential(3)} | ` +
-              `${(wasm.rate / native).toFixed(2)}   (${wasm.nodes} nodes)`);
+  console.log(`${precision} | ${wasm.map((w) => w.rate.toExponential(3)).join(' | ')} | ` +
+              `${native.toExponential(3)} | ${wasm.map((w) => (w.rate / native).toFixed(2)).join(' | ')}` +
+              `   (${wasm[0].nodes} nodes)`);
 }

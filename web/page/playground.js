@@ -406,6 +406,10 @@ function resize() {
   const w = window.innerWidth, h = window.innerHeight;
   renderer.setSize(w, h, false);
   camera.aspect = w / Math.max(h, 1);
+  // The picture's centre moves to the middle of what the panel leaves uncovered.
+  const panel = $('panel').getBoundingClientRect();
+  const covered = panel.left > w / 2 ? w - panel.left : 0;
+  camera.setViewOffset(w, h, covered / 2, 0, w, h);
   camera.updateProjectionMatrix();
 }
 window.addEventListener('resize', resize);
