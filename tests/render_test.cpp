@@ -1,6 +1,7 @@
 // The renderer, offscreen (EGL surfaceless, Mesa llvmpipe here and in CI), checked on its
 // pixels: something is drawn, tentacles are where the scene puts them, a Source and a Hole bend
 // them to opposite sides of the image, and two runs give the same image.
+#include <anemone/marine_snow.hpp>
 #include <anemone/render.hpp>
 #include <anemone/scene.hpp>
 #include <anemone/skin.hpp>
@@ -162,6 +163,35 @@ TEST(Render, BlendsBetweenTheLastTwoSteps) {
     EXPECT_LT(newer.meanX, older.meanX);
     EXPECT_LT(half.meanX, older.meanX);
     EXPECT_GT(half.meanX, newer.meanX);
+}
+
+TEST(Render, MarineSnowDrawsLightSpecksInTheWater) {
+    Scene scene = loadScene("fig12-source.toml");
+    World world(scene.world);
+    MarineSnow snow(marineSnowAround(world, 4000));
+    snow.advanceTo(world.field(), 1.0);
+    context();
+    render::Framebuffer target(kWidth, kHeight, 1);
+    render::Renderer renderer(world);
+    renderer.capture(world);
+    auto draw = [&](bool withSnow) {
+        render::DrawOptions options;
+        if (withSnow) options.marineSnow = snow.positions();
+        target.bind();
+        renderer.draw(world, figure12Camera(), kWidth, kHeight, 1.0, world.time(), options);
+        return target.read();
+    };
+    const render::Image without = draw(false), with = draw(true);
+    int lighter = 0, darker = 0;
+    for (std::size_t i = 0; i < with.rgba.size(); i += 4) {
+        int difference = 0;
+        for (int c = 0; c < 3; ++c) difference += int(with.rgba[i + c]) - int(without.rgba[i + c]);
+        lighter += difference > 30;
+        darker += difference < -30;
+    }
+    // Hundreds of specks a few pixels wide, all of them pale: nothing gets darker.
+    EXPECT_GT(lighter, 300);
+    EXPECT_EQ(darker, 0);
 }
 
 TEST(Render, PngIsWrittenInFullOrNotAtAll) {

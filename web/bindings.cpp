@@ -8,6 +8,7 @@
 // singularity, toggle Source and Hole, scale K, set n, the relaxation and the current.
 #include <anemone/anemone.hpp>
 #include <anemone/enum_names.hpp>
+#include <anemone/marine_snow.hpp>
 #include <anemone/scene.hpp>
 #include <anemone/scenery.hpp>
 #include <anemone/skin.hpp>
@@ -19,6 +20,7 @@
 #include <exception>
 #include <memory>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -29,6 +31,8 @@ using emscripten::val;
 
 // What a page may ask for: the most a wasm32 heap can hold, less room for the page's own use.
 constexpr std::uint64_t kMemoryBudget = 1536ull << 20;
+// The most marine snow a page may ask for.
+constexpr double kMaxSnowSpecks = 1e6;
 // The paper's 8 vertices a ring.
 constexpr int kRingVertices = 8;
 // The largest exponent n a scene file accepts.
@@ -155,6 +159,26 @@ public:
     /// Per skin vertex: its position and its normal in its node's frame, as (normal, binormal,
     /// tangent) components: 6 floats (Float32Array view).
     val skinLocalFrames() const { return view(localFrames_); }
+
+    // ---- marine snow ------------------------------------------------------------------------
+    /// `count` specks drifting with the field around the fibers (0: none); they start now.
+    std::string setMarineSnow(double count) {
+        if (!(count >= 0.0 && count <= kMaxSnowSpecks))
+            return "setMarineSnow: the count must be in [0, 1e6]";
+        snow_.reset();
+        snowPositions_.clear();
+        if (count >= 1.0)
+            snow_.emplace(marineSnowAround(*world_, std::size_t(count)), world_->time());
+        return {};
+    }
+    /// The specks carried to the world's time, x, y, z each (Float32Array view).
+    val marineSnow() {
+        if (snow_) {
+            snow_->advanceTo(world_->field(), world_->time());
+            snowPositions_.assign(snow_->positions().begin(), snow_->positions().end());
+        }
+        return view(snowPositions_);
+    }
 
     // ---- scenery ----------------------------------------------------------------------------
     /// Terrain and rocks, in world coordinates: [{name, positions, normals, colours, indices}].
@@ -397,6 +421,8 @@ private:
     std::vector<Vec3> positions_;
     std::vector<float> moments_, nodeFrames_, localFrames_;
     std::vector<skin::SkinFrame> frameScratch_;
+    std::optional<MarineSnow> snow_;
+    std::vector<glm::vec3> snowPositions_;
 };
 
 /// {simulation: Simulation or null, diagnostics: [{severity, file, line, column, keyPath,
@@ -470,6 +496,8 @@ EMSCRIPTEN_BINDINGS(anemone) {
         .function("updateNodeFrames", &Simulation::updateNodeFrames)
         .function("nodeFrames", &Simulation::nodeFrames)
         .function("skinLocalFrames", &Simulation::skinLocalFrames)
+        .function("setMarineSnow", &Simulation::setMarineSnow)
+        .function("marineSnow", &Simulation::marineSnow)
         .function("sceneryMeshes", &Simulation::sceneryMeshes)
         .function("fishMesh", &Simulation::fishMesh)
         .function("fishLength", &Simulation::fishLength)

@@ -5,6 +5,7 @@
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <anemone/marine_snow.hpp>
 
 #include <cerrno>
 #include <chrono>
@@ -118,6 +119,7 @@ void addRenderCommand(CLI::App& app) {
         long long frames = -1;
         double duration = -1.0, fps = 30.0;
         int samples = 4, threads = 0;
+        std::size_t snow = 0;
         bool gizmos = false;
         SceneFlags sceneFlags;
         ImageSize size;
@@ -141,6 +143,10 @@ void addRenderCommand(CLI::App& app) {
     addEnumOption(*cmd, "--colour", o->colouring,
                   "Fiber colours: look (the species') or moment (transmitted moment, fig. 11)");
     cmd->add_flag("--singularities", o->gizmos, "Draw the singularities as spheres (figure 1)");
+    cmd->add_option("--snow", o->snow,
+                    "Marine snow: this many specks drifting with the field around the fibers "
+                    "(0 = none)")
+        ->check(numberIn(0.0, 1e7));
     cmd->add_option("--poster", o->poster, "Also write the last frame to this PNG");
     addThreadsOption(*cmd, o->threads);
     addSceneFlags(*cmd, o->sceneFlags);
@@ -207,6 +213,8 @@ void addRenderCommand(CLI::App& app) {
         render::DrawOptions options;
         options.colouring = o->colouring.value_or(render::FiberColouring::Look);
         options.singularities = o->gizmos;
+        std::optional<MarineSnow> snow;
+        if (o->snow > 0) snow.emplace(marineSnowAround(world, o->snow), world.time());
 
         VideoEncoder encoder;
         if (video) {
@@ -246,6 +254,10 @@ void addRenderCommand(CLI::App& app) {
                     renderer.capture(world);
                     skinMs += renderer.timings().skinMs;
                 });
+            if (snow) {
+                snow->advanceTo(world.field(), time);
+                options.marineSnow = snow->positions();
+            }
             target.bind();
             renderer.draw(world, cameraAt(o->camera, *scene, framing, time), width, height, blend,
                           time, options);

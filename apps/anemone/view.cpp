@@ -4,6 +4,7 @@
 // For tests and scripts: --screenshot FILE --frames N [--drag NAME:DX,DY,DZ] runs N frames of
 // fixed length, drags NAME by the given offset during them through the same code the mouse uses,
 // writes the last frame and exits.
+#include <anemone/marine_snow.hpp>
 #include <anemone/output_file.hpp>
 #include <anemone/timeline.hpp>
 
@@ -32,6 +33,9 @@
 
 namespace anemone::cli {
 namespace {
+
+// Specks of marine snow in the viewer, as many as `anemone render --snow` is given in the demo.
+constexpr std::size_t kSnowSpecks = 20000;
 
 using Clock = std::chrono::steady_clock;
 
@@ -280,6 +284,9 @@ private:
     bool playing_ = true, stepOnce_ = false, showUi_ = true;
     int width_ = 1280, height_ = 720;
     render::DrawOptions draw_;
+    // Marine snow, made the first time it is switched on; it drifts with the edited field.
+    bool showSnow_ = false;
+    std::optional<MarineSnow> snow_;
     Selection selected_;
     bool grabbing_ = false, orbiting_ = false, panning_ = false;
     Vec3 grabPoint_{0}, grabNormal_{0, 0, 1};
@@ -382,6 +389,7 @@ void Viewer::drawPanels() {
         enumCombo("colour", draw_.colouring);
         ImGui::Checkbox("singularities", &draw_.singularities);
         ImGui::Checkbox("field arrows", &draw_.fieldArrows);
+        ImGui::Checkbox("marine snow", &showSnow_);
         float h = float(draw_.fieldPlaneHeight);
         if (ImGui::SliderFloat("arrow plane z", &h, float(target_.z - distance_ * 0.5),
                                float(target_.z + distance_ * 0.5), "%.3f m")) {
@@ -628,6 +636,11 @@ int Viewer::run() {
             render::DrawOptions draw = draw_;
             if (selected_.kind == Selection::Kind::Singularity) {
                 draw.highlightSingularity = int(selected_.index);
+            }
+            if (showSnow_) {
+                if (!snow_) snow_.emplace(marineSnowAround(*world_, kSnowSpecks), time_);
+                snow_->advanceTo(world_->field(), time_);
+                draw.marineSnow = snow_->positions();
             }
             renderer_->draw(*world_, camera(), width_, height_, blend_, time_, draw);
             ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());

@@ -4,6 +4,7 @@
 #include <anemone/builders.hpp>
 #include <anemone/fiber.hpp>
 #include <anemone/field.hpp>
+#include <anemone/marine_snow.hpp>
 #include <anemone/model.hpp>
 #include <anemone/skin.hpp>
 #include <anemone/timeline.hpp>

@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -104,6 +105,8 @@ struct DrawOptions {
     /// Fog, 1/m; 0 = clear water; negative = scaled to the view: 0.35 over the distance from the
     /// camera to its target, so any scene's subject is seen through the same water.
     float fogDensity = -1.0f;
+    /// Marine snow (anemone/marine_snow.hpp): specks drawn at these positions, m; empty = none.
+    std::span<const Vec3> marineSnow;
 };
 
 /// Milliseconds spent in the last capture() and draw().

@@ -233,6 +233,33 @@ struct Renderer::Impl {
     GLuint lineVao = 0, lineBuffer = 0;
     std::vector<glm::vec3> lines;  // position, colour pairs
 
+    GLuint snowProgram = 0, snowVao = 0, snowBuffer = 0;
+    std::vector<glm::vec3> snow;  // the specks, float32 for upload
+
+    // Marine snow as soft points, blended over what is drawn, behind nothing nearer.
+    void drawMarineSnow(std::span<const Vec3> specks, const glm::mat4& vp, glm::vec3 eye,
+                        float pointScale, float fogDensity) {
+        if (specks.empty()) return;
+        snow.assign(specks.begin(), specks.end());
+        glNamedBufferData(snowBuffer, GLsizeiptr(snow.size() * sizeof(glm::vec3)), snow.data(),
+                          GL_STREAM_DRAW);
+        glUseProgram(snowProgram);
+        glUniformMatrix4fv(glGetUniformLocation(snowProgram, "uViewProjection"), 1, GL_FALSE,
+                           glm::value_ptr(vp));
+        glUniform3fv(glGetUniformLocation(snowProgram, "uEye"), 1, glm::value_ptr(eye));
+        glUniform1f(glGetUniformLocation(snowProgram, "uPointScale"), pointScale);
+        glUniform1f(glGetUniformLocation(snowProgram, "uFogDensity"), fogDensity);
+        glEnable(GL_PROGRAM_POINT_SIZE);
+        glEnable(GL_BLEND);
+        glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        glDepthMask(GL_FALSE);
+        glBindVertexArray(snowVao);
+        glDrawArrays(GL_POINTS, 0, GLsizei(snow.size()));
+        glDepthMask(GL_TRUE);
+        glDisable(GL_BLEND);
+        glDisable(GL_PROGRAM_POINT_SIZE);
+    }
+
     Impl(const World& world, const RendererSettings& settings)
         : skinBuilder(world, {settings.ringVertices, settings.threads}),
           ringVertices(settings.ringVertices) {}
@@ -276,6 +303,14 @@ Renderer::Renderer(const World& world, const RendererSettings& settings)
     }
     d.sphere = std::make_unique<GpuMesh>(scenery::sphereMesh(2));
 
+    d.snowProgram = link(glsl::kSnowVertex, glsl::kSnowFragment);
+    glCreateBuffers(1, &d.snowBuffer);
+    glCreateVertexArrays(1, &d.snowVao);
+    glEnableVertexArrayAttrib(d.snowVao, 0);
+    glVertexArrayAttribFormat(d.snowVao, 0, 3, GL_FLOAT, GL_FALSE, 0);
+    glVertexArrayAttribBinding(d.snowVao, 0, 0);
+    glVertexArrayVertexBuffer(d.snowVao, 0, d.snowBuffer, 0, kVec3);
+
     glCreateBuffers(1, &d.lineBuffer);
     glCreateVertexArrays(1, &d.lineVao);
     for (GLuint a = 0; a < 2; ++a) {
@@ -289,13 +324,14 @@ Renderer::~Renderer() {
     Impl& d = *impl_;
     const GLuint buffers[] = {d.fiberPositions[0], d.fiberPositions[1], d.fiberNormals[0],
                               d.fiberNormals[1],   d.fiberColours,      d.fiberScalars,
-                              d.fiberIndices,      d.lineBuffer};
-    glDeleteBuffers(8, buffers);
-    const GLuint arrays[] = {d.fiberVao, d.emptyVao, d.lineVao};
-    glDeleteVertexArrays(3, arrays);
+                              d.fiberIndices,      d.lineBuffer,        d.snowBuffer};
+    glDeleteBuffers(9, buffers);
+    const GLuint arrays[] = {d.fiberVao, d.emptyVao, d.lineVao, d.snowVao};
+    glDeleteVertexArrays(4, arrays);
     glDeleteProgram(d.surfaceProgram);
     glDeleteProgram(d.backgroundProgram);
     glDeleteProgram(d.lineProgram);
+    glDeleteProgram(d.snowProgram);
 }
 
 const RenderTimings& Renderer::timings() const {
@@ -370,8 +406,9 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
     glUniform3fv(glGetUniformLocation(p, "uEye"), 1, glm::value_ptr(eye));
     glUniform1f(glGetUniformLocation(p, "uTime"), t);
     const double viewDistance = std::max(glm::length(camera.target - camera.position), 1e-6);
-    glUniform1f(glGetUniformLocation(p, "uFogDensity"),
-                options.fogDensity >= 0.0f ? options.fogDensity : float(0.35 / viewDistance));
+    const float fogDensity =
+        options.fogDensity >= 0.0f ? options.fogDensity : float(0.35 / viewDistance);
+    glUniform1f(glGetUniformLocation(p, "uFogDensity"), fogDensity);
     glUniform1f(glGetUniformLocation(p, "uCausticScale"), float(30.0 / viewDistance));
     glUniform1f(glGetUniformLocation(p, "uScalarMax"), d.scalarMax);
     const glm::mat4 identity(1.0f);
@@ -404,6 +441,12 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
         setCommon(model, 1, 0.0f, glm::vec3(1.0f), 1.0f, 0);
         d.fish[c].draw();
     }
+
+    // A speck 0.15 % of the distance to the subject across: about 1.3 pixels there at 720 rows.
+    const double pixelsPerRadian = height / (2.0 * std::tan(glm::radians(camera.fovDegrees) / 2.0));
+    d.drawMarineSnow(options.marineSnow, vp, eye, float(0.0015 * viewDistance * pixelsPerRadian),
+                     fogDensity);
+    glUseProgram(p);
 
     if (options.singularities) {
         glEnable(GL_BLEND);

@@ -121,6 +121,33 @@ void main() {
 }
 )";
 
+// Marine snow: round, soft specks a few pixels wide at the subject's distance, fading into the
+// water with the same fog as the surfaces.
+inline constexpr const char* kSnowVertex = R"(
+layout(location = 0) in vec3 aPosition;
+uniform mat4 uViewProjection;
+uniform vec3 uEye;
+uniform float uPointScale;   // pixels for a speck at a distance of one metre
+uniform float uFogDensity;
+out float vVisibility;
+void main() {
+    float distance = length(aPosition - uEye);
+    gl_PointSize = clamp(uPointScale / max(distance, 1e-6), 1.0, 4.0);
+    vVisibility = exp(-uFogDensity * distance) * 0.6;
+    gl_Position = uViewProjection * vec4(aPosition, 1.0);
+}
+)";
+
+inline constexpr const char* kSnowFragment = R"(
+in float vVisibility;
+out vec4 fragColour;
+void main() {
+    float r = length(gl_PointCoord - vec2(0.5)) * 2.0;
+    if (r > 1.0) discard;
+    fragColour = vec4(toDisplay(vec3(0.80, 0.88, 0.84)), vVisibility * (1.0 - r * r));
+}
+)";
+
 inline constexpr const char* kLineVertex = R"(
 layout(location = 0) in vec3 aPosition;
 layout(location = 1) in vec3 aColour;

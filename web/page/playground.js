@@ -64,9 +64,11 @@ const gizmos = new THREE.Group();
 const arrows = new THREE.Group();
 const scenery = new THREE.Group();
 scene.add(gizmos, arrows, scenery);
+const kSnowSpecks = 15000;
+let snow = null;                // THREE.Points of the marine snow
 let selected = null;            // {kind: 'carrier' | 'singularity', index}
 let dragging = null;            // {selection, plane, last}
-const frameMs = { solve: 0, skin: 0, upload: 0, draw: 0, frame: 0 };
+const frameMs = { solve: 0, skin: 0, upload: 0, snow: 0, draw: 0, frame: 0 };
 let lastFrameStart = performance.now();
 let sceneSize = 1;
 
@@ -144,6 +146,7 @@ function buildScene() {
     fishes.push({ object, index: i, length });
   }
   frameCamera();
+  buildSnow();
   buildGizmos();
   syncControls();
   updateSkin();
@@ -182,11 +185,41 @@ function frameCamera() {
   caustics.uniforms.causticScale.value = sceneSize / 2;
   camera.near = sceneSize / 500;
   camera.far = sceneSize * 50;
-  camera.position.copy(center).add(new THREE.Vector3(0, -0.8, 0.5).multiplyScalar(sceneSize));
+  camera.position.copy(center).add(new THREE.Vector3(0, -0.95, 0.6).multiplyScalar(sceneSize));
   controls.target.copy(center);
   camera.updateProjectionMatrix();
   controls.update();
   scene.fog = new THREE.FogExp2(kWater, 0.45 / sceneSize);
+}
+
+// ---- marine snow: specks carried by the field (in WebAssembly), drawn as soft points -------
+function speckTexture() {
+  const canvas = document.createElement('canvas');
+  canvas.width = canvas.height = 32;
+  const g = canvas.getContext('2d');
+  const gradient = g.createRadialGradient(16, 16, 0, 16, 16, 16);
+  gradient.addColorStop(0, 'rgba(255,255,255,1)');
+  gradient.addColorStop(1, 'rgba(255,255,255,0)');
+  g.fillStyle = gradient;
+  g.fillRect(0, 0, 32, 32);
+  return new THREE.CanvasTexture(canvas);
+}
+function buildSnow() {
+  if (snow) { scene.remove(snow); snow.geometry.dispose(); snow.material.map.dispose(); snow.material.dispose(); }
+  report(sim.setMarineSnow(kSnowSpecks));
+  const g = new THREE.BufferGeometry();
+  g.setAttribute('position', dynamicAttribute(new Float32Array(kSnowSpecks * 3), 3));
+  snow = new THREE.Points(g, new THREE.PointsMaterial({
+    color: 0xd4e4dc, size: sceneSize * 0.006, sizeAttenuation: true, map: speckTexture(),
+    transparent: true, opacity: 0.8, depthWrite: false }));
+  snow.frustumCulled = false;
+  scene.add(snow);
+}
+function updateSnow() {
+  snow.visible = $('show-snow').checked;
+  if (!snow.visible) return;
+  snow.geometry.attributes.position.array.set(sim.marineSnow());
+  snow.geometry.attributes.position.needsUpdate = true;
 }
 
 // ---- singularities and field arrows -----------------------------------------------------
@@ -382,6 +415,9 @@ function frame() {
     smooth('upload', uploadMs);
     placeObjects();
     updateArrows();
+    const s0 = performance.now();
+    updateSnow();
+    smooth('snow', performance.now() - s0);
   }
   caustics.uniforms.causticTime.value = sim ? sim.time * 2 : 0;
   controls.update();
@@ -398,7 +434,7 @@ function updateHud() {
   $('hud').textContent =
     `${sim.name}  t = ${sim.time.toFixed(2)} s  ${playing ? '' : '(paused)'}\n` +
     `${(1000 / Math.max(frameMs.frame, 1e-3)).toFixed(0)} fps   ${frameMs.solve.toFixed(2)} ms per step\n` +
-    `skin ${frameMs.skin.toFixed(2)} ms  upload ${frameMs.upload.toFixed(2)} ms  draw ${frameMs.draw.toFixed(2)} ms\n` +
+    `skin ${frameMs.skin.toFixed(2)} ms  upload ${frameMs.upload.toFixed(2)} ms  snow ${frameMs.snow.toFixed(2)} ms  draw ${frameMs.draw.toFixed(2)} ms\n` +
     `${sim.nodeCount.toLocaleString('en')} nodes  ${vertices.toLocaleString('en')} vertices  ${sim.precision}  ${skinMode} skin`;
 }
 
@@ -570,13 +606,16 @@ window.playground = {
   timedFrames: (count) => {
     const gl = renderer.getContext();
     const pixel = new Uint8Array(4);
-    const total = { solve: 0, skin: 0, upload: 0, draw: 0 };
+    const total = { solve: 0, skin: 0, upload: 0, snow: 0, draw: 0 };
     for (let k = 0; k < count; k++) {
       const t0 = performance.now();
       sim.step(1);
       const t1 = performance.now();
       const [skinMs, uploadMs] = updateSkin();
       placeObjects();
+      const s0 = performance.now();
+      updateSnow();
+      total.snow += performance.now() - s0;
       const t2 = performance.now();
       renderer.render(scene, camera);
       gl.readPixels(0, 0, 1, 1, gl.RGBA, gl.UNSIGNED_BYTE, pixel);
@@ -592,6 +631,7 @@ window.playground = {
   skinMode: () => skinMode,
   defaultSkinMode: kDefaultSkinMode,
   showSkin: (on) => { skinMesh.visible = on; },
+  showSnow: (on) => { $('show-snow').checked = on; updateSnow(); },
   setSkinMode: (mode) => { skinMode = mode; buildSkin(); updateSkin(); },
   // Luminance of the picture drawn now, 320 x 180, for comparing two renders.
   render: () => {

@@ -4,7 +4,7 @@
 //      native command line's (fig16-fish-pass, to 1e-9 of the scene's size);
 //   3. a scripted mouse drag of the fish moves the tips near it and not the far ones;
 //   4. a bad scene dropped on the page shows its located error, and the scene keeps running;
-//   5. no console errors.
+//   5. marine snow shows; no console errors.
 // It prints the page's frame time, split into solve, skin, upload and draw, and writes the
 // screenshot and those times to OUT.
 // Usage: node web/tests/page_test.mjs BUILD_WEB_DIR ANEMONE_CLI OUT
@@ -111,6 +111,25 @@ await check('the vertex shader\'s skin draws what the WebAssembly skin draws', a
   assert.ok(same.mean < 1 && same.differing < 0.01);
 });
 
+await check('marine snow shows as pale specks in the water', async () => {
+  const [with_, without] = await hook(() => {
+    window.playground.play(false);
+    window.playground.showSnow(true);
+    const a = window.playground.render();
+    window.playground.showSnow(false);
+    const b = window.playground.render();
+    window.playground.showSnow(true);
+    return [a, b];
+  });
+  let lighter = 0, darker = 0;
+  for (let i = 0; i < with_.length; i++) {
+    lighter += with_[i] - without[i] > 6;
+    darker += with_[i] - without[i] < -6;
+  }
+  console.log(`     ${lighter} of ${with_.length} pixels lighter with the snow, ${darker} darker`);
+  assert.ok(lighter > 100 && darker <= lighter / 20);
+});
+
 await check('frame time of both skins, split into solve, skin, upload and draw', async () => {
   // Interleaved rounds of 10 frames each, so that both see the same machine noise.
   const rounds = 4;
@@ -122,14 +141,14 @@ await check('frame time of both skins, split into solve, skin, upload and draw',
         window.playground.setSkinMode(m);
         return window.playground.timedFrames(10);
       }, mode);
-      all[mode] ??= { solve: 0, skin: 0, upload: 0, draw: 0 };
+      all[mode] ??= { solve: 0, skin: 0, upload: 0, snow: 0, draw: 0 };
       for (const key in times) all[mode][key] += times[key] / rounds;
     }
   }
   for (const [mode, times] of Object.entries(all)) {
-    times.frame = times.solve + times.skin + times.upload + times.draw;
+    times.frame = times.solve + times.skin + times.upload + times.snow + times.draw;
     console.log(`     ${mode} skin: frame ${times.frame.toFixed(1)} ms = solve ${times.solve.toFixed(2)} + skin ` +
-                `${times.skin.toFixed(2)} + upload ${times.upload.toFixed(2)} + draw ${times.draw.toFixed(1)} ms`);
+                `${times.skin.toFixed(2)} + upload ${times.upload.toFixed(2)} + snow ${times.snow.toFixed(2)} + draw ${times.draw.toFixed(1)} ms`);
     assert.ok(times.solve > 0 && times.draw > 0);
   }
   fs.writeFileSync(path.join(outDir, 'frame-times.json'), JSON.stringify(all, null, 2) + '\n');
