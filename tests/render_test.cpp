@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
+#include <glm/geometric.hpp>
 
 #include <filesystem>
 #include <memory>
@@ -192,6 +193,60 @@ TEST(Render, MarineSnowDrawsLightSpecksInTheWater) {
     // Hundreds of specks a few pixels wide, all of them pale: nothing gets darker.
     EXPECT_GT(lighter, 300);
     EXPECT_EQ(darker, 0);
+}
+
+// A rock held up over flat sand: its shadow falls on the sand along the sun's rays.
+TEST(Render, ARockShadowsTheSandUnderTheSun) {
+    WorldDesc desc;
+    TerrainParams flat;
+    flat.amplitude = 0.0;
+    flat.sizeX = flat.sizeY = 3.0;
+    desc.obstacles.terrain = makePerlinTerrain(flat);
+    Rock rock;
+    rock.center = {0, 0, 0.5};
+    rock.radius = 0.15;
+    rock.roughness = 0.0;
+    desc.obstacles.rocks.push_back(rock);
+    World world(desc);
+    render::Camera camera;
+    camera.position = {0, -2.2, 1.4};
+    camera.target = {0, -0.1, 0.1};
+    camera.fovDegrees = 45;
+    context();
+    render::Framebuffer target(kWidth, kHeight, 1);
+    render::Renderer renderer(world);
+    renderer.capture(world);
+    auto draw = [&](bool shadows) {
+        render::DrawOptions options;
+        options.shadows = shadows;
+        options.fogDensity = 0.0f;
+        target.bind();
+        renderer.draw(world, camera, kWidth, kHeight, 1.0, 0.0, options);
+        return target.read();
+    };
+    const render::Image lit = draw(false), shadowed = draw(true);
+    const auto luminance = [](const render::Image& image, Vec3 point, const render::Camera& c) {
+        double x = 0.0, y = 0.0;
+        EXPECT_TRUE(render::projectToImage(c, image.width, image.height, point, x, y));
+        const std::size_t i = 4 * (std::size_t(y) * image.width + std::size_t(x));
+        return 0.2126 * image.rgba[i] + 0.7152 * image.rgba[i + 1] + 0.0722 * image.rgba[i + 2];
+    };
+    // Where the ray from the sun through the rock's centre meets the sand, and a point of the
+    // sand as far to the other side, out of every shadow.
+    const Vec3 sun = glm::normalize(Vec3(0.25, 0.35, 1.0));
+    const Vec3 inShadow = rock.center - sun * (rock.center.z / sun.z);
+    const Vec3 inLight(-inShadow.x, -inShadow.y - 0.4, 0.0);
+    const double dark = luminance(shadowed, inShadow, camera);
+    EXPECT_LT(dark, luminance(lit, inShadow, camera) - 20.0)
+        << "the sand in the rock's shadow is not darker with shadows on";
+    // The sand in the sun is untouched: no surface shadows itself (no "acne").
+    for (double x = -1.0; x <= 1.0; x += 0.25) {
+        const Vec3 sand(x, -0.6, 0.0);
+        EXPECT_NEAR(luminance(shadowed, sand, camera), luminance(lit, sand, camera), 1.0)
+            << "the sand in the sun at x = " << x << " changed";
+    }
+    EXPECT_NEAR(luminance(shadowed, inLight, camera), luminance(lit, inLight, camera), 1.0)
+        << "the sand in the sun changed";
 }
 
 TEST(Render, PngIsWrittenInFullOrNotAtAll) {

@@ -390,6 +390,8 @@ void Viewer::drawPanels() {
         ImGui::Checkbox("singularities", &draw_.singularities);
         ImGui::Checkbox("field arrows", &draw_.fieldArrows);
         ImGui::Checkbox("marine snow", &showSnow_);
+        // The quality switch: off keeps the frame as cheap as before shadows were drawn.
+        ImGui::Checkbox("shadows (quality)", &draw_.shadows);
         float h = float(draw_.fieldPlaneHeight);
         if (ImGui::SliderFloat("arrow plane z", &h, float(target_.z - distance_ * 0.5),
                                float(target_.z + distance_ * 0.5), "%.3f m")) {

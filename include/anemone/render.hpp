@@ -105,6 +105,9 @@ struct DrawOptions {
     /// Fog, 1/m; 0 = clear water; negative = scaled to the view: 0.35 over the distance from the
     /// camera to its target, so any scene's subject is seen through the same water.
     float fogDensity = -1.0f;
+    /// The sun's shadows (a shadow map): fibers, rocks, terrain and fish cast them and receive
+    /// them. Off is the cheaper look (one pass less), as before shadows were drawn.
+    bool shadows = true;
     /// Marine snow (anemone/marine_snow.hpp): specks drawn at these positions, m; empty = none.
     std::span<const Vec3> marineSnow;
 };

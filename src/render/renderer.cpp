@@ -134,6 +134,32 @@ struct GpuMesh {
     }
 };
 
+// The sun's direction (towards it), as the shaders have it (shaders.hpp: waterColour, main).
+const glm::vec3 kSunDirection = glm::normalize(glm::vec3(0.25f, 0.35f, 1.0f));
+// Texels along each side of the shadow map: 3 mm on the reef's 6 m.
+constexpr int kShadowMapSize = 2048;
+
+// Where the surface vertex shader's uniforms are, in one program that uses it.
+struct SurfaceUniforms {
+    GLint model, kind, blend, tint, alpha, byScalar;
+    explicit SurfaceUniforms(GLuint program)
+        : model(glGetUniformLocation(program, "uModel")),
+          kind(glGetUniformLocation(program, "uKind")),
+          blend(glGetUniformLocation(program, "uBlend")),
+          tint(glGetUniformLocation(program, "uTint")),
+          alpha(glGetUniformLocation(program, "uAlpha")),
+          byScalar(glGetUniformLocation(program, "uColourByScalar")) {}
+    void set(const glm::mat4& m, int kindOf, float blendFactor, glm::vec3 tintBy, float alphaOf,
+             int colourByScalar) const {
+        glUniformMatrix4fv(model, 1, GL_FALSE, glm::value_ptr(m));
+        glUniform1i(kind, kindOf);
+        glUniform1f(blend, blendFactor);
+        glUniform3fv(tint, 1, glm::value_ptr(tintBy));
+        glUniform1f(alpha, alphaOf);
+        glUniform1i(byScalar, colourByScalar);
+    }
+};
+
 glm::mat4 viewProjection(const Camera& camera, double aspect, double& nearPlane) {
     const double distance = std::max(glm::length(camera.target - camera.position), 1e-3);
     nearPlane = distance * 0.01;
@@ -233,6 +259,58 @@ struct Renderer::Impl {
     GLuint lineVao = 0, lineBuffer = 0;
     std::vector<glm::vec3> lines;  // position, colour pairs
 
+    // The sun's shadow map: depth seen from the sun over `shadowCentre` +- `shadowRadius`,
+    // which hold everything that can cast or receive a shadow.
+    GLuint shadowProgram = 0, shadowFbo = 0, shadowMap = 0;
+    glm::vec3 shadowCentre{0.0f};
+    float shadowRadius = 1.0f;
+
+    glm::mat4 lightViewProjection() const {
+        const glm::vec3 eye = shadowCentre + kSunDirection * (2.0f * shadowRadius);
+        const glm::mat4 view = glm::lookAt(eye, shadowCentre, glm::vec3(0, 1, 0));
+        const float r = shadowRadius;
+        return glm::ortho(-r, r, -r, r, 0.5f * r, 3.5f * r) * view;
+    }
+
+    // The ground, the fibers and the fish, with the uniforms of whichever program is in use.
+    void drawSurfaces(const SurfaceUniforms& u, const World& world, double time, float blend,
+                      int fibersByScalar) const {
+        const glm::mat4 identity(1.0f);
+        u.set(identity, 0, 0.0f, glm::vec3(1.0f), 1.0f, 0);
+        for (const GpuMesh& m : ground) m.draw();
+        u.set(identity, 0, blend, glm::vec3(1.0f), 1.0f, fibersByScalar);
+        glBindVertexArray(fiberVao);
+        glDrawElements(GL_TRIANGLES, GLsizei(mesh.indices.size()), GL_UNSIGNED_INT, nullptr);
+        const FlowField& field = world.field();
+        for (std::size_t c = 0; c < fish.size() && c < field.carriers.size(); ++c) {
+            if (fishLength[c] <= 0.0) continue;
+            const CarrierPose pose = field.carrierPose(c, time);
+            const auto s = float(fishLength[c]);
+            const glm::mat4 model(glm::vec4(glm::vec3(pose.forward) * s, 0.0f),
+                                  glm::vec4(glm::vec3(pose.left) * s, 0.0f),
+                                  glm::vec4(glm::vec3(pose.up) * s, 0.0f),
+                                  glm::vec4(glm::vec3(pose.position), 1.0f));
+            u.set(model, 1, 0.0f, glm::vec3(1.0f), 1.0f, 0);
+            fish[c].draw();
+        }
+    }
+
+    // Depth from the sun into the shadow map. The polygon offset keeps a surface from shadowing
+    // itself (acne); the caller's framebuffer and viewport are set again after.
+    void drawShadowMap(const World& world, const glm::mat4& light, double time, float blend) {
+        glBindFramebuffer(GL_FRAMEBUFFER, shadowFbo);
+        glViewport(0, 0, kShadowMapSize, kShadowMapSize);
+        glClear(GL_DEPTH_BUFFER_BIT);
+        glEnable(GL_POLYGON_OFFSET_FILL);
+        glPolygonOffset(4.0f, 16.0f);
+        glUseProgram(shadowProgram);
+        glUniformMatrix4fv(glGetUniformLocation(shadowProgram, "uViewProjection"), 1, GL_FALSE,
+                           glm::value_ptr(light));
+        glUniform1f(glGetUniformLocation(shadowProgram, "uTime"), float(time));
+        drawSurfaces(SurfaceUniforms(shadowProgram), world, time, blend, 0);
+        glDisable(GL_POLYGON_OFFSET_FILL);
+    }
+
     GLuint snowProgram = 0, snowVao = 0, snowBuffer = 0;
     std::vector<glm::vec3> snow;  // the specks, float32 for upload
 
@@ -294,13 +372,52 @@ Renderer::Renderer(const World& world, const RendererSettings& settings)
     glVertexArrayVertexBuffer(d.fiberVao, 5, d.fiberScalars, 0, kFloat);
     glVertexArrayElementBuffer(d.fiberVao, d.fiberIndices);
 
+    // What can cast or receive a shadow: the fibers wherever they can bend to (their rest box,
+    // widened by its height), the ground and rocks, and the fish along their paths.
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+    const auto extend = [&](glm::vec3 p) {
+        lo = glm::min(lo, p);
+        hi = glm::max(hi, p);
+    };
+    for (const glm::vec3& p : d.mesh.positions) extend(p);
+    if (!d.mesh.positions.empty()) {
+        const float reach = hi.z - lo.z;
+        extend(lo - glm::vec3(reach, reach, 0.0f));
+        extend(hi + glm::vec3(reach, reach, 0.0f));
+    }
     const Obstacles& obstacles = world.obstacles();
-    if (obstacles.terrain) d.ground.emplace_back(scenery::terrainMesh(*obstacles.terrain));
-    for (const Rock& rock : obstacles.rocks) d.ground.emplace_back(scenery::rockMesh(rock));
-    for (const Carrier& carrier : world.field().carriers) {
+    const auto addGround = [&](const scenery::ColouredMesh& mesh) {
+        for (const glm::vec3& p : mesh.positions) extend(p);
+        d.ground.emplace_back(mesh);
+    };
+    if (obstacles.terrain) addGround(scenery::terrainMesh(*obstacles.terrain));
+    for (const Rock& rock : obstacles.rocks) addGround(scenery::rockMesh(rock));
+    const FlowField& field = world.field();
+    for (std::size_t c = 0; c < field.carriers.size(); ++c) {
+        const Carrier& carrier = field.carriers[c];
         d.fish.emplace_back(scenery::fishMesh(carrier.look));
         d.fishLength.push_back(scenery::fishLength(carrier.look, world));
+        if (d.fishLength.back() <= 0.0) continue;
+        for (int k = 0; k <= 64; ++k) {
+            extend(glm::vec3(field.carrierPose(c, field.animationLength() * k / 64.0).position));
+        }
     }
+    if (!(lo.x <= hi.x)) lo = hi = glm::vec3(0.0f);
+    d.shadowCentre = 0.5f * (lo + hi);
+    d.shadowRadius = std::max(0.5f * glm::length(hi - lo), 1e-3f);
+    d.shadowProgram = link(glsl::kSurfaceVertex, glsl::kDepthOnlyFragment);
+    glCreateTextures(GL_TEXTURE_2D, 1, &d.shadowMap);
+    glTextureStorage2D(d.shadowMap, 1, GL_DEPTH_COMPONENT32F, kShadowMapSize, kShadowMapSize);
+    glTextureParameteri(d.shadowMap, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+    glTextureParameteri(d.shadowMap, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTextureParameteri(d.shadowMap, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(d.shadowMap, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+    glTextureParameteri(d.shadowMap, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+    glTextureParameteri(d.shadowMap, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+    glCreateFramebuffers(1, &d.shadowFbo);
+    glNamedFramebufferTexture(d.shadowFbo, GL_DEPTH_ATTACHMENT, d.shadowMap, 0);
+    glNamedFramebufferDrawBuffer(d.shadowFbo, GL_NONE);
+    glNamedFramebufferReadBuffer(d.shadowFbo, GL_NONE);
     d.sphere = std::make_unique<GpuMesh>(scenery::sphereMesh(2));
 
     d.snowProgram = link(glsl::kSnowVertex, glsl::kSnowFragment);
@@ -332,6 +449,9 @@ Renderer::~Renderer() {
     glDeleteProgram(d.backgroundProgram);
     glDeleteProgram(d.lineProgram);
     glDeleteProgram(d.snowProgram);
+    glDeleteProgram(d.shadowProgram);
+    glDeleteFramebuffers(1, &d.shadowFbo);
+    glDeleteTextures(1, &d.shadowMap);
 }
 
 const RenderTimings& Renderer::timings() const {
@@ -375,6 +495,20 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
     const glm::mat4 vp = viewProjection(camera, double(width) / std::max(height, 1), nearPlane);
     const glm::vec3 eye(camera.position);
     const auto t = float(time);
+    const float blendFactor = float(std::clamp(blend, 0.0, 1.0));
+    const int fibersByScalar = options.colouring == FiberColouring::Moment ? 1 : 0;
+
+    // The sun's view first, into the shadow map; then the caller's framebuffer again.
+    const glm::mat4 light = d.lightViewProjection();
+    if (options.shadows) {
+        GLint target = 0;
+        glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &target);
+        glEnable(GL_DEPTH_TEST);
+        glDepthFunc(GL_LEQUAL);
+        glDepthMask(GL_TRUE);
+        d.drawShadowMap(world, light, time, blendFactor);
+        glBindFramebuffer(GL_FRAMEBUFFER, GLuint(target));
+    }
 
     glViewport(0, 0, width, height);
     glDisable(GL_BLEND);
@@ -396,13 +530,13 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
 
     const GLuint p = d.surfaceProgram;
     glUseProgram(p);
-    const GLint uModel = glGetUniformLocation(p, "uModel"),
-                uKind = glGetUniformLocation(p, "uKind"),
-                uBlend = glGetUniformLocation(p, "uBlend"),
-                uTint = glGetUniformLocation(p, "uTint"),
-                uAlpha = glGetUniformLocation(p, "uAlpha"),
-                uByScalar = glGetUniformLocation(p, "uColourByScalar");
+    const SurfaceUniforms surface(p);
     glUniformMatrix4fv(glGetUniformLocation(p, "uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
+    glUniformMatrix4fv(glGetUniformLocation(p, "uLightViewProjection"), 1, GL_FALSE,
+                       glm::value_ptr(light));
+    glUniform1i(glGetUniformLocation(p, "uShadows"), options.shadows ? 1 : 0);
+    glBindTextureUnit(0, d.shadowMap);
+    glUniform1i(glGetUniformLocation(p, "uShadowMap"), 0);
     glUniform3fv(glGetUniformLocation(p, "uEye"), 1, glm::value_ptr(eye));
     glUniform1f(glGetUniformLocation(p, "uTime"), t);
     const double viewDistance = std::max(glm::length(camera.target - camera.position), 1e-6);
@@ -411,36 +545,9 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
     glUniform1f(glGetUniformLocation(p, "uFogDensity"), fogDensity);
     glUniform1f(glGetUniformLocation(p, "uCausticScale"), float(30.0 / viewDistance));
     glUniform1f(glGetUniformLocation(p, "uScalarMax"), d.scalarMax);
-    const glm::mat4 identity(1.0f);
-    auto setCommon = [&](const glm::mat4& model, int kind, float blendFactor, glm::vec3 tint,
-                         float alpha, int byScalar) {
-        glUniformMatrix4fv(uModel, 1, GL_FALSE, glm::value_ptr(model));
-        glUniform1i(uKind, kind);
-        glUniform1f(uBlend, blendFactor);
-        glUniform3fv(uTint, 1, glm::value_ptr(tint));
-        glUniform1f(uAlpha, alpha);
-        glUniform1i(uByScalar, byScalar);
-    };
-
-    setCommon(identity, 0, 0.0f, glm::vec3(1.0f), 1.0f, 0);
-    for (const GpuMesh& m : d.ground) m.draw();
-
-    setCommon(identity, 0, float(std::clamp(blend, 0.0, 1.0)), glm::vec3(1.0f), 1.0f,
-              options.colouring == FiberColouring::Moment ? 1 : 0);
-    glBindVertexArray(d.fiberVao);
-    glDrawElements(GL_TRIANGLES, GLsizei(d.mesh.indices.size()), GL_UNSIGNED_INT, nullptr);
-
+    d.drawSurfaces(surface, world, time, blendFactor, fibersByScalar);
     const FlowField& field = world.field();
-    for (std::size_t c = 0; c < d.fish.size() && c < field.carriers.size(); ++c) {
-        if (d.fishLength[c] <= 0.0) continue;
-        const CarrierPose pose = field.carrierPose(c, time);
-        const auto s = float(d.fishLength[c]);
-        glm::mat4 model(
-            glm::vec4(glm::vec3(pose.forward) * s, 0.0f), glm::vec4(glm::vec3(pose.left) * s, 0.0f),
-            glm::vec4(glm::vec3(pose.up) * s, 0.0f), glm::vec4(glm::vec3(pose.position), 1.0f));
-        setCommon(model, 1, 0.0f, glm::vec3(1.0f), 1.0f, 0);
-        d.fish[c].draw();
-    }
+    const glm::mat4 identity(1.0f);
 
     // A speck 0.15 % of the distance to the subject across: about 1.3 pixels there at 720 rows.
     const double pixelsPerRadian = height / (2.0 * std::tan(glm::radians(camera.fovDegrees) / 2.0));
@@ -469,7 +576,7 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
             const glm::mat4 model =
                 glm::scale(glm::translate(identity, glm::vec3(field.centerAt(i, time))),
                            glm::vec3(float(radius)));
-            setCommon(model, 0, 0.0f, tint, highlighted ? 0.8f : 0.5f, 0);
+            surface.set(model, 0, 0.0f, tint, highlighted ? 0.8f : 0.5f, 0);
             d.sphere->draw();
         }
         glDepthMask(GL_TRUE);

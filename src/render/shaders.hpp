@@ -88,7 +88,23 @@ uniform float uTime;
 uniform float uFogDensity;
 uniform float uAlpha;
 uniform float uCausticScale;   // caustic cells per metre
+uniform sampler2DShadow uShadowMap;
+uniform mat4 uLightViewProjection;
+uniform int uShadows;
 out vec4 fragColour;
+// How much of the sun reaches this point: 1 in the light, 0 in a shadow, soft at the edges
+// (3 x 3 comparisons, each filtered by the hardware between 4 texels).
+float sunVisibility() {
+    if (uShadows == 0) return 1.0;
+    vec4 l = uLightViewProjection * vec4(vPosition, 1.0);
+    vec3 p = l.xyz / l.w * 0.5 + 0.5;
+    if (any(lessThan(p, vec3(0.0))) || any(greaterThan(p, vec3(1.0)))) return 1.0;
+    vec2 texel = 1.0 / vec2(textureSize(uShadowMap, 0));
+    float sum = 0.0;
+    for (int y = -1; y <= 1; ++y)
+        for (int x = -1; x <= 1; ++x) sum += texture(uShadowMap, vec3(p.xy + vec2(x, y) * texel, p.z));
+    return sum / 9.0;
+}
 // Caustics: the bright web a wavy surface focuses onto the floor, as crossing warped ridges that
 // drift with time.
 float caustic(vec2 p, float t) {
@@ -108,17 +124,24 @@ void main() {
     vec3 v = toEye / max(distance, 1e-6);
     if (dot(n, v) < 0.0) n = -n;  // two-sided: ribbons and fins
     vec3 sun = normalize(vec3(0.25, 0.35, 1.0));
-    float diffuse = max(dot(n, sun), 0.0);
+    // The sun's light, its caustics and its highlight are what a shadow takes away.
+    float visible = sunVisibility();
+    float diffuse = max(dot(n, sun), 0.0) * visible;
     vec3 ambient = mix(vec3(0.05, 0.10, 0.13), vec3(0.30, 0.50, 0.55), 0.5 + 0.5 * n.z);
-    float light = caustic(vPosition.xy, uTime) * smoothstep(0.0, 0.6, n.z);
+    float light = caustic(vPosition.xy, uTime) * smoothstep(0.0, 0.6, n.z) * visible;
     vec3 h = normalize(sun + v);
-    float specular = pow(max(dot(n, h), 0.0), 48.0) * 0.25;
+    float specular = pow(max(dot(n, h), 0.0), 48.0) * 0.25 * visible;
     vec3 colour = vColour * (ambient * 0.7 + vec3(0.85, 0.95, 0.92) * diffuse * 0.8 +
                              vec3(0.7, 0.95, 0.85) * light * 0.6) + specular;
     float fog = 1.0 - exp(-uFogDensity * distance);
     colour = mix(colour, waterColour(-v), fog);
     fragColour = vec4(toDisplay(colour), uAlpha);
 }
+)";
+
+// The shadow pass writes depth only.
+inline constexpr const char* kDepthOnlyFragment = R"(
+void main() {}
 )";
 
 // Marine snow: round, soft specks a few pixels wide at the subject's distance, fading into the
