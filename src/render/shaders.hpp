@@ -133,8 +133,10 @@ void main() {
     float specular = pow(max(dot(n, h), 0.0), 48.0) * 0.25 * visible;
     vec3 colour = vColour * (ambient * 0.7 + vec3(0.85, 0.95, 0.92) * diffuse * 0.8 +
                              vec3(0.7, 0.95, 0.85) * light * 0.6) + specular;
-    float fog = 1.0 - exp(-uFogDensity * distance);
-    colour = mix(colour, waterColour(-v), fog);
+    // Water absorbs red first, then green, blue last: per channel, the surface's light is
+    // replaced by the water's own colour with distance (the mean of the three rates is the fog's).
+    vec3 transmitted = exp(-uFogDensity * distance * vec3(1.45, 0.90, 0.65));
+    colour = colour * transmitted + waterColour(-v) * (1.0 - transmitted);
     fragColour = vec4(toDisplay(colour), uAlpha);
 }
 )";
