@@ -187,6 +187,41 @@ PYBIND11_MODULE(_anemone, m) {
              "Forgets the states after `time` (an edit changes what comes after it).")
         .def("__len__", &Timeline::size);
 
+    py::class_<MarineSnow>(m, "MarineSnow",
+                           "Marine snow: specks carried by the field (tracers on its "
+                           "streamlines), in a periodic box around a world's fibers, fish and "
+                           "singularities.")
+        .def(py::init([](const World& world, std::size_t count, std::uint64_t seed) {
+                 if (count > std::size_t(10'000'000))
+                     throw std::invalid_argument("MarineSnow: count must be at most 1e7");
+                 return MarineSnow(marineSnowAround(world, count, seed), world.time());
+             }),
+             py::arg("world"), py::arg("count") = 20000, py::arg("seed") = 1)
+        .def(
+            "advance_to",
+            [](MarineSnow& snow, const FlowField& field, double time, double maxStep) {
+                if (!(maxStep > 0.0))
+                    throw std::invalid_argument("advance_to: max_step must be > 0");
+                py::gil_scoped_release release;
+                snow.advanceTo(field, time, maxStep);
+            },
+            py::arg("field"), py::arg("time"), py::arg("max_step") = MarineSnow::kDefaultMaxStep,
+            "Carries the specks to `time` (s) in RK4 steps of at most `max_step` s; an earlier "
+            "time starts over from the first spread.")
+        .def_property_readonly(
+            "positions",
+            [](const MarineSnow& snow) {
+                Array out({py::ssize_t(snow.positions().size()), py::ssize_t(3)});
+                std::memcpy(out.mutable_data(), snow.positions().data(),
+                            snow.positions().size() * sizeof(Vec3));
+                return out;
+            },
+            "(N, 3) float64 array of the specks, m (a copy).")
+        .def_property_readonly("time", &MarineSnow::time)
+        .def_property_readonly("box", [](const MarineSnow& snow) {
+            return py::make_tuple(listOf(snow.settings().boxMin), listOf(snow.settings().boxMax));
+        });
+
     py::class_<FlowField>(m, "Field", "The flow field: singularities and the carriers (fish).")
         .def(
             "velocity",

@@ -223,3 +223,26 @@ def test_hostile_descriptions_raise_instead_of_crashing():
     with pytest.raises(ValueError):
         desc.field.add_singularity("source", carrier=3)
     assert set(anemone.species_names()) >= {"actinia-fragacea", "stomphia-coccinea"}
+
+
+def test_marine_snow_drifts_along_the_field_in_its_box():
+    world = anemone.World(anemone.load_scene(SCENES / "fig16-fish-pass.toml"))
+    snow = anemone.MarineSnow(world, count=2000, seed=7)
+    start = snow.positions
+    low, high = (np.array(v) for v in snow.box)
+    assert start.shape == (2000, 3)
+    assert np.all(start >= low) and np.all(start < high)
+    # A short step against the field's own velocities: the specks move by V dt to first order
+    # (RK4 and Euler part by O(dt^2); tests/marine_snow_test.cpp checks the integration itself).
+    dt = 1e-3
+    snow.advance_to(world.field, dt)
+    expected = start + dt * world.field.velocity(start, 0.0)
+    stayed = np.all(np.abs(snow.positions - start) < 0.5 * (high - low), axis=1)  # not wrapped
+    assert stayed.sum() > 1990
+    moved = np.abs(snow.positions - start)[stayed].max()
+    assert moved > 0.0
+    assert np.abs(snow.positions - expected)[stayed].max() < 1e-2 * moved
+    snow.advance_to(world.field, 2.0)
+    assert np.all(snow.positions >= low) and np.all(snow.positions < high)
+    with pytest.raises(ValueError):
+        snow.advance_to(world.field, 3.0, max_step=0.0)
