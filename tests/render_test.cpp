@@ -42,16 +42,23 @@ render::Camera figure12Camera() {
     return c;
 }
 
-render::Image renderWorld(World& world, const render::Camera& camera, double seconds,
-                          int samples = 1) {
+// One frame of `world` as it is now, drawn with `options`.
+render::Image drawWith(const World& world, const render::Camera& camera,
+                       const render::DrawOptions& options = {}, int samples = 1) {
     context();
-    while (world.time() < seconds - 1e-9) world.step();
     render::Framebuffer target(kWidth, kHeight, samples);
     render::Renderer renderer(world);
     renderer.capture(world);
     target.bind();
-    renderer.draw(world, camera, kWidth, kHeight, 1.0, world.time());
+    renderer.draw(world, camera, kWidth, kHeight, 1.0, world.time(), options);
     return target.read();
+}
+
+// The world stepped to `seconds`, then drawn.
+render::Image renderWorld(World& world, const render::Camera& camera, double seconds,
+                          int samples = 1) {
+    while (world.time() < seconds - 1e-9) world.step();
+    return drawWith(world, camera, {}, samples);
 }
 
 // The water alone, seen by the figure-12 camera: what fiber pixels differ from.
@@ -171,18 +178,10 @@ TEST(Render, MarineSnowDrawsLightSpecksInTheWater) {
     World world(scene.world);
     MarineSnow snow(marineSnowAround(world, 4000));
     snow.advanceTo(world.field(), 1.0);
-    context();
-    render::Framebuffer target(kWidth, kHeight, 1);
-    render::Renderer renderer(world);
-    renderer.capture(world);
-    auto draw = [&](bool withSnow) {
-        render::DrawOptions options;
-        if (withSnow) options.marineSnow = snow.positions();
-        target.bind();
-        renderer.draw(world, figure12Camera(), kWidth, kHeight, 1.0, world.time(), options);
-        return target.read();
-    };
-    const render::Image without = draw(false), with = draw(true);
+    render::DrawOptions withSnow;
+    withSnow.marineSnow = snow.positions();
+    const render::Image without = drawWith(world, figure12Camera(), {}),
+                        with = drawWith(world, figure12Camera(), withSnow);
     int lighter = 0, darker = 0;
     for (std::size_t i = 0; i < with.rgba.size(); i += 4) {
         int difference = 0;
@@ -212,19 +211,11 @@ TEST(Render, ARockShadowsTheSandUnderTheSun) {
     camera.position = {0, -2.2, 1.4};
     camera.target = {0, -0.1, 0.1};
     camera.fovDegrees = 45;
-    context();
-    render::Framebuffer target(kWidth, kHeight, 1);
-    render::Renderer renderer(world);
-    renderer.capture(world);
-    auto draw = [&](bool shadows) {
-        render::DrawOptions options;
-        options.shadows = shadows;
-        options.fogDensity = 0.0f;
-        target.bind();
-        renderer.draw(world, camera, kWidth, kHeight, 1.0, 0.0, options);
-        return target.read();
-    };
-    const render::Image lit = draw(false), shadowed = draw(true);
+    render::DrawOptions options;
+    options.fogDensity = 0.0f;
+    const render::Image shadowed = drawWith(world, camera, options);
+    options.shadows = false;
+    const render::Image lit = drawWith(world, camera, options);
     const auto luminance = [](const render::Image& image, Vec3 point, const render::Camera& c) {
         double x = 0.0, y = 0.0;
         EXPECT_TRUE(render::projectToImage(c, image.width, image.height, point, x, y));

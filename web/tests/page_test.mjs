@@ -9,12 +9,12 @@
 // screenshot and those times to OUT.
 // Usage: node web/tests/page_test.mjs BUILD_WEB_DIR ANEMONE_CLI OUT
 import assert from 'node:assert/strict';
-import { execFileSync } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { chromium } from 'playwright-core';
 import { serve } from '../serve.mjs';
+import { differenceFromNative } from './native.mjs';
 
 const [webDir, cli, outDir] = process.argv.slice(2);
 if (!webDir || !cli || !outDir) {
@@ -164,20 +164,9 @@ await check('after 200 steps in double, the page\'s positions are the native one
   });
   const positions = await hook(() => window.playground.positions());
   const offsets = await hook(() => window.playground.fiberOffsets());
-  const csv = path.join(outDir, 'fig16-native.csv');
-  execFileSync(cli, ['simulate', path.join(sourceDir, 'scenes', 'fig16-fish-pass.toml'),
-                     '--steps', '200', '--every', '200', '-o', csv]);
-  const rows = fs.readFileSync(csv, 'utf8').trim().split('\n').slice(1)
-    .map((line) => line.split(',').map(Number)).filter((r) => r[0] === 200);
-  assert.equal(rows.length * 3, positions.length);
-  let size = 0, worst = 0;
-  for (const r of rows) size = Math.max(size, Math.abs(r[4]), Math.abs(r[5]), Math.abs(r[6]));
-  for (const [, , fiber, node, x, y, z] of rows) {
-    const at = 3 * (offsets[fiber] + node);
-    worst = Math.max(worst, Math.abs(positions[at] - x), Math.abs(positions[at + 1] - y),
-                     Math.abs(positions[at + 2] - z));
-  }
-  console.log(`     ${rows.length} nodes, worst difference ${(worst / size).toExponential(2)} of the scene's size`);
+  const { nodes, worst, size } = differenceFromNative(
+    cli, path.join(sourceDir, 'scenes', 'fig16-fish-pass.toml'), 200, positions, offsets, outDir);
+  console.log(`     ${nodes} nodes, worst difference ${(worst / size).toExponential(2)} of the scene's size`);
   assert.ok(worst <= 1e-9 * size);
 });
 

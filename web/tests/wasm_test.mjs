@@ -9,6 +9,7 @@ import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
 import { createRequire } from 'node:module';
+import { differenceFromNative } from './native.mjs';
 
 const [webDir, cli] = process.argv.slice(2);
 if (!webDir || !cli) {
@@ -93,20 +94,9 @@ for (const name of ['fig12-source.toml', 'fig16-fish-pass.toml']) {
     const sim = load(name);
     sim.step(200);
     const wasm = sim.positions();
-    const csv = path.join(temporary, name + '.csv');
-    execFileSync(cli, ['simulate', scenePath(name), '--steps', '200', '--every', '200', '-o', csv]);
-    const rows = fs.readFileSync(csv, 'utf8').trim().split('\n').slice(1)
-      .map((line) => line.split(',').map(Number)).filter((r) => r[0] === 200);
-    assert.equal(rows.length * 3, wasm.length, 'node count');
-    const offsets = sim.fiberOffsets();
-    let size = 0, worst = 0;
-    for (const r of rows) size = Math.max(size, Math.abs(r[4]), Math.abs(r[5]), Math.abs(r[6]));
-    for (const [, , fiber, node, x, y, z] of rows) {
-      const at = 3 * (offsets[fiber] + node);
-      worst = Math.max(worst, Math.abs(wasm[at] - x), Math.abs(wasm[at + 1] - y),
-                       Math.abs(wasm[at + 2] - z));
-    }
-    console.log(`     ${rows.length} nodes, worst difference ${(worst / size).toExponential(2)} of the scene's size`);
+    const { nodes, worst, size } =
+      differenceFromNative(cli, scenePath(name), 200, wasm, sim.fiberOffsets(), temporary);
+    console.log(`     ${nodes} nodes, worst difference ${(worst / size).toExponential(2)} of the scene's size`);
     assert.ok(worst <= 1e-9 * size, `worst difference ${worst} (scene size ${size})`);
   });
 }
