@@ -136,19 +136,22 @@ struct GpuMesh {
 
 // The sun's direction (towards it), as the shaders have it (shaders.hpp: waterColour, main).
 const glm::vec3 kSunDirection = glm::normalize(glm::vec3(0.25f, 0.35f, 1.0f));
+// How far the fibers' diffuse light wraps past the terminator (shaders.hpp, uWrap).
+constexpr float kFiberWrap = 0.4f;
 // Texels along each side of the shadow map: 3 mm on the reef's 6 m.
 constexpr int kShadowMapSize = 2048;
 
 // Where the surface vertex shader's uniforms are, in one program that uses it.
 struct SurfaceUniforms {
-    GLint model, kind, blend, tint, alpha, byScalar;
+    GLint model, kind, blend, tint, alpha, byScalar, wrap;
     explicit SurfaceUniforms(GLuint program)
         : model(glGetUniformLocation(program, "uModel")),
           kind(glGetUniformLocation(program, "uKind")),
           blend(glGetUniformLocation(program, "uBlend")),
           tint(glGetUniformLocation(program, "uTint")),
           alpha(glGetUniformLocation(program, "uAlpha")),
-          byScalar(glGetUniformLocation(program, "uColourByScalar")) {}
+          byScalar(glGetUniformLocation(program, "uColourByScalar")),
+          wrap(glGetUniformLocation(program, "uWrap")) {}
     void set(const glm::mat4& m, int kindOf, float blendFactor, glm::vec3 tintBy, float alphaOf,
              int colourByScalar) const {
         glUniformMatrix4fv(model, 1, GL_FALSE, glm::value_ptr(m));
@@ -157,6 +160,7 @@ struct SurfaceUniforms {
         glUniform3fv(tint, 1, glm::value_ptr(tintBy));
         glUniform1f(alpha, alphaOf);
         glUniform1i(byScalar, colourByScalar);
+        glUniform1f(wrap, 0.0f);
     }
 };
 
@@ -279,6 +283,7 @@ struct Renderer::Impl {
         u.set(identity, 0, 0.0f, glm::vec3(1.0f), 1.0f, 0);
         for (const GpuMesh& m : ground) m.draw();
         u.set(identity, 0, blend, glm::vec3(1.0f), 1.0f, fibersByScalar);
+        glUniform1f(u.wrap, kFiberWrap);
         glBindVertexArray(fiberVao);
         glDrawElements(GL_TRIANGLES, GLsizei(mesh.indices.size()), GL_UNSIGNED_INT, nullptr);
         const FlowField& field = world.field();

@@ -88,6 +88,7 @@ uniform float uTime;
 uniform float uFogDensity;
 uniform float uAlpha;
 uniform float uCausticScale;   // caustic cells per metre
+uniform float uWrap;           // light wrapped round thin fibers (0: plain Lambert)
 uniform sampler2DShadow uShadowMap;
 uniform mat4 uLightViewProjection;
 uniform int uShadows;
@@ -126,7 +127,8 @@ void main() {
     vec3 sun = normalize(vec3(0.25, 0.35, 1.0));
     // The sun's light, its caustics and its highlight are what a shadow takes away.
     float visible = sunVisibility();
-    float diffuse = max(dot(n, sun), 0.0) * visible;
+    // A thin, wet, half-translucent tentacle is lit a little past its terminator ("wrap").
+    float diffuse = max((dot(n, sun) + uWrap) / (1.0 + uWrap), 0.0) * visible;
     vec3 ambient = mix(vec3(0.05, 0.10, 0.13), vec3(0.30, 0.50, 0.55), 0.5 + 0.5 * n.z);
     float light = caustic(vPosition.xy, uTime) * smoothstep(0.0, 0.6, n.z) * visible;
     vec3 h = normalize(sun + v);
