@@ -29,9 +29,9 @@ double msSince(Clock::time_point start) {
     return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-unsigned compile(GLenum stage, const char* body, bool withWater) {
+unsigned compile(GLenum stage, const char* body, bool withWater, const char* defines = "") {
     const std::string source =
-        std::string("#version 450 core\n") + (withWater ? glsl::kWater : "") + body;
+        std::string("#version 450 core\n") + defines + (withWater ? glsl::kWater : "") + body;
     const GLuint shader = glCreateShader(stage);
     const char* text = source.c_str();
     glShaderSource(shader, 1, &text, nullptr);
@@ -47,10 +47,10 @@ unsigned compile(GLenum stage, const char* body, bool withWater) {
     return shader;
 }
 
-unsigned link(const char* vertex, const char* fragment) {
+unsigned link(const char* vertex, const char* fragment, const char* defines = "") {
     const GLuint program = glCreateProgram();
-    const GLuint vs = compile(GL_VERTEX_SHADER, vertex, false);
-    const GLuint fs = compile(GL_FRAGMENT_SHADER, fragment, true);
+    const GLuint vs = compile(GL_VERTEX_SHADER, vertex, false, defines);
+    const GLuint fs = compile(GL_FRAGMENT_SHADER, fragment, true, defines);
     glAttachShader(program, vs);
     glAttachShader(program, fs);
     glLinkProgram(program);
@@ -138,8 +138,9 @@ struct GpuMesh {
 const glm::vec3 kSunDirection = glm::normalize(glm::vec3(0.25f, 0.35f, 1.0f));
 // How far the fibers' diffuse light wraps past the terminator (shaders.hpp, uWrap).
 constexpr float kFiberWrap = 0.4f;
-// Texels along each side of the shadow map: 3 mm on the reef's 6 m.
-constexpr int kShadowMapSize = 2048;
+// Texels along each side of the shadow map: 6 mm on the reef's 6 m. 2048 doubled the cost of a reef
+// frame on llvmpipe (the depth pass filled more pixels than the picture); 1024 keeps it under 2x.
+constexpr int kShadowMapSize = 1024;
 
 // Where the surface vertex shader's uniforms are, in one program that uses it.
 struct SurfaceUniforms {
@@ -224,7 +225,9 @@ struct Renderer::Impl {
     RenderTimings timings;
     int ringVertices = 8;
 
-    GLuint surfaceProgram = 0, backgroundProgram = 0, lineProgram = 0;
+    // The surfaces' program without and with the shadow lookups. Two builds, not a uniform
+    // branch: llvmpipe runs both sides of a branch, so "off" would still pay for the lookups.
+    GLuint surfacePrograms[2] = {0, 0}, backgroundProgram = 0, lineProgram = 0;
     GLuint emptyVao = 0;
     // Fibers: two shapes (older, newer) of positions and normals; colours and scalars.
     GLuint fiberVao = 0, fiberPositions[2] = {0, 0}, fiberNormals[2] = {0, 0}, fiberColours = 0,
@@ -356,7 +359,9 @@ Renderer::Renderer(const World& world, const RendererSettings& settings)
                         epoxy_gl_version() / 10, epoxy_gl_version() % 10));
     }
     Impl& d = *impl_;
-    d.surfaceProgram = link(glsl::kSurfaceVertex, glsl::kSurfaceFragment);
+    d.surfacePrograms[0] = link(glsl::kSurfaceVertex, glsl::kSurfaceFragment);
+    d.surfacePrograms[1] =
+        link(glsl::kSurfaceVertex, glsl::kSurfaceFragment, "#define ANEMONE_SHADOWS 1\n");
     d.backgroundProgram = link(glsl::kBackgroundVertex, glsl::kBackgroundFragment);
     d.lineProgram = link(glsl::kLineVertex, glsl::kLineFragment);
     glCreateVertexArrays(1, &d.emptyVao);
@@ -450,7 +455,8 @@ Renderer::~Renderer() {
     glDeleteBuffers(9, buffers);
     const GLuint arrays[] = {d.fiberVao, d.emptyVao, d.lineVao, d.snowVao};
     glDeleteVertexArrays(4, arrays);
-    glDeleteProgram(d.surfaceProgram);
+    glDeleteProgram(d.surfacePrograms[0]);
+    glDeleteProgram(d.surfacePrograms[1]);
     glDeleteProgram(d.backgroundProgram);
     glDeleteProgram(d.lineProgram);
     glDeleteProgram(d.snowProgram);
@@ -533,13 +539,12 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glDepthMask(GL_TRUE);
 
-    const GLuint p = d.surfaceProgram;
+    const GLuint p = d.surfacePrograms[options.shadows ? 1 : 0];
     glUseProgram(p);
     const SurfaceUniforms surface(p);
     glUniformMatrix4fv(glGetUniformLocation(p, "uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
     glUniformMatrix4fv(glGetUniformLocation(p, "uLightViewProjection"), 1, GL_FALSE,
                        glm::value_ptr(light));
-    glUniform1i(glGetUniformLocation(p, "uShadows"), options.shadows ? 1 : 0);
     glBindTextureUnit(0, d.shadowMap);
     glUniform1i(glGetUniformLocation(p, "uShadowMap"), 0);
     glUniform3fv(glGetUniformLocation(p, "uEye"), 1, glm::value_ptr(eye));

@@ -89,14 +89,14 @@ uniform float uFogDensity;
 uniform float uAlpha;
 uniform float uCausticScale;   // caustic cells per metre
 uniform float uWrap;           // light wrapped round thin fibers (0: plain Lambert)
-uniform sampler2DShadow uShadowMap;
-uniform mat4 uLightViewProjection;
-uniform int uShadows;
 out vec4 fragColour;
 // How much of the sun reaches this point: 1 in the light, 0 in a shadow, soft at the edges
-// (3 x 3 comparisons, each filtered by the hardware between 4 texels).
+// (3 x 3 comparisons, each filtered by the hardware between 4 texels). Built only with
+// ANEMONE_SHADOWS; without, everything is in the sun.
+#ifdef ANEMONE_SHADOWS
+uniform sampler2DShadow uShadowMap;
+uniform mat4 uLightViewProjection;
 float sunVisibility() {
-    if (uShadows == 0) return 1.0;
     vec4 l = uLightViewProjection * vec4(vPosition, 1.0);
     vec3 p = l.xyz / l.w * 0.5 + 0.5;
     if (any(lessThan(p, vec3(0.0))) || any(greaterThan(p, vec3(1.0)))) return 1.0;
@@ -106,6 +106,9 @@ float sunVisibility() {
         for (int x = -1; x <= 1; ++x) sum += texture(uShadowMap, vec3(p.xy + vec2(x, y) * texel, p.z));
     return sum / 9.0;
 }
+#else
+float sunVisibility() { return 1.0; }
+#endif
 // Caustics: the bright web a wavy surface focuses onto the floor, as crossing warped ridges that
 // drift with time.
 float caustic(vec2 p, float t) {
