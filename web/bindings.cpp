@@ -21,7 +21,9 @@
 #include <memory>
 #include <numbers>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace anemone::web {
@@ -88,7 +90,8 @@ class Simulation {
 public:
     explicit Simulation(Scene scene) : scene_(std::move(scene)) {
         scene_.world.settings.solver.threads = 1;
-        rebuild(/*keepMotion=*/false);
+        if (const std::string error = rebuild(/*keepMotion=*/false); !error.empty())
+            throw std::runtime_error(error);
     }
 
     // ---- stepping and reading ---------------------------------------------------------------
@@ -310,14 +313,18 @@ public:
     std::string setStiffnessScale(double scale) {
         if (!(scale > 0.0 && scale < 1e6))
             return "setStiffnessScale: the scale must be in (0, 1e6)";
-        stiffnessScale_ = scale;
-        return rebuild(true);
+        const double previous = std::exchange(stiffnessScale_, scale);
+        std::string error = rebuild(true);
+        if (!error.empty()) stiffnessScale_ = previous;  // the old world runs on
+        return error;
     }
     /// Sets every fiber's exponent n (eq. 11); 0 or less restores each fiber's own.
     std::string setExponent(double n) {
         if (!(n <= kMaxExponent)) return "setExponent: n must be at most 64";
-        exponent_ = n;
-        return rebuild(true);
+        const double previous = std::exchange(exponent_, n);
+        std::string error = rebuild(true);
+        if (!error.empty()) exponent_ = previous;
+        return error;
     }
     std::string setRelaxation(double relaxation) {
         const SettingRange range = SolverSettings::kRelaxationRange;
@@ -325,14 +332,16 @@ public:
             return "setRelaxation: the relaxation must be in (" + std::to_string(range.min) + ", " +
                    std::to_string(range.max) + "]";
         }
-        scene_.world.settings.solver.relaxation = relaxation;
-        return rebuild(true);
+        const double previous = std::exchange(scene_.world.settings.solver.relaxation, relaxation);
+        std::string error = rebuild(true);
+        if (!error.empty()) scene_.world.settings.solver.relaxation = previous;
+        return error;
     }
     double stiffnessScale() const { return stiffnessScale_; }
     double exponent() const { return exponent_; }
     double relaxation() const { return world_->settings().solver.relaxation; }
-    /// Back to t = 0 with the edits kept.
-    void reset() { rebuild(false); }
+    /// Back to t = 0 with the edits kept; '' or what went wrong.
+    std::string reset() { return rebuild(false); }
 
     // ---- the field itself --------------------------------------------------------------------
     /// V(p, t) at the points of a Float64Array (x, y, z, ...) as a new Float64Array.
@@ -357,6 +366,7 @@ private:
     void fieldEdited() { world_->field() = scene_.world.field; }
 
     // The world for the edited description: from t = 0, or going on from the old world's motion.
+    // When it cannot be built, the old one is kept and the reason returned.
     std::string rebuild(bool keepMotion) {
         WorldDesc desc = scene_.world;
         for (FiberDesc& f : desc.fibers) {

@@ -481,12 +481,12 @@ for (const id of ['current-speed', 'current-heading']) {
 function setPlaying(on) { playing = on; $('play').textContent = on ? 'Pause' : 'Play'; }
 $('play').addEventListener('click', () => setPlaying(!playing));
 $('step').addEventListener('click', () => { setPlaying(false); stepOnce(); });
-$('reset').addEventListener('click', () => { sim.reset(); syncControls(); });
+$('reset').addEventListener('click', () => { report(sim.reset()); syncControls(); });
 window.addEventListener('keydown', (e) => {
   if (e.target.tagName === 'INPUT' || e.target.tagName === 'SELECT') return;
   if (e.key === ' ') { setPlaying(!playing); e.preventDefault(); }
   if (e.key === 's' || e.key === 'S') { setPlaying(false); stepOnce(); }
-  if (e.key === 'r' || e.key === 'R') sim.reset();
+  if (e.key === 'r' || e.key === 'R') report(sim.reset());
   if ((e.key === 't' || e.key === 'T') && selected?.kind === 'singularity') toggleSelected();
 });
 
