@@ -54,6 +54,7 @@ add_library(anemone_scene
   scene/animation_export.cpp
   scene/gltf_export.cpp
   scene/point_cache_export.cpp
+  scene/usd_export.cpp
   scene/simulation_file.cpp
   scene/output_file.cpp
 )

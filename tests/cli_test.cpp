@@ -156,6 +156,37 @@ TEST(Cli, AnOutputThatIsAnInputIsRefused) {
     EXPECT_EQ(contents(copy), before);
 }
 
+// A USD export goes through the same staging as every output: a folder or the scene itself is
+// refused with exit 2, a bad scene leaves an existing file as it was, and --curves is refused for
+// the other formats. (TinyUSDZ reads the file back in python/tests/test_usd_export.py.)
+TEST(Cli, UsdExportsAreWrittenWholeOrNotAtAll) {
+    const std::string scene = (kSource / "scenes/fig12-hole.toml").string();
+    const auto out = scratch("hole.usda");
+    std::filesystem::remove(out);
+    CliRun r = runArgv({"export", scene, "-o", out.string(), "--duration", "0.2"});
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_EQ(contents(out).rfind("#usda 1.0\n", 0), 0u);
+    EXPECT_NE(r.output.find("BasisCurves prims (catmull-rom)"), std::string::npos) << r.output;
+
+    { std::ofstream(out) << "precious\n"; }
+    r = runArgv({"export", (kSource / "tests/data/bad/nan.toml").string(), "-o", out.string()});
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_EQ(contents(out), "precious\n");
+
+    const auto folder = scratch("a-folder.usda");
+    std::filesystem::create_directories(folder);
+    r = runArgv({"export", scene, "-o", folder.string(), "--duration", "0.2"});
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_TRUE(std::filesystem::is_directory(folder));
+
+    const auto glb = scratch("curves.glb");
+    std::filesystem::remove(glb);
+    r = runArgv({"export", scene, "-o", glb.string(), "--curves", "linear"});
+    EXPECT_EQ(r.exitCode, 2) << r.output;
+    EXPECT_NE(r.output.find("--curves is for .usda exports only"), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(glb));
+}
+
 TEST(Cli, DevicesAreWrittenInPlaceAndFifosWithoutAReaderRefused) {
     CliRun r = runArgv({"simulate", (kSource / "scenes/fig12-hole.toml").string(), "--steps", "2",
                         "-o", "/dev/null"});

@@ -341,6 +341,7 @@ TEST(ExportCli, AnUnknownFormatIsRefusedWithTheChoices) {
     EXPECT_EQ(r.exitCode, 2) << r.output;
     EXPECT_NE(r.output.find(".glb"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find(".pc2"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(".usda"), std::string::npos) << r.output;
     EXPECT_FALSE(std::filesystem::exists(out));
 }
 

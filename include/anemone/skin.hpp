@@ -60,6 +60,10 @@ void skinFrames(const World& world, FiberId fiber, std::vector<SkinFrame>& out);
 /// The node whose frame vertex `vertex` (0-based within its fiber's range) rides on.
 [[nodiscard]] int vertexNode(FiberLook::Skin skin, int nodes, int ringVertices, int vertex);
 
+/// A fiber's colour at `along` (0 at the root, 1 at the tip, node i of n at i / (n - 1)): the
+/// gradient from base to tip, with stripes as bands of `stripeColour`. Linear RGB.
+[[nodiscard]] glm::vec3 fiberColour(const FiberLook& look, float along);
+
 /// Per-vertex colours of a mesh made by build(), from each fiber's FiberLook: the gradient from
 /// base to tip along v, stripes as bands of `stripeColour`, a column's disc centre in
 /// `discColour`. Linear RGB.

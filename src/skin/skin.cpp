@@ -194,25 +194,28 @@ int vertexNode(Skin skin, int nodes, int ringVertices, int vertex) {
     return std::min(vertex / perNode, nodes - 1);
 }
 
+glm::vec3 fiberColour(const FiberLook& look, float along) {
+    const glm::vec3 base(look.baseColour[0], look.baseColour[1], look.baseColour[2]);
+    const glm::vec3 tip(look.tipColour[0], look.tipColour[1], look.tipColour[2]);
+    glm::vec3 c = base + (tip - base) * along;
+    // Bands with soft edges: a stripe where the phase is in the upper part of a period.
+    if (look.stripes > 0) {
+        const glm::vec3 stripe(look.stripeColour[0], look.stripeColour[1], look.stripeColour[2]);
+        const float phase = along * static_cast<float>(look.stripes);
+        const float t = phase - std::floor(phase);
+        const float w = std::clamp((std::abs(t - 0.5f) - 0.2f) * 10.0f, 0.0f, 1.0f);
+        c = c + (stripe - c) * (1.0f - w);
+    }
+    return c;
+}
+
 std::vector<glm::vec3> vertexColours(const World& world, const Mesh& mesh) {
     std::vector<glm::vec3> colours(mesh.positions.size());
     for (FiberId f = 0; f < mesh.fibers.size() && f < world.fiberCount(); ++f) {
         const FiberLook& look = world.fiberDesc(f).look;
-        const glm::vec3 base(look.baseColour[0], look.baseColour[1], look.baseColour[2]);
-        const glm::vec3 tip(look.tipColour[0], look.tipColour[1], look.tipColour[2]);
-        const glm::vec3 stripe(look.stripeColour[0], look.stripeColour[1], look.stripeColour[2]);
         const Mesh::Range& range = mesh.fibers[f];
         for (std::uint32_t v = range.firstVertex; v < range.firstVertex + range.vertexCount; ++v) {
-            const float along = mesh.uvs[v].y;
-            glm::vec3 c = base + (tip - base) * along;
-            // Bands with soft edges: a stripe where the phase is in the upper part of a period.
-            if (look.stripes > 0) {
-                const float phase = along * static_cast<float>(look.stripes);
-                const float t = phase - std::floor(phase);
-                const float w = std::clamp((std::abs(t - 0.5f) - 0.2f) * 10.0f, 0.0f, 1.0f);
-                c = c + (stripe - c) * (1.0f - w);
-            }
-            colours[v] = c;
+            colours[v] = fiberColour(look, mesh.uvs[v].y);
         }
         if (look.skin == Skin::Column) {  // the oral disc's centre
             colours[range.firstVertex + range.vertexCount - 1] =
