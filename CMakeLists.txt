@@ -20,6 +20,7 @@ option(ANEMONE_BUILD_EXAMPLES "Build the examples" ON)
 option(ANEMONE_NATIVE "Compile for the build machine's instruction set (-march=native)" OFF)
 option(ANEMONE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(ANEMONE_BUILD_RENDER "Build the OpenGL renderer, render/view/export commands" ON)
+option(ANEMONE_BUILD_VDB "Build the OpenVDB export of the flow (libopenvdb-dev; export-field)" ON)
 option(ANEMONE_BUILD_FUZZERS "Build the libFuzzer targets (clang only)" OFF)
 option(ANEMONE_BUILD_PYTHON "Build the Python module (when Debian's python3 and pybind11 are found)" ON)
 
@@ -34,7 +35,7 @@ include(cmake/warnings.cmake)
 if(EMSCRIPTEN)
   # The WebAssembly build (web/, the `web` preset): the core and the scene layer only, with the
   # same libraries taken from Debian's headers.
-  foreach(option TESTS APPS BENCH EXAMPLES RENDER FUZZERS PYTHON)
+  foreach(option TESTS APPS BENCH EXAMPLES RENDER VDB FUZZERS PYTHON)
     set(ANEMONE_BUILD_${option} OFF)
   endforeach()
   include(web/dependencies.cmake)
@@ -53,6 +54,9 @@ if(ANEMONE_BUILD_RENDER)
   pkg_check_modules(EPOXY REQUIRED IMPORTED_TARGET epoxy)
   pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
   pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+endif()
+if(ANEMONE_BUILD_VDB)
+  include(cmake/openvdb.cmake)
 endif()
 
 add_subdirectory(src)
@@ -105,4 +109,5 @@ write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/anemoneConfigVersio
   COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/anemoneConfig.cmake
               ${CMAKE_CURRENT_BINARY_DIR}/anemoneConfigVersion.cmake
+              cmake/openvdb.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/anemone)

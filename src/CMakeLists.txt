@@ -84,6 +84,19 @@ if(ANEMONE_BUILD_RENDER)
   set(anemone_render_target anemone_render)
 endif()
 
-install(TARGETS anemone anemone_scene ${anemone_render_target} EXPORT anemoneTargets
+# The flow as OpenVDB grids (anemone/velocity_grid.hpp), apart so that only its users link OpenVDB.
+if(ANEMONE_BUILD_VDB)
+  add_library(anemone_vdb vdb/velocity_grid.cpp)
+  add_library(anemone::vdb ALIAS anemone_vdb)
+  target_include_directories(anemone_vdb PUBLIC
+    $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_link_libraries(anemone_vdb PUBLIC anemone PRIVATE OpenVDB::openvdb TBB::tbb fmt::fmt)
+  anemone_strict_warnings(anemone_vdb)
+  set_target_properties(anemone_vdb PROPERTIES EXPORT_NAME vdb POSITION_INDEPENDENT_CODE ON)
+  set(anemone_vdb_target anemone_vdb)
+endif()
+
+install(TARGETS anemone anemone_scene ${anemone_render_target} ${anemone_vdb_target} EXPORT anemoneTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

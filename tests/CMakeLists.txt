@@ -60,6 +60,19 @@ if(ANEMONE_BUILD_RENDER)
   endif()
 endif()
 
+# The flow as OpenVDB, read back by OpenVDB (export-field).
+if(ANEMONE_BUILD_VDB)
+  add_executable(anemone_vdb_tests vdb_test.cpp)
+  target_link_libraries(anemone_vdb_tests PRIVATE anemone::anemone OpenVDB::openvdb
+    GTest::gtest_main fmt::fmt)
+  target_compile_definitions(anemone_vdb_tests PRIVATE
+    ANEMONE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    ANEMONE_CLI="$<TARGET_FILE:anemone_cli>")
+  add_dependencies(anemone_vdb_tests anemone_cli)
+  anemone_strict_warnings(anemone_vdb_tests)
+  gtest_discover_tests(anemone_vdb_tests DISCOVERY_TIMEOUT 60)
+endif()
+
 # The hostile generator (tests/hostile/hostile.py): random hostile scenes, imports and command
 # lines against the real program, with a fixed seed so that a finding fails the same way every
 # time; open-ended runs by hand with --seconds. Debian's Python, standard library only.

@@ -93,5 +93,7 @@ void addBenchCommand(CLI::App& app);
 void addRenderCommand(CLI::App& app);
 void addViewCommand(CLI::App& app);
 void addExportCommand(CLI::App& app);
+// With OpenVDB (ANEMONE_BUILD_VDB):
+void addExportFieldCommand(CLI::App& app);
 
 }  // namespace anemone::cli

@@ -21,6 +21,9 @@ int main(int argc, char** argv) {
     anemone::cli::addViewCommand(app);
     anemone::cli::addExportCommand(app);
 #endif
+#ifdef ANEMONE_HAVE_VDB
+    anemone::cli::addExportFieldCommand(app);
+#endif
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

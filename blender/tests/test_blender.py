@@ -131,6 +131,29 @@ def test_a_point_cache_export_plays_in_blenders_mesh_cache(tmp_path):
     print("point cache", r)
 
 
+def test_blender_imports_the_flow_exported_as_openvdb(tmp_path):
+    cli = os.environ.get("ANEMONE_CLI")
+    if not cli:
+        pytest.skip("ANEMONE_CLI is not set")
+    help_text = subprocess.run([cli, "--help"], capture_output=True, text=True).stdout
+    if "export-field" not in help_text:
+        pytest.skip("built without OpenVDB (ANEMONE_BUILD_VDB=OFF)")
+    # 16 x 8 x 8 voxels of 10 m: whole OpenVDB leaves, so Blender's bounds are the voxels'.
+    done = subprocess.run([cli, "export-field", str(SCENES / "fig16-fish-pass.toml"), "-o",
+                           str(tmp_path / "flow.vdb"), "--box", "-80,-40,0:80,40,80",
+                           "--voxel", "10", "--time", "1"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
+    r = run_blender("vdb_import.py", "--vdb", tmp_path / "flow.vdb", addon=False)
+    assert [(g["name"], g["type"], g["channels"]) for g in r["grids"]] == \
+        [("velocity", "VECTOR_FLOAT", 3)], r
+    matrix = r["grids"][0]["matrix"]  # voxel index to object: 10 m voxels, voxel 0 at its centre
+    assert [matrix[a][a] for a in range(3)] == pytest.approx([10, 10, 10]), r
+    assert [matrix[a][3] for a in range(3)] == pytest.approx([-75, -35, 5]), r
+    # Blender bounds the voxel centres: the first at low + 5 m, the last at high - 5 m.
+    assert r["low"] == pytest.approx([-75, -35, 5]), r
+    assert r["high"] == pytest.approx([75, 35, 75]), r
+
+
 def test_the_complete_example_in_docs_blender_md_runs(tmp_path):
     import re
     text = (SOURCE / "docs/blender.md").read_text()

@@ -42,7 +42,8 @@ public:
     template <class T>
     void list(const std::vector<T>& values) {
         print("[");
-        for (std::size_t i = 0; i < values.size(); ++i) print("{}{}", i == 0 ? "" : ", ", values[i]);
+        for (std::size_t i = 0; i < values.size(); ++i)
+            print("{}{}", i == 0 ? "" : ", ", values[i]);
         print("]");
     }
     void flush() {
@@ -89,8 +90,8 @@ void printMesh(UsdaText& text, const std::string& name, const scenery::ColouredM
                const std::string& indent) {
     std::vector<float> positions, normals, colours;
     for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
-        positions.insert(positions.end(), {mesh.positions[v].x, mesh.positions[v].y,
-                                           mesh.positions[v].z});
+        positions.insert(positions.end(),
+                         {mesh.positions[v].x, mesh.positions[v].y, mesh.positions[v].z});
         normals.insert(normals.end(), {mesh.normals[v].x, mesh.normals[v].y, mesh.normals[v].z});
         colours.insert(colours.end(), {mesh.colours[v].x, mesh.colours[v].y, mesh.colours[v].z});
     }
@@ -101,8 +102,8 @@ void printMesh(UsdaText& text, const std::string& name, const scenery::ColouredM
     }
     text.print("{0}def Mesh \"{1}\"\n{0}{{\n", indent, name);
     text.print("{}    uniform token subdivisionScheme = \"none\"\n", indent);
-    text.print("{}    float3[] extent = [({}, {}, {}), ({}, {}, {})]\n", indent, low.x, low.y, low.z,
-               high.x, high.y, high.z);
+    text.print("{}    float3[] extent = [({}, {}, {}), ({}, {}, {})]\n", indent, low.x, low.y,
+               low.z, high.x, high.y, high.z);
     text.print("{}    int[] faceVertexCounts = [", indent);
     for (std::size_t t = 0; t < mesh.indices.size() / 3; ++t) text.print("{}3", t == 0 ? "" : ", ");
     text.print("]\n{}    int[] faceVertexIndices = ", indent);
@@ -143,13 +144,14 @@ public:
                 if (normals == nullptr) continue;
                 skin::skinFrames(world, f, frames);  // the ribbon's face is its binormal
                 for (const skin::SkinFrame& frame : frames) {
-                    normals->insert(normals->end(), {float(frame.binormal.x),
-                                                     float(frame.binormal.y),
-                                                     float(frame.binormal.z)});
+                    normals->insert(normals->end(),
+                                    {float(frame.binormal.x), float(frame.binormal.y),
+                                     float(frame.binormal.z)});
                 }
             }
         }
-        for (FishKeys& f : fish) f.poses.push_back(world.field().carrierPose(f.carrier, world.time()));
+        for (FishKeys& f : fish)
+            f.poses.push_back(world.field().carrierPose(f.carrier, world.time()));
     }
 
     bool finish(const World& world, const std::filesystem::path&, std::string& error) override {
@@ -174,7 +176,8 @@ private:
     static std::vector<CarrierIndex> fishCarriers(const World& world) {
         std::vector<CarrierIndex> drawn;
         for (CarrierIndex c = 0; c < world.field().carriers.size(); ++c) {
-            if (scenery::fishLength(world.field().carriers[c].look, world) > 0.0) drawn.push_back(c);
+            if (scenery::fishLength(world.field().carriers[c].look, world) > 0.0)
+                drawn.push_back(c);
         }
         return drawn;
     }
@@ -215,9 +218,10 @@ private:
     void printStage(UsdaText& text, const World& world) {
         const double rate = 1.0 / schedule.keyInterval();
         text.print("#usda 1.0\n(\n    defaultPrim = \"seascape\"\n");
-        text.print("    doc = \"anemone: fibers animated by a field of key-framed singularities; "
-                   "time code k is {:g} s + k / {:g} s\"\n",
-                   startTime, rate);
+        text.print(
+            "    doc = \"anemone: fibers animated by a field of key-framed singularities; "
+            "time code k is {:g} s + k / {:g} s\"\n",
+            startTime, rate);
         text.print("    upAxis = \"Z\"\n    metersPerUnit = 1\n");
         text.print("    timeCodesPerSecond = {:g}\n    framesPerSecond = {:g}\n", rate, rate);
         text.print("    startTimeCode = 0\n    endTimeCode = {}\n)\n\n", schedule.keyCount - 1);
@@ -304,7 +308,8 @@ private:
             ++stats.meshes;
         }
         std::set<std::string> taken{"fibers", "terrain"};
-        for (std::size_t r = 0; r < obstacles.rocks.size(); ++r) taken.insert(fmt::format("rock_{}", r));
+        for (std::size_t r = 0; r < obstacles.rocks.size(); ++r)
+            taken.insert(fmt::format("rock_{}", r));
         for (const FishKeys& f : fish) {
             const Carrier& carrier = world.field().carriers[f.carrier];
             const double length = scenery::fishLength(carrier.look, world);
@@ -322,9 +327,11 @@ private:
                 text.print("            {}: ({}, {}, {}, {}),\n", k, float(q.w), float(q.x),
                            float(q.y), float(q.z));
             }
-            text.print("        }}\n        float3 xformOp:scale = ({0}, {0}, {0})\n", float(length));
-            text.print("        uniform token[] xformOpOrder = [\"xformOp:translate\", "
-                       "\"xformOp:orient\", \"xformOp:scale\"]\n\n");
+            text.print("        }}\n        float3 xformOp:scale = ({0}, {0}, {0})\n",
+                       float(length));
+            text.print(
+                "        uniform token[] xformOpOrder = [\"xformOp:translate\", "
+                "\"xformOp:orient\", \"xformOp:scale\"]\n\n");
             printMesh(text, "body", scenery::fishMesh(carrier.look), "        ");
             text.print("    }}\n");
             ++stats.meshes;
