@@ -12,7 +12,11 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
 #include <iterator>
+#include <set>
 
 #include "cli_run.hpp"
 
@@ -197,6 +201,15 @@ std::string exportAndValidate(const std::string& sceneFile, const std::filesyste
     return report;
 }
 
+// The looks a world's fibers have (group and skin): the exporter's skinned meshes.
+std::size_t distinctLooks(const World& world) {
+    std::set<std::pair<std::string, int>> looks;
+    for (FiberId f = 0; f < world.fiberCount(); ++f) {
+        looks.insert({world.fiberDesc(f).look.group, int(world.fiberDesc(f).look.skin)});
+    }
+    return looks.size();
+}
+
 // Skin vertices and joints (one per segment) of every fiber of a world.
 std::pair<std::uint64_t, std::uint64_t> fiberSkinCounts(const World& world) {
     std::uint64_t vertices = 0, joints = 0;
@@ -228,9 +241,10 @@ TEST(ExportCli, GlbPassesTheKhronosValidatorAndMatchesTheScene) {
     tinygltf::Model model;
     std::string error, warning;
     ASSERT_TRUE(io.LoadBinaryFromFile(&model, &error, &warning, out.string())) << error;
-    // + the fish and the root that turns the scene's z up into glTF's y up.
-    EXPECT_EQ(model.nodes.size(), joints + 2 * world.fiberCount() + 2);
-    EXPECT_EQ(model.skins.size(), world.fiberCount());
+    // A skeleton node and a mesh node per look (one skinned mesh for all its fibers), + the fish
+    // and the root that turns the scene's z up into glTF's y up.
+    EXPECT_EQ(model.skins.size(), distinctLooks(world));
+    EXPECT_EQ(model.nodes.size(), joints + 2 * model.skins.size() + 2);
     ASSERT_EQ(model.animations.size(), 1u);
     const tinygltf::Accessor& input =
         model.accessors[std::size_t(model.animations[0].samplers[0].input)];
@@ -271,7 +285,120 @@ TEST(ExportCli, ASeascapeWithEveryKindOfMeshPassesTheValidator) {
     std::string error, warning;
     ASSERT_TRUE(io.LoadBinaryFromFile(&model, &error, &warning, out.string())) << error;
     // + terrain, rock, fish and the z-up root.
-    EXPECT_EQ(model.nodes.size(), joints + 2 * world.fiberCount() + 4);
+    EXPECT_EQ(model.skins.size(), distinctLooks(world));
+    EXPECT_EQ(model.nodes.size(), joints + 2 * model.skins.size() + 4);
+}
+
+// A node's matrix from its translation, rotation and scale (the exporter writes no `matrix`).
+glm::dmat4 nodeMatrix(const tinygltf::Node& node) {
+    glm::dmat4 m(1.0);
+    if (node.translation.size() == 3) {
+        m = glm::translate(
+            m, glm::dvec3(node.translation[0], node.translation[1], node.translation[2]));
+    }
+    if (node.rotation.size() == 4) {
+        m = m * glm::mat4_cast(glm::dquat(node.rotation[3], node.rotation[0], node.rotation[1],
+                                          node.rotation[2]));
+    }
+    if (node.scale.size() == 3) {
+        m = glm::scale(m, glm::dvec3(node.scale[0], node.scale[1], node.scale[2]));
+    }
+    return m;
+}
+
+// The quantized export read back by tinygltf and skinned by hand at its rest pose: every fiber
+// vertex decodes (16-bit positions, through the bind matrices that carry the dequantization) to
+// the library's rest skin, within the stated bound of half a step of 2^-15 of the group's
+// half-extent per axis.
+TEST(ExportCli, QuantizedFiberPositionsDecodeToTheRestSkin) {
+    const auto out = scratch("quantized.glb");
+    const std::string sceneFile = (kSource / "tests/data/render/small-reef.toml").string();
+    exportAndValidate(sceneFile, out, "--duration 0.2");
+    tinygltf::TinyGLTF io;
+    tinygltf::Model model;
+    std::string error, warning;
+    ASSERT_TRUE(io.LoadBinaryFromFile(&model, &error, &warning, out.string())) << error;
+    ASSERT_EQ(model.extensionsRequired, std::vector<std::string>{"KHR_mesh_quantization"});
+
+    // World matrices below the z-up root, so in the scene's own coordinates.
+    std::vector<int> parent(model.nodes.size(), -1);
+    for (std::size_t n = 0; n < model.nodes.size(); ++n) {
+        for (const int c : model.nodes[n].children) parent[std::size_t(c)] = int(n);
+    }
+    const auto world = [&](int n) {
+        glm::dmat4 m(1.0);
+        for (; n >= 0 && model.nodes[std::size_t(n)].name != "z_up"; n = parent[std::size_t(n)])
+            m = nodeMatrix(model.nodes[std::size_t(n)]) * m;
+        return m;
+    };
+    const auto bytesOf = [&](int accessor) {
+        const tinygltf::Accessor& a = model.accessors[std::size_t(accessor)];
+        const tinygltf::BufferView& v = model.bufferViews[std::size_t(a.bufferView)];
+        return std::pair{model.buffers[0].data.data() + v.byteOffset + a.byteOffset, v.byteStride};
+    };
+    std::vector<glm::dvec3> decoded;
+    double bound = 0.0;
+    for (const tinygltf::Node& node : model.nodes) {
+        if (node.skin < 0) continue;
+        const tinygltf::Skin& skinObject = model.skins[std::size_t(node.skin)];
+        const auto [ibm, ibmStride] = bytesOf(skinObject.inverseBindMatrices);
+        std::vector<glm::dmat4> joints;
+        for (std::size_t j = 0; j < skinObject.joints.size(); ++j) {
+            float m[16];
+            std::memcpy(m, ibm + 64 * j, 64);
+            joints.push_back(world(skinObject.joints[j]) * glm::dmat4(glm::make_mat4(m)));
+        }
+        for (const tinygltf::Primitive& p : model.meshes[std::size_t(node.mesh)].primitives) {
+            const tinygltf::Accessor& position =
+                model.accessors[std::size_t(p.attributes.at("POSITION"))];
+            ASSERT_EQ(position.componentType, TINYGLTF_COMPONENT_TYPE_SHORT);
+            ASSERT_TRUE(position.normalized);
+            const auto [q, qStride] = bytesOf(p.attributes.at("POSITION"));
+            const auto [jointBytes, jStride] = bytesOf(p.attributes.at("JOINTS_0"));
+            const bool wide =
+                model.accessors[std::size_t(p.attributes.at("JOINTS_0"))].componentType ==
+                TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
+            for (std::size_t v = 0; v < position.count; ++v) {
+                std::int16_t c[3];
+                std::memcpy(c, q + v * qStride, 6);
+                std::uint16_t joint = 0;
+                if (wide)
+                    std::memcpy(&joint, jointBytes + v * 8, 2);
+                else
+                    joint = jointBytes[v * 4];
+                const glm::dvec4 n(std::max(c[0] / 32767.0, -1.0), std::max(c[1] / 32767.0, -1.0),
+                                   std::max(c[2] / 32767.0, -1.0), 1.0);
+                decoded.push_back(glm::dvec3(joints[joint] * n));
+            }
+        }
+        // Half a step of the largest half-extent (the uniform scale), on each of three axes,
+        // and float32 bind matrices.
+        const glm::dmat4 scale = joints.front();
+        bound =
+            std::max(bound, glm::length(glm::dvec3(scale[0])) * (0.5 / 32767.0) * std::sqrt(3.0));
+    }
+    SceneLoadResult loaded = loadSceneFile(sceneFile);
+    ASSERT_TRUE(loaded.scene);
+    World w(loaded.scene->world);
+    skin::SkinBuilder builder(w);
+    const skin::Mesh rest = builder.build(w);
+    // The exporter writes the fibers look by look, so compare as sets: every vertex has its
+    // decoded twin within the bound.
+    ASSERT_EQ(decoded.size(), rest.positions.size());
+    std::vector<bool> used(decoded.size(), false);
+    double worst = 0.0;
+    for (const glm::vec3& r : rest.positions) {
+        double best = 1e30;
+        std::size_t at = 0;
+        for (std::size_t d = 0; d < decoded.size(); ++d) {
+            const double e = glm::length(decoded[d] - glm::dvec3(r));
+            if (!used[d] && e < best) best = e, at = d;
+        }
+        used[at] = true;
+        worst = std::max(worst, best);
+    }
+    EXPECT_LT(worst, bound + 1e-6) << "bound " << bound;
+    EXPECT_GT(bound, 0.0);
 }
 
 // A point cache: the skin of every frame, bit for bit as the library builds it, with the mesh

@@ -1,10 +1,10 @@
 // `anemone export-field` read back by OpenVDB itself (Debian's libopenvdb): the grid's name, type,
 // voxel size and placement, and every voxel's velocity against `anemone field` at the same points
 // and time, to float precision.
-#include <anemone/field.hpp>
 #include <gtest/gtest.h>
 #include <openvdb/io/File.h>
 #include <openvdb/openvdb.h>
+#include <anemone/field.hpp>
 
 #include <sstream>
 
@@ -48,7 +48,8 @@ void expectGridMatchesField(const openvdb::Vec3SGrid& grid, const std::vector<Ve
         const openvdb::Vec3s got = *voxel;
         for (int a = 0; a < 3; ++a) {
             const double want = expected[n][a];
-            EXPECT_NEAR(got[a], want, 6e-8 * std::abs(want) + 1e-30) << "voxel " << voxel.getCoord();
+            EXPECT_NEAR(got[a], want, 6e-8 * std::abs(want) + 1e-30)
+                << "voxel " << voxel.getCoord();
             largest = std::max(largest, std::abs(want));
         }
     }
@@ -85,13 +86,13 @@ TEST(ExportField, OpenVdbReadsTheVelocityOfAnemoneFieldAtEveryVoxelCentre) {
 
 TEST(ExportField, FramesAreOneFileEachAtTheirOwnTime) {
     const std::string scene = (kSource / "scenes/fig16-fish-pass.toml").string();
-    const auto dir = std::filesystem::temp_directory_path() /
-                     fmt::format("anemone-vdb-frames-{}", ::getpid());
+    const auto dir =
+        std::filesystem::temp_directory_path() / fmt::format("anemone-vdb-frames-{}", ::getpid());
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
-    const CliRun r = runArgv({"export-field", scene, "-o", (dir / "flow.vdb").string(), "--box",
-                              "-100,-40,20:100,40,100", "--voxel", "20", "--frames", "3", "--fps",
-                              "2"});
+    const CliRun r =
+        runArgv({"export-field", scene, "-o", (dir / "flow.vdb").string(), "--box",
+                 "-100,-40,20:100,40,100", "--voxel", "20", "--frames", "3", "--fps", "2"});
     ASSERT_EQ(r.exitCode, 0) << r.output;
     EXPECT_FALSE(std::filesystem::exists(dir / "flow.vdb"));
     for (int k = 0; k < 3; ++k) {
@@ -106,8 +107,8 @@ TEST(ExportField, FramesAreOneFileEachAtTheirOwnTime) {
 
 TEST(ExportField, ABadBoxIsRefusedBeforeAnythingIsWritten) {
     const std::string scene = (kSource / "scenes/fig16-fish-pass.toml").string();
-    const auto out = std::filesystem::temp_directory_path() /
-                     fmt::format("anemone-vdb-bad-{}.vdb", ::getpid());
+    const auto out =
+        std::filesystem::temp_directory_path() / fmt::format("anemone-vdb-bad-{}.vdb", ::getpid());
     std::filesystem::remove(out);
     for (const auto& [box, voxel, says] :
          {std::tuple{"0,0,0:1,1", "0.1", "is not X0,Y0,Z0:X1,Y1,Z1"},

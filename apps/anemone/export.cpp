@@ -27,6 +27,7 @@ struct ExportOptions {
     double duration = -1.0, fps = 10.0;
     int threads = 0;
     std::optional<UsdCurveBasis> curves;
+    bool floats = false;
     SceneFlags sceneFlags;
 };
 
@@ -45,6 +46,7 @@ bool writeGltf(const ExportJob& job, std::string& summary, std::string& error) {
     GltfExportSettings settings;
     settings.fps = job.options.fps;
     settings.duration = job.duration;
+    settings.quantize = !job.options.floats;
     settings.progress = job.progress;
     GltfExportStats stats;
     if (!exportGltf(job.world, settings, job.out, stats, error)) return false;
@@ -207,11 +209,20 @@ void addExportCommand(CLI::App& app) {
     addEnumOption(*cmd, "--curves", o->curves,
                   ".usda: how a curve passes through its nodes (default catmull-rom: a cubic "
                   "through every node; linear: straight segments)");
+    cmd->add_flag("--no-quantize", o->floats,
+                  ".glb: 32-bit floats for positions, normals and rotations, instead of "
+                  "KHR_mesh_quantization's 16- and 8-bit integers (a larger file)");
     addThreadsOption(*cmd, o->threads);
     addSceneFlags(*cmd, o->sceneFlags);
     cmd->callback([o] {
-        if (o->curves && formatOf(o->out) != nullptr && formatOf(o->out)->write != writeUsd) {
+        const ExportFormat* format = formatOf(o->out);
+        if (o->curves && format != nullptr && format->write != writeUsd) {
             std::cerr << fmt::format("{}: error: --curves is for .usda exports only\n", o->out);
+            exitCode() = kExitBadInput;
+            return;
+        }
+        if (o->floats && format != nullptr && format->write != writeGltf) {
+            std::cerr << fmt::format("{}: error: --no-quantize is for .glb exports only\n", o->out);
             exitCode() = kExitBadInput;
             return;
         }

@@ -46,8 +46,8 @@ struct Options {
 std::string frameFile(const std::string& out, long long frame, long long frames) {
     if (frames == 1) return out;
     const std::filesystem::path path(out);
-    return (path.parent_path() / fmt::format("{}.{:04d}{}", path.stem().string(), frame,
-                                             path.extension().string()))
+    return (path.parent_path() /
+            fmt::format("{}.{:04d}{}", path.stem().string(), frame, path.extension().string()))
         .string();
 }
 
@@ -102,12 +102,13 @@ int runExportField(const Options& o) {
         return kExitFailure;
     }
     const auto n = box.counts();
-    fmt::print("exported {}: {} frame{} of a {} x {} x {} vec3s grid 'velocity' ({} m voxels, "
-               "t = {:g} s{}); {} bytes\n",
-               frameFile(o.out, 0, o.frames), o.frames, o.frames == 1 ? "" : "s", n[0], n[1],
-               n[2], box.voxel, o.time,
-               o.frames == 1 ? "" : fmt::format(" .. {:g} s", o.time + double(o.frames - 1) / o.fps),
-               total);
+    fmt::print(
+        "exported {}: {} frame{} of a {} x {} x {} vec3s grid 'velocity' ({} m voxels, "
+        "t = {:g} s{}); {} bytes\n",
+        frameFile(o.out, 0, o.frames), o.frames, o.frames == 1 ? "" : "s", n[0], n[1], n[2],
+        box.voxel, o.time,
+        o.frames == 1 ? "" : fmt::format(" .. {:g} s", o.time + double(o.frames - 1) / o.fps),
+        total);
     return 0;
 }
 

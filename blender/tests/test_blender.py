@@ -187,12 +187,15 @@ def test_a_gltf_export_imports_upright_with_bones_on_the_simulated_nodes(tmp_pat
     assert done.returncode == 0, done.stdout + done.stderr
     r = run_blender("gltf_import.py", "--glb", glb, "--scene", scene, "--fps", 20,
                     "--keys", "10,20,40,60")
-    assert r["bones"] == 25 * 11 and r["armatures"] == 25, r  # a bone per segment
-    # At keys: the simulated nodes, z up, to float precision (fig16's units are ~100).
-    assert all(absolute < 1e-4 for absolute, _ in r["keys"].values()), r
+    # A bone per segment, one armature for the 25 fibers of the one look.
+    assert r["bones"] == 25 * 11 and r["armatures"] == 1, r
+    # At keys: the simulated nodes, z up, within the bound 16-bit rotations keep to, and that
+    # bound is small: under 0.2 % of a segment here (0.1 % measured; fig16's units are ~100).
+    assert all(to_bound < 1 for _, _, to_bound in r["keys"].values()), r
+    assert all(relative < 2e-3 for _, relative, _ in r["keys"].values()), r
     # Halfway between keys (10 per second after the first 0.5 s): the stated tolerance, 0.5 %
     # of the segment's length (docs/decisions/0004-gltf-export.md).
-    assert all(relative < 0.005 for _, relative in r["mids"].values()), r
+    assert all(relative < 0.005 for _, relative, _ in r["mids"].values()), r
     print("glTF in Blender", r)
 
 

@@ -26,6 +26,10 @@ struct GltfExportSettings {
     /// there, faster than `fps` keys follow (docs/decisions/0004).
     double denseStart = 0.5;
     int ringVertices = 8;
+    /// KHR_mesh_quantization: fiber positions as 16-bit integers over each group's bounds,
+    /// normals as 8-bit, colours and weights as 8-bit, joint rotations as 16-bit (docs/decisions/
+    /// 0004 gives the bounds this keeps to). False: 32-bit floats throughout.
+    bool quantize = true;
     /// Told after each key (frame): done, total.
     std::function<void(long long, long long)> progress;
 };

@@ -7,10 +7,12 @@
 #include <fmt/format.h>
 #include <tiny_gltf.h>
 #include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/mat4x4.hpp>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -23,38 +25,103 @@ namespace {
 
 using Skin = FiberLook::Skin;
 
+// A value in [-1, 1] as a normalized signed 16-bit or 8-bit integer (glTF's rounding: the
+// nearest, so that decoding, max(c / 32767, -1), is within half a step).
+std::int16_t quantizeSigned16(double v) {
+    return std::int16_t(std::lround(std::clamp(v, -1.0, 1.0) * 32767.0));
+}
+std::int8_t quantizeSigned8(double v) {
+    return std::int8_t(std::lround(std::clamp(v, -1.0, 1.0) * 127.0));
+}
+std::uint8_t quantizeUnsigned8(double v) {
+    return std::uint8_t(std::lround(std::clamp(v, 0.0, 1.0) * 255.0));
+}
+
+// A rest-pose number for the JSON: float precision (9 digits) and no rounding noise below 1e-12,
+// which halves the text of tens of thousands of joint nodes. The keys themselves are binary.
+double compact(double v) {
+    return std::abs(v) < 1e-12 ? 0.0 : std::stod(fmt::format("{:.9g}", v));
+}
+
 // Appends typed arrays to the one binary buffer, each in its own 4-byte aligned buffer view, and
 // describes them with accessors.
 class Writer {
 public:
     explicit Writer(tinygltf::Model& model) : model_(model) { model_.buffers.emplace_back(); }
 
-    template <class T>
-    int view(const T* data, std::size_t count, int target) {
-        std::vector<unsigned char>& bytes = model_.buffers[0].data;
-        while (bytes.size() % 4 != 0) bytes.push_back(0);
+    // A buffer view of `bytes` bytes; `stride` for interleaved or padded vertex attributes.
+    int view(const void* data, std::size_t bytes, int target, std::size_t stride = 0) {
+        std::vector<unsigned char>& buffer = model_.buffers[0].data;
+        while (buffer.size() % 4 != 0) buffer.push_back(0);
         tinygltf::BufferView v;
         v.buffer = 0;
-        v.byteOffset = bytes.size();
-        v.byteLength = count * sizeof(T);
+        v.byteOffset = buffer.size();
+        v.byteLength = bytes;
+        v.byteStride = stride;
         v.target = target;
-        const auto* raw = reinterpret_cast<const unsigned char*>(data);
-        bytes.insert(bytes.end(), raw, raw + v.byteLength);
+        const auto* raw = static_cast<const unsigned char*>(data);
+        buffer.insert(buffer.end(), raw, raw + bytes);
         model_.bufferViews.push_back(v);
         return int(model_.bufferViews.size() - 1);
     }
 
     // An accessor of `count` elements of `type` (TINYGLTF_TYPE_*) made of `components` floats or
-    // integers; min/max over the elements when asked (positions, animation inputs).
+    // integers; min/max over the elements when asked (positions, animation inputs), as stored
+    // (integers for an integer type, normalized or not).
     template <class T>
     int accessor(const std::vector<T>& values, int type, int components, int componentType,
-                 int target, bool bounds) {
+                 int target, bool bounds, bool normalized = false) {
+        return describe(view(values.data(), values.size() * sizeof(T), target), values, type,
+                        components, componentType, bounds, normalized);
+    }
+
+    int floats(const std::vector<float>& v, int type, int components, bool bounds = false,
+               int target = 0) {
+        return accessor(v, type, components, TINYGLTF_COMPONENT_TYPE_FLOAT, target, bounds);
+    }
+
+    // Vertex attributes of `components` normalized integers T each (KHR_mesh_quantization's
+    // positions and normals, the core's colours and weights), every element padded to `stride`
+    // bytes: vertex attributes must start on 4-byte boundaries.
+    template <class T>
+    int normalizedVertices(const std::vector<T>& values, int type, int components,
+                           int componentType, std::size_t stride, bool bounds) {
         const std::size_t count = values.size() / std::size_t(components);
+        const std::size_t element = sizeof(T) * std::size_t(components);
+        std::vector<unsigned char> padded(count * stride, 0);
+        for (std::size_t e = 0; e < count; ++e) {
+            std::memcpy(padded.data() + e * stride, values.data() + e * std::size_t(components),
+                        element);
+        }
+        const int v = view(padded.data(), padded.size(), TINYGLTF_TARGET_ARRAY_BUFFER,
+                           stride == element ? 0 : stride);
+        return describe(v, values, type, components, componentType, bounds, true);
+    }
+
+    // An accessor of `count` elements at `byteOffset` in an existing view, no bounds.
+    int describeAt(int bufferView, std::size_t byteOffset, std::size_t count, int type,
+                   int componentType, bool normalized) {
         tinygltf::Accessor a;
-        a.bufferView = view(values.data(), values.size(), target);
+        a.bufferView = bufferView;
+        a.byteOffset = byteOffset;
         a.componentType = componentType;
         a.count = count;
         a.type = type;
+        a.normalized = normalized;
+        model_.accessors.push_back(a);
+        return int(model_.accessors.size() - 1);
+    }
+
+private:
+    template <class T>
+    int describe(int bufferView, const std::vector<T>& values, int type, int components,
+                 int componentType, bool bounds, bool normalized) {
+        tinygltf::Accessor a;
+        a.bufferView = bufferView;
+        a.componentType = componentType;
+        a.count = values.size() / std::size_t(components);
+        a.type = type;
+        a.normalized = normalized;
         if (bounds) {
             a.minValues.assign(std::size_t(components), std::numeric_limits<double>::infinity());
             a.maxValues.assign(std::size_t(components), -std::numeric_limits<double>::infinity());
@@ -68,12 +135,6 @@ public:
         return int(model_.accessors.size() - 1);
     }
 
-    int floats(const std::vector<float>& v, int type, int components, bool bounds = false,
-               int target = 0) {
-        return accessor(v, type, components, TINYGLTF_COMPONENT_TYPE_FLOAT, target, bounds);
-    }
-
-private:
     tinygltf::Model& model_;
 };
 
@@ -198,6 +259,67 @@ glm::vec3 brightest(std::initializer_list<Colour> colours) {
     return glm::max(m, glm::vec3(1e-3f));
 }
 
+// Fibers that share a look, exported as one skinned mesh: a species' tentacles, its feet, a
+// meadow's blades. A skin indexes its joints with 16 bits, so a look with more segments than that
+// is split into several groups.
+struct FiberGroup {
+    std::string name;
+    std::vector<FiberId> fibers;
+};
+
+constexpr std::size_t kMaxSkinJoints = 65535;
+// Vertices per primitive, so that its indices are 16-bit.
+constexpr std::size_t kMaxPrimitiveVertices = 65535;
+
+std::array<float, 13> lookKey(const FiberLook& look) {
+    return {look.baseColour[0],   look.baseColour[1],  look.baseColour[2],    look.tipColour[0],
+            look.tipColour[1],    look.tipColour[2],   look.stripeColour[0],  look.stripeColour[1],
+            look.stripeColour[2], float(look.stripes), float(int(look.skin)), look.discColour[0],
+            look.discColour[1]};
+}
+
+std::vector<FiberGroup> groupByLook(const World& world) {
+    std::map<std::pair<std::string, std::array<float, 13>>, std::size_t> index;
+    std::vector<FiberGroup> looks;
+    for (FiberId f = 0; f < world.fiberCount(); ++f) {
+        const FiberLook& look = world.fiberDesc(f).look;
+        auto [it, fresh] = index.try_emplace({look.group, lookKey(look)}, looks.size());
+        if (fresh) {
+            std::string name = look.group.empty() ? "fibers" : look.group;
+            for (char& c : name) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+            looks.push_back({fmt::format("{}_{}", name, looks.size()), {}});
+        }
+        looks[it->second].fibers.push_back(f);
+    }
+    std::vector<FiberGroup> groups;
+    for (const FiberGroup& look : looks) {
+        std::size_t joints = kMaxSkinJoints;  // start a new group at the first fiber
+        int part = 0;
+        for (const FiberId f : look.fibers) {
+            const auto segments = std::size_t(world.nodeCount(f) - 1);
+            if (joints + segments > kMaxSkinJoints) {
+                groups.push_back(
+                    {part == 0 ? look.name : fmt::format("{}_{}", look.name, part), {}});
+                ++part;
+                joints = 0;
+            }
+            groups.back().fibers.push_back(f);
+            joints += segments;
+        }
+    }
+    return groups;
+}
+
+// A skinned group's vertex data before it is written: positions in metres, the joint each
+// vertex rides on (within the group's skin), triangles (group-local indices).
+struct GroupVertices {
+    std::vector<glm::dvec3> positions;
+    std::vector<glm::vec3> normals, colours;
+    std::vector<std::uint16_t> joints;
+    std::vector<std::uint32_t> indices;
+    std::vector<std::size_t> fiberFirstVertex;  // where each fiber's vertices start
+};
+
 // The glTF format as an AnimationExporter: begin builds the static meshes, the skinned fibers and
 // the fish nodes; every key appends each joint's and each fish's transform; finish writes the
 // animation and the .glb.
@@ -240,119 +362,14 @@ public:
             }
         }
 
-        // Fibers: the rest skin bound to one joint per node.
+        // Fibers: one skinned mesh per look, the rest skins of its fibers merged.
         skin::SkinBuilder skinBuilder(world, {settings.ringVertices, 0});
         const skin::Mesh rest = skinBuilder.build(world);
         const std::vector<glm::vec3> colours = skin::vertexColours(world, rest);
-        std::map<std::array<float, 12>, int> materials;  // one per distinct look
         firstJoint.assign(world.fiberCount(), 0);
-        for (FiberId f = 0; f < world.fiberCount(); ++f) {
-            const FiberLook& look = world.fiberDesc(f).look;
-            const int n = world.nodeCount(f);
-            const skin::Mesh::Range& range = rest.fibers[f];
-            const glm::vec3 factor =
-                brightest({look.baseColour, look.tipColour, look.stripeColour, look.discColour});
-            const std::array<float, 12> key{
-                look.baseColour[0],   look.baseColour[1],    look.baseColour[2],
-                look.tipColour[0],    look.tipColour[1],     look.tipColour[2],
-                look.stripeColour[0], look.stripeColour[1],  look.stripeColour[2],
-                float(look.stripes),  float(int(look.skin)), look.discColour[0]};
-            auto [it, fresh] = materials.try_emplace(key, 0);
-            if (fresh) {
-                const std::string name = look.group.empty()
-                                             ? fmt::format("fiber_look_{}", materials.size() - 1)
-                                             : look.group;
-                it->second =
-                    addMaterial(model, name, factor, look.skin == Skin::Ribbon ? 0.7 : 0.45);
-            }
-
-            std::vector<glm::vec3> positions(
-                rest.positions.begin() + range.firstVertex,
-                rest.positions.begin() + range.firstVertex + range.vertexCount);
-            std::vector<glm::vec3> normals(
-                rest.normals.begin() + range.firstVertex,
-                rest.normals.begin() + range.firstVertex + range.vertexCount);
-            std::vector<glm::vec3> relative(
-                colours.begin() + range.firstVertex,
-                colours.begin() + range.firstVertex + range.vertexCount);
-            for (glm::vec3& c : relative) c = glm::clamp(c / factor, 0.0f, 1.0f);
-            std::vector<std::uint16_t> joints(std::size_t(range.vertexCount) * 4, 0);
-            std::vector<float> weights(std::size_t(range.vertexCount) * 4, 0.0f);
-            for (std::uint32_t v = 0; v < range.vertexCount; ++v) {
-                const int node = skin::vertexNode(look.skin, n, settings.ringVertices, int(v));
-                joints[4 * v] = std::uint16_t(std::max(node, 1) - 1);  // node i rides on joint i-1
-                weights[4 * v] = 1.0f;
-            }
-            tinygltf::Primitive p;
-            p.attributes["POSITION"] = writer.floats(flatten(positions), TINYGLTF_TYPE_VEC3, 3,
-                                                     true, TINYGLTF_TARGET_ARRAY_BUFFER);
-            p.attributes["NORMAL"] = writer.floats(flatten(normals), TINYGLTF_TYPE_VEC3, 3, false,
-                                                   TINYGLTF_TARGET_ARRAY_BUFFER);
-            p.attributes["COLOR_0"] = writer.floats(flatten(relative), TINYGLTF_TYPE_VEC3, 3, false,
-                                                    TINYGLTF_TARGET_ARRAY_BUFFER);
-            p.attributes["JOINTS_0"] = writer.accessor(joints, TINYGLTF_TYPE_VEC4, 4,
-                                                       TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
-                                                       TINYGLTF_TARGET_ARRAY_BUFFER, false);
-            p.attributes["WEIGHTS_0"] =
-                writer.floats(weights, TINYGLTF_TYPE_VEC4, 4, false, TINYGLTF_TARGET_ARRAY_BUFFER);
-            std::vector<std::uint32_t> indices(
-                rest.indices.begin() + range.firstIndex,
-                rest.indices.begin() + range.firstIndex + range.indexCount);
-            for (std::uint32_t& i : indices) i -= range.firstVertex;
-            p.indices = writer.accessor(indices, TINYGLTF_TYPE_SCALAR, 1,
-                                        TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
-                                        TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, false);
-            p.material = it->second;
-            p.mode = TINYGLTF_MODE_TRIANGLES;
-            tinygltf::Mesh mesh;
-            mesh.name = fmt::format("fiber_{}", f);
-            mesh.primitives.push_back(p);
-            model.meshes.push_back(mesh);
-            ++stats.meshes;
-            stats.vertices += range.vertexCount;
-            stats.triangles += range.indexCount / 3;
-
-            // The joints (one per segment) under one skeleton node; inverse bind matrices from
-            // the rest frames.
-            skin::skinFrames(world, f, frames);
-            tinygltf::Node skeleton;
-            skeleton.name = fmt::format("fiber_{}_skeleton", f);
-            const int skeletonIndex = addNode(skeleton, false, upNode);
-            tinygltf::Skin skinObject;
-            skinObject.name = fmt::format("fiber_{}_skin", f);
-            skinObject.skeleton = skeletonIndex;
-            std::vector<float> inverseBind;
-            firstJoint[f] = int(model.nodes.size());
-            for (int j = 0; j + 1 < n; ++j) {
-                tinygltf::Node joint;
-                joint.name = fmt::format("fiber_{}_segment_{}", f, j + 1);
-                Vec3 t;
-                glm::dquat q;
-                localJoint(frames, j, t, q);
-                joint.translation = {t.x, t.y, t.z};
-                joint.rotation = {q.x, q.y, q.z, q.w};
-                const int parent = chainHead(j) ? skeletonIndex : int(model.nodes.size()) - 1;
-                const int index = addNode(joint, false, parent);
-                skinObject.joints.push_back(index);
-                const glm::dmat4 inverse = glm::inverse(jointMatrix(frames, j));
-                for (int c = 0; c < 4; ++c) {
-                    for (int r = 0; r < 4; ++r) {
-                        // Exactly affine, as the validator checks.
-                        inverseBind.push_back(r == 3 ? (c == 3 ? 1.0f : 0.0f)
-                                                     : float(inverse[c][r]));
-                    }
-                }
-                restJoints.push_back({t, q});
-                ++stats.joints;
-            }
-            skinObject.inverseBindMatrices = writer.floats(inverseBind, TINYGLTF_TYPE_MAT4, 16);
-            model.skins.push_back(skinObject);
-            tinygltf::Node
-                meshNode;  // skinned meshes sit at the root with no transform of their own
-            meshNode.name = mesh.name;
-            meshNode.mesh = int(model.meshes.size() - 1);
-            meshNode.skin = int(model.skins.size() - 1);
-            addNode(meshNode, true);
+        firstRestJoint.assign(world.fiberCount(), 0);
+        for (const FiberGroup& group : groupByLook(world)) {
+            addFiberGroup(world, rest, colours, group);
         }
 
         // Fish: a mesh per carrier on a node that follows it.
@@ -382,14 +399,13 @@ public:
     void key(const World& world) override {
         const double t = world.time();
         times.push_back(float(t));
-        std::size_t k = 0;
         for (FiberId f = 0; f < world.fiberCount(); ++f) {
             skin::skinFrames(world, f, frames);
             for (int j = 0; j + 1 < world.nodeCount(f); ++j) {
                 Vec3 translation;
                 glm::dquat rotation;
                 localJoint(frames, j, translation, rotation);
-                jointKeys[k++].add(translation, rotation);
+                jointKeys[firstRestJoint[f] + std::size_t(j)].add(translation, rotation);
             }
         }
         const FlowField& field = world.field();
@@ -404,40 +420,31 @@ public:
                 std::string& error) override {
         tinygltf::Animation animation;
         animation.name = "swim";
-        const int input = writer.floats(times, TINYGLTF_TYPE_SCALAR, 1, true);
         // Only what moves is keyed: a translation that stays at the rest value (every chained
         // joint in the paper mode, a root fixed in the ground) has no channel.
-        auto animate = [&](int node, const NodeKeys& keys, bool translationMoves) {
-            for (const auto& [pathName, values, type, components] :
-                 {std::tuple{"translation", &keys.translation, TINYGLTF_TYPE_VEC3, 3},
-                  std::tuple{"rotation", &keys.rotation, TINYGLTF_TYPE_VEC4, 4}}) {
-                if (values == &keys.translation && !translationMoves) continue;
-                tinygltf::AnimationSampler sampler;
-                sampler.input = input;
-                sampler.output = writer.floats(*values, type, components);
-                sampler.interpolation = "LINEAR";
-                animation.samplers.push_back(sampler);
-                tinygltf::AnimationChannel channel;
-                channel.sampler = int(animation.samplers.size() - 1);
-                channel.target_node = node;
-                channel.target_path = pathName;
-                animation.channels.push_back(channel);
-            }
-        };
-        std::size_t k = 0;
+        std::vector<Track> tracks;
         for (FiberId f = 0; f < world.fiberCount(); ++f) {
-            for (int j = 0; j + 1 < world.nodeCount(f); ++j, ++k) {
-                const bool moves = jointKeys[k].translationMoves(restJoints[k].translation);
-                stats.channels += moves ? 2 : 1;
-                animate(firstJoint[f] + j, jointKeys[k], moves);
+            for (int j = 0; j + 1 < world.nodeCount(f); ++j) {
+                const std::size_t k = firstRestJoint[f] + std::size_t(j);
+                if (jointKeys[k].translationMoves(restJoints[k].translation)) {
+                    tracks.push_back({firstJoint[f] + j, &jointKeys[k].translation, false});
+                }
+                tracks.push_back({firstJoint[f] + j, &jointKeys[k].rotation, true});
             }
         }
         for (std::size_t c = 0; c < fishNodes.size(); ++c) {
             if (fishNodes[c] < 0) continue;
-            animate(fishNodes[c], fishKeys[c], true);
-            stats.channels += 2;
+            tracks.push_back({fishNodes[c], &fishKeys[c].translation, false});
+            tracks.push_back({fishNodes[c], &fishKeys[c].rotation, true});
         }
+        const int input = writer.floats(times, TINYGLTF_TYPE_SCALAR, 1, true);
+        addTracks(animation, tracks, input);
+        stats.channels = tracks.size();
         model.animations.push_back(animation);
+        if (settings.quantize) {
+            model.extensionsUsed.push_back("KHR_mesh_quantization");
+            model.extensionsRequired.push_back("KHR_mesh_quantization");
+        }
         model.scenes.push_back(scene);
         model.defaultScene = 0;
         model.buffers[0].name = "seascape";
@@ -459,6 +466,264 @@ public:
     }
 
 private:
+    // One skinned mesh for `group`: a skeleton node under the z-up root, a joint chain per fiber
+    // under it, and the merged rest skins split into primitives of 16-bit indices.
+    void addFiberGroup(const World& world, const skin::Mesh& rest,
+                       const std::vector<glm::vec3>& colours, const FiberGroup& group) {
+        const FiberLook& look = world.fiberDesc(group.fibers.front()).look;
+        const glm::vec3 factor =
+            brightest({look.baseColour, look.tipColour, look.stripeColour, look.discColour});
+        const int material =
+            addMaterial(model, group.name, factor, look.skin == Skin::Ribbon ? 0.7 : 0.45);
+        tinygltf::Node skeleton;
+        skeleton.name = group.name + "_skeleton";
+        const int skeletonIndex = addNode(skeleton, false, upNode);
+        tinygltf::Skin skinObject;
+        skinObject.name = group.name + "_skin";
+        skinObject.skeleton = skeletonIndex;
+        std::vector<glm::dmat4> inverseBinds;
+        GroupVertices vertices;
+        for (const FiberId f : group.fibers) {
+            const auto jointBase = std::uint16_t(skinObject.joints.size());
+            skin::skinFrames(world, f, frames);
+            firstJoint[f] = int(model.nodes.size());
+            firstRestJoint[f] = restJoints.size();
+            const int n = world.nodeCount(f);
+            for (int j = 0; j + 1 < n; ++j) {
+                tinygltf::Node joint;
+                joint.name = fmt::format("fiber_{}_segment_{}", f, j + 1);
+                Vec3 t;
+                glm::dquat q;
+                localJoint(frames, j, t, q);
+                joint.translation = {compact(t.x), compact(t.y), compact(t.z)};
+                joint.rotation = {compact(q.x), compact(q.y), compact(q.z), compact(q.w)};
+                const int parent = chainHead(j) ? skeletonIndex : int(model.nodes.size()) - 1;
+                skinObject.joints.push_back(addNode(joint, false, parent));
+                inverseBinds.push_back(glm::inverse(jointMatrix(frames, j)));
+                restJoints.push_back({t, q});
+                ++stats.joints;
+            }
+            const skin::Mesh::Range& range = rest.fibers[f];
+            const auto base = std::uint32_t(vertices.positions.size());
+            vertices.fiberFirstVertex.push_back(base);
+            for (std::uint32_t v = 0; v < range.vertexCount; ++v) {
+                const std::uint32_t at = range.firstVertex + v;
+                vertices.positions.push_back(glm::dvec3(rest.positions[at]));
+                vertices.normals.push_back(rest.normals[at]);
+                vertices.colours.push_back(glm::clamp(colours[at] / factor, 0.0f, 1.0f));
+                const int node = skin::vertexNode(look.skin, n, settings.ringVertices, int(v));
+                // node i rides on joint i - 1 (node 0 on joint 0)
+                vertices.joints.push_back(std::uint16_t(jointBase + std::max(node, 1) - 1));
+            }
+            for (std::uint32_t i = range.firstIndex; i < range.firstIndex + range.indexCount; ++i) {
+                vertices.indices.push_back(rest.indices[i] - range.firstVertex + base);
+            }
+        }
+        // Quantized positions are (p - centre) / half in [-1, 1]: the skin's bind matrices take
+        // them back to metres (a skinned mesh's node transform is ignored, so that is where the
+        // dequantization goes), one uniform scale so that normals stay normal.
+        glm::dmat4 dequantize(1.0);
+        if (settings.quantize) {
+            glm::dvec3 low(std::numeric_limits<double>::max()), high(-low);
+            for (const glm::dvec3& p : vertices.positions) {
+                low = glm::min(low, p);
+                high = glm::max(high, p);
+            }
+            const glm::dvec3 centre = 0.5 * (low + high);
+            const glm::dvec3 extent = 0.5 * (high - low);
+            const double half = std::max({extent.x, extent.y, extent.z, 1e-9});
+            dequantize = glm::translate(glm::dmat4(1.0), centre) *
+                         glm::scale(glm::dmat4(1.0), glm::dvec3(half));
+            for (glm::dvec3& p : vertices.positions) p = (p - centre) / half;
+        }
+        std::vector<float> inverseBind;
+        for (const glm::dmat4& inverse : inverseBinds) {
+            const glm::dmat4 m = inverse * dequantize;
+            for (int c = 0; c < 4; ++c) {
+                for (int r = 0; r < 4; ++r) {
+                    // Exactly affine, as the validator checks.
+                    inverseBind.push_back(r == 3 ? (c == 3 ? 1.0f : 0.0f) : float(m[c][r]));
+                }
+            }
+        }
+        skinObject.inverseBindMatrices = writer.floats(inverseBind, TINYGLTF_TYPE_MAT4, 16);
+        model.skins.push_back(skinObject);
+
+        tinygltf::Mesh mesh;
+        mesh.name = group.name;
+        addPrimitives(mesh, vertices, material, skinObject.joints.size());
+        model.meshes.push_back(mesh);
+        ++stats.meshes;
+        stats.vertices += vertices.positions.size();
+        stats.triangles += vertices.indices.size() / 3;
+        tinygltf::Node meshNode;  // skinned meshes sit at the root with no transform of their own
+        meshNode.name = group.name;
+        meshNode.mesh = int(model.meshes.size() - 1);
+        meshNode.skin = int(model.skins.size() - 1);
+        addNode(meshNode, true);
+    }
+
+    // The group's vertices as primitives of at most kMaxPrimitiveVertices, whole fibers each.
+    void addPrimitives(tinygltf::Mesh& mesh, const GroupVertices& vertices, int material,
+                       std::size_t skinJoints) {
+        const std::size_t total = vertices.positions.size();
+        std::size_t fiber = 0, firstIndex = 0;
+        while (fiber < vertices.fiberFirstVertex.size()) {
+            const std::size_t begin = vertices.fiberFirstVertex[fiber];
+            std::size_t next = fiber + 1;
+            const auto endOf = [&](std::size_t k) {
+                return k < vertices.fiberFirstVertex.size() ? vertices.fiberFirstVertex[k] : total;
+            };
+            while (next < vertices.fiberFirstVertex.size() &&
+                   endOf(next + 1) - begin <= kMaxPrimitiveVertices) {
+                ++next;
+            }
+            const std::size_t end = endOf(next);
+            std::size_t lastIndex = firstIndex;
+            while (lastIndex < vertices.indices.size() && vertices.indices[lastIndex] < end) {
+                ++lastIndex;
+            }
+            mesh.primitives.push_back(
+                primitive(vertices, begin, end, firstIndex, lastIndex, material, skinJoints));
+            fiber = next;
+            firstIndex = lastIndex;
+        }
+    }
+
+    tinygltf::Primitive primitive(const GroupVertices& vertices, std::size_t begin, std::size_t end,
+                                  std::size_t firstIndex, std::size_t lastIndex, int material,
+                                  std::size_t skinJoints) {
+        tinygltf::Primitive p;
+        const auto count = end - begin;
+        if (settings.quantize) {
+            std::vector<std::int16_t> positions;
+            std::vector<std::int8_t> normals;
+            std::vector<std::uint8_t> colours;
+            for (std::size_t v = begin; v < end; ++v) {
+                for (int a = 0; a < 3; ++a) {
+                    positions.push_back(quantizeSigned16(vertices.positions[v][a]));
+                    normals.push_back(quantizeSigned8(vertices.normals[v][a]));
+                    colours.push_back(quantizeUnsigned8(vertices.colours[v][a]));
+                }
+            }
+            p.attributes["POSITION"] = writer.normalizedVertices(
+                positions, TINYGLTF_TYPE_VEC3, 3, TINYGLTF_COMPONENT_TYPE_SHORT, 8, true);
+            p.attributes["NORMAL"] = writer.normalizedVertices(
+                normals, TINYGLTF_TYPE_VEC3, 3, TINYGLTF_COMPONENT_TYPE_BYTE, 4, false);
+            p.attributes["COLOR_0"] = writer.normalizedVertices(
+                colours, TINYGLTF_TYPE_VEC3, 3, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, 4, false);
+        } else {
+            std::vector<float> positions, normals, colours;
+            for (std::size_t v = begin; v < end; ++v) {
+                for (int a = 0; a < 3; ++a) {
+                    positions.push_back(float(vertices.positions[v][a]));
+                    normals.push_back(vertices.normals[v][a]);
+                    colours.push_back(vertices.colours[v][a]);
+                }
+            }
+            p.attributes["POSITION"] =
+                writer.floats(positions, TINYGLTF_TYPE_VEC3, 3, true, TINYGLTF_TARGET_ARRAY_BUFFER);
+            p.attributes["NORMAL"] =
+                writer.floats(normals, TINYGLTF_TYPE_VEC3, 3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+            p.attributes["COLOR_0"] =
+                writer.floats(colours, TINYGLTF_TYPE_VEC3, 3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+        }
+        // Each vertex rides one joint with all its weight.
+        std::vector<std::uint8_t> weights(4 * count, 0);
+        for (std::size_t v = 0; v < count; ++v) weights[4 * v] = 255;
+        p.attributes["WEIGHTS_0"] = writer.normalizedVertices(
+            weights, TINYGLTF_TYPE_VEC4, 4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, 4, false);
+        if (skinJoints <= 256) {
+            std::vector<std::uint8_t> joints(4 * count, 0);
+            for (std::size_t v = 0; v < count; ++v) {
+                joints[4 * v] = std::uint8_t(vertices.joints[begin + v]);
+            }
+            p.attributes["JOINTS_0"] = writer.accessor(joints, TINYGLTF_TYPE_VEC4, 4,
+                                                       TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                                                       TINYGLTF_TARGET_ARRAY_BUFFER, false);
+        } else {
+            std::vector<std::uint16_t> joints(4 * count, 0);
+            for (std::size_t v = 0; v < count; ++v) joints[4 * v] = vertices.joints[begin + v];
+            p.attributes["JOINTS_0"] = writer.accessor(joints, TINYGLTF_TYPE_VEC4, 4,
+                                                       TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                                                       TINYGLTF_TARGET_ARRAY_BUFFER, false);
+        }
+        p.indices = indexAccessor(vertices.indices, firstIndex, lastIndex, begin,
+                                  count > kMaxPrimitiveVertices);
+        p.material = material;
+        p.mode = TINYGLTF_MODE_TRIANGLES;
+        return p;
+    }
+
+    struct Track {
+        int node;
+        const std::vector<float>* values;  // xyz per key, or xyzw (a rotation)
+        bool rotation;
+    };
+
+    // Every track's keys in one buffer view per kind (translations as floats; rotations as
+    // normalized shorts, or floats), each track an accessor at its offset there: a view per
+    // track would cost its own JSON for each of tens of thousands of tracks.
+    void addTracks(tinygltf::Animation& animation, const std::vector<Track>& tracks, int input) {
+        std::vector<float> translations, rotations;
+        std::vector<std::size_t> offsets;  // per track, in elements of its pool
+        for (const Track& t : tracks) {
+            std::vector<float>& pool = t.rotation ? rotations : translations;
+            offsets.push_back(pool.size());
+            pool.insert(pool.end(), t.values->begin(), t.values->end());
+        }
+        const bool shorts = settings.quantize;
+        std::vector<std::int16_t> quantized;
+        if (shorts) {
+            for (const float v : rotations) quantized.push_back(quantizeSigned16(v));
+        }
+        const int translationView =
+            translations.empty()
+                ? -1
+                : writer.view(translations.data(), translations.size() * sizeof(float), 0);
+        const int rotationView =
+            rotations.empty() ? -1
+            : shorts ? writer.view(quantized.data(), quantized.size() * sizeof(std::int16_t), 0)
+                     : writer.view(rotations.data(), rotations.size() * sizeof(float), 0);
+        for (std::size_t i = 0; i < tracks.size(); ++i) {
+            const Track& t = tracks[i];
+            const std::size_t components = t.rotation ? 4 : 3;
+            const bool integer = t.rotation && shorts;
+            tinygltf::AnimationSampler sampler;
+            sampler.input = input;
+            sampler.output = writer.describeAt(
+                t.rotation ? rotationView : translationView,
+                offsets[i] * (integer ? sizeof(std::int16_t) : sizeof(float)),
+                t.values->size() / components, t.rotation ? TINYGLTF_TYPE_VEC4 : TINYGLTF_TYPE_VEC3,
+                integer ? TINYGLTF_COMPONENT_TYPE_SHORT : TINYGLTF_COMPONENT_TYPE_FLOAT, integer);
+            sampler.interpolation = "LINEAR";
+            animation.samplers.push_back(sampler);
+            tinygltf::AnimationChannel channel;
+            channel.sampler = int(animation.samplers.size() - 1);
+            channel.target_node = t.node;
+            channel.target_path = t.rotation ? "rotation" : "translation";
+            animation.channels.push_back(channel);
+        }
+    }
+
+    // Triangles [first, last) of a primitive whose vertices start at `base`: 16-bit, or 32-bit
+    // for a single fiber with more vertices than 16 bits count.
+    int indexAccessor(const std::vector<std::uint32_t>& all, std::size_t first, std::size_t last,
+                      std::size_t base, bool wide) {
+        const auto local = [&](auto type) {
+            std::vector<decltype(type)> out;
+            out.reserve(last - first);
+            for (std::size_t i = first; i < last; ++i) out.push_back(decltype(type)(all[i] - base));
+            return out;
+        };
+        return wide ? writer.accessor(local(std::uint32_t{}), TINYGLTF_TYPE_SCALAR, 1,
+                                      TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT,
+                                      TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, false)
+                    : writer.accessor(local(std::uint16_t{}), TINYGLTF_TYPE_SCALAR, 1,
+                                      TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                                      TINYGLTF_TARGET_ELEMENT_ARRAY_BUFFER, false);
+    }
+
     // A node at the scene's root, or a child of `parent`.
     int addNode(tinygltf::Node node, bool root, int parent = -1) {
         model.nodes.push_back(std::move(node));
@@ -481,8 +746,9 @@ private:
         Vec3 translation;
         glm::dquat rotation;
     };
-    std::vector<RestJoint> restJoints;    // per joint, its bind pose
-    std::vector<skin::SkinFrame> frames;  // scratch
+    std::vector<RestJoint> restJoints;        // per joint, its bind pose, group by group
+    std::vector<std::size_t> firstRestJoint;  // per fiber, its first joint in restJoints
+    std::vector<skin::SkinFrame> frames;      // scratch
     std::vector<NodeKeys> jointKeys, fishKeys;
     std::vector<float> times;
 };

@@ -18,9 +18,8 @@ std::array<std::uint64_t, 3> VelocityGridBox::counts() const {
     for (int a = 0; a < 3; ++a) {
         const double cells = std::ceil((high[a] - low[a]) / voxel);
         // 2^31 is beyond any grid kMaxGridVoxels allows; a bad box gives 0.
-        n[std::size_t(a)] = std::isfinite(cells) && cells >= 1.0 && cells < 2147483648.0
-                                ? std::uint64_t(cells)
-                                : 0;
+        n[std::size_t(a)] =
+            std::isfinite(cells) && cells >= 1.0 && cells < 2147483648.0 ? std::uint64_t(cells) : 0;
     }
     return n;
 }
@@ -41,18 +40,21 @@ std::string velocityGridProblem(const VelocityGridBox& box) {
         return fmt::format("the voxel size {} is not a positive number of metres", box.voxel);
     }
     for (int a = 0; a < 3; ++a) {
-        if (!(std::isfinite(box.low[a]) && std::isfinite(box.high[a]) && box.low[a] < box.high[a])) {
-            return fmt::format("the box's {} range {}..{} is empty or not finite: give X0,Y0,Z0:"
-                               "X1,Y1,Z1 with each low corner below its high one",
-                               "xyz"[a], box.low[a], box.high[a]);
+        if (!(std::isfinite(box.low[a]) && std::isfinite(box.high[a]) &&
+              box.low[a] < box.high[a])) {
+            return fmt::format(
+                "the box's {} range {}..{} is empty or not finite: give X0,Y0,Z0:"
+                "X1,Y1,Z1 with each low corner below its high one",
+                "xyz"[a], box.low[a], box.high[a]);
         }
     }
     const auto n = box.counts();
     const std::uint64_t voxels = box.voxelCount();
     if (n[0] == 0 || n[1] == 0 || n[2] == 0 || voxels > kMaxGridVoxels) {
-        return fmt::format("the box at a voxel of {} m is {} x {} x {} voxels, more than the {} a "
-                           "grid may hold: use a larger voxel or a smaller box",
-                           box.voxel, n[0], n[1], n[2], kMaxGridVoxels);
+        return fmt::format(
+            "the box at a voxel of {} m is {} x {} x {} voxels, more than the {} a "
+            "grid may hold: use a larger voxel or a smaller box",
+            box.voxel, n[0], n[1], n[2], kMaxGridVoxels);
     }
     return {};
 }

@@ -57,7 +57,8 @@ const distance = (c) => Math.hypot(...c.map((v, i) => v - report.background[i]))
 const isUpright = distance(halves.top) < 12 && distance(halves.bottom) > 40;
 console.log(`top quarter ${halves.top.map(Math.round)}, bottom quarter ${halves.bottom.map(Math.round)}` +
             ` (water ${report.background}): upright ${isUpright}`);
-console.log(`load ${report.loadMs.toFixed(0)} ms, first frame ${report.firstFrameMs.toFixed(0)} ms, ` +
+console.log(`load ${report.loadMs.toFixed(0)} ms, then binding the tracks ${report.bindMs.toFixed(0)} ms ` +
+            `and the first draw ${report.drawMs.toFixed(0)} ms: first frame ${report.firstFrameMs.toFixed(0)} ms, ` +
             `evaluate ${report.evaluateMs.toFixed(1)} ms per frame, ${report.tracks} tracks`);
 const ok = report.skinned > 0 && report.duration > 0 && moved && errors.length === 0 &&
            (!upright || isUpright);
