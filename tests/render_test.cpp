@@ -2,6 +2,7 @@
 // pixels: something is drawn, tentacles are where the scene puts them, a Source and a Hole bend
 // them to opposite sides of the image, and two runs give the same image.
 #include <anemone/marine_snow.hpp>
+#include <anemone/model.hpp>
 #include <anemone/render.hpp>
 #include <anemone/scene.hpp>
 #include <anemone/skin.hpp>
@@ -238,6 +239,76 @@ TEST(Render, ARockShadowsTheSandUnderTheSun) {
     }
     EXPECT_NEAR(luminance(shadowed, inLight, camera), luminance(lit, inLight, camera), 1.0)
         << "the sand in the sun changed";
+}
+
+// The widest column of the species presets (the giant green anemone's foot, 17 cm across) at
+// 1280 x 720, filling a third of the frame's width: along scanlines across it, the shading has no
+// kink where two facets meet. A facet edge is a jump in the slope of the luminance; the test
+// takes the largest change of slope inside the column (three pixels in from its outline) against
+// the median change there: 1.4 with the column's 32-vertex rings, 26 with 8 (the facet edges).
+// ANEMONE_DUMP_FACETS=FILE.png writes the picture.
+TEST(Render, TheWidestColumnShowsNoFacetEdges) {
+    const model::AnemoneSpecies* species = model::findAnemoneSpecies("anthopleura-xanthogrammica");
+    ASSERT_NE(species, nullptr);
+    WorldDesc desc;
+    const model::AnemoneFibers anemone = model::addAnemone(desc, *species, {});
+    World world(desc);
+    const double radius = world.fiberDesc(anemone.foot).radii.front();
+    render::Camera camera;
+    camera.position = {0, -0.55, 0.09};
+    camera.target = {0, 0, 0.05};
+    camera.fovDegrees = 40;
+    constexpr int kWide = 1280, kHigh = 720;
+    context();
+    render::Framebuffer target(kWide, kHigh, 1);
+    render::Renderer renderer(world);
+    renderer.capture(world);
+    target.bind();
+    render::DrawOptions options;
+    options.fogDensity = 0.0f;
+    options.shadows = false;
+    renderer.draw(world, camera, kWide, kHigh, 1.0, world.time(), options);
+    const render::Image image = target.read();
+    if (const char* dump = std::getenv("ANEMONE_DUMP_FACETS")) {
+        std::string e;
+        render::writePng(image, dump, e);
+    }
+    const auto luminance = [&](int x, int y) {
+        const std::size_t i = 4 * (std::size_t(y) * image.width + std::size_t(x));
+        return 0.2126 * image.rgba[i] + 0.7152 * image.rgba[i + 1] + 0.0722 * image.rgba[i + 2];
+    };
+    // The column is olive (green above blue), the water blue-green (blue above green).
+    const auto isColumn = [&](int x, int y) {
+        const std::size_t i = 4 * (std::size_t(y) * image.width + std::size_t(x));
+        return image.rgba[i + 1] > image.rgba[i + 2];
+    };
+    double worst = 0.0;
+    for (const double z : {0.02, 0.04, 0.06, 0.08}) {
+        double xc = 0, yd = 0;
+        ASSERT_TRUE(render::projectToImage(camera, kWide, kHigh, {0, -radius, z}, xc, yd));
+        const int y = int(yd);
+        int from = int(xc), to = int(xc);
+        while (from > 0 && isColumn(from - 1, y)) --from;
+        while (to + 1 < kWide && isColumn(to + 1, y)) ++to;
+        ASSERT_GT(to - from, kWide / 5) << "the column should span a fifth of the frame";
+        // Three pixels in from the outline, whose anti-aliasing is not shading.
+        std::vector<double> slope;
+        for (int x = from + 3; x < to - 3; ++x)
+            slope.push_back(luminance(x + 1, y) - luminance(x, y));
+        std::vector<double> bend;
+        for (std::size_t i = 3; i + 3 < slope.size(); ++i) {
+            // Over 3 pixels on each side, so that the 8-bit rounding of single pixels is not seen.
+            double before = 0, after = 0;
+            for (std::size_t k = 1; k <= 3; ++k) before += slope[i - k], after += slope[i + k - 1];
+            bend.push_back(std::abs(after - before) / 3.0);
+        }
+        std::vector<double> sorted = bend;
+        std::sort(sorted.begin(), sorted.end());
+        const double typical = sorted[sorted.size() / 2] + 0.25;
+        worst = std::max(worst, sorted.back() / typical);
+    }
+    EXPECT_LT(worst, 6.0) << "a kink in the column's shading: a facet edge";
+    RecordProperty("worstBend", std::to_string(worst));
 }
 
 TEST(Render, PngIsWrittenInFullOrNotAtAll) {

@@ -92,7 +92,8 @@ TEST(Skin, TubesAndColumnsAreClosedExceptAtTheRoot) {
     for (FiberLook::Skin kind : {FiberLook::Skin::Tube, FiberLook::Skin::Column}) {
         World world = curvedWorld(kind);
         const Mesh mesh = SkinBuilder(world).build(world);
-        EXPECT_EQ(boundaryEdges(mesh), 8u);  // the root ring only
+        // the root ring only: 8 vertices around a tube, four times as many around a column
+        EXPECT_EQ(boundaryEdges(mesh), std::size_t(ringVerticesOf(kind, 8)));
         const SkinCounts c = skinCounts(kind, 22, 8);
         EXPECT_EQ(mesh.positions.size(), c.vertices);
         EXPECT_EQ(mesh.indices.size(), 3u * c.triangles);

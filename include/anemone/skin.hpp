@@ -45,6 +45,11 @@ struct SkinCounts {
 };
 [[nodiscard]] SkinCounts skinCounts(FiberLook::Skin skin, int nodes, int ringVertices);
 
+/// Vertices around one ring of a skin: `ringVertices` for a tube; four times that for a column,
+/// whose radius is many tentacles' (a giant anemone's foot is 20 times its tentacles' width), so
+/// that its outline and shading show no facets at 1280 x 720; 2 for a ribbon.
+[[nodiscard]] int ringVerticesOf(FiberLook::Skin skin, int ringVertices);
+
 /// The frame a fiber's skin is built on at node i: ring i is position + r_i (cos a normal +
 /// sin a binormal), and every vertex belongs rigidly to one node's frame (the tip's dome ring and
 /// a column's disc centre to the top node's). Exporters bind a joint to each of these.

@@ -40,8 +40,16 @@ struct FiberInfo {
 
 }  // namespace
 
+int ringVerticesOf(Skin skin, int ringVertices) {
+    constexpr int kColumnRingFactor = 4;
+    return skin == Skin::Ribbon   ? 2
+           : skin == Skin::Column ? kColumnRingFactor * ringVertices
+                                  : ringVertices;
+}
+
 SkinCounts skinCounts(Skin skin, int nodes, int ringVertices) {
-    const auto n = static_cast<std::uint32_t>(nodes), r = static_cast<std::uint32_t>(ringVertices);
+    const auto n = static_cast<std::uint32_t>(nodes);
+    const auto r = static_cast<std::uint32_t>(ringVerticesOf(skin, ringVertices));
     switch (skin) {
         case Skin::Tube:
             return {(n + 1) * r, 2 * r * n + (r - 2)};
@@ -56,7 +64,14 @@ SkinCounts skinCounts(Skin skin, int nodes, int ringVertices) {
 struct SkinBuilder::Impl {
     SkinSettings settings;
     std::vector<FiberInfo> fibers;
-    std::vector<double> ringCos, ringSin;  // (ringVertices x 1): the ring's directions, once
+    // The ring's directions for each ring size in use (a tube's and a column's), once.
+    struct Ring {
+        std::vector<double> cos, sin;
+    };
+    Ring tubeRing, columnRing;
+    [[nodiscard]] const Ring& ringOf(Skin skin) const {
+        return skin == Skin::Column ? columnRing : tubeRing;
+    }
     std::unique_ptr<detail::WorkerThreads> workers;
 
     // Positions and normals of fiber f into the mesh, from the world's current skeleton.
@@ -68,10 +83,14 @@ SkinBuilder::SkinBuilder(const World& world, const SkinSettings& settings)
     if (settings.ringVertices < 3)
         throw std::invalid_argument("anemone::skin: ringVertices must be >= 3");
     impl_->settings = settings;
-    for (int k = 0; k < settings.ringVertices; ++k) {
-        const double angle = 2.0 * std::numbers::pi * k / settings.ringVertices;
-        impl_->ringCos.push_back(std::cos(angle));
-        impl_->ringSin.push_back(std::sin(angle));
+    for (const Skin skin : {Skin::Tube, Skin::Column}) {
+        const int count = ringVerticesOf(skin, settings.ringVertices);
+        Impl::Ring& ring = skin == Skin::Column ? impl_->columnRing : impl_->tubeRing;
+        for (int k = 0; k < count; ++k) {
+            const double angle = 2.0 * std::numbers::pi * k / count;
+            ring.cos.push_back(std::cos(angle));
+            ring.sin.push_back(std::sin(angle));
+        }
     }
     impl_->workers = std::make_unique<detail::WorkerThreads>(settings.threads);
     for (FiberId f = 0; f < world.fiberCount(); ++f) {
@@ -108,7 +127,7 @@ Mesh SkinBuilder::build(const World& world) {
         const Mesh::Range& range = mesh.fibers[f];
         const std::uint32_t v0 = range.firstVertex;
         std::uint32_t* out = mesh.indices.data() + range.firstIndex;
-        const auto r = static_cast<std::uint32_t>(R);
+        const auto r = static_cast<std::uint32_t>(ringVerticesOf(info.skin, R));
         auto quad = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c, std::uint32_t d) {
             // a-b on one ring, c-d the next, counter-clockwise from outside.
             *out++ = a;
@@ -190,7 +209,7 @@ void skinFrames(const World& world, FiberId fiber, std::vector<SkinFrame>& out) 
 }
 
 int vertexNode(Skin skin, int nodes, int ringVertices, int vertex) {
-    const int perNode = skin == Skin::Ribbon ? 2 : ringVertices;
+    const int perNode = ringVerticesOf(skin, ringVertices);
     return std::min(vertex / perNode, nodes - 1);
 }
 
@@ -229,7 +248,8 @@ void SkinBuilder::Impl::shape(const World& world, FiberId f, Mesh& mesh,
                               std::vector<SkinFrame>& frames) const {
     const FiberInfo& info = fibers[f];
     const int n = info.nodes;
-    const int R = settings.ringVertices;
+    const int R = ringVerticesOf(info.skin, settings.ringVertices);
+    const Ring& ring = ringOf(info.skin);
     skinFrames(world, f, frames);
     const std::uint32_t v0 = mesh.fibers[f].firstVertex;
     for (int i = 0; i < n; ++i) {
@@ -249,8 +269,8 @@ void SkinBuilder::Impl::shape(const World& world, FiberId f, Mesh& mesh,
                             glm::length(frames[static_cast<std::size_t>(i + 1)].position - p)
                       : 0.0;
         for (int k = 0; k < R; ++k) {
-            const Vec3 radial = ringCos[static_cast<std::size_t>(k)] * frame.normal +
-                                ringSin[static_cast<std::size_t>(k)] * frame.binormal;
+            const Vec3 radial = ring.cos[static_cast<std::size_t>(k)] * frame.normal +
+                                ring.sin[static_cast<std::size_t>(k)] * frame.binormal;
             const std::uint32_t v = v0 + static_cast<std::uint32_t>(i * R + k);
             mesh.positions[v] = glm::vec3(p + radius * radial);
             mesh.normals[v] = glm::vec3(glm::normalize(radial - slope * frame.tangent));
@@ -261,8 +281,8 @@ void SkinBuilder::Impl::shape(const World& world, FiberId f, Mesh& mesh,
     if (info.skin == Skin::Tube) {
         // The closing ring on the tip's dome.
         for (int k = 0; k < R; ++k) {
-            const Vec3 radial = ringCos[static_cast<std::size_t>(k)] * last.normal +
-                                ringSin[static_cast<std::size_t>(k)] * last.binormal;
+            const Vec3 radial = ring.cos[static_cast<std::size_t>(k)] * last.normal +
+                                ring.sin[static_cast<std::size_t>(k)] * last.binormal;
             const Vec3 direction =
                 std::cos(kDomeAngle) * last.tangent + std::sin(kDomeAngle) * radial;
             const std::uint32_t v = v0 + static_cast<std::uint32_t>(n * R + k);

@@ -3,7 +3,7 @@
 // if the model does not load, nothing moves, the page logs an error, or, with --upright (a scene
 // with a floor), the default +Y-up camera does not see water above and the floor below. Prints
 // the load, first-frame and animation-evaluation times.
-//   npm ci --prefix tools/gltf/three && node tools/gltf/three/three_check.mjs FILE.glb OUTDIR [--upright]
+//   npm ci --prefix tools/gltf/three && node tools/gltf/three/three_check.mjs FILE.glb OUTDIR [--upright] [--fast-bind]
 import fs from 'node:fs';
 import http from 'node:http';
 import os from 'node:os';
@@ -13,6 +13,7 @@ import { chromium } from 'playwright-core';
 const here = path.dirname(new URL(import.meta.url).pathname);
 const [glb, outDir, ...flags] = process.argv.slice(2);
 const upright = flags.includes('--upright');
+const fastBind = flags.includes('--fast-bind');  // index.html?fastBind: a map for the node lookup
 const errors = [];
 const types = { '.html': 'text/html', '.js': 'text/javascript', '.glb': 'model/gltf-binary' };
 const server = http.createServer((req, res) => {
@@ -34,7 +35,7 @@ const context = await chromium.launchPersistentContext(fs.mkdtempSync(path.join(
 const page = await context.newPage();
 page.on('pageerror', (e) => { console.log('page error:', e.message); errors.push(e.message); });
 page.on('console', (m) => { if (m.type() === 'error') { console.log('console error:', m.text()); errors.push(m.text()); } });
-await page.goto(`http://127.0.0.1:${port}/index.html`);
+await page.goto(`http://127.0.0.1:${port}/index.html${fastBind ? '?fastBind' : ''}`);
 await page.waitForFunction(() => window.report !== undefined, null, { timeout: 60000 });
 const report = await page.evaluate(() => window.report);
 console.log('three.js:', JSON.stringify(report));
