@@ -201,7 +201,8 @@ std::string exportAndValidate(const std::string& sceneFile, const std::filesyste
     return report;
 }
 
-// The looks a world's fibers have (group and skin): the exporter's skinned meshes.
+// The looks a world's fibers have (group and skin): the exporter's skinned meshes, in scenes
+// whose looks have at most 1,024 segments each.
 std::size_t distinctLooks(const World& world) {
     std::set<std::pair<std::string, int>> looks;
     for (FiberId f = 0; f < world.fiberCount(); ++f) {
@@ -241,7 +242,8 @@ TEST(ExportCli, GlbPassesTheKhronosValidatorAndMatchesTheScene) {
     tinygltf::Model model;
     std::string error, warning;
     ASSERT_TRUE(io.LoadBinaryFromFile(&model, &error, &warning, out.string())) << error;
-    // A skeleton node and a mesh node per look (one skinned mesh for all its fibers), + the fish
+    // A skeleton node and a mesh node per look (one skinned mesh for all its fibers, up to 1,024
+    // joints), + the fish
     // and the root that turns the scene's z up into glTF's y up.
     EXPECT_EQ(model.skins.size(), distinctLooks(world));
     EXPECT_EQ(model.nodes.size(), joints + 2 * model.skins.size() + 2);

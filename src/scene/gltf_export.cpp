@@ -260,14 +260,18 @@ glm::vec3 brightest(std::initializer_list<Colour> colours) {
 }
 
 // Fibers that share a look, exported as one skinned mesh: a species' tentacles, its feet, a
-// meadow's blades. A skin indexes its joints with 16 bits, so a look with more segments than that
-// is split into several groups.
+// meadow's blades. A look with more segments than kMaxSkinJoints is split into several groups.
 struct FiberGroup {
     std::string name;
     std::vector<FiberId> fibers;
 };
 
-constexpr std::size_t kMaxSkinJoints = 65535;
+// Joints per skin. Blender's importer (3.4) makes an armature and an action per skin; it spends
+// time that grows with the square of an action's curves, and a mode switch per armature that
+// grows with the objects in the scene. The reef imports in 29 s with skins of 1,024 joints, 30 s
+// with 512, 43 s with 256 or 4,096, and 73 s with one skin per look (docs/rendering.md).
+// (JOINTS_0's 16 bits would allow 65,535.)
+constexpr std::size_t kMaxSkinJoints = 1024;
 // Vertices per primitive, so that its indices are 16-bit.
 constexpr std::size_t kMaxPrimitiveVertices = 65535;
 
