@@ -291,7 +291,8 @@ LOCATED = re.compile(r"^(?P<where>[^\s:][^:]*?)(?::(?P<line>\d+)(?::(?P<column>\
 def command_for(r, cli, folder):
     """One command on scene.toml, with outputs that already exist (their contents must survive
     a failed run)."""
-    choice = r.choice(["check", "check", "simulate", "simulate", "export", "render", "field"])
+    choice = r.choice(["check", "check", "simulate", "simulate", "export", "render", "field",
+                       "export-field"])
     scene = "scene.toml"
     if choice == "check":
         return [cli, "check", scene], []
@@ -300,7 +301,16 @@ def command_for(r, cli, folder):
         return [cli, "simulate", scene, "--steps", str(r.choice([1, 3])), "-o", out] + \
             r.choice([[], [], ["--dt", r.choice(["nan", "1e-12", "0.01", "inf"])]]), [out]
     if choice == "export":
-        return [cli, "export", scene, "--duration", "0.1", "-o", "out.glb"], ["out.glb"]
+        out = r.choice(["out.glb", "out.glb", "out.usda", "out.pc2"])
+        return [cli, "export", scene, "--duration", "0.1", "-o", out], \
+            [out] + (["out.obj"] if out == "out.pc2" else [])
+    if choice == "export-field":
+        box = r.choice(["-1,-1,0:1,1,1", "-1,-1,0:1,1,1", "1,1,1:0,0,0", "nan,0,0:1,1,1",
+                        "0,0,0:1e300,1,1", "0,0,0:1,1"])
+        voxel = r.choice(["0.25", "0.25", "1e-9", "0", "nan"])
+        frames = r.choice([[], [], ["--frames", "2"], ["--frames", "0"]])
+        return [cli, "export-field", scene, "--box", box, "--voxel", voxel, "-o", "flow.vdb"] + \
+            frames, ["flow.vdb", "flow.0000.vdb", "flow.0001.vdb"]
     if choice == "field":
         return [cli, "field", scene, "--time", r.choice(["0", "0", "nan", "1e999"])], []
     size = r.choice(["32x32", "32x32", "48x32", "4294967312x16", "0x0"])
@@ -390,7 +400,7 @@ def run_case(case, r, cli, root, pooled):
     text = textual_mutation(r, to_toml(scene))
     with open(os.path.join(folder, "scene.toml"), "w", encoding="latin-1") as f:
         f.write(text)
-    for name in ("out.bin", "out.csv", "out.glb", "out.png", "poster.png"):
+    for name in ("out.bin", "out.csv", "out.glb", "out.usda", "out.png", "poster.png", "flow.vdb"):
         with open(os.path.join(folder, name), "w") as f:
             f.write(f"an older {name} that a failed run must keep\n")
     if r.random() < 0.05:
