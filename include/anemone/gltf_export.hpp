@@ -1,11 +1,13 @@
 // Animated glTF 2.0 export of a seascape (docs/decisions/0004-gltf-export.md).
 //
-// Every fiber is a skinned mesh: its rest skin (anemone::skin, the same vertices the renderer
-// draws) bound rigidly to one joint per node, the joint's frame being the skin frame of that node
-// (skin::skinFrames), so that playing the joints' translation and rotation keys reproduces the
-// simulated skin exactly at every key. Materials carry each species' colours (the brightest tone
-// as the base colour factor, the gradient and stripes as COLOR_0 relative to it). The terrain and
-// the rocks are static meshes; each fish is a mesh on a node animated along its carrier.
+// The fibers of each look (a species' tentacles, its feet, a meadow's blades) are one skinned
+// mesh: their rest skins (anemone::skin, the same vertices the renderer draws) bound rigidly to
+// one joint per segment, the joint's frame being a node's skin frame (skin::skinFrames), so that
+// playing the joints' rotation keys reproduces the simulated skin at every key (exactly in
+// floats, within the stated bound of KHR_mesh_quantization's 16-bit keys). Materials carry each
+// look's colours (the brightest tone as the base colour factor, the gradient and stripes as
+// COLOR_0 relative to it). The terrain and the rocks are static meshes; each fish is a mesh on a
+// node animated along its carrier.
 #pragma once
 
 #include <anemone/world.hpp>

@@ -248,23 +248,10 @@ private:
         text.print(" (\n                interpolation = \"vertex\"\n            )\n");
         text.print("            point3f[] points = ");
         text.points(g.keys.front());
-        text.print("\n            point3f[] points.timeSamples = {{\n");
-        for (std::size_t k = 0; k < g.keys.size(); ++k) {
-            text.print("                {}: ", k);
-            text.points(g.keys[k]);
-            text.print(",\n");
-        }
-        text.print("            }}\n");
+        text.print("\n");
+        printSamples(text, "point3f[] points", g.keys);
         printExtent(text, g);
-        if (g.ribbon) {
-            text.print("            normal3f[] normals.timeSamples = {{\n");
-            for (std::size_t k = 0; k < g.normals.size(); ++k) {
-                text.print("                {}: ", k);
-                text.points(g.normals[k]);
-                text.print(",\n");
-            }
-            text.print("            }}\n");
-        }
+        if (g.ribbon) printSamples(text, "normal3f[] normals", g.normals);
         text.print("            color3f[] primvars:displayColor = ");
         text.points(g.colours);
         text.print(" (\n                interpolation = \"vertex\"\n            )\n");
@@ -276,6 +263,18 @@ private:
         text.print(" (\n                interpolation = \"uniform\"\n            )\n");
         text.print("            string primvars:species = \"{}\" (\n", g.group);
         text.print("                interpolation = \"constant\"\n            )\n        }}\n");
+    }
+
+    // `attribute`.timeSamples: one array of points per key, time code k for key k.
+    static void printSamples(UsdaText& text, const char* attribute,
+                             const std::vector<std::vector<float>>& keys) {
+        text.print("            {}.timeSamples = {{\n", attribute);
+        for (std::size_t k = 0; k < keys.size(); ++k) {
+            text.print("                {}: ", k);
+            text.points(keys[k]);
+            text.print(",\n");
+        }
+        text.print("            }}\n");
     }
 
     // The bounds at every time sample, widened by the widest fiber's radius.
