@@ -456,6 +456,7 @@ double groundAt(const WorldDesc& world, double x, double y) {
 }
 
 void readTerrain(TableReader& t, WorldDesc& world) {
+    const std::size_t errorsBefore = t.values().sink().errorCount();
     TerrainParams p;
     if (const auto size = readPair(t, "size", NumberRule::positive("m"), "[x, y] (m)")) {
         p.sizeX = (*size)[0];
@@ -480,6 +481,10 @@ void readTerrain(TableReader& t, WorldDesc& world) {
                 samples));
         return;
     }
+    // A table with an error is refused with the scene: sampling the rest of it (a rejected size
+    // falls back to the default, and with a fine cell_size that is millions of samples) would
+    // only delay the report, by a minute under the sanitizers.
+    if (t.values().sink().errorCount() > errorsBefore) return;
     world.obstacles.terrain = makePerlinTerrain(p);
 }
 
