@@ -12,13 +12,13 @@
 #include <glm/mat4x4.hpp>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <map>
 
 #include "../io/replace_file.hpp"
+#include "export_common.hpp"
 
 namespace anemone {
 namespace {
@@ -171,10 +171,6 @@ struct NodeKeys {
     }
 };
 
-glm::dquat poseRotation(const CarrierPose& pose) {
-    return glm::normalize(glm::quat_cast(glm::dmat3(pose.forward, pose.left, pose.up)));
-}
-
 // glTF is +Y up and the scene +Z up: one root node turned -90 degrees about x carries every
 // node of the scene, so (x, y, z) is seen as (x, z, -y).
 constexpr std::array<double, 4> kZUpToYUp{-0.70710678118654752, 0.0, 0.0, 0.70710678118654752};
@@ -289,8 +285,8 @@ std::vector<FiberGroup> groupByLook(const World& world) {
         const FiberLook& look = world.fiberDesc(f).look;
         auto [it, fresh] = index.try_emplace({look.group, lookKey(look)}, looks.size());
         if (fresh) {
-            std::string name = look.group.empty() ? "fibers" : look.group;
-            for (char& c : name) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+            const std::string name =
+                detail::underscored(look.group.empty() ? "fibers" : look.group);
             looks.push_back({fmt::format("{}_{}", name, looks.size()), {}});
         }
         looks[it->second].fibers.push_back(f);
@@ -390,7 +386,7 @@ public:
                                         addMaterial(model, node.name, factor, 0.4), factor, stats);
             node.scale = {length, length, length};
             const CarrierPose pose = field.carrierPose(c, world.time());  // its first key
-            const glm::dquat q = poseRotation(pose);
+            const glm::dquat q = detail::carrierRotation(pose);
             node.translation = {pose.position.x, pose.position.y, pose.position.z};
             node.rotation = {q.x, q.y, q.z, q.w};
             fishNodes[c] = addNode(node, false, upNode);
@@ -416,7 +412,7 @@ public:
         for (std::size_t c = 0; c < fishNodes.size(); ++c) {
             if (fishNodes[c] < 0) continue;
             const CarrierPose pose = field.carrierPose(c, t);
-            fishKeys[c].add(pose.position, poseRotation(pose));
+            fishKeys[c].add(pose.position, detail::carrierRotation(pose));
         }
     }
 

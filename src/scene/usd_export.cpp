@@ -16,6 +16,8 @@
 #include <map>
 #include <set>
 
+#include "export_common.hpp"
+
 namespace anemone {
 namespace {
 
@@ -61,10 +63,7 @@ private:
 
 // A prim name: letters, digits and underscores, not starting with a digit, unique among `taken`.
 std::string primName(const std::string& wanted, std::set<std::string>& taken) {
-    std::string name;
-    for (const char c : wanted) {
-        name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
-    }
+    std::string name = detail::underscored(wanted);
     if (name.empty() || std::isdigit(static_cast<unsigned char>(name[0]))) name = "_" + name;
     std::string unique = name;
     for (int n = 2; !taken.insert(unique).second; ++n) unique = fmt::format("{}_{}", name, n);
@@ -81,10 +80,6 @@ struct CurveGroup {
     std::vector<float> colours, roots;
     std::vector<std::vector<float>> keys, normals;  // per key, xyz per node
 };
-
-glm::dquat poseRotation(const CarrierPose& pose) {
-    return glm::normalize(glm::quat_cast(glm::dmat3(pose.forward, pose.left, pose.up)));
-}
 
 void printMesh(UsdaText& text, const std::string& name, const scenery::ColouredMesh& mesh,
                const std::string& indent) {
@@ -322,7 +317,7 @@ private:
             }
             text.print("        }}\n        quatf xformOp:orient.timeSamples = {{\n");
             for (std::size_t k = 0; k < f.poses.size(); ++k) {
-                const glm::dquat q = poseRotation(f.poses[k]);
+                const glm::dquat q = detail::carrierRotation(f.poses[k]);
                 text.print("            {}: ({}, {}, {}, {}),\n", k, float(q.w), float(q.x),
                            float(q.y), float(q.z));
             }
