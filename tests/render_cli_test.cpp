@@ -16,6 +16,7 @@
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
 #include <iterator>
+#include <map>
 #include <set>
 
 #include "cli_run.hpp"
@@ -308,6 +309,132 @@ glm::dmat4 nodeMatrix(const tinygltf::Node& node) {
     return m;
 }
 
+// A glTF's fiber vertices read back by tinygltf and skinned by hand: each vertex's position
+// (16-bit or float) through its joints' world matrices and inverse bind matrices, blended by
+// WEIGHTS_0, in the scene's own coordinates (below the z-up root). Per fiber, from its first
+// joint's name ("fiber_F_..."), in the file's order, which is the skin's. At the rest pose, or
+// with every animation channel set to its key `key`.
+struct SkinnedFibers {
+    std::map<FiberId, std::vector<glm::dvec3>> vertices;
+    double quantizationBound = 0.0;  // half a position step on three axes, for the largest group
+};
+
+const std::uint8_t* elementOf(const tinygltf::Model& model, int accessor, std::size_t i) {
+    const tinygltf::Accessor& a = model.accessors[std::size_t(accessor)];
+    const tinygltf::BufferView& v = model.bufferViews[std::size_t(a.bufferView)];
+    const std::size_t size = std::size_t(tinygltf::GetComponentSizeInBytes(a.componentType) *
+                                         tinygltf::GetNumComponentsInType(a.type));
+    const std::size_t stride = v.byteStride > 0 ? v.byteStride : size;
+    return model.buffers[std::size_t(v.buffer)].data.data() + v.byteOffset + a.byteOffset +
+           i * stride;
+}
+
+// Component c of element i of an accessor, as the glTF spec decodes it.
+double componentOf(const tinygltf::Model& model, int accessor, std::size_t i, int c) {
+    const tinygltf::Accessor& a = model.accessors[std::size_t(accessor)];
+    const std::uint8_t* e = elementOf(model, accessor, i);
+    switch (a.componentType) {
+        case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+            float f;
+            std::memcpy(&f, e + 4 * c, 4);
+            return f;
+        }
+        case TINYGLTF_COMPONENT_TYPE_SHORT: {
+            std::int16_t v;
+            std::memcpy(&v, e + 2 * c, 2);
+            return a.normalized ? std::max(v / 32767.0, -1.0) : v;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+            std::uint16_t v;
+            std::memcpy(&v, e + 2 * c, 2);
+            return a.normalized ? v / 65535.0 : v;
+        }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
+            return a.normalized ? e[c] / 255.0 : e[c];
+        default:
+            ADD_FAILURE() << "unexpected component type " << a.componentType;
+            return 0.0;
+    }
+}
+
+SkinnedFibers skinFibers(const tinygltf::Model& model, int key = -1) {
+    std::vector<tinygltf::Node> nodes = model.nodes;
+    if (key >= 0) {
+        const tinygltf::Animation& animation = model.animations.at(0);
+        for (const tinygltf::AnimationChannel& c : animation.channels) {
+            const int output = animation.samplers[std::size_t(c.sampler)].output;
+            tinygltf::Node& n = nodes[std::size_t(c.target_node)];
+            std::vector<double>& values = c.target_path == "rotation" ? n.rotation : n.translation;
+            for (std::size_t k = 0; k < values.size(); ++k)
+                values[k] = componentOf(model, output, std::size_t(key), int(k));
+        }
+    }
+    std::vector<int> parent(nodes.size(), -1);
+    for (std::size_t n = 0; n < nodes.size(); ++n) {
+        for (const int c : nodes[n].children) parent[std::size_t(c)] = int(n);
+    }
+    const auto world = [&](int n) {
+        glm::dmat4 m(1.0);
+        for (; n >= 0 && nodes[std::size_t(n)].name != "z_up"; n = parent[std::size_t(n)])
+            m = nodeMatrix(nodes[std::size_t(n)]) * m;
+        return m;
+    };
+    SkinnedFibers out;
+    for (const tinygltf::Node& node : nodes) {
+        if (node.skin < 0) continue;
+        const tinygltf::Skin& skinObject = model.skins[std::size_t(node.skin)];
+        std::vector<glm::dmat4> joints;
+        std::vector<FiberId> fiberOf;
+        for (std::size_t j = 0; j < skinObject.joints.size(); ++j) {
+            float m[16];
+            std::memcpy(m, elementOf(model, skinObject.inverseBindMatrices, j), 64);
+            joints.push_back(world(skinObject.joints[j]) * glm::dmat4(glm::make_mat4(m)));
+            const std::string& name = nodes[std::size_t(skinObject.joints[j])].name;
+            fiberOf.push_back(FiberId(std::stoul(name.substr(std::string("fiber_").size()))));
+        }
+        for (const tinygltf::Primitive& p : model.meshes[std::size_t(node.mesh)].primitives) {
+            const int position = p.attributes.at("POSITION");
+            const int jointIndex = p.attributes.at("JOINTS_0");
+            const int weight = p.attributes.at("WEIGHTS_0");
+            for (std::size_t v = 0; v < model.accessors[std::size_t(position)].count; ++v) {
+                const glm::dvec4 rest(componentOf(model, position, v, 0),
+                                      componentOf(model, position, v, 1),
+                                      componentOf(model, position, v, 2), 1.0);
+                glm::dvec3 skinned(0.0);
+                for (int c = 0; c < 4; ++c) {
+                    const auto j = std::size_t(componentOf(model, jointIndex, v, c));
+                    skinned += componentOf(model, weight, v, c) * glm::dvec3(joints[j] * rest);
+                }
+                const auto first = std::size_t(componentOf(model, jointIndex, v, 0));
+                out.vertices[fiberOf[first]].push_back(skinned);
+            }
+        }
+        // Half a step of the largest half-extent (the uniform scale), on each of three axes.
+        const glm::dmat4 rest = world(skinObject.joints.front());
+        float m[16];
+        std::memcpy(m, elementOf(model, skinObject.inverseBindMatrices, 0), 64);
+        const glm::dmat4 scale = rest * glm::dmat4(glm::make_mat4(m));
+        out.quantizationBound =
+            std::max(out.quantizationBound,
+                     glm::length(glm::dvec3(scale[0])) * (0.5 / 32767.0) * std::sqrt(3.0));
+    }
+    return out;
+}
+
+// The largest distance between the file's skinned fibers and the library's skin of `world`.
+double worstVertexError(const SkinnedFibers& fibers, const skin::Mesh& mesh) {
+    double worst = 0.0;
+    EXPECT_EQ(fibers.vertices.size(), mesh.fibers.size());
+    for (const auto& [f, vertices] : fibers.vertices) {
+        const skin::Mesh::Range& range = mesh.fibers[f];
+        EXPECT_EQ(vertices.size(), range.vertexCount) << "fiber " << f;
+        for (std::size_t v = 0; v < std::min<std::size_t>(vertices.size(), range.vertexCount); ++v)
+            worst = std::max(worst, glm::length(vertices[v] -
+                                                glm::dvec3(mesh.positions[range.firstVertex + v])));
+    }
+    return worst;
+}
+
 // The quantized export read back by tinygltf and skinned by hand at its rest pose: every fiber
 // vertex decodes (16-bit positions, through the bind matrices that carry the dequantization) to
 // the library's rest skin, within the stated bound of half a step of 2^-15 of the group's
@@ -321,86 +448,63 @@ TEST(ExportCli, QuantizedFiberPositionsDecodeToTheRestSkin) {
     std::string error, warning;
     ASSERT_TRUE(io.LoadBinaryFromFile(&model, &error, &warning, out.string())) << error;
     ASSERT_EQ(model.extensionsRequired, std::vector<std::string>{"KHR_mesh_quantization"});
+    const SkinnedFibers decoded = skinFibers(model);
 
-    // World matrices below the z-up root, so in the scene's own coordinates.
-    std::vector<int> parent(model.nodes.size(), -1);
-    for (std::size_t n = 0; n < model.nodes.size(); ++n) {
-        for (const int c : model.nodes[n].children) parent[std::size_t(c)] = int(n);
-    }
-    const auto world = [&](int n) {
-        glm::dmat4 m(1.0);
-        for (; n >= 0 && model.nodes[std::size_t(n)].name != "z_up"; n = parent[std::size_t(n)])
-            m = nodeMatrix(model.nodes[std::size_t(n)]) * m;
-        return m;
-    };
-    const auto bytesOf = [&](int accessor) {
-        const tinygltf::Accessor& a = model.accessors[std::size_t(accessor)];
-        const tinygltf::BufferView& v = model.bufferViews[std::size_t(a.bufferView)];
-        return std::pair{model.buffers[0].data.data() + v.byteOffset + a.byteOffset, v.byteStride};
-    };
-    std::vector<glm::dvec3> decoded;
-    double bound = 0.0;
-    for (const tinygltf::Node& node : model.nodes) {
-        if (node.skin < 0) continue;
-        const tinygltf::Skin& skinObject = model.skins[std::size_t(node.skin)];
-        const auto [ibm, ibmStride] = bytesOf(skinObject.inverseBindMatrices);
-        std::vector<glm::dmat4> joints;
-        for (std::size_t j = 0; j < skinObject.joints.size(); ++j) {
-            float m[16];
-            std::memcpy(m, ibm + 64 * j, 64);
-            joints.push_back(world(skinObject.joints[j]) * glm::dmat4(glm::make_mat4(m)));
-        }
-        for (const tinygltf::Primitive& p : model.meshes[std::size_t(node.mesh)].primitives) {
-            const tinygltf::Accessor& position =
-                model.accessors[std::size_t(p.attributes.at("POSITION"))];
-            ASSERT_EQ(position.componentType, TINYGLTF_COMPONENT_TYPE_SHORT);
-            ASSERT_TRUE(position.normalized);
-            const auto [q, qStride] = bytesOf(p.attributes.at("POSITION"));
-            const auto [jointBytes, jStride] = bytesOf(p.attributes.at("JOINTS_0"));
-            const bool wide =
-                model.accessors[std::size_t(p.attributes.at("JOINTS_0"))].componentType ==
-                TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT;
-            for (std::size_t v = 0; v < position.count; ++v) {
-                std::int16_t c[3];
-                std::memcpy(c, q + v * qStride, 6);
-                std::uint16_t joint = 0;
-                if (wide)
-                    std::memcpy(&joint, jointBytes + v * 8, 2);
-                else
-                    joint = jointBytes[v * 4];
-                const glm::dvec4 n(std::max(c[0] / 32767.0, -1.0), std::max(c[1] / 32767.0, -1.0),
-                                   std::max(c[2] / 32767.0, -1.0), 1.0);
-                decoded.push_back(glm::dvec3(joints[joint] * n));
-            }
-        }
-        // Half a step of the largest half-extent (the uniform scale), on each of three axes,
-        // and float32 bind matrices.
-        const glm::dmat4 scale = joints.front();
-        bound =
-            std::max(bound, glm::length(glm::dvec3(scale[0])) * (0.5 / 32767.0) * std::sqrt(3.0));
-    }
     SceneLoadResult loaded = loadSceneFile(sceneFile);
     ASSERT_TRUE(loaded.scene);
     World w(loaded.scene->world);
     skin::SkinBuilder builder(w);
-    const skin::Mesh rest = builder.build(w);
-    // The exporter writes the fibers look by look, so compare as sets: every vertex has its
-    // decoded twin within the bound.
-    ASSERT_EQ(decoded.size(), rest.positions.size());
-    std::vector<bool> used(decoded.size(), false);
-    double worst = 0.0;
-    for (const glm::vec3& r : rest.positions) {
-        double best = 1e30;
-        std::size_t at = 0;
-        for (std::size_t d = 0; d < decoded.size(); ++d) {
-            const double e = glm::length(decoded[d] - glm::dvec3(r));
-            if (!used[d] && e < best) best = e, at = d;
-        }
-        used[at] = true;
-        worst = std::max(worst, best);
+    const double worst = worstVertexError(decoded, builder.build(w));
+    // + float32 bind matrices
+    EXPECT_LT(worst, decoded.quantizationBound + 1e-6) << "bound " << decoded.quantizationBound;
+    EXPECT_GT(decoded.quantizationBound, 0.0);
+}
+
+// The export posed at its keys, skinned by hand, against the library's skin at the same solver
+// step: a joint per segment follows it within the quantization's bounds, and the level of detail
+// (a joint every three nodes) within a stated fraction of the longest segment.
+TEST(ExportCli, PosedKeysFollowTheSimulatedSkin) {
+    const std::string sceneFile = (kSource / "tests/data/render/small-reef.toml").string();
+    SceneLoadResult loaded = loadSceneFile(sceneFile);
+    ASSERT_TRUE(loaded.scene);
+    double longestSegment = 0.0;
+    for (const FiberDesc& f : loaded.scene->world.fibers) {
+        for (std::size_t i = 1; i < f.restNodes.size(); ++i)
+            longestSegment =
+                std::max(longestSegment, glm::length(f.restNodes[i] - f.restNodes[i - 1]));
     }
-    EXPECT_LT(worst, bound + 1e-6) << "bound " << bound;
-    EXPECT_GT(bound, 0.0);
+    std::map<int, double> worst;  // per segments-per-joint
+    for (const int perJoint : {1, 3}) {
+        const auto out = scratch(perJoint == 1 ? "posed-1.glb" : "posed-3.glb");
+        exportAndValidate(sceneFile, out,
+                          fmt::format("--duration 1 --segments-per-joint {}", perJoint));
+        tinygltf::TinyGLTF io;
+        tinygltf::Model model;
+        std::string error, warning;
+        ASSERT_TRUE(io.LoadBinaryFromFile(&model, &error, &warning, out.string())) << error;
+        const int input = model.animations.at(0).samplers.at(0).input;
+        const std::size_t keys = model.accessors[std::size_t(input)].count;
+
+        World w(loaded.scene->world);
+        skin::SkinBuilder builder(w);
+        skin::Mesh mesh = builder.build(w);
+        const double dt = w.settings().solver.timeStep;
+        for (std::size_t key = 0; key < keys; ++key) {
+            const double t = componentOf(model, input, key, 0);
+            while (w.time() < t - 0.5 * dt) w.step();
+            builder.update(w, mesh);
+            worst[perJoint] =
+                std::max(worst[perJoint], worstVertexError(skinFibers(model, int(key)), mesh));
+        }
+    }
+    // 16-bit rotations, chained: well under a millimetre on this scene.
+    EXPECT_LT(worst[1], 2e-4) << "a joint per segment";
+    EXPECT_GT(worst[3], worst[1]);
+    EXPECT_LT(worst[3], 0.25 * longestSegment) << "a joint every three nodes";
+    std::printf(
+        "worst vertex error at keys: %.3g m (a joint per segment), %.3g m (every three "
+        "nodes); longest segment %.3g m\n",
+        worst[1], worst[3], longestSegment);
 }
 
 // A point cache: the skin of every frame, bit for bit as the library builds it, with the mesh
@@ -472,6 +576,22 @@ TEST(ExportCli, AnUnknownFormatIsRefusedWithTheChoices) {
     EXPECT_NE(r.output.find(".pc2"), std::string::npos) << r.output;
     EXPECT_NE(r.output.find(".usda"), std::string::npos) << r.output;
     EXPECT_FALSE(std::filesystem::exists(out));
+}
+
+// Options of one format given to another are refused (exit 2), and nothing is written.
+TEST(ExportCli, AGlbOptionForAnotherFormatIsRefused) {
+    const auto out = scratch("fish-options.usda");
+    std::filesystem::remove(out);
+    for (const char* option : {"--no-quantize", "--segments-per-joint 3"}) {
+        const CliRun r = run("export " + scene("fig12-hole.toml") + " -o '" + out.string() +
+                             "' --duration 0.1 " + option);
+        EXPECT_EQ(r.exitCode, 2) << r.output;
+        EXPECT_NE(r.output.find("is for .glb exports only"), std::string::npos) << r.output;
+        EXPECT_FALSE(std::filesystem::exists(out));
+    }
+    const CliRun zero = run("export " + scene("fig12-hole.toml") + " -o '" +
+                            scratch("zero.glb").string() + "' --segments-per-joint 0");
+    EXPECT_EQ(zero.exitCode, 2) << zero.output;
 }
 
 // The viewer under Xvfb: 24 frames, the fish dragged 0.3 m to the right in the second quarter.

@@ -26,6 +26,7 @@ struct ExportOptions {
     long long frames = -1;
     double duration = -1.0, fps = 10.0;
     int threads = 0;
+    std::optional<int> segmentsPerJoint;
     std::optional<UsdCurveBasis> curves;
     bool floats = false;
     SceneFlags sceneFlags;
@@ -47,6 +48,7 @@ bool writeGltf(const ExportJob& job, std::string& summary, std::string& error) {
     settings.fps = job.options.fps;
     settings.duration = job.duration;
     settings.quantize = !job.options.floats;
+    settings.segmentsPerJoint = job.options.segmentsPerJoint.value_or(1);
     settings.progress = job.progress;
     GltfExportStats stats;
     if (!exportGltf(job.world, settings, job.out, stats, error)) return false;
@@ -209,6 +211,11 @@ void addExportCommand(CLI::App& app) {
     addEnumOption(*cmd, "--curves", o->curves,
                   ".usda: how a curve passes through its nodes (default catmull-rom: a cubic "
                   "through every node; linear: straight segments)");
+    cmd->add_option("--segments-per-joint", o->segmentsPerJoint,
+                    ".glb: a joint every K nodes and one at the tip, the skin between blended, "
+                    "instead of a joint per segment (default 1: the keys reproduce the simulated "
+                    "skin); fewer joints and tracks for viewers that slow down with them")
+        ->check(numberIn(1, 1000));
     cmd->add_flag("--no-quantize", o->floats,
                   ".glb: 32-bit floats for positions, normals and rotations, instead of "
                   "KHR_mesh_quantization's 16- and 8-bit integers (a larger file)");
@@ -221,10 +228,14 @@ void addExportCommand(CLI::App& app) {
             exitCode() = kExitBadInput;
             return;
         }
-        if (o->floats && format != nullptr && format->write != writeGltf) {
-            std::cerr << fmt::format("{}: error: --no-quantize is for .glb exports only\n", o->out);
-            exitCode() = kExitBadInput;
-            return;
+        for (const auto& [given, name] :
+             {std::pair{o->floats, "--no-quantize"},
+              std::pair{o->segmentsPerJoint.has_value(), "--segments-per-joint"}}) {
+            if (given && format != nullptr && format->write != writeGltf) {
+                std::cerr << fmt::format("{}: error: {} is for .glb exports only\n", o->out, name);
+                exitCode() = kExitBadInput;
+                return;
+            }
         }
         runExport(*o);
     });

@@ -199,6 +199,28 @@ def test_a_gltf_export_imports_upright_with_bones_on_the_simulated_nodes(tmp_pat
     print("glTF in Blender", r)
 
 
+def test_a_gltf_level_of_detail_imports_with_fewer_bones_on_the_simulated_nodes(tmp_path):
+    cli = os.environ.get("ANEMONE_CLI")
+    if not cli:
+        pytest.skip("ANEMONE_CLI is not set")
+    scene = SCENES / "fig16-fish-pass.toml"
+    glb = tmp_path / "fish-lod.glb"
+    done = subprocess.run([cli, "export", str(scene), "-o", str(glb), "--duration", "4",
+                           "--segments-per-joint", "3"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
+    r = run_blender("gltf_import.py", "--glb", glb, "--scene", scene, "--fps", 20,
+                    "--keys", "10,20,40,60")
+    # 11 segments: joints at nodes 0, 3, 6 and 9, and one at the tip.
+    assert r["bones"] == 25 * 5 and r["armatures"] == 1, r
+    # A chained joint keeps its rest distance along its parent's chord, which shortens as the
+    # span bends: its head drifts by that, 0.2 % of a segment here (docs/decisions/
+    # 0004-gltf-export.md).
+    assert all(relative < 0.01 for _, relative, _ in r["keys"].values()), r
+    assert all(relative < 0.01 for _, relative, _ in r["mids"].values()), r
+    assert max(relative for _, relative, _ in r["keys"].values()) > 1e-4, r  # not exact
+    print("glTF level of detail in Blender", r)
+
+
 def test_a_bad_scene_is_reported_and_blender_goes_on(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text("[[fiber]]\nnodes = [[0, 0, 0], [0, 0, 1]]\nradius = -1.0\n")

@@ -4,8 +4,9 @@
 // mesh: their rest skins (anemone::skin, the same vertices the renderer draws) bound rigidly to
 // one joint per segment, the joint's frame being a node's skin frame (skin::skinFrames), so that
 // playing the joints' rotation keys reproduces the simulated skin at every key (exactly in
-// floats, within the stated bound of KHR_mesh_quantization's 16-bit keys). Materials carry each
-// look's colours (the brightest tone as the base colour factor, the gradient and stripes as
+// floats, within the stated bound of KHR_mesh_quantization's 16-bit keys); or, as a level of
+// detail (segmentsPerJoint), to fewer joints that the skin between them blends. Materials carry
+// each look's colours (the brightest tone as the base colour factor, the gradient and stripes as
 // COLOR_0 relative to it). The terrain and the rocks are static meshes; each fish is a mesh on a
 // node animated along its carrier.
 #pragma once
@@ -28,6 +29,11 @@ struct GltfExportSettings {
     /// there, faster than `fps` keys follow (docs/decisions/0004).
     double denseStart = 0.5;
     int ringVertices = 8;
+    /// Segments per joint. 1 (the default): a joint per segment, so that the keys reproduce the
+    /// simulated skin exactly. K > 1, a level of detail: a joint every K nodes and one at the
+    /// tip, the nodes between blended by linear-blend skinning, for viewers whose cost grows with
+    /// joints and tracks (docs/decisions/0004 gives the error this costs).
+    int segmentsPerJoint = 1;
     /// KHR_mesh_quantization: fiber positions as 16-bit integers over each group's bounds,
     /// normals as 8-bit, colours and weights as 8-bit, joint rotations as 16-bit (docs/decisions/
     /// 0004 gives the bounds this keeps to). False: 32-bit floats throughout.
@@ -37,8 +43,9 @@ struct GltfExportSettings {
 };
 
 struct GltfExportStats {
-    std::uint64_t nodes = 0;   ///< glTF nodes
-    std::uint64_t joints = 0;  ///< of which fiber joints (one per segment)
+    std::uint64_t nodes = 0;  ///< glTF nodes
+    std::uint64_t joints =
+        0;  ///< of which fiber joints (one per segment, or fewer: segmentsPerJoint)
     std::uint64_t channels =
         0;  ///< animation channels (a rotation per joint; translations that move)
     std::uint64_t meshes = 0;     ///< glTF meshes

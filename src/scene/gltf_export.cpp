@@ -188,24 +188,114 @@ bool chainHead(int joint) {
     return joint % kChainLength == 0;
 }
 
-// The world transform of joint j, from the fiber's skin frames.
-glm::dmat4 jointMatrix(const std::vector<skin::SkinFrame>& frames, int joint) {
-    glm::dmat4 m(glm::dmat3(frames[std::size_t(joint) + 1].normal,
-                            frames[std::size_t(joint) + 1].binormal,
-                            frames[std::size_t(joint) + 1].tangent));
-    m[3] = glm::dvec4(frames[std::size_t(joint)].position, 1.0);
+// Where a fiber's joints sit. With one joint per segment (exact), joint j is segment j + 1, as
+// above. With fewer (settings.segmentsPerJoint = K > 1: a level of detail), joint k has its origin
+// at node kK, its z axis along the chord to the next joint's origin, and a last joint sits at the
+// tip; the nodes between two joints' origins blend the two by their rest arc length. A fiber that
+// would not get fewer joints that way keeps one per segment.
+struct JointLayout {
+    std::vector<int> origins;  // the node at each joint's origin, root to tip
+    bool exact = true;         // one joint per segment
+
+    [[nodiscard]] std::size_t size() const { return origins.size(); }
+};
+
+JointLayout jointLayout(int nodes, int segmentsPerJoint) {
+    JointLayout layout;
+    const int segments = nodes - 1;
+    const int reduced = (segments + segmentsPerJoint - 1) / segmentsPerJoint + 1;  // + the tip
+    if (segmentsPerJoint <= 1 || reduced >= segments) {
+        for (int j = 0; j < segments; ++j) layout.origins.push_back(j);
+        return layout;
+    }
+    layout.exact = false;
+    for (int node = 0; node < segments; node += segmentsPerJoint) layout.origins.push_back(node);
+    layout.origins.push_back(segments);
+    return layout;
+}
+
+// The world transform of joint k, from the fiber's skin frames.
+glm::dmat4 jointMatrix(const std::vector<skin::SkinFrame>& frames, const JointLayout& layout,
+                       std::size_t k) {
+    const auto at = std::size_t(layout.origins[k]);
+    if (layout.exact) {
+        glm::dmat4 m(
+            glm::dmat3(frames[at + 1].normal, frames[at + 1].binormal, frames[at + 1].tangent));
+        m[3] = glm::dvec4(frames[at].position, 1.0);
+        return m;
+    }
+    // Along the chord to the next joint (the tip's: its last segment), twisted as the skin frame
+    // of the chord's first segment.
+    const bool tip = k + 1 == layout.size();
+    const Vec3 z = tip ? frames[at].tangent
+                       : glm::normalize(frames[std::size_t(layout.origins[k + 1])].position -
+                                        frames[at].position);
+    const skin::SkinFrame& twist = frames[tip ? at : at + 1];
+    Vec3 x = twist.normal - glm::dot(twist.normal, z) * z;
+    // (A span bent by a right angle at its first node: its binormal is across the chord then.)
+    if (glm::length(x) < 1e-6) x = twist.binormal - glm::dot(twist.binormal, z) * z;
+    x = glm::normalize(x);
+    glm::dmat4 m(glm::dmat3(x, glm::cross(z, x), z));
+    m[3] = glm::dvec4(frames[at].position, 1.0);
     return m;
 }
 
-// Joint j's transform relative to its parent (the skeleton, in world coordinates, for a chain's
+// Joint k's transform relative to its parent (the skeleton, in world coordinates, for a chain's
 // head): what its keys hold.
-void localJoint(const std::vector<skin::SkinFrame>& frames, int joint, Vec3& translation,
-                glm::dquat& rotation) {
-    const glm::dmat4 world = jointMatrix(frames, joint);
+void localJoint(const std::vector<skin::SkinFrame>& frames, const JointLayout& layout,
+                std::size_t k, Vec3& translation, glm::dquat& rotation) {
+    const glm::dmat4 world = jointMatrix(frames, layout, k);
     const glm::dmat4 local =
-        chainHead(joint) ? world : glm::inverse(jointMatrix(frames, joint - 1)) * world;
+        chainHead(int(k)) ? world : glm::inverse(jointMatrix(frames, layout, k - 1)) * world;
     translation = Vec3(local[3]);
     rotation = glm::normalize(glm::quat_cast(glm::dmat3(local)));
+}
+
+// The joints a vertex rides on: `first` with weight 1 - `blend` and `first` + 1 with `blend`
+// (in 1/255).
+struct VertexJoints {
+    std::uint16_t first = 0;
+    std::uint8_t blend = 0;
+};
+
+// Per node of a fiber, from its rest frames. In a level of detail, each span between two joint
+// origins is its joint's rigid body, weighted fully at the span's middle (by rest arc length), and
+// the weight passes linearly to the next span's joint (the tip's joint, over the last half span),
+// so that a node where two spans meet takes half of each: both put it where it is, and its ring
+// turns halfway between them. (Weighting a joint fully at its origin instead doubles the error:
+// 2.6 mm against 1.5 mm on the test reef.)
+std::vector<VertexJoints> nodeJoints(const JointLayout& layout,
+                                     const std::vector<skin::SkinFrame>& rest) {
+    const auto nodes = rest.size();
+    std::vector<VertexJoints> out(nodes);
+    if (layout.exact) {
+        // node i rides on joint i - 1 (node 0 on joint 0)
+        for (std::size_t i = 1; i < nodes; ++i) out[i].first = std::uint16_t(i - 1);
+        return out;
+    }
+    std::vector<double> arc(nodes, 0.0);
+    for (std::size_t i = 1; i < nodes; ++i) {
+        arc[i] = arc[i - 1] + glm::length(rest[i].position - rest[i - 1].position);
+    }
+    const auto spans = double(layout.size() - 1);       // the tip's joint starts none
+    const auto weigh = [&](double u) -> VertexJoints {  // u: spans from the root
+        if (u <= 0.5) return {0, 0};
+        const double lower = std::min(std::floor(u - 0.5), spans - 1.0);
+        const double width = lower == spans - 1.0 ? 0.5 : 1.0;  // the tip joint sits at u = spans
+        const long blend = std::lround(255.0 * (u - 0.5 - lower) / width);
+        // All of the weight on the upper joint: name that one, so no joint has a zero weight.
+        if (blend >= 255) return {std::uint16_t(lower + 1.0), 0};
+        return {std::uint16_t(lower), std::uint8_t(blend)};
+    };
+    for (std::size_t k = 0; k + 1 < layout.size(); ++k) {
+        const auto from = std::size_t(layout.origins[k]), to = std::size_t(layout.origins[k + 1]);
+        for (std::size_t i = from; i < to; ++i) {
+            out[i] =
+                weigh(double(k) + (arc[i] - arc[from]) / std::max(arc[to] - arc[from], 1e-300));
+        }
+    }
+    out.back().first = std::uint16_t(layout.size() - 1);  // the tip's joint
+    return out;
 }
 
 int addMaterial(tinygltf::Model& model, const std::string& name, glm::vec3 colour,
@@ -278,7 +368,7 @@ std::array<float, 13> lookKey(const FiberLook& look) {
             look.discColour[1]};
 }
 
-std::vector<FiberGroup> groupByLook(const World& world) {
+std::vector<FiberGroup> groupByLook(const World& world, const std::vector<JointLayout>& layouts) {
     std::map<std::pair<std::string, std::array<float, 13>>, std::size_t> index;
     std::vector<FiberGroup> looks;
     for (FiberId f = 0; f < world.fiberCount(); ++f) {
@@ -296,15 +386,15 @@ std::vector<FiberGroup> groupByLook(const World& world) {
         std::size_t joints = kMaxSkinJoints;  // start a new group at the first fiber
         int part = 0;
         for (const FiberId f : look.fibers) {
-            const auto segments = std::size_t(world.nodeCount(f) - 1);
-            if (joints + segments > kMaxSkinJoints) {
+            const std::size_t fiberJoints = layouts[f].size();
+            if (joints + fiberJoints > kMaxSkinJoints) {
                 groups.push_back(
                     {part == 0 ? look.name : fmt::format("{}_{}", look.name, part), {}});
                 ++part;
                 joints = 0;
             }
             groups.back().fibers.push_back(f);
-            joints += segments;
+            joints += fiberJoints;
         }
     }
     return groups;
@@ -315,7 +405,7 @@ std::vector<FiberGroup> groupByLook(const World& world) {
 struct GroupVertices {
     std::vector<glm::dvec3> positions;
     std::vector<glm::vec3> normals, colours;
-    std::vector<std::uint16_t> joints;
+    std::vector<VertexJoints> joints;  // within the group's skin
     std::vector<std::uint32_t> indices;
     std::vector<std::size_t> fiberFirstVertex;  // where each fiber's vertices start
 };
@@ -368,7 +458,11 @@ public:
         const std::vector<glm::vec3> colours = skin::vertexColours(world, rest);
         firstJoint.assign(world.fiberCount(), 0);
         firstRestJoint.assign(world.fiberCount(), 0);
-        for (const FiberGroup& group : groupByLook(world)) {
+        layouts.clear();
+        for (FiberId f = 0; f < world.fiberCount(); ++f) {
+            layouts.push_back(jointLayout(world.nodeCount(f), settings.segmentsPerJoint));
+        }
+        for (const FiberGroup& group : groupByLook(world, layouts)) {
             addFiberGroup(world, rest, colours, group);
         }
 
@@ -401,11 +495,18 @@ public:
         times.push_back(float(t));
         for (FiberId f = 0; f < world.fiberCount(); ++f) {
             skin::skinFrames(world, f, frames);
-            for (int j = 0; j + 1 < world.nodeCount(f); ++j) {
+            const JointLayout& layout = layouts[f];
+            for (std::size_t k = 0; k < layout.size(); ++k) {
                 Vec3 translation;
                 glm::dquat rotation;
-                localJoint(frames, j, translation, rotation);
-                jointKeys[firstRestJoint[f] + std::size_t(j)].add(translation, rotation);
+                localJoint(frames, layout, k, translation, rotation);
+                const std::size_t joint = firstRestJoint[f] + k;
+                // A level of detail keeps a chained joint at its rest distance along its parent's
+                // chord (the chord shortens a little as the span bends), so that only rotations
+                // are keyed.
+                if (!layout.exact && !chainHead(int(k)))
+                    translation = restJoints[joint].translation;
+                jointKeys[joint].add(translation, rotation);
             }
         }
         const FlowField& field = world.field();
@@ -424,12 +525,13 @@ public:
         // joint in the paper mode, a root fixed in the ground) has no channel.
         std::vector<Track> tracks;
         for (FiberId f = 0; f < world.fiberCount(); ++f) {
-            for (int j = 0; j + 1 < world.nodeCount(f); ++j) {
-                const std::size_t k = firstRestJoint[f] + std::size_t(j);
+            for (std::size_t j = 0; j < layouts[f].size(); ++j) {
+                const std::size_t k = firstRestJoint[f] + j;
+                const int node = firstJoint[f] + int(j);
                 if (jointKeys[k].translationMoves(restJoints[k].translation)) {
-                    tracks.push_back({firstJoint[f] + j, &jointKeys[k].translation, false});
+                    tracks.push_back({node, &jointKeys[k].translation, false});
                 }
-                tracks.push_back({firstJoint[f] + j, &jointKeys[k].rotation, true});
+                tracks.push_back({node, &jointKeys[k].rotation, true});
             }
         }
         for (std::size_t c = 0; c < fishNodes.size(); ++c) {
@@ -489,20 +591,23 @@ private:
             firstJoint[f] = int(model.nodes.size());
             firstRestJoint[f] = restJoints.size();
             const int n = world.nodeCount(f);
-            for (int j = 0; j + 1 < n; ++j) {
+            const JointLayout& layout = layouts[f];
+            for (std::size_t k = 0; k < layout.size(); ++k) {
                 tinygltf::Node joint;
-                joint.name = fmt::format("fiber_{}_segment_{}", f, j + 1);
+                joint.name = layout.exact ? fmt::format("fiber_{}_segment_{}", f, k + 1)
+                                          : fmt::format("fiber_{}_node_{}", f, layout.origins[k]);
                 Vec3 t;
                 glm::dquat q;
-                localJoint(frames, j, t, q);
+                localJoint(frames, layout, k, t, q);
                 joint.translation = {compact(t.x), compact(t.y), compact(t.z)};
                 joint.rotation = {compact(q.x), compact(q.y), compact(q.z), compact(q.w)};
-                const int parent = chainHead(j) ? skeletonIndex : int(model.nodes.size()) - 1;
+                const int parent = chainHead(int(k)) ? skeletonIndex : int(model.nodes.size()) - 1;
                 skinObject.joints.push_back(addNode(joint, false, parent));
-                inverseBinds.push_back(glm::inverse(jointMatrix(frames, j)));
+                inverseBinds.push_back(glm::inverse(jointMatrix(frames, layout, k)));
                 restJoints.push_back({t, q});
                 ++stats.joints;
             }
+            const std::vector<VertexJoints> ofNode = nodeJoints(layout, frames);
             const skin::Mesh::Range& range = rest.fibers[f];
             const auto base = std::uint32_t(vertices.positions.size());
             vertices.fiberFirstVertex.push_back(base);
@@ -512,8 +617,9 @@ private:
                 vertices.normals.push_back(rest.normals[at]);
                 vertices.colours.push_back(glm::clamp(colours[at] / factor, 0.0f, 1.0f));
                 const int node = skin::vertexNode(look.skin, n, settings.ringVertices, int(v));
-                // node i rides on joint i - 1 (node 0 on joint 0)
-                vertices.joints.push_back(std::uint16_t(jointBase + std::max(node, 1) - 1));
+                VertexJoints joints = ofNode[std::size_t(node)];
+                joints.first = std::uint16_t(joints.first + jointBase);
+                vertices.joints.push_back(joints);
             }
             for (std::uint32_t i = range.firstIndex; i < range.firstIndex + range.indexCount; ++i) {
                 vertices.indices.push_back(rest.indices[i] - range.firstVertex + base);
@@ -628,26 +734,35 @@ private:
             p.attributes["COLOR_0"] =
                 writer.floats(colours, TINYGLTF_TYPE_VEC3, 3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
         }
-        // Each vertex rides one joint with all its weight.
+        // A vertex rides one joint, or blends two (a level of detail); the unused slots
+        // have joint 0 and weight 0.
         std::vector<std::uint8_t> weights(4 * count, 0);
-        for (std::size_t v = 0; v < count; ++v) weights[4 * v] = 255;
+        const auto jointsOf = [&](auto type) {
+            std::vector<decltype(type)> joints(4 * count, 0);
+            for (std::size_t v = 0; v < count; ++v) {
+                const VertexJoints& j = vertices.joints[begin + v];
+                joints[4 * v] = decltype(type)(j.first);
+                weights[4 * v] = std::uint8_t(255 - j.blend);
+                if (j.blend > 0) {
+                    joints[4 * v + 1] = decltype(type)(j.first + 1);
+                    weights[4 * v + 1] = j.blend;
+                }
+            }
+            return joints;
+        };
+        const bool narrow = skinJoints <= 256;
+        const std::vector<std::uint8_t> joints8 =
+            narrow ? jointsOf(std::uint8_t{}) : std::vector<std::uint8_t>{};
+        const std::vector<std::uint16_t> joints16 =
+            narrow ? std::vector<std::uint16_t>{} : jointsOf(std::uint16_t{});
         p.attributes["WEIGHTS_0"] = writer.normalizedVertices(
             weights, TINYGLTF_TYPE_VEC4, 4, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, 4, false);
-        if (skinJoints <= 256) {
-            std::vector<std::uint8_t> joints(4 * count, 0);
-            for (std::size_t v = 0; v < count; ++v) {
-                joints[4 * v] = std::uint8_t(vertices.joints[begin + v]);
-            }
-            p.attributes["JOINTS_0"] = writer.accessor(joints, TINYGLTF_TYPE_VEC4, 4,
-                                                       TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
-                                                       TINYGLTF_TARGET_ARRAY_BUFFER, false);
-        } else {
-            std::vector<std::uint16_t> joints(4 * count, 0);
-            for (std::size_t v = 0; v < count; ++v) joints[4 * v] = vertices.joints[begin + v];
-            p.attributes["JOINTS_0"] = writer.accessor(joints, TINYGLTF_TYPE_VEC4, 4,
-                                                       TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
-                                                       TINYGLTF_TARGET_ARRAY_BUFFER, false);
-        }
+        p.attributes["JOINTS_0"] = narrow ? writer.accessor(joints8, TINYGLTF_TYPE_VEC4, 4,
+                                                            TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE,
+                                                            TINYGLTF_TARGET_ARRAY_BUFFER, false)
+                                          : writer.accessor(joints16, TINYGLTF_TYPE_VEC4, 4,
+                                                            TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT,
+                                                            TINYGLTF_TARGET_ARRAY_BUFFER, false);
         p.indices = indexAccessor(vertices.indices, firstIndex, lastIndex, begin,
                                   count > kMaxPrimitiveVertices);
         p.material = material;
@@ -742,6 +857,7 @@ private:
     KeySchedule schedule;
     int upNode = -1;
     std::vector<int> firstJoint, fishNodes;  // per fiber, per carrier (-1: not drawn)
+    std::vector<JointLayout> layouts;        // per fiber
     struct RestJoint {
         Vec3 translation;
         glm::dquat rotation;

@@ -302,7 +302,9 @@ def command_for(r, cli, folder):
             r.choice([[], [], ["--dt", r.choice(["nan", "1e-12", "0.01", "inf"])]]), [out]
     if choice == "export":
         out = r.choice(["out.glb", "out.glb", "out.usda", "out.pc2"])
-        return [cli, "export", scene, "--duration", "0.1", "-o", out], \
+        detail = r.choice([[], [], ["--segments-per-joint", r.choice(["2", "7", "0"])]]) \
+            if out == "out.glb" else []
+        return [cli, "export", scene, "--duration", "0.1", "-o", out] + detail, \
             [out] + (["out.obj"] if out == "out.pc2" else [])
     if choice == "export-field":
         box = r.choice(["-1,-1,0:1,1,1", "-1,-1,0:1,1,1", "1,1,1:0,0,0", "nan,0,0:1,1,1",

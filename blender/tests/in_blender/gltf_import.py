@@ -1,7 +1,8 @@
 """`anemone export -o X.glb` through Blender's own glTF importer: the scene stands upright (z up
 in Blender, as the importer turns glTF's +Y up back), and every bone's head is its segment's
 first node as simulated, at keys (--keys, frames at 20 fps: one per solver step) within the bound
-that 16-bit rotations keep to, and at the solver step halfway between each and the next key."""
+that 16-bit rotations keep to, and at the solver step halfway between each and the next key. With
+--segments-per-joint, each bone's head is the node it names."""
 
 import sys
 import time
@@ -63,12 +64,17 @@ def bone_errors(frame):
         if obj.type != "ARMATURE":
             continue
         for bone in obj.pose.bones:
-            _, fiber, _, segment = bone.name.split("_")
-            node = offsets[int(fiber)] + int(segment) - 1
-            length = float(np.linalg.norm(rest[node + 1] - rest[node]))
+            # fiber_F_segment_S: a joint per segment, its head at the segment's first node;
+            # fiber_F_node_N (--segments-per-joint): its head at node N
+            _, fiber, kind, number = bone.name.split("_")
+            fiber, number = int(fiber), int(number)
+            node = offsets[fiber] + (number - 1 if kind == "segment" else number)
+            below = node + 1 if node + 1 < offsets[fiber + 1] else node - 1
+            length = float(np.linalg.norm(rest[below] - rest[node]))
             error = float(np.linalg.norm(np.array(obj.matrix_world @ bone.head) - positions[node]))
             absolute, relative = max(absolute, error), max(relative, error / length)
-            to_bound = max(to_bound, error / quantization_bound(int(fiber), int(segment)))
+            if kind == "segment":
+                to_bound = max(to_bound, error / quantization_bound(fiber, number))
             bones += 1
     return absolute, relative, to_bound, bones
 
