@@ -311,6 +311,71 @@ TEST(Render, TheWidestColumnShowsNoFacetEdges) {
     RecordProperty("worstBend", std::to_string(worst));
 }
 
+// A. fragacea's column, close up, with its species' green spots and without: the spots cover a
+// part of the red column (green above red there), and each animal (seed) has its own layout.
+// ANEMONE_DUMP_SPOTS=FILE.png writes the spotted picture.
+TEST(Render, TheStrawberryAnemoneHasGreenSpotsOnItsRedColumn) {
+    const model::AnemoneSpecies* species = model::findAnemoneSpecies("actinia-fragacea");
+    ASSERT_NE(species, nullptr);
+    ASSERT_EQ(species->columnPattern, FiberLook::Pattern::Spots);
+    constexpr int kWide = 640, kHigh = 360;
+    context();
+    render::Framebuffer target(kWide, kHigh, 1);
+    // Per pixel: 1 where green is above red (a spot), 0 on the red column, -1 elsewhere (the
+    // water is blue above both).
+    const auto draw = [&](bool spots, std::uint64_t seed) {
+        WorldDesc desc;
+        model::AnemonePlacement placement;
+        placement.seed = seed;
+        const model::AnemoneFibers anemone = model::addAnemone(desc, *species, placement);
+        if (!spots) desc.fibers[anemone.foot].look.pattern = FiberLook::Pattern::None;
+        World world(desc);
+        render::Camera camera;
+        camera.position = {0, -0.2, 0.03};
+        camera.target = {0, 0, 0.025};
+        camera.fovDegrees = 40;
+        render::Renderer renderer(world);
+        renderer.capture(world);
+        target.bind();
+        render::DrawOptions options;
+        options.fogDensity = 0.0f;
+        options.shadows = false;
+        renderer.draw(world, camera, kWide, kHigh, 1.0, world.time(), options);
+        const render::Image image = target.read();
+        if (const char* dump = std::getenv("ANEMONE_DUMP_SPOTS"); dump && spots && seed == 1) {
+            std::string e;
+            render::writePng(image, dump, e);
+        }
+        std::vector<int> mask(std::size_t(kWide) * kHigh, -1);
+        for (std::size_t p = 0; p < mask.size(); ++p) {
+            const std::uint8_t* c = image.rgba.data() + 4 * p;
+            if (c[0] > c[2] + 10) mask[p] = 0;
+            if (c[1] > c[0] + 10 && c[1] > c[2]) mask[p] = 1;
+        }
+        return mask;
+    };
+    const auto spotShare = [](const std::vector<int>& mask) {
+        double column = 0, spots = 0;
+        for (const int m : mask) column += m >= 0, spots += m == 1;
+        return spots / std::max(column, 1.0);
+    };
+    const std::vector<int> spotted = draw(true, 1), plain = draw(false, 1), other = draw(true, 2);
+    EXPECT_GT(spotShare(spotted), 0.04);
+    EXPECT_LT(spotShare(spotted), 0.4);
+    EXPECT_LT(spotShare(plain), 0.002) << "green without the pattern";
+    std::size_t differ = 0, spotPixels = 0;
+    for (std::size_t p = 0; p < spotted.size(); ++p) {
+        spotPixels += spotted[p] == 1;
+        differ += (spotted[p] == 1) != (other[p] == 1);
+    }
+    EXPECT_GT(differ, spotPixels / 2) << "two animals with the same spots";
+    RecordProperty("spotShare", std::to_string(spotShare(spotted)));
+    std::printf(
+        "spots: %.3f of the column (%.4f without); %zu spot pixels, %zu differ between "
+        "two seeds\n",
+        spotShare(spotted), spotShare(plain), spotPixels, differ);
+}
+
 TEST(Render, PngIsWrittenInFullOrNotAtAll) {
     render::Image image;
     image.width = 4;

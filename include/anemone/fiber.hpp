@@ -27,6 +27,20 @@ struct FiberLook {
     int stripes = 0;  ///< bands along the fiber, 0 = a plain gradient from base to tip
     Colour stripeColour{1.0f, 1.0f, 1.0f};
     Colour discColour{0.5f, 0.1f, 0.1f};  ///< Column: the top disc
+    /// A pattern over the skin in `patternColour`, drawn by the renderer's shader from the
+    /// skin's UVs (exports keep the gradient and stripes only): round spots, a blotchy mottle, or
+    /// stripes along the fiber, `patternCells` of them around it (spots and mottle: as many
+    /// cells around, and as many along as keep them round).
+    enum class Pattern { None, Spots, Mottle, Stripes };
+    Pattern pattern = Pattern::None;
+    int patternCells = 0;
+    Colour patternColour{1.0f, 1.0f, 1.0f};
+    /// In [0, 1): the animal's own layout of the pattern and a small shift of its brightness,
+    /// so that two animals of a species differ.
+    float variation = 0.0f;
+    /// In [0, 1]: how much light the thin outer part of a tentacle lets through from behind,
+    /// towards its tip (0: opaque).
+    float tipTranslucency = 0.0f;
     /// What the fiber is part of, for tools that edit fibers by kind (the viewer's species
     /// panel): e.g. "actinia-fragacea tentacle", "seagrass blade"; empty = a plain fiber.
     std::string group;

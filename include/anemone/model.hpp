@@ -73,6 +73,10 @@ struct AnemoneSpecies {
     Colour tentacleBaseColour{0.6f, 0.05f, 0.08f}, tentacleTipColour{0.8f, 0.2f, 0.25f};
     int tentacleStripes = 0;  ///< bands along a tentacle, 0 = a plain gradient
     Colour stripeColour{1.0f, 1.0f, 1.0f};
+    /// The column's pattern in columnSpotColour, with that many cells around it (FiberLook).
+    FiberLook::Pattern columnPattern = FiberLook::Pattern::None;
+    int columnPatternCells = 0;
+    float tentacleTranslucency = 0.0f;  ///< FiberLook::tipTranslucency
 };
 
 /// The presets: the paper's four species, modelled on the real animals (docs/species.md).

@@ -11,6 +11,19 @@
 #include "random.hpp"
 
 namespace anemone::model {
+namespace {
+
+// An animal's look variation in [0, 1) from its seed: a hash (SplitMix64's finaliser), not a draw
+// from the seed's random sequence, which would move every tentacle the sequence places.
+float lookVariation(std::uint64_t seed) {
+    std::uint64_t z = seed + 0x9E3779B97F4A7C15ull;
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return float(z >> 40) / float(1u << 24);
+}
+
+}  // namespace
 
 AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
                          const AnemonePlacement& placement) {
@@ -32,6 +45,10 @@ AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
     foot.look.tipColour = species.columnColour;
     foot.look.stripeColour = species.columnSpotColour;
     foot.look.discColour = species.discColour;
+    foot.look.pattern = species.columnPattern;
+    foot.look.patternCells = species.columnPatternCells;
+    foot.look.patternColour = species.columnSpotColour;
+    foot.look.variation = lookVariation(placement.seed);
     foot.look.group = species.name + " foot";
     out.foot = static_cast<FiberId>(world.fibers.size());
     world.fibers.push_back(std::move(foot));
@@ -84,6 +101,8 @@ AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
         tentacle.look.tipColour = species.tentacleTipColour;
         tentacle.look.stripes = species.tentacleStripes;
         tentacle.look.stripeColour = species.stripeColour;
+        tentacle.look.tipTranslucency = species.tentacleTranslucency;
+        tentacle.look.variation = lookVariation(placement.seed);
         tentacle.look.group = species.name + " tentacle";
         world.fibers.push_back(std::move(tentacle));
     }

@@ -32,6 +32,9 @@ AnemoneSpecies actiniaFragacea() {
     s.discColour = {0.45f, 0.03f, 0.06f};
     s.tentacleBaseColour = {0.6f, 0.04f, 0.06f};
     s.tentacleTipColour = {0.85f, 0.25f, 0.3f};
+    s.columnPattern = FiberLook::Pattern::Spots;
+    s.columnPatternCells = 14;
+    s.tentacleTranslucency = 0.25f;
     return s;
 }
 
@@ -63,6 +66,7 @@ AnemoneSpecies anthopleuraXanthogrammica() {
     s.discColour = {0.15f, 0.5f, 0.3f};
     s.tentacleBaseColour = {0.15f, 0.55f, 0.35f};
     s.tentacleTipColour = {0.45f, 0.8f, 0.6f};
+    s.tentacleTranslucency = 0.3f;
     return s;
 }
 
@@ -93,6 +97,9 @@ AnemoneSpecies stomphiaCoccinea() {
     s.tentacleTipColour = {0.95f, 0.75f, 0.7f};
     s.tentacleStripes = 3;
     s.stripeColour = {1.0f, 1.0f, 1.0f};
+    s.columnPattern = FiberLook::Pattern::Mottle;
+    s.columnPatternCells = 22;
+    s.tentacleTranslucency = 0.6f;
     return s;
 }
 
@@ -121,6 +128,9 @@ AnemoneSpecies anthothoeChilensis() {
     s.discColour = {0.5f, 0.45f, 0.3f};
     s.tentacleBaseColour = {0.8f, 0.78f, 0.7f};
     s.tentacleTipColour = {0.95f, 0.95f, 0.92f};
+    s.columnPattern = FiberLook::Pattern::Stripes;
+    s.columnPatternCells = 16;
+    s.tentacleTranslucency = 0.6f;
     return s;
 }
 

@@ -173,6 +173,63 @@ glm::mat4 viewProjection(const Camera& camera, double aspect, double& nearPlane)
     return glm::mat4(projection * glm::lookAt(camera.position, camera.target, camera.up));
 }
 
+// Per fiber vertex, what the surface shader's pattern and translucency need (shaders.hpp:
+// aPattern, aPatternColour, aPatternCells): one interleaved buffer, made once.
+struct PatternVertex {
+    float kind, cosU, sinU, v;  // the pattern (0: none) and where the vertex is on the skin
+    glm::vec3 colour;
+    float tipTranslucency, around, along;  // cells around and along the skin
+    float variation;
+};
+static_assert(sizeof(PatternVertex) == 11 * sizeof(float));  // tightly packed
+
+std::vector<PatternVertex> patternVertices(const World& world, const skin::Mesh& mesh) {
+    std::vector<PatternVertex> out(mesh.positions.size());
+    for (FiberId f = 0; f < mesh.fibers.size() && f < world.fiberCount(); ++f) {
+        const FiberDesc& desc = world.fiberDesc(f);
+        const FiberLook& look = desc.look;
+        // Cells along: as many as keep a cell as long as it is wide round the mean radius.
+        double length = 0.0, radius = 0.0;
+        for (std::size_t i = 1; i < desc.restNodes.size(); ++i)
+            length += glm::length(desc.restNodes[i] - desc.restNodes[i - 1]);
+        for (const double r : desc.radii) radius += r / double(desc.radii.size());
+        const auto around = float(std::max(look.patternCells, 1));
+        const auto along = float(
+            std::max(1.0, std::round(around * length / (2.0 * M_PI * std::max(radius, 1e-9)))));
+        const skin::Mesh::Range& range = mesh.fibers[f];
+        for (std::uint32_t v = range.firstVertex; v < range.firstVertex + range.vertexCount; ++v) {
+            const glm::vec2 uv = mesh.uvs[v];
+            const auto angle = float(2.0 * M_PI) * uv.x;
+            out[v] = {
+                float(int(look.pattern)),
+                std::cos(angle),
+                std::sin(angle),
+                uv.y,
+                glm::vec3(look.patternColour[0], look.patternColour[1], look.patternColour[2]),
+                look.tipTranslucency,
+                around,
+                along,
+                look.variation};
+        }
+    }
+    return out;
+}
+
+// Each animal a little lighter or darker than its neighbours (FiberLook::variation), in the
+// renderer's copy of the colours only: exports keep one material per look.
+std::vector<glm::vec3> variedColours(const World& world, const skin::Mesh& mesh) {
+    std::vector<glm::vec3> colours = skin::vertexColours(world, mesh);
+    for (FiberId f = 0; f < mesh.fibers.size() && f < world.fiberCount(); ++f) {
+        // 0 (no variation, the default) leaves the colour as it is.
+        const float shift =
+            1.0f + 0.1f * std::sin(float(2.0 * M_PI) * world.fiberDesc(f).look.variation);
+        const skin::Mesh::Range& range = mesh.fibers[f];
+        for (std::uint32_t v = range.firstVertex; v < range.firstVertex + range.vertexCount; ++v)
+            colours[v] *= shift;
+    }
+    return colours;
+}
+
 }  // namespace
 
 Camera frameWorld(const World& world, double aspect) {
@@ -231,7 +288,7 @@ struct Renderer::Impl {
     GLuint emptyVao = 0;
     // Fibers: two shapes (older, newer) of positions and normals; colours and scalars.
     GLuint fiberVao = 0, fiberPositions[2] = {0, 0}, fiberNormals[2] = {0, 0}, fiberColours = 0,
-           fiberScalars = 0, fiberIndices = 0;
+           fiberScalars = 0, fiberIndices = 0, fiberPatterns = 0;
     int newer = 0;
     bool captured = false;
     std::vector<float> scalars;
@@ -372,7 +429,8 @@ Renderer::Renderer(const World& world, const RendererSettings& settings)
         d.fiberPositions[k] = makeBuffer(d.mesh.positions, dynamic);
         d.fiberNormals[k] = makeBuffer(d.mesh.normals, dynamic);
     }
-    d.fiberColours = makeBuffer(skin::vertexColours(world, d.mesh));
+    d.fiberColours = makeBuffer(variedColours(world, d.mesh));
+    d.fiberPatterns = makeBuffer(patternVertices(world, d.mesh));
     d.scalars.assign(d.mesh.positions.size(), 0.0f);
     d.fiberScalars = makeBuffer(d.scalars, dynamic);
     d.fiberIndices = makeBuffer(d.mesh.indices);
@@ -380,6 +438,16 @@ Renderer::Renderer(const World& world, const RendererSettings& settings)
     describeSurfaceAttributes(d.fiberVao);
     glVertexArrayVertexBuffer(d.fiberVao, 4, d.fiberColours, 0, kVec3);
     glVertexArrayVertexBuffer(d.fiberVao, 5, d.fiberScalars, 0, kFloat);
+    // The pattern's attributes, 6 to 8 on binding 6; other meshes leave them off, which reads
+    // as (0, 0, 0, 1): no pattern, opaque.
+    for (GLuint a = 6; a <= 8; ++a) {
+        glEnableVertexArrayAttrib(d.fiberVao, a);
+        glVertexArrayAttribBinding(d.fiberVao, a, 6);
+    }
+    glVertexArrayAttribFormat(d.fiberVao, 6, 4, GL_FLOAT, GL_FALSE, 0);
+    glVertexArrayAttribFormat(d.fiberVao, 7, 3, GL_FLOAT, GL_FALSE, 4 * kFloat);
+    glVertexArrayAttribFormat(d.fiberVao, 8, 4, GL_FLOAT, GL_FALSE, 7 * kFloat);
+    glVertexArrayVertexBuffer(d.fiberVao, 6, d.fiberPatterns, 0, sizeof(PatternVertex));
     glVertexArrayElementBuffer(d.fiberVao, d.fiberIndices);
 
     // What can cast or receive a shadow: the fibers wherever they can bend to (their rest box,
@@ -451,8 +519,9 @@ Renderer::~Renderer() {
     Impl& d = *impl_;
     const GLuint buffers[] = {d.fiberPositions[0], d.fiberPositions[1], d.fiberNormals[0],
                               d.fiberNormals[1],   d.fiberColours,      d.fiberScalars,
-                              d.fiberIndices,      d.lineBuffer,        d.snowBuffer};
-    glDeleteBuffers(9, buffers);
+                              d.fiberIndices,      d.lineBuffer,        d.snowBuffer,
+                              d.fiberPatterns};
+    glDeleteBuffers(10, buffers);
     const GLuint arrays[] = {d.fiberVao, d.emptyVao, d.lineVao, d.snowVao};
     glDeleteVertexArrays(4, arrays);
     glDeleteProgram(d.surfacePrograms[0]);

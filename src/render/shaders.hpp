@@ -46,6 +46,9 @@ layout(location = 2) in vec3 aNormalOlder;
 layout(location = 3) in vec3 aNormalNewer;
 layout(location = 4) in vec3 aColour;
 layout(location = 5) in float aScalar;   // fibers: transmitted moment; fish: flex
+layout(location = 6) in vec4 aPattern;   // fibers: pattern kind, cos and sin of 2 pi u, v
+layout(location = 7) in vec3 aPatternColour;
+layout(location = 8) in vec4 aPatternCells;  // tip translucency, cells around, along, variation
 uniform mat4 uViewProjection;
 uniform mat4 uModel;
 uniform float uBlend;
@@ -57,6 +60,10 @@ uniform vec3 uTint;
 out vec3 vPosition;
 out vec3 vNormal;
 out vec3 vColour;
+out vec3 vSurface;                // cos and sin of 2 pi u, v: continuous across the skin's seam
+out vec3 vPatternColour;
+flat out float vPatternKind;
+flat out vec4 vPatternCells;
 vec3 ramp(float s) {  // blue, cyan, green, yellow, red
     s = clamp(s, 0.0, 1.0);
     return clamp(vec3(1.5 - abs(4.0 * s - 4.0), 1.5 - abs(4.0 * s - 2.0), 1.5 - abs(4.0 * s)),
@@ -75,6 +82,10 @@ void main() {
     vPosition = world.xyz;
     vNormal = mat3(uModel) * n;
     vColour = (uColourByScalar == 1 ? ramp(aScalar / max(uScalarMax, 1e-30)) : aColour) * uTint;
+    vSurface = aPattern.yzw;
+    vPatternColour = aPatternColour * uTint;
+    vPatternKind = uColourByScalar == 1 ? 0.0 : aPattern.x;
+    vPatternCells = aPatternCells;
     gl_Position = uViewProjection * world;
 }
 )";
@@ -83,6 +94,10 @@ inline constexpr const char* kSurfaceFragment = R"(
 in vec3 vPosition;
 in vec3 vNormal;
 in vec3 vColour;
+in vec3 vSurface;
+in vec3 vPatternColour;
+flat in float vPatternKind;
+flat in vec4 vPatternCells;
 uniform vec3 uEye;
 uniform float uTime;
 uniform float uFogDensity;
@@ -121,6 +136,48 @@ float caustic(vec2 p, float t) {
     }
     return pow(c / 3.0, 3.0);
 }
+// A species' pattern over a fiber's skin (FiberLook::Pattern): how much of the pattern's colour
+// covers this point, 0 to 1, antialiased over a pixel. Cells tile round the skin (u) and along
+// it (v); the animal's variation seeds where spots and blotches fall.
+float cellHash(vec2 cell, float around, float seed) {
+    vec3 p = fract(vec3(mod(cell.x, around), cell.y, seed) * vec3(0.1031, 0.1030, 0.0973));
+    p += dot(p, p.yxz + 33.33);
+    return fract((p.x + p.y) * p.z);
+}
+float valueNoise(vec2 q, float around, float seed) {
+    vec2 i = floor(q), f = fract(q);
+    f = f * f * (3.0 - 2.0 * f);
+    return mix(mix(cellHash(i, around, seed), cellHash(i + vec2(1, 0), around, seed), f.x),
+               mix(cellHash(i + vec2(0, 1), around, seed), cellHash(i + vec2(1, 1), around, seed), f.x),
+               f.y);
+}
+float patternCover() {
+    int kind = int(vPatternKind + 0.5);
+    if (kind == 0) return 0.0;
+    float around = max(vPatternCells.y, 1.0), along = max(vPatternCells.z, 1.0);
+    float u = atan(vSurface.y, vSurface.x) / 6.28318530718 + 0.5;
+    vec2 q = vec2(u * around, vSurface.z * along);
+    // A pixel's size in cells, from the continuous (cos, sin) rather than u, which jumps at the seam.
+    float pixel = max(length(fwidth(vSurface.xy)) / 6.28318530718 * around,
+                      fwidth(vSurface.z) * along) + 1e-4;
+    float seed = 61.0 * vPatternCells.w;  // the animal's own layout
+    float cover;
+    if (kind == 1) {  // spots: one per cell, inside it, of varied size
+        vec2 cell = floor(q);
+        vec2 centre = cell + 0.3 + 0.4 * vec2(cellHash(cell, around, seed + 1.0),
+                                              cellHash(cell, around, seed + 2.0));
+        float radius = 0.12 + 0.08 * cellHash(cell, around, seed + 3.0);
+        cover = 1.0 - smoothstep(radius - pixel, radius + pixel, length(q - centre));
+    } else if (kind == 2) {  // mottle: blotches where two octaves of noise are high
+        float m = 0.65 * valueNoise(q, around, seed + 4.0) +
+                  0.35 * valueNoise(2.0 * q, 2.0 * around, seed + 5.0);
+        cover = smoothstep(0.6 - pixel, 0.6 + pixel, m);
+    } else {  // stripes along the fiber, a third of each cell wide
+        float s = abs(fract(q.x + vPatternCells.w) - 0.5);
+        cover = 1.0 - smoothstep(0.17 - pixel, 0.17 + pixel, s);
+    }
+    return cover * (1.0 - smoothstep(0.9, 0.97, vSurface.z));  // none on a column's top disc
+}
 void main() {
     vec3 n = normalize(vNormal);
     vec3 toEye = uEye - vPosition;
@@ -132,11 +189,16 @@ void main() {
     float visible = sunVisibility();
     // A thin, wet, half-translucent tentacle is lit a little past its terminator ("wrap").
     float diffuse = max((dot(n, sun) + uWrap) / (1.0 + uWrap), 0.0) * visible;
+    // A translucent tentacle's thin outer part lets through light from the sun behind it.
+    float translucent = vPatternCells.x * smoothstep(0.35, 1.0, vSurface.z);
+    diffuse += translucent * 0.6 * max(dot(-n, sun), 0.0) * visible;
     vec3 ambient = mix(vec3(0.05, 0.10, 0.13), vec3(0.30, 0.50, 0.55), 0.5 + 0.5 * n.z);
     float light = caustic(vPosition.xy, uTime) * smoothstep(0.0, 0.6, n.z) * visible;
     vec3 h = normalize(sun + v);
     float specular = pow(max(dot(n, h), 0.0), 48.0) * 0.25 * visible;
-    vec3 colour = vColour * (ambient * 0.7 + vec3(0.85, 0.95, 0.92) * diffuse * 0.8 +
+    vec3 surface = mix(vColour, vPatternColour, patternCover());
+    ambient *= 1.0 + 0.5 * translucent;
+    vec3 colour = surface * (ambient * 0.7 + vec3(0.85, 0.95, 0.92) * diffuse * 0.8 +
                              vec3(0.7, 0.95, 0.85) * light * 0.6) + specular;
     // Water absorbs red first, then green, blue last: per channel, the surface's light is
     // replaced by the water's own colour with distance (the mean of the three rates is the fog's).
