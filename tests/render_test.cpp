@@ -376,6 +376,63 @@ TEST(Render, TheStrawberryAnemoneHasGreenSpotsOnItsRedColumn) {
         spotShare(spotted), spotShare(plain), spotPixels, differ);
 }
 
+// The flat sand of scenes/species.toml seen from above, in front of the anemones, with the
+// ground's detail and without: ripples make the sand's luminance vary over twice as much (11
+// against 3.5, the caustics), and stones and shells make spots far from the sand's median.
+// ANEMONE_DUMP_SAND=FILE.png writes it.
+TEST(Render, TheSandHasRipplesAndStones) {
+    const Scene scene = loadScene("species.toml");
+    World world(scene.world);
+    render::Camera camera;
+    camera.position = {0, -0.62, 0.22};
+    camera.target = {0, -0.36, 0.0};
+    camera.fovDegrees = 40;
+    render::DrawOptions options;
+    options.fogDensity = 0.0f;
+    options.shadows = false;
+    const render::Image plain = [&] {
+        render::DrawOptions o = options;
+        o.groundDetail = false;
+        return drawWith(world, camera, o);
+    }();
+    const render::Image detailed = drawWith(world, camera, options);
+    if (const char* dump = std::getenv("ANEMONE_DUMP_SAND")) {
+        std::string e;
+        render::writePng(detailed, dump, e);
+    }
+    // Over the picture's middle half, all of it sand.
+    const auto statistics = [](const render::Image& image, double& spread, double& outliers) {
+        std::vector<double> l;
+        for (int y = image.height / 4; y < 3 * image.height / 4; ++y) {
+            for (int x = image.width / 4; x < 3 * image.width / 4; ++x) {
+                const std::uint8_t* c = image.rgba.data() + 4 * (std::size_t(y) * image.width + x);
+                l.push_back(0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2]);
+            }
+        }
+        double mean = 0, square = 0;
+        for (const double v : l) mean += v / double(l.size());
+        for (const double v : l) square += (v - mean) * (v - mean) / double(l.size());
+        spread = std::sqrt(square);
+        std::vector<double> sorted = l;
+        std::nth_element(sorted.begin(), sorted.begin() + long(sorted.size() / 2), sorted.end());
+        const double median = sorted[sorted.size() / 2];
+        outliers = 0;
+        for (const double v : l) outliers += std::abs(v - median) > 40.0;
+        outliers /= double(l.size());
+    };
+    double plainSpread = 0, plainOutliers = 0, spread = 0, outliers = 0;
+    statistics(plain, plainSpread, plainOutliers);
+    statistics(detailed, spread, outliers);
+    EXPECT_GT(spread, 2.0 * plainSpread + 1.0) << "no ripples";
+    EXPECT_GT(outliers, 0.001) << "no stones or shells";
+    EXPECT_LT(outliers, 0.2);
+    EXPECT_LT(plainOutliers, 0.001);
+    std::printf(
+        "sand: luminance spread %.2f (%.2f without the detail), %.4f of pixels far from "
+        "the median (%.4f)\n",
+        spread, plainSpread, outliers, plainOutliers);
+}
+
 TEST(Render, PngIsWrittenInFullOrNotAtAll) {
     render::Image image;
     image.width = 4;

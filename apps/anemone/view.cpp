@@ -392,6 +392,7 @@ void Viewer::drawPanels() {
         ImGui::Checkbox("marine snow", &showSnow_);
         // The quality switch: off keeps the frame as cheap as before shadows were drawn.
         ImGui::Checkbox("shadows (quality)", &draw_.shadows);
+        ImGui::Checkbox("sand ripples and stones", &draw_.groundDetail);
         float h = float(draw_.fieldPlaneHeight);
         if (ImGui::SliderFloat("arrow plane z", &h, float(target_.z - distance_ * 0.5),
                                float(target_.z + distance_ * 0.5), "%.3f m")) {

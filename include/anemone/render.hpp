@@ -108,6 +108,8 @@ struct DrawOptions {
     /// The sun's shadows (a shadow map): fibers, rocks, terrain and fish cast them and receive
     /// them. Off is the cheaper look (one pass less), as before shadows were drawn.
     bool shadows = true;
+    /// Sand ripples, pebbles and bits of shell on the terrain, drawn by the shader.
+    bool groundDetail = true;
     /// Marine snow (anemone/marine_snow.hpp): specks drawn at these positions, m; empty = none.
     std::span<const Vec3> marineSnow;
 };

@@ -86,10 +86,15 @@ void describeSurfaceAttributes(GLuint vao) {
 
 constexpr GLsizei kVec3 = sizeof(glm::vec3), kFloat = sizeof(float);
 
+// What a static mesh's surface is, for the shader's patterns (shaders.hpp: patternCover, sand):
+// the values after FiberLook::Pattern's.
+constexpr float kPlainSurface = 0.0f, kSandSurface = 4.0f;
+
 // A static mesh on the GPU.
 struct GpuMesh {
     GLuint vao = 0, positions = 0, normals = 0, colours = 0, scalars = 0, indices = 0;
     GLsizei indexCount = 0;
+    float surface = kPlainSurface;
 
     explicit GpuMesh(const scenery::ColouredMesh& mesh) {
         positions = makeBuffer(mesh.positions);
@@ -121,6 +126,7 @@ struct GpuMesh {
         std::swap(scalars, o.scalars);
         std::swap(indices, o.indices);
         std::swap(indexCount, o.indexCount);
+        std::swap(surface, o.surface);
         return *this;
     }
     ~GpuMesh() {
@@ -130,6 +136,7 @@ struct GpuMesh {
     }
     void draw() const {
         glBindVertexArray(vao);
+        glVertexAttrib4f(6, surface, 0.0f, 0.0f, 1.0f);  // attribute 6 is off here: one value
         glDrawElements(GL_TRIANGLES, indexCount, GL_UNSIGNED_INT, nullptr);
     }
 };
@@ -464,12 +471,12 @@ Renderer::Renderer(const World& world, const RendererSettings& settings)
         extend(hi + glm::vec3(reach, reach, 0.0f));
     }
     const Obstacles& obstacles = world.obstacles();
-    const auto addGround = [&](const scenery::ColouredMesh& mesh) {
+    const auto addGround = [&](const scenery::ColouredMesh& mesh, float surface) {
         for (const glm::vec3& p : mesh.positions) extend(p);
-        d.ground.emplace_back(mesh);
+        d.ground.emplace_back(mesh).surface = surface;
     };
-    if (obstacles.terrain) addGround(scenery::terrainMesh(*obstacles.terrain));
-    for (const Rock& rock : obstacles.rocks) addGround(scenery::rockMesh(rock));
+    if (obstacles.terrain) addGround(scenery::terrainMesh(*obstacles.terrain), kSandSurface);
+    for (const Rock& rock : obstacles.rocks) addGround(scenery::rockMesh(rock), kPlainSurface);
     const FlowField& field = world.field();
     for (std::size_t c = 0; c < field.carriers.size(); ++c) {
         const Carrier& carrier = field.carriers[c];
@@ -624,6 +631,7 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
     glUniform1f(glGetUniformLocation(p, "uFogDensity"), fogDensity);
     glUniform1f(glGetUniformLocation(p, "uCausticScale"), float(30.0 / viewDistance));
     glUniform1f(glGetUniformLocation(p, "uScalarMax"), d.scalarMax);
+    glUniform1i(glGetUniformLocation(p, "uGroundDetail"), options.groundDetail ? 1 : 0);
     d.drawSurfaces(surface, world, time, blendFactor, fibersByScalar);
     const FlowField& field = world.field();
     const glm::mat4 identity(1.0f);

@@ -104,6 +104,7 @@ uniform float uFogDensity;
 uniform float uAlpha;
 uniform float uCausticScale;   // caustic cells per metre
 uniform float uWrap;           // light wrapped round thin fibers (0: plain Lambert)
+uniform int uGroundDetail;     // 1: sand ripples and pebbles on the terrain
 out vec4 fragColour;
 // How much of the sun reaches this point: 1 in the light, 0 in a shadow, soft at the edges
 // (3 x 3 comparisons, each filtered by the hardware between 4 texels). Built only with
@@ -153,7 +154,7 @@ float valueNoise(vec2 q, float around, float seed) {
 }
 float patternCover() {
     int kind = int(vPatternKind + 0.5);
-    if (kind == 0) return 0.0;
+    if (kind == 0 || kind > 3) return 0.0;
     float around = max(vPatternCells.y, 1.0), along = max(vPatternCells.z, 1.0);
     float u = atan(vSurface.y, vSurface.x) / 6.28318530718 + 0.5;
     vec2 q = vec2(u * around, vSurface.z * along);
@@ -178,12 +179,42 @@ float patternCover() {
     }
     return cover * (1.0 - smoothstep(0.9, 0.97, vSurface.z));  // none on a column's top disc
 }
+// Sand (the terrain, kind 4): the ripples a current leaves, about 7 cm apart with wandering crests,
+// and scattered pebbles and bits of shell as small domes. Both tilt the normal and change the
+// colour; both fade out where they would be finer than a pixel.
+void sand(vec2 p, inout vec3 n, inout vec3 colour) {
+    vec2 across = normalize(vec2(1.0, 0.3)), along = vec2(-across.y, across.x);
+    float s = dot(p, across), t = dot(p, along);
+    float phase = 6.28318530718 / 0.07 * s + 1.8 * sin(9.0 * t) + 0.9 * sin(23.0 * t + 11.0 * s);
+    float ripples = 1.0 - smoothstep(0.6, 1.6, fwidth(phase));
+    float slope = 0.45 * ripples * (cos(phase) + 0.35 * cos(2.0 * phase));  // steeper lee sides
+    n = normalize(n - vec3(across * slope, 0.0));
+    colour *= 1.0 + 0.1 * ripples * sin(phase);  // crests a little lighter
+    vec2 q = p / 0.04;  // cells of 4 cm, one in six with a stone or a shell
+    vec2 cell = floor(q);
+    float present = step(cellHash(cell, 1e6, 11.0), 0.16);
+    vec2 centre = cell + 0.25 + 0.5 * vec2(cellHash(cell, 1e6, 12.0), cellHash(cell, 1e6, 13.0));
+    vec2 offset = q - centre;
+    // round-ish, each of its own size and lobes
+    float radius = (0.06 + 0.14 * cellHash(cell, 1e6, 14.0)) *
+                   (1.0 + 0.22 * sin(3.0 * atan(offset.y, offset.x) + 6.3 * cellHash(cell, 1e6, 16.0)));
+    float pixel = fwidth(q.x) + 1e-4;
+    float cover = present * (1.0 - smoothstep(radius - pixel, radius + pixel, length(offset))) *
+                  (1.0 - smoothstep(0.15, 0.4, pixel));
+    float tone = cellHash(cell, 1e6, 15.0);
+    vec3 stone = tone < 0.6 ? vec3(0.16, 0.15, 0.14) + 0.3 * tone : vec3(0.9, 0.82, 0.76);
+    vec2 dome = offset / max(radius, 1e-3);
+    n = normalize(mix(n, normalize(vec3(1.2 * dome, 1.0)), cover));
+    colour = mix(colour, stone, cover);
+}
 void main() {
     vec3 n = normalize(vNormal);
     vec3 toEye = uEye - vPosition;
     float distance = length(toEye);
     vec3 v = toEye / max(distance, 1e-6);
     if (dot(n, v) < 0.0) n = -n;  // two-sided: ribbons and fins
+    vec3 surface = mix(vColour, vPatternColour, patternCover());
+    if (uGroundDetail == 1 && int(vPatternKind + 0.5) == 4) sand(vPosition.xy, n, surface);
     vec3 sun = normalize(vec3(0.25, 0.35, 1.0));
     // The sun's light, its caustics and its highlight are what a shadow takes away.
     float visible = sunVisibility();
@@ -196,7 +227,6 @@ void main() {
     float light = caustic(vPosition.xy, uTime) * smoothstep(0.0, 0.6, n.z) * visible;
     vec3 h = normalize(sun + v);
     float specular = pow(max(dot(n, h), 0.0), 48.0) * 0.25 * visible;
-    vec3 surface = mix(vColour, vPatternColour, patternCover());
     ambient *= 1.0 + 0.5 * translucent;
     vec3 colour = surface * (ambient * 0.7 + vec3(0.85, 0.95, 0.92) * diffuse * 0.8 +
                              vec3(0.7, 0.95, 0.85) * light * 0.6) + specular;
