@@ -55,11 +55,14 @@ render::Image drawWith(const World& world, const render::Camera& camera,
     return target.read();
 }
 
-// The world stepped to `seconds`, then drawn.
+// The world stepped to `seconds`, then drawn, without the surface detail, whose light shafts
+// drift with time: the water behind is then the same at every time (emptyWater).
 render::Image renderWorld(World& world, const render::Camera& camera, double seconds,
                           int samples = 1) {
     while (world.time() < seconds - 1e-9) world.step();
-    return drawWith(world, camera, {}, samples);
+    render::DrawOptions options;
+    options.detail = false;
+    return drawWith(world, camera, options, samples);
 }
 
 // The water alone, seen by the figure-12 camera: what fiber pixels differ from.
@@ -392,7 +395,7 @@ TEST(Render, TheSandHasRipplesAndStones) {
     options.shadows = false;
     const render::Image plain = [&] {
         render::DrawOptions o = options;
-        o.groundDetail = false;
+        o.detail = false;
         return drawWith(world, camera, o);
     }();
     const render::Image detailed = drawWith(world, camera, options);
@@ -431,6 +434,52 @@ TEST(Render, TheSandHasRipplesAndStones) {
         "sand: luminance spread %.2f (%.2f without the detail), %.4f of pixels far from "
         "the median (%.4f)\n",
         spread, plainSpread, outliers, plainOutliers);
+}
+
+// Looking up at the sun through empty water, with light shafts and without: the shafts only add
+// light, at least 6 grey levels somewhere, in separate bands that fan out from the sun (several
+// bright runs along a row across the picture), not as one glow. ANEMONE_DUMP_SHAFTS=FILE.png.
+TEST(Render, LightShaftsFanOutFromTheSun) {
+    World world{WorldDesc{}};
+    render::Camera camera;
+    camera.position = {0, 0, 0};
+    camera.target = glm::normalize(Vec3(0.25, 0.35, 1.0));
+    camera.fovDegrees = 70;
+    render::DrawOptions options;
+    options.shadows = false;
+    const render::Image with = drawWith(world, camera, options);
+    options.detail = false;
+    const render::Image without = drawWith(world, camera, options);
+    if (const char* dump = std::getenv("ANEMONE_DUMP_SHAFTS")) {
+        std::string e;
+        render::writePng(with, dump, e);
+    }
+    const auto luminance = [](const render::Image& image, int x, int y) {
+        const std::uint8_t* c = image.rgba.data() + 4 * (std::size_t(y) * image.width + x);
+        return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+    };
+    double lowest = 1e9, highest = -1e9;
+    for (int y = 0; y < with.height; ++y) {
+        for (int x = 0; x < with.width; ++x) {
+            const double added = luminance(with, x, y) - luminance(without, x, y);
+            lowest = std::min(lowest, added);
+            highest = std::max(highest, added);
+        }
+    }
+    EXPECT_GE(lowest, -1.0) << "shafts take light away";
+    EXPECT_GE(highest, 6.0) << "no shafts";
+    // A row a quarter down from the top: count the runs brighter than half the brightest.
+    const int y = with.height / 4;
+    int runs = 0;
+    bool inside = false;
+    for (int x = 0; x < with.width; ++x) {
+        const bool bright = luminance(with, x, y) - luminance(without, x, y) > 0.5 * highest;
+        runs += bright && !inside;
+        inside = bright;
+    }
+    EXPECT_GE(runs, 3) << "one glow, not shafts";
+    std::printf("shafts: up to %.1f grey levels added, %d bright bands along one row\n", highest,
+                runs);
 }
 
 TEST(Render, PngIsWrittenInFullOrNotAtAll) {

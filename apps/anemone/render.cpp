@@ -120,7 +120,7 @@ void addRenderCommand(CLI::App& app) {
         double duration = -1.0, fps = 30.0;
         int samples = 4, threads = 0;
         std::size_t snow = 0;
-        bool gizmos = false, noShadows = false;
+        bool gizmos = false, noShadows = false, noDetail = false;
         SceneFlags sceneFlags;
         ImageSize size;
         CameraOption camera;
@@ -143,8 +143,10 @@ void addRenderCommand(CLI::App& app) {
     addEnumOption(*cmd, "--colour", o->colouring,
                   "Fiber colours: look (the species') or moment (transmitted moment, fig. 11)");
     cmd->add_flag("--singularities", o->gizmos, "Draw the singularities as spheres (figure 1)");
-    cmd->add_flag("--no-shadows", o->noShadows,
-                  "No sun shadows: the cheaper look, one pass less per frame");
+    cmd->add_flag("--no-shadows", o->noShadows, "No sun shadows: one pass less per frame");
+    cmd->add_flag("--no-detail", o->noDetail,
+                  "No species patterns, translucent tips, sand ripples and stones or light shafts; "
+                  "with --no-shadows, the cheaper look of the renderer before them");
     cmd->add_option("--snow", o->snow,
                     "Marine snow: this many specks drifting with the field around the fibers "
                     "(0 = none)")
@@ -216,6 +218,7 @@ void addRenderCommand(CLI::App& app) {
         options.colouring = o->colouring.value_or(render::FiberColouring::Look);
         options.singularities = o->gizmos;
         options.shadows = !o->noShadows;
+        options.detail = !o->noDetail;
         std::optional<MarineSnow> snow;
         if (o->snow > 0) snow.emplace(marineSnowAround(world, o->snow), world.time());
 

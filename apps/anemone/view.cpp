@@ -390,9 +390,9 @@ void Viewer::drawPanels() {
         ImGui::Checkbox("singularities", &draw_.singularities);
         ImGui::Checkbox("field arrows", &draw_.fieldArrows);
         ImGui::Checkbox("marine snow", &showSnow_);
-        // The quality switch: off keeps the frame as cheap as before shadows were drawn.
+        // The quality switches: both off keep the frame as cheap as before shadows and detail.
         ImGui::Checkbox("shadows (quality)", &draw_.shadows);
-        ImGui::Checkbox("sand ripples and stones", &draw_.groundDetail);
+        ImGui::Checkbox("patterns, sand, light shafts (quality)", &draw_.detail);
         float h = float(draw_.fieldPlaneHeight);
         if (ImGui::SliderFloat("arrow plane z", &h, float(target_.z - distance_ * 0.5),
                                float(target_.z + distance_ * 0.5), "%.3f m")) {

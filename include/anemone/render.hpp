@@ -108,8 +108,11 @@ struct DrawOptions {
     /// The sun's shadows (a shadow map): fibers, rocks, terrain and fish cast them and receive
     /// them. Off is the cheaper look (one pass less), as before shadows were drawn.
     bool shadows = true;
-    /// Sand ripples, pebbles and bits of shell on the terrain, drawn by the shader.
-    bool groundDetail = true;
+    /// The surface detail the shader draws: species patterns and translucent tentacle tips
+    /// (FiberLook), sand ripples with stones and bits of shell on the terrain, and shafts of
+    /// sunlight in the water. Off, with shadows off, is the cheaper look of the renderer before
+    /// them (docs/rendering.md gives both costs).
+    bool detail = true;
     /// Marine snow (anemone/marine_snow.hpp): specks drawn at these positions, m; empty = none.
     std::span<const Vec3> marineSnow;
 };

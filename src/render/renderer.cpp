@@ -289,9 +289,10 @@ struct Renderer::Impl {
     RenderTimings timings;
     int ringVertices = 8;
 
-    // The surfaces' program without and with the shadow lookups. Two builds, not a uniform
-    // branch: llvmpipe runs both sides of a branch, so "off" would still pay for the lookups.
-    GLuint surfacePrograms[2] = {0, 0}, backgroundProgram = 0, lineProgram = 0;
+    // The surfaces' program without and with the shadow lookups (bit 0) and the surface detail
+    // (bit 1). Builds, not uniform branches: llvmpipe runs both sides of a branch, so "off"
+    // would still pay for what it turns off.
+    GLuint surfacePrograms[4] = {0, 0, 0, 0}, backgroundProgram = 0, lineProgram = 0;
     GLuint emptyVao = 0;
     // Fibers: two shapes (older, newer) of positions and normals; colours and scalars.
     GLuint fiberVao = 0, fiberPositions[2] = {0, 0}, fiberNormals[2] = {0, 0}, fiberColours = 0,
@@ -423,10 +424,15 @@ Renderer::Renderer(const World& world, const RendererSettings& settings)
                         epoxy_gl_version() / 10, epoxy_gl_version() % 10));
     }
     Impl& d = *impl_;
-    d.surfacePrograms[0] = link(glsl::kSurfaceVertex, glsl::kSurfaceFragment);
-    d.surfacePrograms[1] =
-        link(glsl::kSurfaceVertex, glsl::kSurfaceFragment, "#define ANEMONE_SHADOWS 1\n");
-    d.backgroundProgram = link(glsl::kBackgroundVertex, glsl::kBackgroundFragment);
+    for (int variant = 0; variant < 4; ++variant) {
+        const std::string defines =
+            std::string((variant & 1) != 0 ? "#define ANEMONE_SHADOWS 1\n" : "") +
+            ((variant & 2) != 0 ? "#define ANEMONE_DETAIL 1\n" : "");
+        d.surfacePrograms[variant] =
+            link(glsl::kSurfaceVertex, glsl::kSurfaceFragment, defines.c_str());
+    }
+    d.backgroundProgram =
+        link(glsl::kBackgroundVertex, glsl::kBackgroundFragment, "#define ANEMONE_DETAIL 1\n");
     d.lineProgram = link(glsl::kLineVertex, glsl::kLineFragment);
     glCreateVertexArrays(1, &d.emptyVao);
 
@@ -531,8 +537,7 @@ Renderer::~Renderer() {
     glDeleteBuffers(10, buffers);
     const GLuint arrays[] = {d.fiberVao, d.emptyVao, d.lineVao, d.snowVao};
     glDeleteVertexArrays(4, arrays);
-    glDeleteProgram(d.surfacePrograms[0]);
-    glDeleteProgram(d.surfacePrograms[1]);
+    for (const GLuint program : d.surfacePrograms) glDeleteProgram(program);
     glDeleteProgram(d.backgroundProgram);
     glDeleteProgram(d.lineProgram);
     glDeleteProgram(d.snowProgram);
@@ -610,12 +615,15 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
     glUniformMatrix4fv(glGetUniformLocation(d.backgroundProgram, "uInverseViewProjection"), 1,
                        GL_FALSE, glm::value_ptr(inverse));
     glUniform3fv(glGetUniformLocation(d.backgroundProgram, "uEye"), 1, glm::value_ptr(eye));
+    const float shafts = options.detail ? 1.0f : 0.0f;  // the background's one uniform branch
+    glUniform1f(glGetUniformLocation(d.backgroundProgram, "uTime"), t);
+    glUniform1f(glGetUniformLocation(d.backgroundProgram, "uShafts"), shafts);
     glDepthMask(GL_FALSE);
     glBindVertexArray(d.emptyVao);
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glDepthMask(GL_TRUE);
 
-    const GLuint p = d.surfacePrograms[options.shadows ? 1 : 0];
+    const GLuint p = d.surfacePrograms[(options.shadows ? 1 : 0) + (options.detail ? 2 : 0)];
     glUseProgram(p);
     const SurfaceUniforms surface(p);
     glUniformMatrix4fv(glGetUniformLocation(p, "uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
@@ -631,7 +639,7 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
     glUniform1f(glGetUniformLocation(p, "uFogDensity"), fogDensity);
     glUniform1f(glGetUniformLocation(p, "uCausticScale"), float(30.0 / viewDistance));
     glUniform1f(glGetUniformLocation(p, "uScalarMax"), d.scalarMax);
-    glUniform1i(glGetUniformLocation(p, "uGroundDetail"), options.groundDetail ? 1 : 0);
+    glUniform1f(glGetUniformLocation(p, "uShafts"), shafts);
     d.drawSurfaces(surface, world, time, blendFactor, fibersByScalar);
     const FlowField& field = world.field();
     const glm::mat4 identity(1.0f);

@@ -5,15 +5,32 @@
 namespace anemone::render::glsl {
 
 inline constexpr const char* kWater = R"(
+// Shafts of sunlight from the wavy surface: seen from below they fan out from the sun's
+// direction, so they are bands of the angle round it, drifting as the waves move, brightest
+// towards the sun and looking up. 0 to 1.
+float lightShafts(vec3 dir, vec3 sun, float time) {
+    vec3 a = normalize(cross(sun, vec3(1.0, 0.0, 0.0))), b = cross(sun, a);
+    float angle = atan(dot(dir, b), dot(dir, a));
+    float bands = 0.5 * sin(23.0 * angle + 0.31 * time) + 0.3 * sin(37.0 * angle - 0.23 * time + 1.3) +
+                  0.2 * sin(61.0 * angle + 0.17 * time + 2.1);
+    return smoothstep(0.15, 0.85, bands) * (0.35 + 0.65 * smoothstep(-0.2, 0.9, dot(dir, sun))) *
+           smoothstep(-0.45, 0.25, dir.z);
+}
 // The colour of the water seen along a unit direction: bright turquoise towards the surface,
-// deep blue below, a glow around the sun's direction.
-vec3 waterColour(vec3 dir) {
+// deep blue below, a glow around the sun's direction, and, with `shafts` > 0 in a build with
+// ANEMONE_DETAIL, shafts of light.
+vec3 waterColour(vec3 dir, float time, float shafts) {
     float up = clamp(dir.z * 0.5 + 0.5, 0.0, 1.0);
     vec3 deep = vec3(0.005, 0.045, 0.085);
     vec3 shallow = vec3(0.06, 0.32, 0.40);
     vec3 c = mix(deep, shallow, smoothstep(0.2, 1.0, up));
-    float sun = max(dot(dir, normalize(vec3(0.25, 0.35, 1.0))), 0.0);
-    return c + vec3(0.10, 0.20, 0.18) * pow(sun, 6.0);
+    vec3 toSun = normalize(vec3(0.25, 0.35, 1.0));
+    float sun = max(dot(dir, toSun), 0.0);
+    c += vec3(0.10, 0.20, 0.18) * pow(sun, 6.0);
+#ifdef ANEMONE_DETAIL
+    c += shafts * vec3(0.05, 0.12, 0.11) * lightShafts(dir, toSun, time);
+#endif
+    return c;
 }
 vec3 toDisplay(vec3 linear) { return pow(clamp(linear, 0.0, 1.0), vec3(1.0 / 2.2)); }
 )";
@@ -31,11 +48,13 @@ inline constexpr const char* kBackgroundFragment = R"(
 in vec2 vNdc;
 uniform mat4 uInverseViewProjection;
 uniform vec3 uEye;
+uniform float uTime;
+uniform float uShafts;
 out vec4 fragColour;
 void main() {
     vec4 far = uInverseViewProjection * vec4(vNdc, 1.0, 1.0);
     vec3 dir = normalize(far.xyz / far.w - uEye);
-    fragColour = vec4(toDisplay(waterColour(dir)), 1.0);
+    fragColour = vec4(toDisplay(waterColour(dir, uTime, uShafts)), 1.0);
 }
 )";
 
@@ -104,7 +123,7 @@ uniform float uFogDensity;
 uniform float uAlpha;
 uniform float uCausticScale;   // caustic cells per metre
 uniform float uWrap;           // light wrapped round thin fibers (0: plain Lambert)
-uniform int uGroundDetail;     // 1: sand ripples and pebbles on the terrain
+uniform float uShafts;         // light shafts in the water (waterColour)
 out vec4 fragColour;
 // How much of the sun reaches this point: 1 in the light, 0 in a shadow, soft at the edges
 // (3 x 3 comparisons, each filtered by the hardware between 4 texels). Built only with
@@ -153,6 +172,9 @@ float valueNoise(vec2 q, float around, float seed) {
                f.y);
 }
 float patternCover() {
+#ifndef ANEMONE_DETAIL
+    return 0.0;
+#endif
     int kind = int(vPatternKind + 0.5);
     if (kind == 0 || kind > 3) return 0.0;
     float around = max(vPatternCells.y, 1.0), along = max(vPatternCells.z, 1.0);
@@ -214,14 +236,20 @@ void main() {
     vec3 v = toEye / max(distance, 1e-6);
     if (dot(n, v) < 0.0) n = -n;  // two-sided: ribbons and fins
     vec3 surface = mix(vColour, vPatternColour, patternCover());
-    if (uGroundDetail == 1 && int(vPatternKind + 0.5) == 4) sand(vPosition.xy, n, surface);
+#ifdef ANEMONE_DETAIL
+    if (int(vPatternKind + 0.5) == 4) sand(vPosition.xy, n, surface);
+#endif
     vec3 sun = normalize(vec3(0.25, 0.35, 1.0));
     // The sun's light, its caustics and its highlight are what a shadow takes away.
     float visible = sunVisibility();
     // A thin, wet, half-translucent tentacle is lit a little past its terminator ("wrap").
     float diffuse = max((dot(n, sun) + uWrap) / (1.0 + uWrap), 0.0) * visible;
     // A translucent tentacle's thin outer part lets through light from the sun behind it.
+#ifdef ANEMONE_DETAIL
     float translucent = vPatternCells.x * smoothstep(0.35, 1.0, vSurface.z);
+#else
+    float translucent = 0.0;
+#endif
     diffuse += translucent * 0.6 * max(dot(-n, sun), 0.0) * visible;
     vec3 ambient = mix(vec3(0.05, 0.10, 0.13), vec3(0.30, 0.50, 0.55), 0.5 + 0.5 * n.z);
     float light = caustic(vPosition.xy, uTime) * smoothstep(0.0, 0.6, n.z) * visible;
@@ -233,7 +261,7 @@ void main() {
     // Water absorbs red first, then green, blue last: per channel, the surface's light is
     // replaced by the water's own colour with distance (the mean of the three rates is the fog's).
     vec3 transmitted = exp(-uFogDensity * distance * vec3(1.45, 0.90, 0.65));
-    colour = colour * transmitted + waterColour(-v) * (1.0 - transmitted);
+    colour = colour * transmitted + waterColour(-v, uTime, uShafts) * (1.0 - transmitted);
     fragColour = vec4(toDisplay(colour), uAlpha);
 }
 )";
