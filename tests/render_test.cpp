@@ -482,6 +482,46 @@ TEST(Render, LightShaftsFanOutFromTheSun) {
                 runs);
 }
 
+// The giant green anemone's oral disc from above, its tentacles taken away: the mouth at the
+// disc's centre is far darker than the disc around it, with the detail, and is not there without.
+// ANEMONE_DUMP_DISC=FILE.png writes the picture.
+TEST(Render, TheOralDiscHasAMouthAtItsCentre) {
+    const model::AnemoneSpecies* species = model::findAnemoneSpecies("anthopleura-xanthogrammica");
+    ASSERT_NE(species, nullptr);
+    WorldDesc desc;
+    const model::AnemoneFibers anemone = model::addAnemone(desc, *species, {});
+    desc.fibers.resize(anemone.foot + 1);  // the tentacles come after the foot that carries them
+    World world(desc);
+    const Vec3 top = world.fiberDesc(anemone.foot).restNodes.back();
+    render::Camera camera;
+    camera.position = top + Vec3(0, -0.001, 0.3);
+    camera.target = top;
+    camera.fovDegrees = 40;
+    render::DrawOptions options;
+    options.fogDensity = 0.0f;
+    options.shadows = false;
+    const render::Image image = drawWith(world, camera, options);
+    options.detail = false;
+    const render::Image plain = drawWith(world, camera, options);
+    if (const char* dump = std::getenv("ANEMONE_DUMP_DISC")) {
+        std::string e;
+        render::writePng(image, dump, e);
+    }
+    const auto luminanceAt = [&](const render::Image& im, Vec3 p) {
+        double x = 0, y = 0;
+        EXPECT_TRUE(render::projectToImage(camera, im.width, im.height, p, x, y));
+        const std::uint8_t* c = im.rgba.data() + 4 * (std::size_t(y) * im.width + std::size_t(x));
+        return 0.2126 * c[0] + 0.7152 * c[1] + 0.0722 * c[2];
+    };
+    // Halfway out from the mouth to the rim, on the slit's short side.
+    const Vec3 disc = top + Vec3(0, 0.5 * species->footRadius, 0);
+    const double mouth = luminanceAt(image, top), around = luminanceAt(image, disc);
+    EXPECT_LT(mouth, 0.5 * around) << "no mouth";
+    EXPECT_GT(luminanceAt(plain, top), 0.7 * luminanceAt(plain, disc)) << "a mouth without detail";
+    std::printf("oral disc: mouth %.0f, disc %.0f (without the detail: %.0f, %.0f)\n", mouth,
+                around, luminanceAt(plain, top), luminanceAt(plain, disc));
+}
+
 TEST(Render, PngIsWrittenInFullOrNotAtAll) {
     render::Image image;
     image.width = 4;

@@ -41,6 +41,9 @@ struct FiberLook {
     /// In [0, 1]: how much light the thin outer part of a tentacle lets through from behind,
     /// towards its tip (0: opaque).
     float tipTranslucency = 0.0f;
+    /// Column: the mouth drawn at the centre of the top (oral) disc, its radius over the disc's
+    /// (0: none), with the disc's radial lines and a paler collar (capitulum) below its rim.
+    float mouth = 0.0f;
     /// What the fiber is part of, for tools that edit fibers by kind (the viewer's species
     /// panel): e.g. "actinia-fragacea tentacle", "seagrass blade"; empty = a plain fiber.
     std::string group;

@@ -49,6 +49,8 @@ AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
     foot.look.patternCells = species.columnPatternCells;
     foot.look.patternColour = species.columnSpotColour;
     foot.look.variation = lookVariation(placement.seed);
+    // The mouth: a slit within the bare centre of the disc that the tentacles leave.
+    foot.look.mouth = float(0.8 * species.mouthRadius / species.footRadius);
     foot.look.group = species.name + " foot";
     out.foot = static_cast<FiberId>(world.fibers.size());
     world.fibers.push_back(std::move(foot));

@@ -187,8 +187,9 @@ struct PatternVertex {
     glm::vec3 colour;
     float tipTranslucency, around, along;  // cells around and along the skin
     float variation;
+    float mouth;  // a column's (FiberLook::mouth)
 };
-static_assert(sizeof(PatternVertex) == 11 * sizeof(float));  // tightly packed
+static_assert(sizeof(PatternVertex) == 12 * sizeof(float));  // tightly packed
 
 std::vector<PatternVertex> patternVertices(const World& world, const skin::Mesh& mesh) {
     std::vector<PatternVertex> out(mesh.positions.size());
@@ -216,7 +217,14 @@ std::vector<PatternVertex> patternVertices(const World& world, const skin::Mesh&
                 look.tipTranslucency,
                 around,
                 along,
-                look.variation};
+                look.variation,
+                look.mouth};
+        }
+        // A column's disc centre: (cos, sin) = (0, 0), so that their length across the disc is
+        // the distance from its centre over its radius (the shader's mouth).
+        if (look.skin == FiberLook::Skin::Column && range.vertexCount > 0) {
+            PatternVertex& centre = out[range.firstVertex + range.vertexCount - 1];
+            centre.cosU = centre.sinU = 0.0f;
         }
     }
     return out;
@@ -451,15 +459,16 @@ Renderer::Renderer(const World& world, const RendererSettings& settings)
     describeSurfaceAttributes(d.fiberVao);
     glVertexArrayVertexBuffer(d.fiberVao, 4, d.fiberColours, 0, kVec3);
     glVertexArrayVertexBuffer(d.fiberVao, 5, d.fiberScalars, 0, kFloat);
-    // The pattern's attributes, 6 to 8 on binding 6; other meshes leave them off, which reads
-    // as (0, 0, 0, 1): no pattern, opaque.
-    for (GLuint a = 6; a <= 8; ++a) {
+    // The pattern's attributes, 6 to 9 on binding 6; other meshes leave them off, which reads
+    // as (0, 0, 0, 1): no pattern, opaque, no mouth.
+    for (GLuint a = 6; a <= 9; ++a) {
         glEnableVertexArrayAttrib(d.fiberVao, a);
         glVertexArrayAttribBinding(d.fiberVao, a, 6);
     }
     glVertexArrayAttribFormat(d.fiberVao, 6, 4, GL_FLOAT, GL_FALSE, 0);
     glVertexArrayAttribFormat(d.fiberVao, 7, 3, GL_FLOAT, GL_FALSE, 4 * kFloat);
     glVertexArrayAttribFormat(d.fiberVao, 8, 4, GL_FLOAT, GL_FALSE, 7 * kFloat);
+    glVertexArrayAttribFormat(d.fiberVao, 9, 1, GL_FLOAT, GL_FALSE, 11 * kFloat);
     glVertexArrayVertexBuffer(d.fiberVao, 6, d.fiberPatterns, 0, sizeof(PatternVertex));
     glVertexArrayElementBuffer(d.fiberVao, d.fiberIndices);
 

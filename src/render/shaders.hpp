@@ -68,6 +68,7 @@ layout(location = 5) in float aScalar;   // fibers: transmitted moment; fish: fl
 layout(location = 6) in vec4 aPattern;   // fibers: pattern kind, cos and sin of 2 pi u, v
 layout(location = 7) in vec3 aPatternColour;
 layout(location = 8) in vec4 aPatternCells;  // tip translucency, cells around, along, variation
+layout(location = 9) in float aMouth;        // a column's mouth radius over its disc's
 uniform mat4 uViewProjection;
 uniform mat4 uModel;
 uniform float uBlend;
@@ -83,6 +84,7 @@ out vec3 vSurface;                // cos and sin of 2 pi u, v: continuous across
 out vec3 vPatternColour;
 flat out float vPatternKind;
 flat out vec4 vPatternCells;
+flat out float vMouth;
 vec3 ramp(float s) {  // blue, cyan, green, yellow, red
     s = clamp(s, 0.0, 1.0);
     return clamp(vec3(1.5 - abs(4.0 * s - 4.0), 1.5 - abs(4.0 * s - 2.0), 1.5 - abs(4.0 * s)),
@@ -105,6 +107,7 @@ void main() {
     vPatternColour = aPatternColour * uTint;
     vPatternKind = uColourByScalar == 1 ? 0.0 : aPattern.x;
     vPatternCells = aPatternCells;
+    vMouth = uColourByScalar == 1 ? 0.0 : aMouth;
     gl_Position = uViewProjection * world;
 }
 )";
@@ -117,6 +120,7 @@ in vec3 vSurface;
 in vec3 vPatternColour;
 flat in float vPatternKind;
 flat in vec4 vPatternCells;
+flat in float vMouth;
 uniform vec3 uEye;
 uniform float uTime;
 uniform float uFogDensity;
@@ -229,6 +233,29 @@ void sand(vec2 p, inout vec3 n, inout vec3 colour) {
     n = normalize(mix(n, normalize(vec3(1.2 * dome, 1.0)), cover));
     colour = mix(colour, stone, cover);
 }
+// A column's top: the oral disc, with faint radial lines and the mouth, a dark slit with paler
+// lips, at its centre; and the collar (capitulum) just below the rim, paler than the column
+// with a crease under it. vSurface's (cos, sin) shrink to (0, 0) at the disc's centre. `shine`
+// scales the highlight: none inside the mouth.
+vec3 oralDisc(vec3 colour, inout float shine) {
+    if (vMouth <= 0.0) return colour;
+    float r = length(vSurface.xy);
+    bool disc = vSurface.z > 0.9999 && r < 0.985;
+    if (!disc) {
+        float collar = smoothstep(0.86, 0.9, vSurface.z) - smoothstep(0.975, 0.995, vSurface.z);
+        float crease = 1.0 - smoothstep(0.0, 0.012, abs(vSurface.z - 0.855));
+        return colour * (1.0 + 0.25 * collar) * (1.0 - 0.3 * crease);
+    }
+    float angle = atan(vSurface.y, vSurface.x);
+    colour *= 1.0 - 0.12 * smoothstep(0.6, 1.0, cos(48.0 * angle)) * smoothstep(0.2, 0.5, r);
+    vec2 slit = vSurface.xy / vMouth * vec2(1.0, 1.8);
+    float d = length(slit);
+    float pixel = fwidth(d) + 1e-4;
+    float lips = 1.0 - smoothstep(1.0 - pixel, 1.0 + pixel, d);
+    float opening = 1.0 - smoothstep(0.55 - pixel, 0.55 + pixel, d);
+    shine *= 1.0 - opening;
+    return colour * mix(1.0, 1.3, lips - opening) * mix(1.0, 0.04, opening);
+}
 void main() {
     vec3 n = normalize(vNormal);
     vec3 toEye = uEye - vPosition;
@@ -236,8 +263,10 @@ void main() {
     vec3 v = toEye / max(distance, 1e-6);
     if (dot(n, v) < 0.0) n = -n;  // two-sided: ribbons and fins
     vec3 surface = mix(vColour, vPatternColour, patternCover());
+    float shine = 1.0;  // the highlight's share
 #ifdef ANEMONE_DETAIL
     if (int(vPatternKind + 0.5) == 4) sand(vPosition.xy, n, surface);
+    surface = oralDisc(surface, shine);
 #endif
     vec3 sun = normalize(vec3(0.25, 0.35, 1.0));
     // The sun's light, its caustics and its highlight are what a shadow takes away.
@@ -254,7 +283,7 @@ void main() {
     vec3 ambient = mix(vec3(0.05, 0.10, 0.13), vec3(0.30, 0.50, 0.55), 0.5 + 0.5 * n.z);
     float light = caustic(vPosition.xy, uTime) * smoothstep(0.0, 0.6, n.z) * visible;
     vec3 h = normalize(sun + v);
-    float specular = pow(max(dot(n, h), 0.0), 48.0) * 0.25 * visible;
+    float specular = pow(max(dot(n, h), 0.0), 48.0) * 0.25 * visible * shine;
     ambient *= 1.0 + 0.5 * translucent;
     vec3 colour = surface * (ambient * 0.7 + vec3(0.85, 0.95, 0.92) * diffuse * 0.8 +
                              vec3(0.7, 0.95, 0.85) * light * 0.6) + specular;
