@@ -45,13 +45,14 @@ render::Camera figure12Camera() {
 
 // One frame of `world` as it is now, drawn with `options`.
 render::Image drawWith(const World& world, const render::Camera& camera,
-                       const render::DrawOptions& options = {}, int samples = 1) {
+                       const render::DrawOptions& options = {}, int samples = 1, int width = kWidth,
+                       int height = kHeight) {
     context();
-    render::Framebuffer target(kWidth, kHeight, samples);
+    render::Framebuffer target(width, height, samples);
     render::Renderer renderer(world);
     renderer.capture(world);
     target.bind();
-    renderer.draw(world, camera, kWidth, kHeight, 1.0, world.time(), options);
+    renderer.draw(world, camera, width, height, 1.0, world.time(), options);
     return target.read();
 }
 
@@ -262,16 +263,10 @@ TEST(Render, TheWidestColumnShowsNoFacetEdges) {
     camera.target = {0, 0, 0.05};
     camera.fovDegrees = 40;
     constexpr int kWide = 1280, kHigh = 720;
-    context();
-    render::Framebuffer target(kWide, kHigh, 1);
-    render::Renderer renderer(world);
-    renderer.capture(world);
-    target.bind();
     render::DrawOptions options;
     options.fogDensity = 0.0f;
     options.shadows = false;
-    renderer.draw(world, camera, kWide, kHigh, 1.0, world.time(), options);
-    const render::Image image = target.read();
+    const render::Image image = drawWith(world, camera, options, 1, kWide, kHigh);
     if (const char* dump = std::getenv("ANEMONE_DUMP_FACETS")) {
         std::string e;
         render::writePng(image, dump, e);
@@ -322,8 +317,6 @@ TEST(Render, TheStrawberryAnemoneHasGreenSpotsOnItsRedColumn) {
     ASSERT_NE(species, nullptr);
     ASSERT_EQ(species->columnPattern, FiberLook::Pattern::Spots);
     constexpr int kWide = 640, kHigh = 360;
-    context();
-    render::Framebuffer target(kWide, kHigh, 1);
     // Per pixel: 1 where green is above red (a spot), 0 on the red column, -1 elsewhere (the
     // water is blue above both).
     const auto draw = [&](bool spots, std::uint64_t seed) {
@@ -337,14 +330,10 @@ TEST(Render, TheStrawberryAnemoneHasGreenSpotsOnItsRedColumn) {
         camera.position = {0, -0.2, 0.03};
         camera.target = {0, 0, 0.025};
         camera.fovDegrees = 40;
-        render::Renderer renderer(world);
-        renderer.capture(world);
-        target.bind();
         render::DrawOptions options;
         options.fogDensity = 0.0f;
         options.shadows = false;
-        renderer.draw(world, camera, kWide, kHigh, 1.0, world.time(), options);
-        const render::Image image = target.read();
+        const render::Image image = drawWith(world, camera, options, 1, kWide, kHigh);
         if (const char* dump = std::getenv("ANEMONE_DUMP_SPOTS"); dump && spots && seed == 1) {
             std::string e;
             render::writePng(image, dump, e);

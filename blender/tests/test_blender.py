@@ -176,17 +176,23 @@ def test_the_complete_example_in_docs_blender_md_runs(tmp_path):
         assert name in wrote, wrote
 
 
-def test_a_gltf_export_imports_upright_with_bones_on_the_simulated_nodes(tmp_path):
+def import_fig16_glb(tmp_path, *export_options):
+    """fig16 exported as .glb (4 s, with `export_options`) and imported by Blender's importer;
+    gltf_import.py's bone errors at keys 10, 20, 40 and 60 and the solver steps after them."""
     cli = os.environ.get("ANEMONE_CLI")
     if not cli:
         pytest.skip("ANEMONE_CLI is not set")
     scene = SCENES / "fig16-fish-pass.toml"
     glb = tmp_path / "fish.glb"
-    done = subprocess.run([cli, "export", str(scene), "-o", str(glb), "--duration", "4"],
-                          capture_output=True, text=True)
+    done = subprocess.run([cli, "export", str(scene), "-o", str(glb), "--duration", "4",
+                           *export_options], capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr
-    r = run_blender("gltf_import.py", "--glb", glb, "--scene", scene, "--fps", 20,
-                    "--keys", "10,20,40,60")
+    return run_blender("gltf_import.py", "--glb", glb, "--scene", scene, "--fps", 20,
+                       "--keys", "10,20,40,60")
+
+
+def test_a_gltf_export_imports_upright_with_bones_on_the_simulated_nodes(tmp_path):
+    r = import_fig16_glb(tmp_path)
     # A bone per segment, one armature for the 25 fibers of the one look.
     assert r["bones"] == 25 * 11 and r["armatures"] == 1, r
     # At keys: the simulated nodes, z up, within the bound 16-bit rotations keep to, and that
@@ -200,16 +206,7 @@ def test_a_gltf_export_imports_upright_with_bones_on_the_simulated_nodes(tmp_pat
 
 
 def test_a_gltf_level_of_detail_imports_with_fewer_bones_on_the_simulated_nodes(tmp_path):
-    cli = os.environ.get("ANEMONE_CLI")
-    if not cli:
-        pytest.skip("ANEMONE_CLI is not set")
-    scene = SCENES / "fig16-fish-pass.toml"
-    glb = tmp_path / "fish-lod.glb"
-    done = subprocess.run([cli, "export", str(scene), "-o", str(glb), "--duration", "4",
-                           "--segments-per-joint", "3"], capture_output=True, text=True)
-    assert done.returncode == 0, done.stdout + done.stderr
-    r = run_blender("gltf_import.py", "--glb", glb, "--scene", scene, "--fps", 20,
-                    "--keys", "10,20,40,60")
+    r = import_fig16_glb(tmp_path, "--segments-per-joint", "3")
     # 11 segments: joints at nodes 0, 3, 6 and 9, and one at the tip.
     assert r["bones"] == 25 * 5 and r["armatures"] == 1, r
     # A chained joint keeps its rest distance along its parent's chord, which shortens as the
