@@ -160,9 +160,7 @@ float caustic(vec2 p, float t) {
     }
     return pow(c / 3.0, 3.0);
 }
-// A species' pattern over a fiber's skin (FiberLook::Pattern): how much of the pattern's colour
-// covers this point, 0 to 1, antialiased over a pixel. Cells tile round the skin (u) and along
-// it (v); the animal's variation seeds where spots and blotches fall.
+// A value in [0, 1) per cell of a pattern, the same for cells a whole turn (`around`) apart.
 float cellHash(vec2 cell, float around, float seed) {
     vec3 p = fract(vec3(mod(cell.x, around), cell.y, seed) * vec3(0.1031, 0.1030, 0.0973));
     p += dot(p, p.yxz + 33.33);
@@ -175,6 +173,9 @@ float valueNoise(vec2 q, float around, float seed) {
                mix(cellHash(i + vec2(0, 1), around, seed), cellHash(i + vec2(1, 1), around, seed), f.x),
                f.y);
 }
+// A species' pattern over a fiber's skin (FiberLook::Pattern): how much of the pattern's colour
+// covers this point, 0 to 1, antialiased over a pixel. Cells tile round the skin (u) and along
+// it (v); the animal's variation seeds where spots and blotches fall.
 float patternCover() {
 #ifndef ANEMONE_DETAIL
     return 0.0;
