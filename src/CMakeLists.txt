@@ -53,6 +53,7 @@ add_library(anemone_scene
   scene/scene_writer.cpp
   scene/animation_export.cpp
   scene/gltf_export.cpp
+  scene/gltf_meshopt.cpp
   scene/point_cache_export.cpp
   scene/usd_export.cpp
   scene/simulation_file.cpp
@@ -63,7 +64,15 @@ target_include_directories(anemone_scene PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(anemone_scene PUBLIC anemone
-  PRIVATE tomlplusplus::tomlplusplus fmt::fmt tinyobjloader::tinyobjloader_double TinyGLTF::TinyGLTF)
+  PRIVATE tomlplusplus::tomlplusplus fmt::fmt tinyobjloader::tinyobjloader_double TinyGLTF::TinyGLTF
+  nlohmann_json::nlohmann_json)
+# EXT_meshopt_compression for the glTF export, where meshoptimizer is built (not for the web).
+if(TARGET meshoptimizer::meshoptimizer)
+  target_link_libraries(anemone_scene PRIVATE meshoptimizer::meshoptimizer)
+  target_compile_definitions(anemone_scene PRIVATE ANEMONE_HAVE_MESHOPT=1)
+else()
+  target_compile_definitions(anemone_scene PRIVATE ANEMONE_HAVE_MESHOPT=0)
+endif()
 anemone_strict_warnings(anemone_scene)
 set_target_properties(anemone_scene PROPERTIES EXPORT_NAME scene POSITION_INDEPENDENT_CODE ON)
 

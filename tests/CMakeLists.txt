@@ -35,6 +35,7 @@ if(ANEMONE_BUILD_RENDER)
   add_executable(anemone_render_tests render_test.cpp render_cli_test.cpp)
   target_link_libraries(anemone_render_tests PRIVATE anemone::render anemone::scene
     GTest::gtest_main fmt::fmt PkgConfig::STB TinyGLTF::TinyGLTF)
+  target_include_directories(anemone_render_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)
   target_compile_definitions(anemone_render_tests PRIVATE
     ANEMONE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ANEMONE_CLI="$<TARGET_FILE:anemone_cli>")

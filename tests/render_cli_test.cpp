@@ -20,6 +20,7 @@
 #include <set>
 
 #include "cli_run.hpp"
+#include "scene/gltf_meshopt.hpp"
 
 namespace anemone {
 namespace {
@@ -349,8 +350,17 @@ double componentOf(const tinygltf::Model& model, int accessor, std::size_t i, in
             std::memcpy(&v, e + 2 * c, 2);
             return a.normalized ? v / 65535.0 : v;
         }
+        case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: {
+            std::uint32_t v;
+            std::memcpy(&v, e + 4 * c, 4);
+            return v;
+        }
         case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE:
             return a.normalized ? e[c] / 255.0 : e[c];
+        case TINYGLTF_COMPONENT_TYPE_BYTE: {
+            const auto v = std::int8_t(e[c]);
+            return a.normalized ? std::max(v / 127.0, -1.0) : v;
+        }
         default:
             ADD_FAILURE() << "unexpected component type " << a.componentType;
             return 0.0;
@@ -460,6 +470,33 @@ TEST(ExportCli, QuantizedFiberPositionsDecodeToTheRestSkin) {
     EXPECT_GT(decoded.quantizationBound, 0.0);
 }
 
+// The largest error of a glTF posed at each of its keys and skinned by hand, against the
+// library's skin of `scene` at the same solver step.
+double worstErrorAtKeys(const tinygltf::Model& model, const WorldDesc& scene) {
+    const int input = model.animations.at(0).samplers.at(0).input;
+    const std::size_t keys = model.accessors[std::size_t(input)].count;
+    World w(scene);
+    skin::SkinBuilder builder(w);
+    skin::Mesh mesh = builder.build(w);
+    const double dt = w.settings().solver.timeStep;
+    double worst = 0.0;
+    for (std::size_t key = 0; key < keys; ++key) {
+        const double t = componentOf(model, input, key, 0);
+        while (w.time() < t - 0.5 * dt) w.step();
+        builder.update(w, mesh);
+        worst = std::max(worst, worstVertexError(skinFibers(model, int(key)), mesh));
+    }
+    return worst;
+}
+
+tinygltf::Model loadGlb(const std::filesystem::path& file) {
+    tinygltf::TinyGLTF io;
+    tinygltf::Model model;
+    std::string error, warning;
+    EXPECT_TRUE(io.LoadBinaryFromFile(&model, &error, &warning, file.string())) << error;
+    return model;
+}
+
 // The export posed at its keys, skinned by hand, against the library's skin at the same solver
 // step: a joint per segment follows it within the quantization's bounds, and the level of detail
 // (a joint every three nodes) within a stated fraction of the longest segment.
@@ -478,24 +515,7 @@ TEST(ExportCli, PosedKeysFollowTheSimulatedSkin) {
         const auto out = scratch(perJoint == 1 ? "posed-1.glb" : "posed-3.glb");
         exportAndValidate(sceneFile, out,
                           fmt::format("--duration 1 --segments-per-joint {}", perJoint));
-        tinygltf::TinyGLTF io;
-        tinygltf::Model model;
-        std::string error, warning;
-        ASSERT_TRUE(io.LoadBinaryFromFile(&model, &error, &warning, out.string())) << error;
-        const int input = model.animations.at(0).samplers.at(0).input;
-        const std::size_t keys = model.accessors[std::size_t(input)].count;
-
-        World w(loaded.scene->world);
-        skin::SkinBuilder builder(w);
-        skin::Mesh mesh = builder.build(w);
-        const double dt = w.settings().solver.timeStep;
-        for (std::size_t key = 0; key < keys; ++key) {
-            const double t = componentOf(model, input, key, 0);
-            while (w.time() < t - 0.5 * dt) w.step();
-            builder.update(w, mesh);
-            worst[perJoint] =
-                std::max(worst[perJoint], worstVertexError(skinFibers(model, int(key)), mesh));
-        }
+        worst[perJoint] = worstErrorAtKeys(loadGlb(out), loaded.scene->world);
     }
     // 16-bit rotations, chained: well under a millimetre on this scene.
     EXPECT_LT(worst[1], 2e-4) << "a joint per segment";
@@ -505,6 +525,102 @@ TEST(ExportCli, PosedKeysFollowTheSimulatedSkin) {
         "worst vertex error at keys: %.3g m (a joint per segment), %.3g m (every three "
         "nodes); longest segment %.3g m\n",
         worst[1], worst[3], longestSegment);
+}
+
+// Triangles as a sorted list, each turned to start at its smallest index (winding kept): the
+// meshopt index codec may reorder triangles and turn them.
+std::vector<std::array<double, 3>> triangleSet(const tinygltf::Model& model, int accessor) {
+    std::vector<std::array<double, 3>> triangles;
+    for (std::size_t t = 0; 3 * t < model.accessors[std::size_t(accessor)].count; ++t) {
+        std::array<double, 3> tri{};
+        for (int c = 0; c < 3; ++c)
+            tri[std::size_t(c)] = componentOf(model, accessor, 3 * t + std::size_t(c), 0);
+        std::rotate(tri.begin(), std::min_element(tri.begin(), tri.end()), tri.end());
+        triangles.push_back(tri);
+    }
+    std::sort(triangles.begin(), triangles.end());
+    return triangles;
+}
+
+// --compress meshopt: meshoptimizer's own decoders give back the plain export's file, with the
+// same vertices and triangles and rotations within the quaternion filter's step, and the file
+// they give back passes the validator and follows the simulated skin as closely as the plain one.
+// (three.js plays the compressed file itself: tests/three.)
+TEST(ExportCli, AMeshoptExportDecodesToThePlainOne) {
+    const std::string sceneFile = (kSource / "tests/data/render/small-reef.toml").string();
+    const auto plainFile = scratch("plain.glb"), packedFile = scratch("meshopt.glb");
+    const auto unpackedFile = scratch("meshopt-decoded.glb");
+    exportAndValidate(sceneFile, plainFile, "--duration 1");
+    exportAndValidate(sceneFile, packedFile, "--duration 1 --compress meshopt");
+    std::ifstream in(packedFile, std::ios::binary);
+    std::vector<unsigned char> bytes{std::istreambuf_iterator<char>(in), {}};
+    const std::size_t packedBytes = bytes.size();
+    const auto binaryChunk = [](const std::vector<unsigned char>& glb) {  // after the JSON one
+        std::uint32_t json = 0, bin = 0;
+        std::memcpy(&json, glb.data() + 12, 4);
+        std::memcpy(&bin, glb.data() + 20 + json, 4);
+        return bin;
+    };
+    const std::uint32_t packedBinary = binaryChunk(bytes);
+    std::string error;
+    ASSERT_TRUE(detail::decompressMeshopt(bytes, error)) << error;
+    std::ofstream(unpackedFile, std::ios::binary)
+        .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+    int code = -1;
+    const std::string report = shell("node '" + (kSource / "tools/gltf/validate.mjs").string() +
+                                         "' '" + unpackedFile.string() + "'",
+                                     &code);
+    EXPECT_EQ(code, 0) << report;
+    EXPECT_NE(report.find("errors=0 warnings=0 infos=0"), std::string::npos) << report;
+
+    const tinygltf::Model plain = loadGlb(plainFile), unpacked = loadGlb(unpackedFile);
+    EXPECT_LT(packedBinary, binaryChunk(bytes) / 2) << "the codecs halve the binary data at least";
+    ASSERT_EQ(unpacked.accessors.size(), plain.accessors.size());
+    ASSERT_EQ(unpacked.nodes.size(), plain.nodes.size());
+    std::set<int> indices, rotations;
+    for (const tinygltf::Mesh& m : plain.meshes)
+        for (const tinygltf::Primitive& p : m.primitives) indices.insert(p.indices);
+    for (const tinygltf::AnimationChannel& c : plain.animations.at(0).channels) {
+        if (c.target_path == "rotation")
+            rotations.insert(plain.animations[0].samplers[std::size_t(c.sampler)].output);
+    }
+    double rotationError = 0.0, otherError = 0.0;
+    for (int a = 0; a < int(plain.accessors.size()); ++a) {
+        const tinygltf::Accessor& want = plain.accessors[std::size_t(a)];
+        ASSERT_EQ(unpacked.accessors[std::size_t(a)].count, want.count);
+        if (indices.count(a) != 0) {
+            EXPECT_EQ(triangleSet(unpacked, a), triangleSet(plain, a)) << "accessor " << a;
+            continue;
+        }
+        const int components = tinygltf::GetNumComponentsInType(want.type);
+        for (std::size_t i = 0; i < want.count; ++i) {
+            double same = 0.0, opposite = 0.0;  // a quaternion and its negation are one rotation
+            for (int c = 0; c < components; ++c) {
+                const double w = componentOf(plain, a, i, c), g = componentOf(unpacked, a, i, c);
+                same = std::max(same, std::abs(g - w));
+                opposite = std::max(opposite, std::abs(g + w));
+            }
+            if (rotations.count(a) != 0) {
+                rotationError = std::max(rotationError, std::min(same, opposite));
+            } else {
+                otherError = std::max(otherError, same);
+            }
+        }
+    }
+    // 16 bits of filter: about a step of the plain export's 16-bit rotations.
+    EXPECT_LT(rotationError, 1e-4);
+    EXPECT_GT(rotationError, 0.0) << "the quaternion filter is lossy: is it on?";
+    // The keyed translations keep 16 bits of their largest component; all else is exact.
+    EXPECT_LT(otherError, 2e-5);
+    SceneLoadResult loaded = loadSceneFile(sceneFile);
+    ASSERT_TRUE(loaded.scene);
+    const double worst = worstErrorAtKeys(unpacked, loaded.scene->world);
+    EXPECT_LT(worst, 2e-4);
+    std::printf(
+        "meshopt: %zu bytes of %ju (binary chunk %u of %u); rotations within %.3g, the "
+        "rest within %.3g; worst vertex at keys %.3g m\n",
+        packedBytes, std::uintmax_t(std::filesystem::file_size(plainFile)), packedBinary,
+        binaryChunk(bytes), rotationError, otherError, worst);
 }
 
 // A point cache: the skin of every frame, bit for bit as the library builds it, with the mesh
@@ -582,7 +698,7 @@ TEST(ExportCli, AnUnknownFormatIsRefusedWithTheChoices) {
 TEST(ExportCli, AGlbOptionForAnotherFormatIsRefused) {
     const auto out = scratch("fish-options.usda");
     std::filesystem::remove(out);
-    for (const char* option : {"--no-quantize", "--segments-per-joint 3"}) {
+    for (const char* option : {"--no-quantize", "--segments-per-joint 3", "--compress meshopt"}) {
         const CliRun r = run("export " + scene("fig12-hole.toml") + " -o '" + out.string() +
                              "' --duration 0.1 " + option);
         EXPECT_EQ(r.exitCode, 2) << r.output;
@@ -592,6 +708,10 @@ TEST(ExportCli, AGlbOptionForAnotherFormatIsRefused) {
     const CliRun zero = run("export " + scene("fig12-hole.toml") + " -o '" +
                             scratch("zero.glb").string() + "' --segments-per-joint 0");
     EXPECT_EQ(zero.exitCode, 2) << zero.output;
+    const CliRun unknown = run("export " + scene("fig12-hole.toml") + " -o '" +
+                               scratch("zip.glb").string() + "' --compress zip");
+    EXPECT_EQ(unknown.exitCode, 2) << unknown.output;
+    EXPECT_NE(unknown.output.find("meshopt"), std::string::npos) << unknown.output;
 }
 
 // The viewer under Xvfb: 24 frames, the fish dragged 0.3 m to the right in the second quarter.

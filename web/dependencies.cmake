@@ -19,6 +19,7 @@ endfunction()
 anemone_header_library(glm::glm)
 anemone_header_library(tomlplusplus::tomlplusplus)
 anemone_header_library(fmt::fmt)
+anemone_header_library(nlohmann_json::nlohmann_json)
 target_compile_definitions(fmt::fmt INTERFACE FMT_HEADER_ONLY)
 add_library(TBB::tbb INTERFACE IMPORTED GLOBAL)
 

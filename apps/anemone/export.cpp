@@ -28,6 +28,7 @@ struct ExportOptions {
     int threads = 0;
     std::optional<int> segmentsPerJoint;
     std::optional<UsdCurveBasis> curves;
+    std::optional<GltfCompression> compression;
     bool floats = false;
     SceneFlags sceneFlags;
 };
@@ -49,6 +50,7 @@ bool writeGltf(const ExportJob& job, std::string& summary, std::string& error) {
     settings.duration = job.duration;
     settings.quantize = !job.options.floats;
     settings.segmentsPerJoint = job.options.segmentsPerJoint.value_or(1);
+    settings.compression = job.options.compression.value_or(GltfCompression::None);
     settings.progress = job.progress;
     GltfExportStats stats;
     if (!exportGltf(job.world, settings, job.out, stats, error)) return false;
@@ -216,6 +218,10 @@ void addExportCommand(CLI::App& app) {
                     "instead of a joint per segment (default 1: the keys reproduce the simulated "
                     "skin); fewer joints and tracks for viewers that slow down with them")
         ->check(numberIn(1, 1000));
+    addEnumOption(*cmd, "--compress", o->compression,
+                  ".glb: meshopt packs the indices, vertices and keys with meshoptimizer "
+                  "(EXT_meshopt_compression, for three.js's MeshoptDecoder and engines; Blender's "
+                  "importer cannot read it); default none");
     cmd->add_flag("--no-quantize", o->floats,
                   ".glb: 32-bit floats for positions, normals and rotations, instead of "
                   "KHR_mesh_quantization's 16- and 8-bit integers (a larger file)");
@@ -230,7 +236,8 @@ void addExportCommand(CLI::App& app) {
         }
         for (const auto& [given, name] :
              {std::pair{o->floats, "--no-quantize"},
-              std::pair{o->segmentsPerJoint.has_value(), "--segments-per-joint"}}) {
+              std::pair{o->segmentsPerJoint.has_value(), "--segments-per-joint"},
+              std::pair{o->compression.has_value(), "--compress"}}) {
             if (given && format != nullptr && format->write != writeGltf) {
                 std::cerr << fmt::format("{}: error: {} is for .glb exports only\n", o->out, name);
                 exitCode() = kExitBadInput;

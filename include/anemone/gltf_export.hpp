@@ -11,14 +11,37 @@
 // node animated along its carrier.
 #pragma once
 
+#include <anemone/enum_names.hpp>
 #include <anemone/world.hpp>
 
 #include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <string_view>
 
 namespace anemone {
+
+/// How the .glb's binary data is packed.
+enum class GltfCompression {
+    None,  ///< plain buffers: every glTF reader takes them
+    /// EXT_meshopt_compression (required): meshoptimizer's codecs over the indices, vertex
+    /// attributes and keys, rotations through its quaternion filter; for three.js
+    /// (MeshoptDecoder), Babylon.js and engines, not for Blender's importer.
+    Meshopt,
+};
+
+ANEMONE_EXHAUSTIVE_NAMES_BEGIN
+constexpr std::string_view nameOf(GltfCompression v) {
+    switch (v) {
+        case GltfCompression::None:
+            return "none";
+        case GltfCompression::Meshopt:
+            return "meshopt";
+    }
+    return {};
+}
+ANEMONE_EXHAUSTIVE_NAMES_END
 
 struct GltfExportSettings {
     double duration = 10.0;  ///< s of animation
@@ -38,6 +61,7 @@ struct GltfExportSettings {
     /// normals as 8-bit, colours and weights as 8-bit, joint rotations as 16-bit (docs/decisions/
     /// 0004 gives the bounds this keeps to). False: 32-bit floats throughout.
     bool quantize = true;
+    GltfCompression compression = GltfCompression::None;
     /// Told after each key (frame): done, total.
     std::function<void(long long, long long)> progress;
 };

@@ -14,11 +14,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <map>
+#include <sstream>
 
 #include "../io/replace_file.hpp"
 #include "export_common.hpp"
+#include "gltf_meshopt.hpp"
 
 namespace anemone {
 namespace {
@@ -361,6 +364,10 @@ constexpr std::size_t kMaxSkinJoints = 1024;
 // Vertices per primitive, so that its indices are 16-bit.
 constexpr std::size_t kMaxPrimitiveVertices = 65535;
 
+// The bits of each rotation component that meshoptimizer's quaternion filter keeps: as many as
+// the 16-bit keys have, so that compression adds no error a viewer can see (docs/decisions/0004).
+constexpr int kQuaternionBits = 16;
+
 std::array<float, 13> lookKey(const FiberLook& look) {
     return {look.baseColour[0],   look.baseColour[1],  look.baseColour[2],    look.tipColour[0],
             look.tipColour[1],    look.tipColour[2],   look.stripeColour[0],  look.stripeColour[1],
@@ -555,19 +562,37 @@ public:
         stats.keyInterval = schedule.keyInterval();
         stats.duration = times.back() - times.front();
 
+        std::vector<unsigned char> glb = binaryGltf();
+        if (settings.compression == GltfCompression::Meshopt &&
+            !detail::compressWithMeshopt(glb, kQuaternionBits, error)) {
+            return false;
+        }
+        stats.bytes = glb.size();
+        return writeFile(glb, path, error);
+    }
+
+private:
+    std::vector<unsigned char> binaryGltf() {
+        std::ostringstream stream;
+        tinygltf::TinyGLTF().WriteGltfSceneToStream(&model, stream, false, true);
+        const std::string bytes = std::move(stream).str();
+        return {bytes.begin(), bytes.end()};
+    }
+
+    static bool writeFile(const std::vector<unsigned char>& bytes,
+                          const std::filesystem::path& path, std::string& error) {
         const std::filesystem::path temporary = detail::temporaryBeside(path, ".glb");
-        tinygltf::TinyGLTF io;
-        if (!io.WriteGltfSceneToFile(&model, temporary.string(), true, true, false, true)) {
+        std::ofstream out(temporary, std::ios::binary);
+        out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+        out.close();
+        if (!out) {
             detail::discardTemporary(temporary);
             error = "cannot write the file (does its folder exist? is the disk full?)";
             return false;
         }
-        std::error_code ec;
-        stats.bytes = std::filesystem::file_size(temporary, ec);
         return detail::replaceWith(temporary, path, error);
     }
 
-private:
     // One skinned mesh for `group`: a skeleton node under the z-up root, a joint chain per fiber
     // under it, and the merged rest skins split into primitives of 16-bit indices.
     void addFiberGroup(const World& world, const skin::Mesh& rest,

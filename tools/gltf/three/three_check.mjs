@@ -2,8 +2,10 @@
 // SwiftShader), plays the animation, and writes screenshots at the start and the middle. Exits 1
 // if the model does not load, nothing moves, the page logs an error, or, with --upright (a scene
 // with a floor), the default +Y-up camera does not see water above and the floor below. Prints
-// the load, first-frame and animation-evaluation times.
-//   npm ci --prefix tools/gltf/three && node tools/gltf/three/three_check.mjs FILE.glb OUTDIR [--upright] [--fast-bind]
+// the load, first-frame and animation-evaluation times. With --same-as PLAIN.glb (FILE.glb being
+// the same export compressed with meshopt), also exits 1 unless three.js decodes FILE.glb to
+// PLAIN.glb's vertices and triangles, its keys and bones within 1e-4.
+//   npm ci --prefix tools/gltf/three && node tools/gltf/three/three_check.mjs FILE.glb OUTDIR [--upright] [--fast-bind] [--same-as PLAIN.glb]
 import fs from 'node:fs';
 import http from 'node:http';
 import os from 'node:os';
@@ -14,12 +16,15 @@ const here = path.dirname(new URL(import.meta.url).pathname);
 const [glb, outDir, ...flags] = process.argv.slice(2);
 const upright = flags.includes('--upright');
 const fastBind = flags.includes('--fast-bind');  // index.html?fastBind: a map for the node lookup
+const reference = flags.includes('--same-as') ? flags[flags.indexOf('--same-as') + 1] : null;
 const errors = [];
 const types = { '.html': 'text/html', '.js': 'text/javascript', '.glb': 'model/gltf-binary' };
 const server = http.createServer((req, res) => {
   const url = req.url.split('?')[0];
   if (url === '/favicon.ico') { res.writeHead(204); res.end(); return; }  // not an error
-  const file = url === '/model.glb' ? glb : path.join(here, url === '/' ? 'index.html' : url);
+  const file = url === '/model.glb' ? glb
+             : url === '/reference.glb' && reference ? reference
+             : path.join(here, url === '/' ? 'index.html' : url);
   fs.readFile(file, (err, data) => {
     if (err) { res.writeHead(404); res.end(); return; }
     res.writeHead(200, { 'Content-Type': types[path.extname(file)] ?? 'application/octet-stream' });
@@ -48,6 +53,8 @@ for (const t of [0, report.duration / 2]) {
   shots.push(bytes);
 }
 const halves = await page.evaluate(() => window.halvesAt(0));
+const comparison = reference ? await page.evaluate(() => window.compareWithReference(1e-4)) : null;
+if (comparison) console.log('against the plain export:', JSON.stringify(comparison));
 await context.close();
 server.close();
 const moved = !shots[0].equals(shots[1]);
@@ -62,5 +69,5 @@ console.log(`load ${report.loadMs.toFixed(0)} ms, then binding the tracks ${repo
             `and the first draw ${report.drawMs.toFixed(0)} ms: first frame ${report.firstFrameMs.toFixed(0)} ms, ` +
             `evaluate ${report.evaluateMs.toFixed(1)} ms per frame, ${report.tracks} tracks`);
 const ok = report.skinned > 0 && report.duration > 0 && moved && errors.length === 0 &&
-           (!upright || isUpright);
+           (!upright || isUpright) && (!comparison || comparison.ok);
 process.exit(ok ? 0 : 1);
