@@ -246,7 +246,7 @@ TEST(Render, ARockShadowsTheSandUnderTheSun) {
 }
 
 // The widest column of the species presets (the giant green anemone's foot, 17 cm across) at
-// 1280 x 720, filling a third of the frame's width: along scanlines across it, the shading has no
+// 1280 x 720, filling a quarter of the frame's width: along scanlines across it, the shading has no
 // kink where two facets meet. A facet edge is a jump in the slope of the luminance; the test
 // takes the largest change of slope inside the column (three pixels in from its outline) against
 // the median change there: 1.4 with the column's 32-vertex rings, 26 with 8 (the facet edges).
@@ -259,13 +259,14 @@ TEST(Render, TheWidestColumnShowsNoFacetEdges) {
     World world(desc);
     const double radius = world.fiberDesc(anemone.foot).radii.front();
     render::Camera camera;
-    camera.position = {0, -0.55, 0.09};
-    camera.target = {0, 0, 0.05};
+    camera.position = {0, -0.55, 0.06};
+    camera.target = {0, 0, 0.035};
     camera.fovDegrees = 40;
     constexpr int kWide = 1280, kHigh = 720;
     render::DrawOptions options;
     options.fogDensity = 0.0f;
     options.shadows = false;
+    options.detail = false;  // the verrucae are colour, not shading
     const render::Image image = drawWith(world, camera, options, 1, kWide, kHigh);
     if (const char* dump = std::getenv("ANEMONE_DUMP_FACETS")) {
         std::string e;
@@ -281,7 +282,8 @@ TEST(Render, TheWidestColumnShowsNoFacetEdges) {
         return image.rgba[i + 1] > image.rgba[i + 2];
     };
     double worst = 0.0;
-    for (const double z : {0.02, 0.04, 0.06, 0.08}) {
+    for (const double height : {0.2, 0.4, 0.6, 0.8}) {
+        const double z = height * species->footHeight;
         double xc = 0, yd = 0;
         ASSERT_TRUE(render::projectToImage(camera, kWide, kHigh, {0, -radius, z}, xc, yd));
         const int y = int(yd);

@@ -43,9 +43,11 @@ AnemoneSpecies anthopleuraXanthogrammica() {
     s.name = "anthopleura-xanthogrammica";
     s.scientificName = "Anthopleura xanthogrammica";
     s.commonName = "Giant green anemone";
-    // Oral disc up to 17 cm, column up to 30 cm (we use 12); many short conical tentacles.
+    // Oral disc up to 17 cm, column up to 30 cm where the water is calm; many short conical
+    // tentacles over the disc. We draw it wide and low, as it sits on open rock: 7 cm of column
+    // under a 17 cm disc.
     s.footRadius = 0.085;
-    s.footHeight = 0.12;
+    s.footHeight = 0.07;
     s.footStiffness = 2e4;
     // Its mesoglea is stiffer and less extensible than Metridium's (Koehl 1977).
     s.footYoungModulus = 1e5;
@@ -60,9 +62,12 @@ AnemoneSpecies anthopleuraXanthogrammica() {
     s.tentacleStiffness = 1.5e5;
     s.outwardTilt = 0.9;
     s.curl = 0.3;
-    // Green from symbiotic algae: bright green disc and tentacles, olive column.
+    // Green from symbiotic algae: bright green disc and tentacles, olive column studded with
+    // paler verrucae (the adhesive warts that hold gravel), drawn as small spots.
     s.columnColour = {0.2f, 0.3f, 0.12f};
-    s.columnSpotColour = {0.3f, 0.4f, 0.15f};
+    s.columnSpotColour = {0.36f, 0.46f, 0.2f};
+    s.columnPattern = FiberLook::Pattern::Spots;
+    s.columnPatternCells = 40;
     s.discColour = {0.15f, 0.5f, 0.3f};
     s.tentacleBaseColour = {0.15f, 0.55f, 0.35f};
     s.tentacleTipColour = {0.45f, 0.8f, 0.6f};
