@@ -20,6 +20,7 @@ add_library(anemone
   model/seagrass.cpp
   model/guided_plant.cpp
   skin/skin.cpp
+  skin/pattern.cpp
   scenery/scenery.cpp
   collision/obstacles.cpp
 )
@@ -65,7 +66,7 @@ target_include_directories(anemone_scene PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(anemone_scene PUBLIC anemone
   PRIVATE tomlplusplus::tomlplusplus fmt::fmt tinyobjloader::tinyobjloader_double TinyGLTF::TinyGLTF
-  nlohmann_json::nlohmann_json)
+  nlohmann_json::nlohmann_json PkgConfig::STB)
 # EXT_meshopt_compression for the glTF export, where meshoptimizer is built (not for the web).
 if(TARGET meshoptimizer::meshoptimizer)
   target_link_libraries(anemone_scene PRIVATE meshoptimizer::meshoptimizer)

@@ -213,11 +213,19 @@ std::size_t distinctLooks(const World& world) {
     return looks.size();
 }
 
-// Skin vertices and joints (one per segment) of every fiber of a world.
+// A column with a pattern is textured, and each of its rings has its first vertex twice in the
+// export (the texture's seam).
+bool texturedColumn(const FiberLook& look) {
+    return look.skin == FiberLook::Skin::Column && look.pattern != FiberLook::Pattern::None;
+}
+
+// Skin vertices (with the seam's) and joints (one per segment) of every fiber of a world.
 std::pair<std::uint64_t, std::uint64_t> fiberSkinCounts(const World& world) {
     std::uint64_t vertices = 0, joints = 0;
     for (FiberId f = 0; f < world.fiberCount(); ++f) {
-        vertices += skin::skinCounts(world.fiberDesc(f).look.skin, world.nodeCount(f), 8).vertices;
+        const FiberLook& look = world.fiberDesc(f).look;
+        vertices += skin::skinCounts(look.skin, world.nodeCount(f), 8).vertices;
+        if (texturedColumn(look)) vertices += std::uint64_t(world.nodeCount(f));
         joints += std::uint64_t(world.nodeCount(f) - 1);
     }
     return {vertices, joints};
@@ -431,16 +439,24 @@ SkinnedFibers skinFibers(const tinygltf::Model& model, int key = -1) {
     return out;
 }
 
-// The largest distance between the file's skinned fibers and the library's skin of `world`.
+// The largest distance between the file's skinned fibers and the library's skin of `world`: the
+// skin's vertices in order, then a textured column's seam, ring by ring its first vertex again.
 double worstVertexError(const SkinnedFibers& fibers, const skin::Mesh& mesh) {
     double worst = 0.0;
     EXPECT_EQ(fibers.vertices.size(), mesh.fibers.size());
     for (const auto& [f, vertices] : fibers.vertices) {
         const skin::Mesh::Range& range = mesh.fibers[f];
-        EXPECT_EQ(vertices.size(), range.vertexCount) << "fiber " << f;
-        for (std::size_t v = 0; v < std::min<std::size_t>(vertices.size(), range.vertexCount); ++v)
-            worst = std::max(worst, glm::length(vertices[v] -
-                                                glm::dvec3(mesh.positions[range.firstVertex + v])));
+        const std::size_t rings =
+            vertices.size() - std::min<std::size_t>(vertices.size(), range.vertexCount);
+        EXPECT_EQ(vertices.size(), range.vertexCount + rings) << "fiber " << f;
+        const std::size_t perRing = rings == 0 ? 0 : (range.vertexCount - 1) / rings;
+        for (std::size_t v = 0; v < vertices.size(); ++v) {
+            const std::size_t at =
+                v < range.vertexCount ? v : (v - range.vertexCount) * perRing;  // the seam
+            worst = std::max(
+                worst,
+                glm::length(vertices[v] - glm::dvec3(mesh.positions[range.firstVertex + at])));
+        }
     }
     return worst;
 }
@@ -574,7 +590,11 @@ TEST(ExportCli, AMeshoptExportDecodesToThePlainOne) {
     EXPECT_NE(report.find("errors=0 warnings=0 infos=0"), std::string::npos) << report;
 
     const tinygltf::Model plain = loadGlb(plainFile), unpacked = loadGlb(unpackedFile);
-    EXPECT_LT(packedBinary, binaryChunk(bytes) / 2) << "the codecs halve the binary data at least";
+    std::size_t imageBytes = 0;  // PNG, which no codec takes
+    for (const tinygltf::Image& image : plain.images)
+        imageBytes += plain.bufferViews[std::size_t(image.bufferView)].byteLength;
+    EXPECT_LT(packedBinary - imageBytes, (binaryChunk(bytes) - imageBytes) / 2)
+        << "the codecs halve the binary data at least";
     ASSERT_EQ(unpacked.accessors.size(), plain.accessors.size());
     ASSERT_EQ(unpacked.nodes.size(), plain.nodes.size());
     std::set<int> indices, rotations;
@@ -621,6 +641,56 @@ TEST(ExportCli, AMeshoptExportDecodesToThePlainOne) {
         "rest within %.3g; worst vertex at keys %.3g m\n",
         packedBytes, std::uintmax_t(std::filesystem::file_size(plainFile)), packedBinary,
         binaryChunk(bytes), rotationError, otherError, worst);
+}
+
+// A column's species pattern baked into a texture (the Khronos validator checks the PNG and the
+// material; three.js draws it: tests/three). The spots cover a tenth of the strawberry
+// anemone's texture, the texture coordinates wrap round each ring without a triangle running
+// back across the texture, and the column's colours come with the texture (no COLOR_0).
+TEST(ExportCli, AColumnPatternIsBakedIntoATexture) {
+    const auto out = scratch("textured.glb");
+    const std::string sceneFile = (kSource / "tests/data/render/small-reef.toml").string();
+    exportAndValidate(sceneFile, out, "--duration 0.2");
+    const tinygltf::Model model = loadGlb(out);
+    ASSERT_EQ(model.textures.size(), 1u) << "the strawberry anemone's column";
+    const tinygltf::Image& image = model.images.at(0);
+    const auto channels = std::size_t(image.component);  // tinygltf decodes to RGBA
+    ASSERT_GE(channels, 3u);
+    std::size_t green = 0;
+    for (std::size_t i = 0; i + 2 < image.image.size(); i += channels)
+        green += image.image[i + 1] > image.image[i];
+    const double cover = double(green) / double(image.image.size() / channels);
+    EXPECT_GT(cover, 0.04);
+    EXPECT_LT(cover, 0.25);
+    int textured = 0;
+    for (const tinygltf::Mesh& m : model.meshes) {
+        for (const tinygltf::Primitive& p : m.primitives) {
+            const auto& material = model.materials[std::size_t(p.material)];
+            if (material.pbrMetallicRoughness.baseColorTexture.index < 0) continue;
+            ++textured;
+            EXPECT_EQ(p.attributes.count("COLOR_0"), 0u);
+            const int uv = p.attributes.at("TEXCOORD_0");
+            double widest = 0.0;
+            for (std::size_t t = 0; 3 * t < model.accessors[std::size_t(p.indices)].count; ++t) {
+                double lo = 1e9, hi = -1e9;
+                bool disc =
+                    false;  // a triangle of the oral disc's fan, whose texels depend on t only
+                for (std::size_t c = 0; c < 3; ++c) {
+                    const auto v = std::size_t(componentOf(model, p.indices, 3 * t + c, 0));
+                    const double s = componentOf(model, uv, v, 0),
+                                 tt = componentOf(model, uv, v, 1);
+                    EXPECT_GE(tt, 0.0);
+                    EXPECT_LE(tt, 1.0);
+                    disc = disc || tt > 0.999;
+                    lo = std::min(lo, s);
+                    hi = std::max(hi, s);
+                }
+                if (!disc) widest = std::max(widest, hi - lo);
+            }
+            EXPECT_LT(widest, 0.1) << "a triangle across the texture's seam";
+        }
+    }
+    EXPECT_EQ(textured, 1);
 }
 
 // A point cache: the skin of every frame, bit for bit as the library builds it, with the mesh

@@ -5,7 +5,7 @@
 # libraries natively, are compiled here from their headers (third_party.cpp).
 set(anemone_host_headers ${CMAKE_BINARY_DIR}/host-include)
 file(MAKE_DIRECTORY ${anemone_host_headers})
-foreach(entry glm toml++ fmt nlohmann tiny_gltf.h tiny_obj_loader.h)
+foreach(entry glm toml++ fmt nlohmann stb tiny_gltf.h tiny_obj_loader.h)
   if(NOT EXISTS /usr/include/${entry})
     message(FATAL_ERROR "web build: /usr/include/${entry} is missing (scripts/install-deps installs it)")
   endif()
@@ -20,6 +20,10 @@ anemone_header_library(glm::glm)
 anemone_header_library(tomlplusplus::tomlplusplus)
 anemone_header_library(fmt::fmt)
 anemone_header_library(nlohmann_json::nlohmann_json)
+# stb_image_write (the glTF export's textures), its implementation in third_party.cpp.
+add_library(PkgConfig::STB INTERFACE IMPORTED GLOBAL)
+target_include_directories(PkgConfig::STB SYSTEM INTERFACE ${anemone_host_headers}/stb)
+target_link_libraries(PkgConfig::STB INTERFACE anemone_web_third_party)
 target_compile_definitions(fmt::fmt INTERFACE FMT_HEADER_ONLY)
 add_library(TBB::tbb INTERFACE IMPORTED GLOBAL)
 

@@ -224,3 +224,22 @@ def test_a_bad_scene_is_reported_and_blender_goes_on(tmp_path):
     r = run_blender("bad_scene.py", "--scene", bad)
     assert "bad.toml:3" in r["raised"], r  # the file and the line of the problem
     assert r["objects"] == 0, r
+
+
+def test_a_gltf_export_brings_the_columns_pattern_into_blender_as_a_texture(tmp_path):
+    cli = os.environ.get("ANEMONE_CLI")
+    if not cli:
+        pytest.skip("ANEMONE_CLI is not set")
+    glb = tmp_path / "small-reef.glb"
+    done = subprocess.run([cli, "export", str(SOURCE / "tests/data/render/small-reef.toml"),
+                           "-o", str(glb), "--duration", "0.5"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout + done.stderr
+    r = run_blender("gltf_textures.py", "--glb", glb)["textured"]
+    # The strawberry anemone's foot, and only it: its material's Base Color reads the texture,
+    # whose green spots cover about a tenth of it.
+    assert list(r) == ["actinia_fragacea_foot_0"], r
+    column = r["actinia_fragacea_foot_0"]
+    assert column["size"] == [512, 128], r
+    assert 0.04 < column["green"] < 0.25, r
+    assert column["objects"], r
+    print("textured materials in Blender", r)

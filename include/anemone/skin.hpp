@@ -69,6 +69,16 @@ void skinFrames(const World& world, FiberId fiber, std::vector<SkinFrame>& out);
 /// gradient from base to tip, with stripes as bands of `stripeColour`. Linear RGB.
 [[nodiscard]] glm::vec3 fiberColour(const FiberLook& look, float along);
 
+/// Cells along a fiber for its look's pattern: as many as keep a cell as long as it is wide round
+/// the fiber's mean radius, at least 1.
+[[nodiscard]] float patternCellsAlong(const FiberDesc& fiber);
+
+/// How much of a look's pattern colour covers its skin at `uv` (the skin's u round, v along), 0
+/// to 1, antialiased over `pixel` cells: the surface shader's own function (src/skin/
+/// pattern_code.inl), for an export that bakes the pattern into a texture. `along`:
+/// patternCellsAlong of the fiber.
+[[nodiscard]] float patternCover(const FiberLook& look, float along, glm::vec2 uv, float pixel);
+
 /// Per-vertex colours of a mesh made by build(), from each fiber's FiberLook: the gradient from
 /// base to tip along v, stripes as bands of `stripeColour`, a column's disc centre in
 /// `discColour`. Linear RGB.

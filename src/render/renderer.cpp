@@ -31,7 +31,8 @@ double msSince(Clock::time_point start) {
 
 unsigned compile(GLenum stage, const char* body, bool withWater, const char* defines = "") {
     const std::string source =
-        std::string("#version 450 core\n") + defines + (withWater ? glsl::kWater : "") + body;
+        std::string("#version 450 core\n") + defines +
+        (withWater ? std::string(glsl::kWater) + glsl::kPatterns + "\n" : std::string()) + body;
     const GLuint shader = glCreateShader(stage);
     const char* text = source.c_str();
     glShaderSource(shader, 1, &text, nullptr);
@@ -196,14 +197,8 @@ std::vector<PatternVertex> patternVertices(const World& world, const skin::Mesh&
     for (FiberId f = 0; f < mesh.fibers.size() && f < world.fiberCount(); ++f) {
         const FiberDesc& desc = world.fiberDesc(f);
         const FiberLook& look = desc.look;
-        // Cells along: as many as keep a cell as long as it is wide round the mean radius.
-        double length = 0.0, radius = 0.0;
-        for (std::size_t i = 1; i < desc.restNodes.size(); ++i)
-            length += glm::length(desc.restNodes[i] - desc.restNodes[i - 1]);
-        for (const double r : desc.radii) radius += r / double(desc.radii.size());
         const auto around = float(std::max(look.patternCells, 1));
-        const auto along = float(
-            std::max(1.0, std::round(around * length / (2.0 * M_PI * std::max(radius, 1e-9)))));
+        const float along = skin::patternCellsAlong(desc);
         const skin::Mesh::Range& range = mesh.fibers[f];
         for (std::uint32_t v = range.firstVertex; v < range.firstVertex + range.vertexCount; ++v) {
             const glm::vec2 uv = mesh.uvs[v];

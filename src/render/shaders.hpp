@@ -4,6 +4,14 @@
 
 namespace anemone::render::glsl {
 
+// The species patterns, shared with the library's C++ (src/skin/pattern_code.inl says how): one
+// line of GLSL after kWater in every fragment shader.
+#define ANEMONE_PATTERN_CODE(...) #__VA_ARGS__
+inline constexpr const char* kPatterns =
+#include "../skin/pattern_code.inl"
+    ;
+#undef ANEMONE_PATTERN_CODE
+
 inline constexpr const char* kWater = R"(
 // Shafts of sunlight from the wavy surface: seen from below they fan out from the sun's
 // direction, so they are bands of the angle round it, drifting as the waves move, brightest
@@ -160,22 +168,9 @@ float caustic(vec2 p, float t) {
     }
     return pow(c / 3.0, 3.0);
 }
-// A value in [0, 1) per cell of a pattern, the same for cells a whole turn (`around`) apart.
-float cellHash(vec2 cell, float around, float seed) {
-    vec3 p = fract(vec3(mod(cell.x, around), cell.y, seed) * vec3(0.1031, 0.1030, 0.0973));
-    p += dot(p, p.yxz + 33.33);
-    return fract((p.x + p.y) * p.z);
-}
-float valueNoise(vec2 q, float around, float seed) {
-    vec2 i = floor(q), f = fract(q);
-    f = f * f * (3.0 - 2.0 * f);
-    return mix(mix(cellHash(i, around, seed), cellHash(i + vec2(1, 0), around, seed), f.x),
-               mix(cellHash(i + vec2(0, 1), around, seed), cellHash(i + vec2(1, 1), around, seed), f.x),
-               f.y);
-}
-// A species' pattern over a fiber's skin (FiberLook::Pattern): how much of the pattern's colour
-// covers this point, 0 to 1, antialiased over a pixel. Cells tile round the skin (u) and along
-// it (v); the animal's variation seeds where spots and blotches fall.
+// A species' pattern over a fiber's skin (FiberLook::Pattern, in kPatterns): how much of the
+// pattern's colour covers this point, 0 to 1, antialiased over a pixel. Cells tile round the skin
+// (u) and along it (v).
 float patternCover() {
 #ifndef ANEMONE_DETAIL
     return 0.0;
@@ -184,27 +179,10 @@ float patternCover() {
     if (kind == 0 || kind > 3) return 0.0;
     float around = max(vPatternCells.y, 1.0), along = max(vPatternCells.z, 1.0);
     float u = atan(vSurface.y, vSurface.x) / 6.28318530718 + 0.5;
-    vec2 q = vec2(u * around, vSurface.z * along);
     // A pixel's size in cells, from the continuous (cos, sin) rather than u, which jumps at the seam.
     float pixel = max(length(fwidth(vSurface.xy)) / 6.28318530718 * around,
                       fwidth(vSurface.z) * along) + 1e-4;
-    float seed = 61.0 * vPatternCells.w;  // the animal's own layout
-    float cover;
-    if (kind == 1) {  // spots: one per cell, inside it, of varied size
-        vec2 cell = floor(q);
-        vec2 centre = cell + 0.3 + 0.4 * vec2(cellHash(cell, around, seed + 1.0),
-                                              cellHash(cell, around, seed + 2.0));
-        float radius = 0.12 + 0.08 * cellHash(cell, around, seed + 3.0);
-        cover = 1.0 - smoothstep(radius - pixel, radius + pixel, length(q - centre));
-    } else if (kind == 2) {  // mottle: blotches where two octaves of noise are high
-        float m = 0.65 * valueNoise(q, around, seed + 4.0) +
-                  0.35 * valueNoise(2.0 * q, 2.0 * around, seed + 5.0);
-        cover = smoothstep(0.6 - pixel, 0.6 + pixel, m);
-    } else {  // stripes along the fiber, a third of each cell wide
-        float s = abs(fract(q.x + vPatternCells.w) - 0.5);
-        cover = 1.0 - smoothstep(0.17 - pixel, 0.17 + pixel, s);
-    }
-    return cover * (1.0 - smoothstep(0.9, 0.97, vSurface.z));  // none on a column's top disc
+    return patternCoverOnSkin(kind, vec2(u, vSurface.z), around, along, vPatternCells.w, pixel);
 }
 // Sand (the terrain, kind 4): the ripples a current leaves, about 7 cm apart with wandering crests,
 // and scattered pebbles and bits of shell as small domes. Both tilt the normal and change the

@@ -5,6 +5,7 @@
 #include <anemone/skin.hpp>
 
 #include <fmt/format.h>
+#include <stb_image_write.h>
 #include <tiny_gltf.h>
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
@@ -313,6 +314,81 @@ int addMaterial(tinygltf::Model& model, const std::string& name, glm::vec3 colou
     return int(model.materials.size() - 1);
 }
 
+// A species' column pattern baked into a texture, in the colours the renderer draws. Its s runs
+// once round the column (repeating: each animal's s starts at its own variation, so the spots of
+// neighbours do not line up); t runs up the side to kPatternSide at the rim, then across the oral
+// disc to 1 at its centre, from the column's colour to the disc's.
+constexpr float kPatternSide = 0.9f;
+constexpr int kTexelsPerCell = 32;  // sharp spots in a close-up
+
+int powerOfTwoAtLeast(int n) {
+    int p = 1;
+    while (p < n) p *= 2;
+    return p;
+}
+
+std::uint8_t srgb8(float linear) {  // glTF's base colour textures are sRGB
+    const float c = std::clamp(linear, 0.0f, 1.0f);
+    const float encoded = c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+    return std::uint8_t(std::lround(255.0f * encoded));
+}
+
+void appendBytes(void* context, void* data, int size) {
+    auto* out = static_cast<std::vector<unsigned char>*>(context);
+    const auto* bytes = static_cast<const unsigned char*>(data);
+    out->insert(out->end(), bytes, bytes + size);
+}
+
+// The texture's index, or -1 if PNG encoding failed (the column then keeps its plain colour).
+int addPatternTexture(tinygltf::Model& model, Writer& writer, const FiberDesc& fiber,
+                      const std::string& name) {
+    const FiberLook& look = fiber.look;
+    const float along = skin::patternCellsAlong(fiber);
+    const int around = std::max(look.patternCells, 1);
+    const int width = powerOfTwoAtLeast(kTexelsPerCell * around);
+    const int height = powerOfTwoAtLeast(int(std::ceil(kTexelsPerCell * along / kPatternSide)));
+    const glm::vec3 column(look.baseColour[0], look.baseColour[1], look.baseColour[2]);
+    const glm::vec3 spot(look.patternColour[0], look.patternColour[1], look.patternColour[2]);
+    const glm::vec3 disc(look.discColour[0], look.discColour[1], look.discColour[2]);
+    const float pixel =
+        std::max(float(around) / float(width), along / (kPatternSide * float(height)));
+    std::vector<unsigned char> rgb(std::size_t(width) * std::size_t(height) * 3);
+    for (int y = 0; y < height; ++y) {
+        const float t = (float(y) + 0.5f) / float(height);
+        for (int x = 0; x < width; ++x) {
+            const float u = (float(x) + 0.5f) / float(width);
+            const glm::vec3 c =
+                t < kPatternSide
+                    ? glm::mix(column, spot,
+                               skin::patternCover(look, along, {u, t / kPatternSide}, pixel))
+                    : glm::mix(column, disc, (t - kPatternSide) / (1.0f - kPatternSide));
+            for (int k = 0; k < 3; ++k) {
+                rgb[(std::size_t(y) * std::size_t(width) + std::size_t(x)) * 3 + std::size_t(k)] =
+                    srgb8(c[k]);
+            }
+        }
+    }
+    std::vector<unsigned char> png;
+    if (stbi_write_png_to_func(appendBytes, &png, width, height, 3, rgb.data(), width * 3) == 0)
+        return -1;
+    tinygltf::Image image;
+    image.name = name;
+    image.mimeType = "image/png";
+    image.bufferView = writer.view(png.data(), png.size(), 0);
+    model.images.push_back(image);
+    tinygltf::Sampler sampler;
+    sampler.wrapS = TINYGLTF_TEXTURE_WRAP_REPEAT;
+    sampler.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+    sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+    sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+    model.samplers.push_back(sampler);
+    tinygltf::Texture texture;
+    texture.sampler = int(model.samplers.size() - 1);
+    texture.source = int(model.images.size() - 1);
+    model.textures.push_back(texture);
+    return int(model.textures.size() - 1);
+}
+
 // A static or node-animated coloured mesh (terrain, rock, fish), COLOR_0 relative to `material`.
 int addColouredMesh(tinygltf::Model& model, Writer& writer, const scenery::ColouredMesh& mesh,
                     const std::string& name, int material, glm::vec3 factor,
@@ -412,6 +488,7 @@ std::vector<FiberGroup> groupByLook(const World& world, const std::vector<JointL
 struct GroupVertices {
     std::vector<glm::dvec3> positions;
     std::vector<glm::vec3> normals, colours;
+    std::vector<glm::vec2> uvs;        // TEXCOORD_0 of a textured column, or none
     std::vector<VertexJoints> joints;  // within the group's skin
     std::vector<std::uint32_t> indices;
     std::vector<std::size_t> fiberFirstVertex;  // where each fiber's vertices start
@@ -598,10 +675,21 @@ private:
     void addFiberGroup(const World& world, const skin::Mesh& rest,
                        const std::vector<glm::vec3>& colours, const FiberGroup& group) {
         const FiberLook& look = world.fiberDesc(group.fibers.front()).look;
+        // A column with a pattern carries it as a texture, and its colours with it.
+        const int texture =
+            look.skin == Skin::Column && look.pattern != FiberLook::Pattern::None
+                ? addPatternTexture(model, writer, world.fiberDesc(group.fibers.front()),
+                                    group.name + "_pattern")
+                : -1;
         const glm::vec3 factor =
-            brightest({look.baseColour, look.tipColour, look.stripeColour, look.discColour});
+            texture >= 0
+                ? glm::vec3(1.0f)
+                : brightest({look.baseColour, look.tipColour, look.stripeColour, look.discColour});
         const int material =
             addMaterial(model, group.name, factor, look.skin == Skin::Ribbon ? 0.7 : 0.45);
+        if (texture >= 0) {
+            model.materials.back().pbrMetallicRoughness.baseColorTexture.index = texture;
+        }
         tinygltf::Node skeleton;
         skeleton.name = group.name + "_skeleton";
         const int skeletonIndex = addNode(skeleton, false, upNode);
@@ -649,6 +737,10 @@ private:
             for (std::uint32_t i = range.firstIndex; i < range.firstIndex + range.indexCount; ++i) {
                 vertices.indices.push_back(rest.indices[i] - range.firstVertex + base);
             }
+            if (texture >= 0) {
+                addColumnTexcoords(rest, range, world.fiberDesc(f).look.variation, n, base,
+                                   vertices);
+            }
         }
         // Quantized positions are (p - centre) / half in [-1, 1]: the skin's bind matrices take
         // them back to metres (a skinned mesh's node transform is ignored, so that is where the
@@ -692,6 +784,45 @@ private:
         meshNode.mesh = int(model.meshes.size() - 1);
         meshNode.skin = int(model.skins.size() - 1);
         addNode(meshNode, true);
+    }
+
+    // TEXCOORD_0 of one column's vertices, just added to `vertices` from `base` (its last index
+    // triangles too): s = u + the animal's variation, t = kPatternSide v up the side, 1 at the
+    // disc's centre. A ring's first vertex is added again at s + 1, for the triangles that close
+    // the ring: without it they would run back across the whole texture.
+    void addColumnTexcoords(const skin::Mesh& rest, const skin::Mesh::Range& range, float variation,
+                            int nodes, std::uint32_t base, GroupVertices& vertices) const {
+        const auto ring = std::uint32_t(skin::ringVerticesOf(Skin::Column, settings.ringVertices));
+        const auto rings = std::uint32_t(nodes);
+        for (std::uint32_t v = 0; v < range.vertexCount; ++v) {
+            const glm::vec2 uv = rest.uvs[range.firstVertex + v];
+            vertices.uvs.push_back(v < rings * ring
+                                       ? glm::vec2(uv.x + variation, kPatternSide * uv.y)
+                                       : glm::vec2(0.5f + variation, 1.0f));
+        }
+        const auto seam = std::uint32_t(vertices.positions.size());  // ring i's copy: seam + i
+        for (std::uint32_t i = 0; i < rings; ++i) {
+            const std::uint32_t first = base + i * ring;
+            vertices.positions.push_back(vertices.positions[first]);
+            vertices.normals.push_back(vertices.normals[first]);
+            vertices.colours.push_back(vertices.colours[first]);
+            vertices.joints.push_back(vertices.joints[first]);
+            vertices.uvs.push_back({1.0f + variation, vertices.uvs[first].y});
+        }
+        const std::size_t triangles = vertices.indices.size();
+        for (std::size_t t = triangles - range.indexCount; t < triangles; t += 3) {
+            const auto onRing = [&](std::uint32_t v, std::uint32_t k) {
+                return v >= base && v - base < rings * ring && (v - base) % ring == k;
+            };
+            bool closes = false;
+            for (std::size_t c = 0; c < 3; ++c)
+                closes = closes || onRing(vertices.indices[t + c], ring - 1);
+            if (!closes) continue;
+            for (std::size_t c = 0; c < 3; ++c) {
+                std::uint32_t& v = vertices.indices[t + c];
+                if (onRing(v, 0)) v = seam + (v - base) / ring;
+            }
+        }
     }
 
     // The group's vertices as primitives of at most kMaxPrimitiveVertices, whole fibers each.
@@ -741,8 +872,11 @@ private:
                 positions, TINYGLTF_TYPE_VEC3, 3, TINYGLTF_COMPONENT_TYPE_SHORT, 8, true);
             p.attributes["NORMAL"] = writer.normalizedVertices(
                 normals, TINYGLTF_TYPE_VEC3, 3, TINYGLTF_COMPONENT_TYPE_BYTE, 4, false);
-            p.attributes["COLOR_0"] = writer.normalizedVertices(
-                colours, TINYGLTF_TYPE_VEC3, 3, TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, 4, false);
+            if (vertices.uvs.empty()) {
+                p.attributes["COLOR_0"] =
+                    writer.normalizedVertices(colours, TINYGLTF_TYPE_VEC3, 3,
+                                              TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE, 4, false);
+            }
         } else {
             std::vector<float> positions, normals, colours;
             for (std::size_t v = begin; v < end; ++v) {
@@ -756,8 +890,17 @@ private:
                 writer.floats(positions, TINYGLTF_TYPE_VEC3, 3, true, TINYGLTF_TARGET_ARRAY_BUFFER);
             p.attributes["NORMAL"] =
                 writer.floats(normals, TINYGLTF_TYPE_VEC3, 3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
-            p.attributes["COLOR_0"] =
-                writer.floats(colours, TINYGLTF_TYPE_VEC3, 3, false, TINYGLTF_TARGET_ARRAY_BUFFER);
+            if (vertices.uvs.empty()) {
+                p.attributes["COLOR_0"] = writer.floats(colours, TINYGLTF_TYPE_VEC3, 3, false,
+                                                        TINYGLTF_TARGET_ARRAY_BUFFER);
+            }
+        }
+        if (!vertices.uvs.empty()) {  // the texture carries the colours
+            std::vector<float> uvs;
+            for (std::size_t v = begin; v < end; ++v)
+                uvs.insert(uvs.end(), {vertices.uvs[v].x, vertices.uvs[v].y});
+            p.attributes["TEXCOORD_0"] =
+                writer.floats(uvs, TINYGLTF_TYPE_VEC2, 2, false, TINYGLTF_TARGET_ARRAY_BUFFER);
         }
         // A vertex rides one joint, or blends two (a level of detail); the unused slots
         // have joint 0 and weight 0.

@@ -118,8 +118,8 @@ std::size_t componentCount(const std::string& type) {
 // What the codec will do with one buffer view, gathered from the accessors that use it.
 struct ViewUse {
     enum class Mode { Unused, Attributes, Triangles, Mixed } mode = Mode::Unused;
-    std::size_t stride = 0;   // bytes per element
-    bool quaternions = true;  // every accessor a normalized 16-bit VEC4 that keys a rotation
+    std::size_t stride = 0;    // bytes per element
+    bool quaternions = true;   // every accessor a normalized 16-bit VEC4 that keys a rotation
     bool translations = true;  // every accessor a float VEC3 that keys a translation
     int accessors = 0;         // that use the view
 
@@ -153,7 +153,8 @@ std::vector<ViewUse> viewUses(const Json& json) {
         const Json& samplers = animation.value("samplers", Json::array());
         for (const Json& channel : animation.value("channels", Json::array())) {
             const Json& sampler = samplers.at(channel["sampler"].get<std::size_t>());
-            keyedPath.at(sampler["output"].get<std::size_t>()) = channel["target"].value("path", "");
+            keyedPath.at(sampler["output"].get<std::size_t>()) =
+                channel["target"].value("path", "");
         }
     }
     for (std::size_t a = 0; a < accessors.size(); ++a) {
@@ -164,9 +165,9 @@ std::vector<ViewUse> viewUses(const Json& json) {
                                     componentCount(accessor["type"].get<std::string>());
         const std::size_t stride = views.at(v).value("byteStride", element);
         const bool elementAligned = accessor.value("byteOffset", std::size_t(0)) % stride == 0;
-        const ViewUse::Mode mode = !elementAligned  ? ViewUse::Mode::Mixed
-                                   : isIndices[a] ? ViewUse::Mode::Triangles
-                                                  : ViewUse::Mode::Attributes;
+        const ViewUse::Mode mode = !elementAligned ? ViewUse::Mode::Mixed
+                                   : isIndices[a]  ? ViewUse::Mode::Triangles
+                                                   : ViewUse::Mode::Attributes;
         const bool quaternion = keyedPath[a] == "rotation" && accessor["componentType"] == kShort &&
                                 accessor.value("normalized", false) && stride == 8;
         const bool translation =
@@ -200,8 +201,7 @@ std::optional<std::vector<unsigned char>> encode(const ViewUse& use, const unsig
         out.resize(meshopt_encodeIndexBufferBound(count, vertices));
         out.resize(meshopt_encodeIndexBuffer(out.data(), out.size(), indices.data(), count));
         extension["mode"] = "TRIANGLES";
-    } else if (use.mode == ViewUse::Mode::Attributes && use.stride % 4 == 0 &&
-               use.stride <= 256) {
+    } else if (use.mode == ViewUse::Mode::Attributes && use.stride % 4 == 0 && use.stride <= 256) {
         std::vector<unsigned char> source(data, data + bytes);
         if (use.quaternions) {
             // The filter takes unit quaternions as floats: decode the 16-bit ones first.
@@ -276,7 +276,9 @@ bool decode(const Json& extension, const std::vector<unsigned char>& bin,
 }  // namespace
 #endif
 
-bool meshoptAvailable() { return ANEMONE_HAVE_MESHOPT != 0; }
+bool meshoptAvailable() {
+    return ANEMONE_HAVE_MESHOPT != 0;
+}
 
 bool compressWithMeshopt(std::vector<unsigned char>& bytes, int quaternionBits,
                          std::string& error) {
@@ -292,8 +294,8 @@ bool compressWithMeshopt(std::vector<unsigned char>& bytes, int quaternionBits,
     meshopt_encodeVertexVersion(0);
     meshopt_encodeIndexVersion(1);
     const std::vector<ViewUse> uses = viewUses(json);
-    std::vector<unsigned char> bin;       // the new binary chunk
-    std::size_t fallbackBytes = 0;        // the decoded views' bytes, in the fallback buffer
+    std::vector<unsigned char> bin;  // the new binary chunk
+    std::size_t fallbackBytes = 0;   // the decoded views' bytes, in the fallback buffer
     const auto align = [](std::size_t n) { return (n + 15) / 16 * 16; };
     for (std::size_t v = 0; v < uses.size(); ++v) {
         Json& view = json["bufferViews"][v];

@@ -4,8 +4,11 @@
 // with a floor), the default +Y-up camera does not see water above and the floor below. Prints
 // the load, first-frame and animation-evaluation times. With --same-as PLAIN.glb (FILE.glb being
 // the same export compressed with meshopt), also exits 1 unless three.js decodes FILE.glb to
-// PLAIN.glb's vertices and triangles, its keys and bones within 1e-4.
-//   npm ci --prefix tools/gltf/three && node tools/gltf/three/three_check.mjs FILE.glb OUTDIR [--upright] [--fast-bind] [--same-as PLAIN.glb]
+// PLAIN.glb's vertices and triangles, its keys and bones within 1e-4. --camera EX,EY,EZ,TX,TY,TZ,FOV
+// places the camera (glTF's +Y-up coordinates); with --spotted-column, the check also exits 1
+// unless the middle third of the first frame is mostly red with some green (a close-up of the
+// strawberry anemone's spotted column).
+//   npm ci --prefix tools/gltf/three && node tools/gltf/three/three_check.mjs FILE.glb OUTDIR [--upright] [--fast-bind] [--same-as PLAIN.glb] [--camera ...] [--spotted-column]
 import fs from 'node:fs';
 import http from 'node:http';
 import os from 'node:os';
@@ -17,6 +20,8 @@ const [glb, outDir, ...flags] = process.argv.slice(2);
 const upright = flags.includes('--upright');
 const fastBind = flags.includes('--fast-bind');  // index.html?fastBind: a map for the node lookup
 const reference = flags.includes('--same-as') ? flags[flags.indexOf('--same-as') + 1] : null;
+const placedCamera = flags.includes('--camera') ? flags[flags.indexOf('--camera') + 1] : null;
+const spottedColumn = flags.includes('--spotted-column');
 const errors = [];
 const types = { '.html': 'text/html', '.js': 'text/javascript', '.glb': 'model/gltf-binary' };
 const server = http.createServer((req, res) => {
@@ -40,7 +45,10 @@ const context = await chromium.launchPersistentContext(fs.mkdtempSync(path.join(
 const page = await context.newPage();
 page.on('pageerror', (e) => { console.log('page error:', e.message); errors.push(e.message); });
 page.on('console', (m) => { if (m.type() === 'error') { console.log('console error:', m.text()); errors.push(m.text()); } });
-await page.goto(`http://127.0.0.1:${port}/index.html${fastBind ? '?fastBind' : ''}`);
+const query = new URLSearchParams();
+if (fastBind) query.set('fastBind', '');
+if (placedCamera) query.set('camera', placedCamera);
+await page.goto(`http://127.0.0.1:${port}/index.html?${query}`);
 await page.waitForFunction(() => window.report !== undefined, null, { timeout: 60000 });
 const report = await page.evaluate(() => window.report);
 console.log('three.js:', JSON.stringify(report));
@@ -53,6 +61,9 @@ for (const t of [0, report.duration / 2]) {
   shots.push(bytes);
 }
 const halves = await page.evaluate(() => window.halvesAt(0));
+const colours = spottedColumn ? await page.evaluate(() => window.reddishAndGreenishAt(0)) : null;
+if (colours) console.log(`middle third: ${(100 * colours.red).toFixed(1)} % red, ${(100 * colours.green).toFixed(1)} % green`);
+const spotted = !colours || (colours.red > 0.3 && colours.green > 0.01);
 const comparison = reference ? await page.evaluate(() => window.compareWithReference(1e-4)) : null;
 if (comparison) console.log('against the plain export:', JSON.stringify(comparison));
 await context.close();
@@ -69,5 +80,5 @@ console.log(`load ${report.loadMs.toFixed(0)} ms, then binding the tracks ${repo
             `and the first draw ${report.drawMs.toFixed(0)} ms: first frame ${report.firstFrameMs.toFixed(0)} ms, ` +
             `evaluate ${report.evaluateMs.toFixed(1)} ms per frame, ${report.tracks} tracks`);
 const ok = report.skinned > 0 && report.duration > 0 && moved && errors.length === 0 &&
-           (!upright || isUpright) && (!comparison || comparison.ok);
+           (!upright || isUpright) && (!comparison || comparison.ok) && spotted;
 process.exit(ok ? 0 : 1);
