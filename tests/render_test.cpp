@@ -245,6 +245,51 @@ TEST(Render, ARockShadowsTheSandUnderTheSun) {
         << "the sand in the sun changed";
 }
 
+// Ambient occlusion: the sand just beside a rock that sits in it gets less of the water's light
+// than with the occlusion off, the rock's own top none less, and sand a metre away the same.
+TEST(Render, ARockKeepsTheWatersLightFromTheSandBesideIt) {
+    WorldDesc desc;
+    TerrainParams flat;
+    flat.amplitude = 0.0;
+    flat.sizeX = flat.sizeY = 3.0;
+    desc.obstacles.terrain = makePerlinTerrain(flat);
+    Rock rock;
+    rock.center = {0, 0, 0.08};
+    rock.radius = 0.15;
+    rock.roughness = 0.0;
+    desc.obstacles.rocks.push_back(rock);
+    World world(desc);
+    render::Camera camera;
+    camera.position = {0, -2.2, 1.4};
+    camera.target = {0, -0.1, 0.1};
+    camera.fovDegrees = 45;
+    render::DrawOptions options;
+    options.fogDensity = 0.0f;
+    options.shadows = false;  // the sun's light alone is not what changes
+    const render::Image occluded = drawWith(world, camera, options);
+    options.ambientOcclusion = false;
+    const render::Image open = drawWith(world, camera, options);
+    if (const char* dump = std::getenv("ANEMONE_DUMP_OCCLUSION")) {
+        std::string e;
+        render::writePng(occluded, dump, e);
+    }
+    const auto luminance = [&](const render::Image& image, Vec3 point) {
+        double x = 0.0, y = 0.0;
+        EXPECT_TRUE(render::projectToImage(camera, image.width, image.height, point, x, y));
+        const std::size_t i = 4 * (std::size_t(y) * image.width + std::size_t(x));
+        return 0.2126 * image.rgba[i] + 0.7152 * image.rgba[i + 1] + 0.0722 * image.rgba[i + 2];
+    };
+    const Vec3 beside(0.0, -0.17, 0.0), top(0.0, 0.0, rock.center.z + rock.radius);
+    const double darker = luminance(open, beside) - luminance(occluded, beside);
+    EXPECT_GT(darker, 5.0) << "the sand beside the rock is not darker with ambient occlusion";
+    EXPECT_NEAR(luminance(occluded, top), luminance(open, top), 1.0) << "the rock's top";
+    for (const Vec3 far : {Vec3(1.0, -0.5, 0.0), Vec3(-1.0, -0.5, 0.0), Vec3(0.0, -1.0, 0.0)}) {
+        EXPECT_NEAR(luminance(occluded, far), luminance(open, far), 1.5) << "sand far away";
+    }
+    RecordProperty("darkerBeside", std::to_string(darker));
+    std::printf("ambient occlusion: the sand beside the rock %.1f grey levels darker\n", darker);
+}
+
 // The widest column of the species presets (the giant green anemone's foot, 17 cm across) at
 // 1280 x 720, filling a quarter of the frame's width: along scanlines across it, the shading has no
 // kink where two facets meet. A facet edge is a jump in the slope of the luminance; the test

@@ -113,6 +113,9 @@ struct DrawOptions {
     /// sunlight in the water. Off, with shadows off, is the cheaper look of the renderer before
     /// them (docs/rendering.md gives both costs).
     bool detail = true;
+    /// With the detail: ambient occlusion, the water's light that rocks and anemone feet keep
+    /// from the sand and each other, and the shade at the roots of tentacles and blades.
+    bool ambientOcclusion = true;
     /// Marine snow (anemone/marine_snow.hpp): specks drawn at these positions, m; empty = none.
     std::span<const Vec3> marineSnow;
 };

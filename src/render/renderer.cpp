@@ -90,6 +90,8 @@ constexpr GLsizei kVec3 = sizeof(glm::vec3), kFloat = sizeof(float);
 // What a static mesh's surface is, for the shader's patterns (shaders.hpp: patternCover, sand):
 // the values after FiberLook::Pattern's.
 constexpr float kPlainSurface = 0.0f, kSandSurface = 4.0f;
+// The ambient occlusion's spheres, as the surface shader's uOccluders holds them.
+constexpr int kMaxOccluders = 32;
 
 // A static mesh on the GPU.
 struct GpuMesh {
@@ -179,6 +181,39 @@ glm::mat4 viewProjection(const Camera& camera, double aspect, double& nearPlane)
     const glm::dmat4 projection = glm::perspective(
         glm::radians(camera.fovDegrees), std::max(aspect, 1e-3), nearPlane, distance * 50.0);
     return glm::mat4(projection * glm::lookAt(camera.position, camera.target, camera.up));
+}
+
+// The spheres that keep ambient light from the ground and each other (shaders.hpp:
+// ambientOcclusion): each rock's part above the ground and each anemone's foot, the largest
+// kMaxOccluders of them.
+std::vector<glm::vec4> occluders(const World& world) {
+    const Obstacles& obstacles = world.obstacles();
+    const auto groundAt = [&](const Vec3& p) {
+        return obstacles.terrain ? obstacles.terrain->heightAt(p.x, p.y) : -1e30;
+    };
+    std::vector<glm::vec4> out;
+    for (const Rock& rock : obstacles.rocks) {
+        // A rock sunk by b shows a cap of height r - b over a disc of radius sqrt(r^2 - b^2): a
+        // sphere as high as the cap, sitting on the ground, stands for it.
+        const double sunk = std::clamp(groundAt(rock.center) - rock.center.z, 0.0, rock.radius);
+        const double cap = rock.radius - sunk;
+        if (cap <= 0.0) continue;
+        const double radius = 0.5 * (cap + std::sqrt(rock.radius * rock.radius - sunk * sunk));
+        out.emplace_back(float(rock.center.x), float(rock.center.y),
+                         float(rock.center.z + sunk + cap - radius), float(radius));
+    }
+    for (FiberId f = 0; f < world.fiberCount(); ++f) {
+        const FiberDesc& fiber = world.fiberDesc(f);
+        if (fiber.look.skin != FiberLook::Skin::Column || fiber.restNodes.size() < 2) continue;
+        const double radius = fiber.radii.front();
+        const double height = glm::length(fiber.restNodes.back() - fiber.restNodes.front());
+        const Vec3 centre = fiber.restNodes.front() + Vec3(0, 0, std::min(radius, 0.5 * height));
+        out.emplace_back(glm::vec3(centre), float(radius));
+    }
+    std::sort(out.begin(), out.end(),
+              [](const glm::vec4& a, const glm::vec4& b) { return a.w > b.w; });
+    if (out.size() > std::size_t(kMaxOccluders)) out.resize(std::size_t(kMaxOccluders));
+    return out;
 }
 
 // Per fiber vertex, what the surface shader's pattern and translucency need (shaders.hpp:
@@ -326,9 +361,10 @@ struct Renderer::Impl {
         momentsStale = false;
     }
 
-    std::vector<GpuMesh> ground;     // terrain and rocks
-    std::vector<GpuMesh> fish;       // per carrier (empty when not drawn)
-    std::vector<double> fishLength;  // per carrier
+    std::vector<GpuMesh> ground;       // terrain and rocks
+    std::vector<glm::vec4> occluders;  // ambient occlusion's spheres: centre, radius (m)
+    std::vector<GpuMesh> fish;         // per carrier (empty when not drawn)
+    std::vector<double> fishLength;    // per carrier
     std::unique_ptr<GpuMesh> sphere;
 
     GLuint lineVao = 0, lineBuffer = 0;
@@ -487,6 +523,7 @@ Renderer::Renderer(const World& world, const RendererSettings& settings)
     };
     if (obstacles.terrain) addGround(scenery::terrainMesh(*obstacles.terrain), kSandSurface);
     for (const Rock& rock : obstacles.rocks) addGround(scenery::rockMesh(rock), kPlainSurface);
+    d.occluders = occluders(world);
     const FlowField& field = world.field();
     for (std::size_t c = 0; c < field.carriers.size(); ++c) {
         const Carrier& carrier = field.carriers[c];
@@ -644,6 +681,13 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
     glUniform1f(glGetUniformLocation(p, "uCausticScale"), float(30.0 / viewDistance));
     glUniform1f(glGetUniformLocation(p, "uScalarMax"), d.scalarMax);
     glUniform1f(glGetUniformLocation(p, "uShafts"), shafts);
+    const int occluderCount = options.ambientOcclusion ? int(d.occluders.size()) : 0;
+    glUniform1i(glGetUniformLocation(p, "uOccluderCount"), occluderCount);
+    if (occluderCount > 0) {
+        glUniform4fv(glGetUniformLocation(p, "uOccluders"), occluderCount,
+                     glm::value_ptr(d.occluders.front()));
+    }
+    glUniform1f(glGetUniformLocation(p, "uRootShade"), options.ambientOcclusion ? 1.0f : 0.0f);
     d.drawSurfaces(surface, world, time, blendFactor, fibersByScalar);
     const FlowField& field = world.field();
     const glm::mat4 identity(1.0f);

@@ -93,6 +93,28 @@ out vec3 vPatternColour;
 flat out float vPatternKind;
 flat out vec4 vPatternCells;
 flat out float vMouth;
+out float vOcclusion;
+// Ambient occlusion, with the detail: how much of the water's ambient light reaches this vertex
+// (it varies slowly, so per vertex is enough). Rocks and anemone feet are spheres; one of radius
+// r whose centre is d away from a point of normal n hides about dot(n, d) r^2 / |d|^3 of its sky
+// (its cosine-weighted solid angle). A fiber is shaded towards its root (v = 0), where its
+// neighbours and the floor crowd it; the other surfaces have v = 1.
+#ifdef ANEMONE_DETAIL
+uniform vec4 uOccluders[32];
+uniform int uOccluderCount;
+uniform float uRootShade;
+float ambientOcclusion(vec3 p, vec3 n, float v) {
+    float open = 1.0;
+    for (int i = 0; i < uOccluderCount; ++i) {
+        vec3 d = uOccluders[i].xyz - p;
+        float r = uOccluders[i].w, ll = max(dot(d, d), 1e-12);
+        open *= 1.0 - clamp(dot(n, d) * r * r / (ll * sqrt(ll)), 0.0, 0.8);
+    }
+    return open * mix(1.0, mix(0.5, 1.0, smoothstep(0.0, 0.3, v)), uRootShade);
+}
+#else
+float ambientOcclusion(vec3 p, vec3 n, float v) { return 1.0; }
+#endif
 vec3 ramp(float s) {  // blue, cyan, green, yellow, red
     s = clamp(s, 0.0, 1.0);
     return clamp(vec3(1.5 - abs(4.0 * s - 4.0), 1.5 - abs(4.0 * s - 2.0), 1.5 - abs(4.0 * s)),
@@ -116,6 +138,7 @@ void main() {
     vPatternKind = uColourByScalar == 1 ? 0.0 : aPattern.x;
     vPatternCells = aPatternCells;
     vMouth = uColourByScalar == 1 ? 0.0 : aMouth;
+    vOcclusion = ambientOcclusion(vPosition, normalize(vNormal), aPattern.w);
     gl_Position = uViewProjection * world;
 }
 )";
@@ -126,6 +149,7 @@ in vec3 vNormal;
 in vec3 vColour;
 in vec3 vSurface;
 in vec3 vPatternColour;
+in float vOcclusion;
 flat in float vPatternKind;
 flat in vec4 vPatternCells;
 flat in float vMouth;
@@ -263,7 +287,7 @@ void main() {
     float light = caustic(vPosition.xy, uTime) * smoothstep(0.0, 0.6, n.z) * visible;
     vec3 h = normalize(sun + v);
     float specular = pow(max(dot(n, h), 0.0), 48.0) * 0.25 * visible * shine;
-    ambient *= 1.0 + 0.5 * translucent;
+    ambient *= (1.0 + 0.5 * translucent) * vOcclusion;
     vec3 colour = surface * (ambient * 0.7 + vec3(0.85, 0.95, 0.92) * diffuse * 0.8 +
                              vec3(0.7, 0.95, 0.85) * light * 0.6) + specular;
     // Water absorbs red first, then green, blue last: per channel, the surface's light is

@@ -44,8 +44,8 @@ float patternCover(const FiberLook& look, float along, glm::vec2 uv, float pixel
     // The shader measures u from atan(sin, cos), half a turn from the skin's u.
     const glm::vec2 shaderUv(uv.x + 0.5f - std::floor(uv.x + 0.5f), uv.y);
     return shared::patternCoverOnSkin(int(look.pattern), shaderUv,
-                                      float(std::max(look.patternCells, 1)), along,
-                                      look.variation, pixel);
+                                      float(std::max(look.patternCells, 1)), along, look.variation,
+                                      pixel);
 }
 
 }  // namespace anemone::skin
