@@ -200,32 +200,50 @@ TEST(Render, MarineSnowDrawsLightSpecksInTheWater) {
 }
 
 // A rock held up over flat sand: its shadow falls on the sand along the sun's rays.
-TEST(Render, ARockShadowsTheSandUnderTheSun) {
+// A smooth rock of radius 0.15 m with its centre at `height` over 3 m of flat sand, and a camera
+// in front of it, above.
+struct RockOnSand {
+    Rock rock;
+    World world;
+    render::Camera camera;
+};
+RockOnSand rockOnSand(double height) {
     WorldDesc desc;
     TerrainParams flat;
     flat.amplitude = 0.0;
     flat.sizeX = flat.sizeY = 3.0;
     desc.obstacles.terrain = makePerlinTerrain(flat);
     Rock rock;
-    rock.center = {0, 0, 0.5};
+    rock.center = {0, 0, height};
     rock.radius = 0.15;
     rock.roughness = 0.0;
     desc.obstacles.rocks.push_back(rock);
-    World world(desc);
     render::Camera camera;
     camera.position = {0, -2.2, 1.4};
     camera.target = {0, -0.1, 0.1};
     camera.fovDegrees = 45;
+    return {rock, World(desc), camera};
+}
+
+// The luminance of the pixel where `camera` sees `point`.
+double luminanceAt(const render::Image& image, const render::Camera& camera, Vec3 point) {
+    double x = 0.0, y = 0.0;
+    EXPECT_TRUE(render::projectToImage(camera, image.width, image.height, point, x, y));
+    const std::size_t i = 4 * (std::size_t(y) * image.width + std::size_t(x));
+    return 0.2126 * image.rgba[i] + 0.7152 * image.rgba[i + 1] + 0.0722 * image.rgba[i + 2];
+}
+
+TEST(Render, ARockShadowsTheSandUnderTheSun) {
+    const RockOnSand held = rockOnSand(0.5);
+    const Rock& rock = held.rock;
+    const render::Camera& camera = held.camera;
     render::DrawOptions options;
     options.fogDensity = 0.0f;
-    const render::Image shadowed = drawWith(world, camera, options);
+    const render::Image shadowed = drawWith(held.world, camera, options);
     options.shadows = false;
-    const render::Image lit = drawWith(world, camera, options);
+    const render::Image lit = drawWith(held.world, camera, options);
     const auto luminance = [](const render::Image& image, Vec3 point, const render::Camera& c) {
-        double x = 0.0, y = 0.0;
-        EXPECT_TRUE(render::projectToImage(c, image.width, image.height, point, x, y));
-        const std::size_t i = 4 * (std::size_t(y) * image.width + std::size_t(x));
-        return 0.2126 * image.rgba[i] + 0.7152 * image.rgba[i + 1] + 0.0722 * image.rgba[i + 2];
+        return luminanceAt(image, c, point);
     };
     // Where the ray from the sun through the rock's centre meets the sand, and a point of the
     // sand as far to the other side, out of every shadow.
@@ -248,36 +266,20 @@ TEST(Render, ARockShadowsTheSandUnderTheSun) {
 // Ambient occlusion: the sand just beside a rock that sits in it gets less of the water's light
 // than with the occlusion off, the rock's own top none less, and sand a metre away the same.
 TEST(Render, ARockKeepsTheWatersLightFromTheSandBesideIt) {
-    WorldDesc desc;
-    TerrainParams flat;
-    flat.amplitude = 0.0;
-    flat.sizeX = flat.sizeY = 3.0;
-    desc.obstacles.terrain = makePerlinTerrain(flat);
-    Rock rock;
-    rock.center = {0, 0, 0.08};
-    rock.radius = 0.15;
-    rock.roughness = 0.0;
-    desc.obstacles.rocks.push_back(rock);
-    World world(desc);
-    render::Camera camera;
-    camera.position = {0, -2.2, 1.4};
-    camera.target = {0, -0.1, 0.1};
-    camera.fovDegrees = 45;
+    const RockOnSand sitting = rockOnSand(0.08);
+    const Rock& rock = sitting.rock;
     render::DrawOptions options;
     options.fogDensity = 0.0f;
     options.shadows = false;  // the sun's light alone is not what changes
-    const render::Image occluded = drawWith(world, camera, options);
+    const render::Image occluded = drawWith(sitting.world, sitting.camera, options);
     options.ambientOcclusion = false;
-    const render::Image open = drawWith(world, camera, options);
+    const render::Image open = drawWith(sitting.world, sitting.camera, options);
     if (const char* dump = std::getenv("ANEMONE_DUMP_OCCLUSION")) {
         std::string e;
         render::writePng(occluded, dump, e);
     }
     const auto luminance = [&](const render::Image& image, Vec3 point) {
-        double x = 0.0, y = 0.0;
-        EXPECT_TRUE(render::projectToImage(camera, image.width, image.height, point, x, y));
-        const std::size_t i = 4 * (std::size_t(y) * image.width + std::size_t(x));
-        return 0.2126 * image.rgba[i] + 0.7152 * image.rgba[i + 1] + 0.0722 * image.rgba[i + 2];
+        return luminanceAt(image, sitting.camera, point);
     };
     const Vec3 beside(0.0, -0.17, 0.0), top(0.0, 0.0, rock.center.z + rock.radius);
     const double darker = luminance(open, beside) - luminance(occluded, beside);
@@ -288,6 +290,66 @@ TEST(Render, ARockKeepsTheWatersLightFromTheSandBesideIt) {
     }
     RecordProperty("darkerBeside", std::to_string(darker));
     std::printf("ambient occlusion: the sand beside the rock %.1f grey levels darker\n", darker);
+}
+
+// A fish's pectoral fin rows up and down three times a second while the fish holds still: seen
+// from its side, the fin's pixels behind its gills are higher at a twelfth of a second (the
+// beat's top) than at a quarter (its bottom), and the dorsal fin's stay where they were.
+TEST(Render, AFishsPectoralFinBeats) {
+    WorldDesc desc;
+    Carrier fish;
+    fish.name = "fish";
+    fish.look.length = 1.0;
+    fish.look.bodyColour = {0.1f, 0.2f, 0.8f};
+    fish.look.finColour = {1.0f, 0.9f, 0.0f};
+    desc.field.carriers.push_back(fish);
+    World world(desc);
+    render::Camera camera;
+    camera.position = {0, -2.0, 0};
+    camera.target = {0, 0, 0};
+    camera.fovDegrees = 40;
+    render::DrawOptions options;
+    options.fogDensity = 0.0f;
+    options.shadows = false;
+    // The mean row of the fins' yellow pixels (lit or in shade: red and green well above blue,
+    // unlike the blue body and the water) between two x of the fish's (its frame is the world's
+    // here: nose at +x, up +z), below or above its middle.
+    const auto finRow = [&](double t, double x0, double x1, bool below) {
+        context();
+        render::Framebuffer target(kWidth, kHeight, 1);
+        render::Renderer renderer(world);
+        renderer.capture(world);
+        target.bind();
+        renderer.draw(world, camera, kWidth, kHeight, 1.0, t, options);
+        const render::Image image = target.read();
+        if (const char* dump = std::getenv("ANEMONE_DUMP_FISH")) {
+            std::string e;
+            render::writePng(image, dump, e);
+        }
+        double from = 0, to = 0, middle = 0, unused = 0;
+        EXPECT_TRUE(render::projectToImage(camera, kWidth, kHeight, {x0, 0, 0}, from, middle));
+        EXPECT_TRUE(render::projectToImage(camera, kWidth, kHeight, {x1, 0, 0}, to, unused));
+        double rows = 0.0, count = 0.0;
+        for (int y = 0; y < kHeight; ++y) {
+            if (below != (y > middle)) continue;
+            for (int x = int(from); x <= int(to); ++x) {
+                const std::size_t i = 4 * (std::size_t(y) * kWidth + std::size_t(x));
+                if (image.rgba[i] > image.rgba[i + 2] + 40 &&
+                    image.rgba[i + 1] > image.rgba[i + 2] + 40) {
+                    rows += y;
+                    ++count;
+                }
+            }
+        }
+        EXPECT_GT(count, 20.0) << "no fin between x = " << x0 << " and " << x1;
+        return rows / std::max(count, 1.0);
+    };
+    const double up = finRow(1.0 / 12.0, 0.08, 0.24, true),
+                 down = finRow(3.0 / 12.0, 0.08, 0.24, true);
+    EXPECT_GT(down - up, 3.0) << "the pectoral fin did not move down (rows grow downwards)";
+    EXPECT_NEAR(finRow(1.0 / 12.0, -0.1, 0.1, false), finRow(3.0 / 12.0, -0.1, 0.1, false), 1.0)
+        << "the dorsal fin moved up or down";
+    std::printf("pectoral fin: %.1f rows lower at the bottom of its beat\n", down - up);
 }
 
 // The widest column of the species presets (the giant green anemone's foot, 17 cm across) at

@@ -32,9 +32,11 @@ struct ColouredMesh {
 /// A unit sphere (icosphere), for singularity gizmos.
 [[nodiscard]] ColouredMesh sphereMesh(int subdivisions = 2, glm::vec3 colour = {1, 1, 1});
 
-/// A fish one metre long in its own frame (x forward: the nose at x = +0.5, y left, z up), body
-/// and tail in `look`'s colours, with `flex` set for the swimming wave.
+/// A fish one metre long in its own frame (x forward: the nose at x = +0.5, y left, z up), body,
+/// tail, fins and eyes in `look`'s colours, with `flex` set for the swimming wave: 0 to 1 from the
+/// head to the tail, and kPectoralFlex + 0 to 1 from root to tip on the pectoral fins, which beat.
 [[nodiscard]] ColouredMesh fishMesh(const Carrier::Look& look);
+inline constexpr float kPectoralFlex = 2.0f;
 
 /// The length a carrier's fish is drawn with: its look's, or for an automatic (negative) one an
 /// eighth of the diagonal of the fibers' rest bounds (0.15 m with no fibers); 0 = none.

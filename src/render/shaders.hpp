@@ -124,9 +124,15 @@ void main() {
     vec3 p = mix(aPositionOlder, aPositionNewer, uBlend);
     vec3 n = mix(aNormalOlder, aNormalNewer, uBlend);
     if (uKind == 1) {  // the swimming wave of scenery::fishWave, in body lengths
+        float flex = aScalar;
+        if (aScalar >= 2.0) {  // a pectoral fin (scenery::kPectoralFlex): it rows, 3 beats a second
+            float reach = aScalar - 2.0;
+            p.z += 0.06 * reach * sin(6.28318530718 * 3.0 * uTime);
+            flex = clamp(0.5 - p.x, 0.0, 1.0);
+        }
         float phase = 6.28318530718 * (1.5 * p.x - 2.0 * uTime);
-        p.y += 0.08 * aScalar * aScalar * sin(phase);
-        float slope = 0.08 * aScalar * aScalar * 6.28318530718 * 1.5 * cos(phase);
+        p.y += 0.08 * flex * flex * sin(phase);
+        float slope = 0.08 * flex * flex * 6.28318530718 * 1.5 * cos(phase);
         n = vec3(n.x - slope * n.y, n.y, n.z);
     }
     vec4 world = uModel * vec4(p, 1.0);

@@ -163,7 +163,61 @@ ColouredMesh fishMesh(const Carrier::Look& look) {
     triangle({-0.30f, 0, 0}, {-0.42f, 0, 0}, {-0.50f, 0, -0.14f});
     triangle({0.15f, 0, 0.10f}, {-0.15f, 0, 0.16f}, {-0.20f, 0, 0.05f});
     triangle({0.05f, 0, -0.08f}, {-0.12f, 0, -0.12f}, {-0.12f, 0, -0.05f});
+    // The pectoral fins behind the gills, one a side, which beat about their root on the body:
+    // their flex is 2 + the distance from the root, 0 to 1 (kPectoralFlex; the shader's wave).
+    for (const float side : {-1.0f, 1.0f}) {
+        const auto base = std::uint32_t(mesh.positions.size());
+        const glm::vec3 corners[] = {{0.24f, side * 0.062f, -0.02f},
+                                     {0.17f, side * 0.066f, -0.035f},
+                                     {0.09f, side * 0.15f, -0.07f}};
+        const float reach[] = {0.0f, 0.0f, 1.0f};
+        for (int k = 0; k < 3; ++k) {
+            mesh.positions.push_back(corners[k]);
+            mesh.colours.push_back(fin);
+            mesh.flex.push_back(kPectoralFlex + reach[k]);
+        }
+        mesh.indices.insert(mesh.indices.end(),
+                            {base, base + 1, base + 2, base, base + 2, base + 1});
+    }
     smoothNormals(mesh);
+    // The eyes, one on each side of the head: a black pupil in a pale gold iris, as a fan of two
+    // rings facing outwards.
+    for (const float side : {-1.0f, 1.0f}) {
+        constexpr int kRim = 12;
+        constexpr float kEyeRadius = 0.026f;
+        const glm::vec3 centre(0.36f, side * 0.047f, 0.025f), outward(0.0f, side, 0.0f);
+        const auto base = std::uint32_t(mesh.positions.size());
+        const auto add = [&](glm::vec3 p, glm::vec3 colour) {
+            mesh.positions.push_back(p);
+            mesh.colours.push_back(colour);
+            mesh.normals.push_back(outward);
+            mesh.flex.push_back(std::clamp(0.5f - centre.x, 0.0f, 1.0f));
+        };
+        add(centre + 0.004f * outward, glm::vec3(0.0f));
+        for (const auto& [radius, colour] : {std::pair{0.55f * kEyeRadius, glm::vec3(0.0f)},
+                                             std::pair{kEyeRadius, glm::vec3(0.8f, 0.7f, 0.35f)}}) {
+            for (int k = 0; k < kRim; ++k) {
+                const float a = 2.0f * std::numbers::pi_v<float> * float(k) / kRim;
+                add(centre + 0.002f * outward + radius * glm::vec3(std::cos(a), 0.0f, std::sin(a)),
+                    colour);
+            }
+        }
+        // Counter-clockwise seen from outside: (centre, next, this) on the +y side.
+        const auto facing = [&](std::uint32_t a, std::uint32_t b, std::uint32_t c) {
+            if (side > 0.0f) {
+                mesh.indices.insert(mesh.indices.end(), {a, c, b});
+            } else {
+                mesh.indices.insert(mesh.indices.end(), {a, b, c});
+            }
+        };
+        for (std::uint32_t k = 0; k < kRim; ++k) {
+            const std::uint32_t next = (k + 1) % kRim;
+            const std::uint32_t inner = base + 1, outer = base + 1 + kRim;
+            facing(base, inner + k, inner + next);
+            facing(inner + k, outer + k, outer + next);
+            facing(inner + k, outer + next, inner + next);
+        }
+    }
     return mesh;
 }
 
