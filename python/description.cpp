@@ -135,7 +135,8 @@ void bindDescription(py::module_& m) {
         .def(
             "add_anemone",
             [](WorldDesc& d, const std::string& species, const std::vector<double>& position,
-               double scale, double yaw, std::uint64_t seed, int tentacleCount) {
+               double scale, double yaw, std::uint64_t seed, int tentacleCount,
+               const std::optional<std::string>& arrangement) {
                 const model::AnemoneSpecies* preset = model::findAnemoneSpecies(species);
                 require(preset != nullptr,
                         "add_anemone: unknown species \"" + species + "\" (species_names())");
@@ -147,6 +148,12 @@ void bindDescription(py::module_& m) {
                 placement.yaw = finite(yaw, "add_anemone: yaw");
                 placement.seed = seed;
                 placement.tentacleCount = tentacleCount;
+                if (arrangement) {
+                    placement.arrangement = parseName<model::TentacleArrangement>(*arrangement);
+                    require(placement.arrangement.has_value(),
+                            "add_anemone: arrangement \"" + *arrangement +
+                                "\" is not \"cycles\" or \"spiral\"");
+                }
                 requireRoom(d, 5001.0 * preset->tentacleNodes, "add_anemone");
                 const model::AnemoneFibers made = model::addAnemone(d, *preset, placement);
                 return py::dict(py::arg("foot") = made.foot,
@@ -155,9 +162,11 @@ void bindDescription(py::module_& m) {
             },
             py::arg("species"), py::arg("position"), py::kw_only(), py::arg("scale") = 1.0,
             py::arg("yaw") = 0.0, py::arg("seed") = 1, py::arg("tentacle_count") = -1,
+            py::arg("arrangement") = std::nullopt,
             "An anemone of a species preset with its foot at `position` (m; absolute: add the "
             "ground's height yourself), `scale` of the adult, turned `yaw` rad; its tentacles "
-            "ride on the foot. Returns its fibers: foot, first_tentacle, tentacle_count.")
+            "ride on the foot, in `arrangement` \"cycles\" or \"spiral\" (default: the "
+            "species'). Returns its fibers: foot, first_tentacle, tentacle_count.")
         .def(
             "add_seagrass",
             [](WorldDesc& d, const std::vector<double>& size, const std::vector<double>& center,

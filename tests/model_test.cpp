@@ -53,6 +53,47 @@ TEST(Phyllotaxis, CountsMatchTheParameters) {
     EXPECT_EQ(full.centers.size(), spiralPhyllotaxis(p).centers.size());
 }
 
+// Cycles from the rim inwards: rings, the first touching the rim, each inside the one before,
+// the bases of a ring evenly spaced and fewer than its outer neighbour's; no overlap; a count
+// fills the outer rings first.
+TEST(TentacleCycles, RingsFromTheRimInwardsFillTheDiscWithoutOverlap) {
+    PhyllotaxisParams p;
+    p.mouthRadius = 0.01;
+    p.discRadius = 0.05;
+    p.baseRadiusAtMouth = 0.002;
+    p.baseRadiusAtRim = 0.003;
+    const DiscLayout layout = tentacleCycles(p);
+    expectNoOverlapInsideTheAnnulus(layout, p);
+    std::vector<double> ringRadius;  // placement order: from the rim in
+    std::vector<std::size_t> ringCount;
+    for (const Vec2& c : layout.centers) {
+        const double r = glm::length(c);
+        if (ringRadius.empty() || std::abs(r - ringRadius.back()) > 1e-9) {
+            ringRadius.push_back(r);
+            ringCount.push_back(0);
+        }
+        ++ringCount.back();
+    }
+    ASSERT_GE(ringRadius.size(), 4u) << "rings from the rim to the mouth";
+    EXPECT_NEAR(ringRadius.front() + layout.radii.front(), p.discRadius, 1e-12) << "on the rim";
+    for (std::size_t k = 1; k < ringRadius.size(); ++k) {
+        EXPECT_LT(ringRadius[k], ringRadius[k - 1]);
+        EXPECT_LT(ringCount[k], ringCount[k - 1]);
+    }
+    // The innermost ring leaves no room for another before the mouth.
+    const double innermost = ringRadius.back() - layout.radii.back();
+    EXPECT_LT(innermost - p.mouthRadius, 2.0 * p.baseRadiusAtRim);
+    EXPECT_GT(layout.packingDensity(p), 0.45);
+    // A count: the outer rings as before, then the rest.
+    p.count = int(ringCount[0] + ringCount[1] / 2);
+    const DiscLayout some = tentacleCycles(p);
+    ASSERT_EQ(some.centers.size(), std::size_t(p.count));
+    for (std::size_t i = 0; i < ringCount[0]; ++i) EXPECT_EQ(some.centers[i], layout.centers[i]);
+    expectNoOverlapInsideTheAnnulus(some, p);
+    std::printf("cycles: %zu rings, %zu bases, %zu on the rim, packing %.2f\n", ringRadius.size(),
+                layout.centers.size(), ringCount[0], layout.packingDensity(p));
+}
+
 TEST(Phyllotaxis, TheSameParametersGiveTheSameLayout) {
     PhyllotaxisParams p;
     p.count = 60;
@@ -107,9 +148,9 @@ TEST(Species, FourPresetsBuildAnemonesWithTheirRealSizes) {
 TEST(Species, TheSameSeedGivesTheSameAnemone) {
     const AnemoneSpecies& s = *findAnemoneSpecies("stomphia-coccinea");
     WorldDesc a, b, c;
-    addAnemone(a, s, {{0, 0, 0}, 1.0, 0.0, 7});
-    addAnemone(b, s, {{0, 0, 0}, 1.0, 0.0, 7});
-    addAnemone(c, s, {{0, 0, 0}, 1.0, 0.0, 8});
+    addAnemone(a, s, {{0, 0, 0}, 1.0, 0.0, 7, -1, std::nullopt});
+    addAnemone(b, s, {{0, 0, 0}, 1.0, 0.0, 7, -1, std::nullopt});
+    addAnemone(c, s, {{0, 0, 0}, 1.0, 0.0, 8, -1, std::nullopt});
     ASSERT_EQ(a.fibers.size(), b.fibers.size());
     for (std::size_t i = 0; i < a.fibers.size(); ++i)
         EXPECT_EQ(a.fibers[i].restNodes, b.fibers[i].restNodes);
@@ -118,8 +159,8 @@ TEST(Species, TheSameSeedGivesTheSameAnemone) {
 
 TEST(Species, TentacleRootsStayOnTheFootTopWhileTheFootBends) {
     WorldDesc desc;
-    const AnemoneFibers a =
-        addAnemone(desc, *findAnemoneSpecies("actinia-fragacea"), {{0, 0, 0}, 1.0, 0.0, 3, 40});
+    const AnemoneFibers a = addAnemone(desc, *findAnemoneSpecies("actinia-fragacea"),
+                                       {{0, 0, 0}, 1.0, 0.0, 3, 40, std::nullopt});
     Singularity current;
     current.kind = SingularityKind::Directional;
     current.axis = Vec3{1, 0, 0};

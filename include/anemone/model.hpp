@@ -3,12 +3,14 @@
 // animates them like any fiber.
 #pragma once
 
+#include <anemone/enum_names.hpp>
 #include <anemone/world.hpp>
 
 #include <glm/vec2.hpp>
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -32,7 +34,8 @@ struct PhyllotaxisParams {
 };
 
 struct DiscLayout {
-    std::vector<Vec2> centers;  ///< m, in the disc's plane, placement order (from the mouth out)
+    std::vector<Vec2> centers;  ///< m, in the disc's plane, placement order (spiral: from the
+                                ///< mouth out; cycles: from the rim in)
     std::vector<double> radii;  ///< m
     /// Area of the bases over the area of the annulus between mouth and rim.
     [[nodiscard]] double packingDensity(const PhyllotaxisParams& params) const;
@@ -43,6 +46,31 @@ struct DiscLayout {
 /// from the centre where it touches no base placed before, until `count` are placed or no base
 /// fits inside the rim any more. Deterministic: the same parameters give the same layout.
 [[nodiscard]] DiscLayout spiralPhyllotaxis(const PhyllotaxisParams& params);
+
+/// Tentacle bases in cycles, as most anemones carry them: rings of bases from the rim inwards,
+/// the first touching the rim, each as full as its circumference allows with a little room
+/// between neighbours (and as much to the ring outside it), turned half a spacing from that
+/// ring, until the next would reach into the mouth or `count` bases are placed (the last ring
+/// then holds the rest, evenly spaced). The divergence is not used. Deterministic.
+[[nodiscard]] DiscLayout tentacleCycles(const PhyllotaxisParams& params);
+
+/// How a species' tentacle bases are laid out on its oral disc.
+enum class TentacleArrangement {
+    Spiral,  ///< spiralPhyllotaxis, the paper's (its figure 4)
+    Cycles,  ///< tentacleCycles, from the rim inwards
+};
+
+ANEMONE_EXHAUSTIVE_NAMES_BEGIN
+constexpr std::string_view nameOf(TentacleArrangement v) {
+    switch (v) {
+        case TentacleArrangement::Spiral:
+            return "spiral";
+        case TentacleArrangement::Cycles:
+            return "cycles";
+    }
+    return {};
+}
+ANEMONE_EXHAUSTIVE_NAMES_END
 
 // ---- species ---------------------------------------------------------------------------------
 
@@ -59,6 +87,7 @@ struct AnemoneSpecies {
     double mouthRadius = 0.008;
     double tentacleBaseRadiusAtMouth = 0.002, tentacleBaseRadiusAtRim = 0.0025;
     int tentacleCount = 0;  ///< 0 = fill the disc
+    TentacleArrangement arrangement = TentacleArrangement::Spiral;
     double tentacleLengthAtMouth = 0.02, tentacleLengthAtRim = 0.025;
     int tentacleNodes = 10;
     double tentacleTaper = 0.4;  ///< tip radius over base radius
@@ -98,6 +127,7 @@ struct AnemonePlacement {
     double yaw = 0.0;        ///< rad about z
     std::uint64_t seed = 1;  ///< varies tentacle lengths a little (+-5 %) and the spiral's phase
     int tentacleCount = -1;  ///< overrides the species' count when >= 0 (0 = fill)
+    std::optional<TentacleArrangement> arrangement;  ///< overrides the species'
 };
 
 /// Adds an anemone: the foot, then its tentacles anchored on the foot's top node.

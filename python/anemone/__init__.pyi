@@ -99,7 +99,8 @@ class WorldDesc:
                   exponent: float = ..., density: float = ..., young_modulus: float = ...,
                   thickness: float = ...) -> int: ...
     def add_anemone(self, species: str, position: Sequence[float], *, scale: float = ...,
-                    yaw: float = ..., seed: int = ..., tentacle_count: int = ...) -> dict: ...
+                    yaw: float = ..., seed: int = ..., tentacle_count: int = ...,
+                    arrangement: str | None = ...) -> dict: ...
     def add_seagrass(self, size: Sequence[float], *, center: Sequence[float] = ...,
                      shoot_density: float = ..., seed: int = ..., blade_length: float = ...,
                      blade_nodes: int = ..., blades_per_shoot: int = ...,

@@ -246,3 +246,18 @@ def test_marine_snow_drifts_along_the_field_in_its_box():
     assert np.all(snow.positions >= low) and np.all(snow.positions < high)
     with pytest.raises(ValueError):
         snow.advance_to(world.field, 3.0, max_step=0.0)
+
+
+def test_an_anemone_takes_its_tentacles_in_cycles_or_by_the_papers_spiral():
+    desc = anemone.WorldDesc()
+    cycles = desc.add_anemone("actinia-fragacea", [0.0, 0.0, 0.0])  # the species' own: cycles
+    spiral = desc.add_anemone("actinia-fragacea", [0.3, 0.0, 0.0], arrangement="spiral")
+    assert cycles["tentacle_count"] == 175 and spiral["tentacle_count"] == 212
+    # The first cycle's bases touch the rim: its tentacles' roots all lie at one radius.
+    world = anemone.World(desc)
+    offsets, positions = world.fiber_offsets, world.positions()
+    roots = [positions[offsets[cycles["first_tentacle"] + k]] for k in range(20)]
+    radii = [float(np.hypot(p[0], p[1])) for p in roots]
+    assert max(radii) - min(radii) < 1e-9
+    with pytest.raises(ValueError, match="arrangement"):
+        desc.add_anemone("actinia-fragacea", [0.6, 0.0, 0.0], arrangement="rings")

@@ -63,7 +63,9 @@ AnemoneFibers addAnemone(WorldDesc& world, const AnemoneSpecies& species,
     disc.baseRadiusAtMouth = species.tentacleBaseRadiusAtMouth * s;
     disc.baseRadiusAtRim = species.tentacleBaseRadiusAtRim * s;
     disc.count = placement.tentacleCount >= 0 ? placement.tentacleCount : species.tentacleCount;
-    out.layout = spiralPhyllotaxis(disc);
+    out.layout = placement.arrangement.value_or(species.arrangement) == TentacleArrangement::Cycles
+                     ? tentacleCycles(disc)
+                     : spiralPhyllotaxis(disc);
 
     const double yaw = placement.yaw + random.uniform(0.0, 2.0 * 3.141592653589793);
     const double cy = std::cos(yaw), sy = std::sin(yaw);

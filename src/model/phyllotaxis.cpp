@@ -2,7 +2,8 @@
 // collision-based model of spiral phyllotaxis", SIGGRAPH 1992. Primordia (here tentacle bases)
 // appear one after the other, each turned by the divergence angle from the last, at the first
 // place along their ray where they touch no earlier one; the golden angle then gives the familiar
-// interlocking spirals (the paper's figure 4).
+// interlocking spirals (the paper's figure 4). And the cycles most anemones carry their
+// tentacles in, from the rim inwards.
 #include <anemone/model.hpp>
 
 #include <algorithm>
@@ -69,6 +70,49 @@ DiscLayout spiralPhyllotaxis(const PhyllotaxisParams& p) {
         misses = 0;
         layout.centers.push_back(r * u);
         layout.radii.push_back(b);
+    }
+    return layout;
+}
+
+namespace {
+
+// The ring radius r where a base touches the circle of radius `outside` from within:
+// r + b(r) = outside, with b linear in r.
+double ringInside(const PhyllotaxisParams& p, double outside) {
+    const double slope =
+        (p.baseRadiusAtRim - p.baseRadiusAtMouth) / std::max(p.discRadius - p.mouthRadius, 1e-12);
+    return (outside - p.baseRadiusAtMouth + slope * p.mouthRadius) / (1.0 + slope);
+}
+
+// Room between the bases of cycles: centres kCycleGap times as far apart as touching bases'.
+// Real discs are not packed tight: with it the presets carry about as many tentacles as the
+// animals (docs/species.md).
+constexpr double kCycleGap = 1.2;
+
+}  // namespace
+
+DiscLayout tentacleCycles(const PhyllotaxisParams& p) {
+    DiscLayout layout;
+    const std::size_t wanted = p.count > 0 ? static_cast<std::size_t>(p.count) : SIZE_MAX;
+    double outside = p.discRadius;  // the circle the next ring's bases stay inside
+    for (int cycle = 0; layout.centers.size() < wanted; ++cycle) {
+        const double r = ringInside(p, outside);
+        const double b = baseRadiusAt(p, r);
+        if (r <= 0.0 || b <= 0.0 || r - b < p.mouthRadius) break;
+        // As many as fit with neighbours' centres 2 b kCycleGap apart or more along the chord.
+        if (kCycleGap * b >= r) break;
+        const auto fits =
+            static_cast<std::size_t>(std::floor(std::numbers::pi / std::asin(kCycleGap * b / r)));
+        if (fits < 3) break;
+        const std::size_t n = std::min(fits, wanted - layout.centers.size());
+        const double step = 2.0 * std::numbers::pi / static_cast<double>(n);
+        const double turn = 0.5 * step * static_cast<double>(cycle % 2);  // staggered rings
+        for (std::size_t k = 0; k < n; ++k) {
+            const double angle = turn + step * static_cast<double>(k);
+            layout.centers.push_back(r * Vec2{std::cos(angle), std::sin(angle)});
+            layout.radii.push_back(b);
+        }
+        outside = r - b - 2.0 * (kCycleGap - 1.0) * b;  // the next ring, kCycleGap as far
     }
     return layout;
 }

@@ -35,6 +35,7 @@ AnemoneSpecies actiniaFragacea() {
     s.columnPattern = FiberLook::Pattern::Spots;
     s.columnPatternCells = 14;
     s.tentacleTranslucency = 0.25f;
+    s.arrangement = TentacleArrangement::Cycles;  // as the animal carries them
     return s;
 }
 
@@ -72,6 +73,7 @@ AnemoneSpecies anthopleuraXanthogrammica() {
     s.tentacleBaseColour = {0.15f, 0.55f, 0.35f};
     s.tentacleTipColour = {0.45f, 0.8f, 0.6f};
     s.tentacleTranslucency = 0.3f;
+    s.arrangement = TentacleArrangement::Cycles;  // as the animal carries them
     return s;
 }
 
@@ -105,6 +107,7 @@ AnemoneSpecies stomphiaCoccinea() {
     s.columnPattern = FiberLook::Pattern::Mottle;
     s.columnPatternCells = 22;
     s.tentacleTranslucency = 0.6f;
+    s.arrangement = TentacleArrangement::Cycles;  // as the animal carries them
     return s;
 }
 
@@ -136,6 +139,7 @@ AnemoneSpecies anthothoeChilensis() {
     s.columnPattern = FiberLook::Pattern::Stripes;
     s.columnPatternCells = 16;
     s.tentacleTranslucency = 0.6f;
+    s.arrangement = TentacleArrangement::Cycles;  // as the animal carries them
     return s;
 }
 

@@ -519,6 +519,10 @@ bool readAnemone(TableReader& table, WorldDesc& world, NodeBudget& budget) {
     placement.seed = static_cast<std::uint64_t>(table.integer("seed", 1, 0, 1LL << 62).value_or(1));
     placement.tentacleCount =
         static_cast<int>(table.integer("tentacle_count", -1, -1, kMaxTentacles).value_or(-1));
+    if (table.find("arrangement") != nullptr) {
+        placement.arrangement =
+            table.enumeration("arrangement", model::TentacleArrangement::Cycles);
+    }
     const auto position = table.vec3("position", NumberRule::any("m"));
     std::vector<Vec3> positions;
     std::optional<model::ScatterParams> scatter;  // placed once the budget allows it
