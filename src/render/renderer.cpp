@@ -13,6 +13,7 @@
 #include <glm/mat4x4.hpp>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -175,6 +176,23 @@ struct SurfaceUniforms {
     }
 };
 
+// What a surface program draws. Each has only its own surface detail, because llvmpipe runs
+// every side of a branch: one program with all of it would shade every pixel with all of it.
+enum SurfaceKind { kSandKind, kFiberKind, kPlainKind, kSurfaceKinds };  // terrain; fibers; the rest
+
+// The programs a pass draws with, one per SurfaceKind, and their uniforms.
+struct SurfacePass {
+    std::array<GLuint, kSurfaceKinds> programs;
+    std::array<SurfaceUniforms, kSurfaceKinds> uniforms;
+    explicit SurfacePass(const std::array<GLuint, kSurfaceKinds>& p)
+        : programs(p),
+          uniforms{SurfaceUniforms(p[0]), SurfaceUniforms(p[1]), SurfaceUniforms(p[2])} {}
+    const SurfaceUniforms& use(SurfaceKind kind) const {
+        glUseProgram(programs[std::size_t(kind)]);
+        return uniforms[std::size_t(kind)];
+    }
+};
+
 glm::mat4 viewProjection(const Camera& camera, double aspect, double& nearPlane) {
     const double distance = std::max(glm::length(camera.target - camera.position), 1e-3);
     nearPlane = distance * 0.01;
@@ -330,7 +348,10 @@ struct Renderer::Impl {
     // The surfaces' program without and with the shadow lookups (bit 0) and the surface detail
     // (bit 1). Builds, not uniform branches: llvmpipe runs both sides of a branch, so "off"
     // would still pay for what it turns off.
-    GLuint surfacePrograms[4] = {0, 0, 0, 0}, backgroundProgram = 0, lineProgram = 0;
+    // Per variant (bit 0: shadows, bit 1: detail) and SurfaceKind; without the detail the three
+    // kinds share one program.
+    std::array<std::array<GLuint, kSurfaceKinds>, 4> surfacePrograms{};
+    GLuint backgroundProgram = 0, lineProgram = 0;
     GLuint emptyVao = 0;
     // Fibers: two shapes (older, newer) of positions and normals; colours and scalars.
     GLuint fiberVao = 0, fiberPositions[2] = {0, 0}, fiberNormals[2] = {0, 0}, fiberColours = 0,
@@ -383,16 +404,46 @@ struct Renderer::Impl {
         return glm::ortho(-r, r, -r, r, 0.5f * r, 3.5f * r) * view;
     }
 
-    // The ground, the fibers and the fish, with the uniforms of whichever program is in use.
-    void drawSurfaces(const SurfaceUniforms& u, const World& world, double time, float blend,
+    // The uniforms every surface program takes once a frame: the view, the sun's shadow map,
+    // the water and the ambient occlusion's spheres.
+    void setFrameUniforms(GLuint p, const glm::mat4& viewProjection, const glm::mat4& light,
+                          glm::vec3 eye, float time, float fogDensity, float causticScale,
+                          float shafts, bool ambientOcclusion) const {
+        glUniformMatrix4fv(glGetUniformLocation(p, "uViewProjection"), 1, GL_FALSE,
+                           glm::value_ptr(viewProjection));
+        glUniformMatrix4fv(glGetUniformLocation(p, "uLightViewProjection"), 1, GL_FALSE,
+                           glm::value_ptr(light));
+        glUniform1i(glGetUniformLocation(p, "uShadowMap"), 0);
+        glUniform3fv(glGetUniformLocation(p, "uEye"), 1, glm::value_ptr(eye));
+        glUniform1f(glGetUniformLocation(p, "uTime"), time);
+        glUniform1f(glGetUniformLocation(p, "uFogDensity"), fogDensity);
+        glUniform1f(glGetUniformLocation(p, "uCausticScale"), causticScale);
+        glUniform1f(glGetUniformLocation(p, "uScalarMax"), scalarMax);
+        glUniform1f(glGetUniformLocation(p, "uShafts"), shafts);
+        const int occluderCount = ambientOcclusion ? int(occluders.size()) : 0;
+        glUniform1i(glGetUniformLocation(p, "uOccluderCount"), occluderCount);
+        if (occluderCount > 0) {
+            glUniform4fv(glGetUniformLocation(p, "uOccluders"), occluderCount,
+                         glm::value_ptr(occluders.front()));
+        }
+        glUniform1f(glGetUniformLocation(p, "uRootShade"), ambientOcclusion ? 1.0f : 0.0f);
+    }
+
+    // The ground, the fibers and the fish, each with its pass's program for its kind.
+    void drawSurfaces(const SurfacePass& pass, const World& world, double time, float blend,
                       int fibersByScalar) const {
         const glm::mat4 identity(1.0f);
-        u.set(identity, 0, 0.0f, glm::vec3(1.0f), 1.0f, 0);
-        for (const GpuMesh& m : ground) m.draw();
-        u.set(identity, 0, blend, glm::vec3(1.0f), 1.0f, fibersByScalar);
-        glUniform1f(u.wrap, kFiberWrap);
+        for (const GpuMesh& m : ground) {
+            pass.use(m.surface == kSandSurface ? kSandKind : kPlainKind)
+                .set(identity, 0, 0.0f, glm::vec3(1.0f), 1.0f, 0);
+            m.draw();
+        }
+        const SurfaceUniforms& fibers = pass.use(kFiberKind);
+        fibers.set(identity, 0, blend, glm::vec3(1.0f), 1.0f, fibersByScalar);
+        glUniform1f(fibers.wrap, kFiberWrap);
         glBindVertexArray(fiberVao);
         glDrawElements(GL_TRIANGLES, GLsizei(mesh.indices.size()), GL_UNSIGNED_INT, nullptr);
+        const SurfaceUniforms& plain = pass.use(kPlainKind);
         const FlowField& field = world.field();
         for (std::size_t c = 0; c < fish.size() && c < field.carriers.size(); ++c) {
             if (fishLength[c] <= 0.0) continue;
@@ -402,7 +453,7 @@ struct Renderer::Impl {
                                   glm::vec4(glm::vec3(pose.left) * s, 0.0f),
                                   glm::vec4(glm::vec3(pose.up) * s, 0.0f),
                                   glm::vec4(glm::vec3(pose.position), 1.0f));
-            u.set(model, 1, 0.0f, glm::vec3(1.0f), 1.0f, 0);
+            plain.set(model, 1, 0.0f, glm::vec3(1.0f), 1.0f, 0);
             fish[c].draw();
         }
     }
@@ -419,7 +470,8 @@ struct Renderer::Impl {
         glUniformMatrix4fv(glGetUniformLocation(shadowProgram, "uViewProjection"), 1, GL_FALSE,
                            glm::value_ptr(light));
         glUniform1f(glGetUniformLocation(shadowProgram, "uTime"), float(time));
-        drawSurfaces(SurfaceUniforms(shadowProgram), world, time, blend, 0);
+        drawSurfaces(SurfacePass({shadowProgram, shadowProgram, shadowProgram}), world, time, blend,
+                     0);
         glDisable(GL_POLYGON_OFFSET_FILL);
     }
 
@@ -464,11 +516,20 @@ Renderer::Renderer(const World& world, const RendererSettings& settings)
     }
     Impl& d = *impl_;
     for (int variant = 0; variant < 4; ++variant) {
+        const bool detail = (variant & 2) != 0;
         const std::string defines =
             std::string((variant & 1) != 0 ? "#define ANEMONE_SHADOWS 1\n" : "") +
-            ((variant & 2) != 0 ? "#define ANEMONE_DETAIL 1\n" : "");
-        d.surfacePrograms[variant] =
-            link(glsl::kSurfaceVertex, glsl::kSurfaceFragment, defines.c_str());
+            (detail ? "#define ANEMONE_DETAIL 1\n" : "");
+        for (int kind = 0; kind < kSurfaceKinds; ++kind) {
+            const char* own = !detail              ? ""
+                              : kind == kSandKind  ? "#define ANEMONE_SAND_DETAIL 1\n"
+                              : kind == kFiberKind ? "#define ANEMONE_FIBER_DETAIL 1\n"
+                                                   : "";
+            d.surfacePrograms[std::size_t(variant)][std::size_t(kind)] =
+                !detail && kind > 0
+                    ? d.surfacePrograms[std::size_t(variant)][0]
+                    : link(glsl::kSurfaceVertex, glsl::kSurfaceFragment, (defines + own).c_str());
+        }
     }
     d.backgroundProgram =
         link(glsl::kBackgroundVertex, glsl::kBackgroundFragment, "#define ANEMONE_DETAIL 1\n");
@@ -578,7 +639,11 @@ Renderer::~Renderer() {
     glDeleteBuffers(10, buffers);
     const GLuint arrays[] = {d.fiberVao, d.emptyVao, d.lineVao, d.snowVao};
     glDeleteVertexArrays(4, arrays);
-    for (const GLuint program : d.surfacePrograms) glDeleteProgram(program);
+    for (std::size_t variant = 0; variant < d.surfacePrograms.size(); ++variant) {
+        const bool detail = (variant & 2) != 0;
+        for (std::size_t kind = 0; kind < (detail ? std::size_t(kSurfaceKinds) : 1); ++kind)
+            glDeleteProgram(d.surfacePrograms[variant][kind]);
+    }
     glDeleteProgram(d.backgroundProgram);
     glDeleteProgram(d.lineProgram);
     glDeleteProgram(d.snowProgram);
@@ -664,31 +729,18 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
     glDrawArrays(GL_TRIANGLES, 0, 3);
     glDepthMask(GL_TRUE);
 
-    const GLuint p = d.surfacePrograms[(options.shadows ? 1 : 0) + (options.detail ? 2 : 0)];
-    glUseProgram(p);
-    const SurfaceUniforms surface(p);
-    glUniformMatrix4fv(glGetUniformLocation(p, "uViewProjection"), 1, GL_FALSE, glm::value_ptr(vp));
-    glUniformMatrix4fv(glGetUniformLocation(p, "uLightViewProjection"), 1, GL_FALSE,
-                       glm::value_ptr(light));
-    glBindTextureUnit(0, d.shadowMap);
-    glUniform1i(glGetUniformLocation(p, "uShadowMap"), 0);
-    glUniform3fv(glGetUniformLocation(p, "uEye"), 1, glm::value_ptr(eye));
-    glUniform1f(glGetUniformLocation(p, "uTime"), t);
+    const SurfacePass pass(
+        d.surfacePrograms[std::size_t((options.shadows ? 1 : 0) + (options.detail ? 2 : 0))]);
     const double viewDistance = std::max(glm::length(camera.target - camera.position), 1e-6);
     const float fogDensity =
         options.fogDensity >= 0.0f ? options.fogDensity : float(0.35 / viewDistance);
-    glUniform1f(glGetUniformLocation(p, "uFogDensity"), fogDensity);
-    glUniform1f(glGetUniformLocation(p, "uCausticScale"), float(30.0 / viewDistance));
-    glUniform1f(glGetUniformLocation(p, "uScalarMax"), d.scalarMax);
-    glUniform1f(glGetUniformLocation(p, "uShafts"), shafts);
-    const int occluderCount = options.ambientOcclusion ? int(d.occluders.size()) : 0;
-    glUniform1i(glGetUniformLocation(p, "uOccluderCount"), occluderCount);
-    if (occluderCount > 0) {
-        glUniform4fv(glGetUniformLocation(p, "uOccluders"), occluderCount,
-                     glm::value_ptr(d.occluders.front()));
+    glBindTextureUnit(0, d.shadowMap);
+    for (const GLuint p : pass.programs) {
+        glUseProgram(p);
+        d.setFrameUniforms(p, vp, light, eye, t, fogDensity, float(30.0 / viewDistance), shafts,
+                           options.ambientOcclusion);
     }
-    glUniform1f(glGetUniformLocation(p, "uRootShade"), options.ambientOcclusion ? 1.0f : 0.0f);
-    d.drawSurfaces(surface, world, time, blendFactor, fibersByScalar);
+    d.drawSurfaces(pass, world, time, blendFactor, fibersByScalar);
     const FlowField& field = world.field();
     const glm::mat4 identity(1.0f);
 
@@ -696,7 +748,7 @@ void Renderer::draw(const World& world, const Camera& camera, int width, int hei
     const double pixelsPerRadian = height / (2.0 * std::tan(glm::radians(camera.fovDegrees) / 2.0));
     d.drawMarineSnow(options.marineSnow, vp, eye, float(0.0015 * viewDistance * pixelsPerRadian),
                      fogDensity);
-    glUseProgram(p);
+    const SurfaceUniforms& surface = pass.use(kPlainKind);  // the gizmos
 
     if (options.singularities) {
         glEnable(GL_BLEND);

@@ -202,7 +202,7 @@ float caustic(vec2 p, float t) {
 // pattern's colour covers this point, 0 to 1, antialiased over a pixel. Cells tile round the skin
 // (u) and along it (v).
 float patternCover() {
-#ifndef ANEMONE_DETAIL
+#ifndef ANEMONE_FIBER_DETAIL
     return 0.0;
 #endif
     int kind = int(vPatternKind + 0.5);
@@ -273,8 +273,10 @@ void main() {
     if (dot(n, v) < 0.0) n = -n;  // two-sided: ribbons and fins
     vec3 surface = mix(vColour, vPatternColour, patternCover());
     float shine = 1.0;  // the highlight's share
-#ifdef ANEMONE_DETAIL
-    if (int(vPatternKind + 0.5) == 4) sand(vPosition.xy, n, surface);
+#ifdef ANEMONE_SAND_DETAIL
+    sand(vPosition.xy, n, surface);
+#endif
+#ifdef ANEMONE_FIBER_DETAIL
     surface = oralDisc(surface, shine);
 #endif
     vec3 sun = normalize(vec3(0.25, 0.35, 1.0));
@@ -283,7 +285,7 @@ void main() {
     // A thin, wet, half-translucent tentacle is lit a little past its terminator ("wrap").
     float diffuse = max((dot(n, sun) + uWrap) / (1.0 + uWrap), 0.0) * visible;
     // A translucent tentacle's thin outer part lets through light from the sun behind it.
-#ifdef ANEMONE_DETAIL
+#ifdef ANEMONE_FIBER_DETAIL
     float translucent = vPatternCells.x * smoothstep(0.35, 1.0, vSurface.z);
 #else
     float translucent = 0.0;
