@@ -59,6 +59,14 @@ if(ANEMONE_BUILD_RENDER)
               ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/three)
     set_tests_properties(three_gltf PROPERTIES TIMEOUT 300)
   endif()
+  # The figures docs/images shows, rendered headless as scripts/figures renders them (ffmpeg
+  # decodes them), and compared with those copies.
+  if(NOT ANEMONE_SANITIZE)
+    add_test(NAME figures
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/figures/run.sh $<TARGET_FILE:anemone_cli>
+              ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/figures)
+    set_tests_properties(figures PROPERTIES TIMEOUT 300)
+  endif()
 endif()
 
 # The flow as OpenVDB, read back by OpenVDB (export-field).
