@@ -24,12 +24,18 @@ void expectNoOverlapInsideTheAnnulus(const DiscLayout& layout, const Phyllotaxis
     }
 }
 
-TEST(Phyllotaxis, FilledDiscHasNoOverlapAndAStatedPackingDensity) {
+// The test disc: mouth 1 cm, rim 5 cm, bases 2 -> 3 mm (docs/species.md gives its numbers).
+PhyllotaxisParams testDisc() {
     PhyllotaxisParams p;
     p.mouthRadius = 0.01;
     p.discRadius = 0.05;
     p.baseRadiusAtMouth = 0.002;
     p.baseRadiusAtRim = 0.003;
+    return p;
+}
+
+TEST(Phyllotaxis, FilledDiscHasNoOverlapAndAStatedPackingDensity) {
+    const PhyllotaxisParams p = testDisc();
     const DiscLayout layout = spiralPhyllotaxis(p);
     expectNoOverlapInsideTheAnnulus(layout, p);
     // docs/species.md states it: a filled disc covers about half its annulus.
@@ -57,11 +63,7 @@ TEST(Phyllotaxis, CountsMatchTheParameters) {
 // the bases of a ring evenly spaced and fewer than its outer neighbour's; no overlap; a count
 // fills the outer rings first.
 TEST(TentacleCycles, RingsFromTheRimInwardsFillTheDiscWithoutOverlap) {
-    PhyllotaxisParams p;
-    p.mouthRadius = 0.01;
-    p.discRadius = 0.05;
-    p.baseRadiusAtMouth = 0.002;
-    p.baseRadiusAtRim = 0.003;
+    PhyllotaxisParams p = testDisc();
     const DiscLayout layout = tentacleCycles(p);
     expectNoOverlapInsideTheAnnulus(layout, p);
     std::vector<double> ringRadius;  // placement order: from the rim in

@@ -44,15 +44,16 @@ render::Camera figure12Camera() {
 }
 
 // One frame of `world` as it is now, drawn with `options`.
+// `world` drawn at its time, or at `time` (s) for what the renderer moves by itself (fish).
 render::Image drawWith(const World& world, const render::Camera& camera,
                        const render::DrawOptions& options = {}, int samples = 1, int width = kWidth,
-                       int height = kHeight) {
+                       int height = kHeight, double time = -1.0) {
     context();
     render::Framebuffer target(width, height, samples);
     render::Renderer renderer(world);
     renderer.capture(world);
     target.bind();
-    renderer.draw(world, camera, width, height, 1.0, world.time(), options);
+    renderer.draw(world, camera, width, height, 1.0, time >= 0.0 ? time : world.time(), options);
     return target.read();
 }
 
@@ -315,13 +316,7 @@ TEST(Render, AFishsPectoralFinBeats) {
     // unlike the blue body and the water) between two x of the fish's (its frame is the world's
     // here: nose at +x, up +z), below or above its middle.
     const auto finRow = [&](double t, double x0, double x1, bool below) {
-        context();
-        render::Framebuffer target(kWidth, kHeight, 1);
-        render::Renderer renderer(world);
-        renderer.capture(world);
-        target.bind();
-        renderer.draw(world, camera, kWidth, kHeight, 1.0, t, options);
-        const render::Image image = target.read();
+        const render::Image image = drawWith(world, camera, options, 1, kWidth, kHeight, t);
         if (const char* dump = std::getenv("ANEMONE_DUMP_FISH")) {
             std::string e;
             render::writePng(image, dump, e);
