@@ -640,6 +640,10 @@ public:
         stats.duration = times.back() - times.front();
 
         std::vector<unsigned char> glb = binaryGltf();
+        if (glb.empty()) {
+            error = "the glTF could not be serialised (internal error)";
+            return false;
+        }
         if (settings.compression == GltfCompression::Meshopt &&
             !detail::compressWithMeshopt(glb, kQuaternionBits, error)) {
             return false;
@@ -649,9 +653,10 @@ public:
     }
 
 private:
+    // The .glb in memory, or nothing if tinygltf could not write it.
     std::vector<unsigned char> binaryGltf() {
         std::ostringstream stream;
-        tinygltf::TinyGLTF().WriteGltfSceneToStream(&model, stream, false, true);
+        if (!tinygltf::TinyGLTF().WriteGltfSceneToStream(&model, stream, false, true)) return {};
         const std::string bytes = std::move(stream).str();
         return {bytes.begin(), bytes.end()};
     }
