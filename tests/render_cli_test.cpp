@@ -691,6 +691,21 @@ TEST(ExportCli, AColumnPatternIsBakedIntoATexture) {
         }
     }
     EXPECT_EQ(textured, 1);
+
+    // 120 feet of one look are more joints than one skin takes (1,024): two skinned parts, one
+    // texture.
+    const auto many = scratch("many-feet.toml");
+    std::ofstream(many) << "[[anemone]]\nspecies = \"actinia-fragacea\"\n"
+                           "grid = { count = [12, 10], spacing = [0.1, 0.1] }\n"
+                           "tentacle_count = 1\n";
+    const auto manyOut = scratch("many-feet.glb");
+    exportAndValidate(many.string(), manyOut, "--duration 0.1");
+    const tinygltf::Model parts = loadGlb(manyOut);
+    EXPECT_EQ(parts.textures.size(), 1u);
+    int sharing = 0;
+    for (const tinygltf::Material& m : parts.materials)
+        sharing += m.pbrMetallicRoughness.baseColorTexture.index == 0;
+    EXPECT_EQ(sharing, 2) << "both parts of the feet's look";
 }
 
 // A point cache: the skin of every frame, bit for bit as the library builds it, with the mesh

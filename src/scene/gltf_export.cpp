@@ -680,12 +680,17 @@ private:
     void addFiberGroup(const World& world, const skin::Mesh& rest,
                        const std::vector<glm::vec3>& colours, const FiberGroup& group) {
         const FiberLook& look = world.fiberDesc(group.fibers.front()).look;
-        // A column with a pattern carries it as a texture, and its colours with it.
-        const int texture =
-            look.skin == Skin::Column && look.pattern != FiberLook::Pattern::None
-                ? addPatternTexture(model, writer, world.fiberDesc(group.fibers.front()),
-                                    group.name + "_pattern")
-                : -1;
+        // A column with a pattern carries it as a texture, and its colours with it: one texture
+        // per look, shared by the parts a large look is split into.
+        int texture = -1;
+        if (look.skin == Skin::Column && look.pattern != FiberLook::Pattern::None) {
+            const auto [known, fresh] = patternTextures.try_emplace(look.group, -1);
+            if (fresh) {
+                known->second = addPatternTexture(
+                    model, writer, world.fiberDesc(group.fibers.front()), group.name + "_pattern");
+            }
+            texture = known->second;
+        }
         const glm::vec3 factor =
             texture >= 0
                 ? glm::vec3(1.0f)
@@ -1040,6 +1045,7 @@ private:
     std::vector<skin::SkinFrame> frames;      // scratch
     std::vector<NodeKeys> jointKeys, fishKeys;
     std::vector<float> times;
+    std::map<std::string, int> patternTextures;  // per look group: its texture, or -1
 };
 
 }  // namespace
