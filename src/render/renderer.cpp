@@ -91,7 +91,8 @@ constexpr GLsizei kVec3 = sizeof(glm::vec3), kFloat = sizeof(float);
 // What a static mesh's surface is, for the shader's patterns (shaders.hpp: patternCover, sand):
 // the values after FiberLook::Pattern's.
 constexpr float kPlainSurface = 0.0f, kSandSurface = 4.0f;
-// The ambient occlusion's spheres, as the surface shader's uOccluders holds them.
+// The ambient occlusion's spheres the surface shader's uOccluders holds (its size, given to it
+// as ANEMONE_MAX_OCCLUDERS).
 constexpr int kMaxOccluders = 32;
 
 // A static mesh on the GPU.
@@ -519,7 +520,9 @@ Renderer::Renderer(const World& world, const RendererSettings& settings)
         const bool detail = (variant & 2) != 0;
         const std::string defines =
             std::string((variant & 1) != 0 ? "#define ANEMONE_SHADOWS 1\n" : "") +
-            (detail ? "#define ANEMONE_DETAIL 1\n" : "");
+            (detail ? fmt::format("#define ANEMONE_DETAIL 1\n#define ANEMONE_MAX_OCCLUDERS {}\n",
+                                  kMaxOccluders)
+                    : std::string());
         for (int kind = 0; kind < kSurfaceKinds; ++kind) {
             const char* own = !detail              ? ""
                               : kind == kSandKind  ? "#define ANEMONE_SAND_DETAIL 1\n"

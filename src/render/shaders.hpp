@@ -100,7 +100,7 @@ out float vOcclusion;
 // (its cosine-weighted solid angle). A fiber is shaded towards its root (v = 0), where its
 // neighbours and the floor crowd it; the other surfaces have v = 1.
 #ifdef ANEMONE_DETAIL
-uniform vec4 uOccluders[32];
+uniform vec4 uOccluders[ANEMONE_MAX_OCCLUDERS];
 uniform int uOccluderCount;
 uniform float uRootShade;
 float ambientOcclusion(vec3 p, vec3 n, float v) {
