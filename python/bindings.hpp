@@ -19,6 +19,23 @@ namespace py = pybind11;
 
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 
+/// A failed read or write of a file, raised as Python's OSError (what `open` raises), not as a
+/// RuntimeError.
+[[noreturn]] inline void raiseOSError(const std::string& message) {
+    PyErr_SetString(PyExc_OSError, message.c_str());
+    throw py::error_already_set();
+}
+
+/// A `threads` argument, refused outside SolverSettings::kThreadsRange.
+inline int threadsArgument(int threads) {
+    if (!SolverSettings::kThreadsRange.contains(threads)) {
+        throw std::invalid_argument("threads = " + std::to_string(threads) +
+                                    ": expected 0 (all cores) to " +
+                                    std::to_string(SolverSettings::kThreadsRange.max));
+    }
+    return threads;
+}
+
 inline Vec3 vec3Of(const std::vector<double>& v, const char* what) {
     if (v.size() != 3) throw std::invalid_argument(std::string(what) + ": expected 3 numbers");
     return {v[0], v[1], v[2]};

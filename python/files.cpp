@@ -1,9 +1,13 @@
 // The module's file writers: run recordings in `anemone simulate`'s layout (shards of a
 // distributed bake are these) and point caches. Both write in full or not at all: nothing reaches
-// the target before commit(); a failed write raises RuntimeError and leaves it untouched.
+// the target before commit(); a bad layout raises ValueError, a failed write OSError, and either
+// leaves the target untouched.
 #include <anemone/point_cache.hpp>
 #include <anemone/simulation_file.hpp>
 
+#include <climits>
+
+#include <fmt/format.h>
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
@@ -18,11 +22,12 @@ void bindFiles(py::module_& m) {
         "(docs/simulate-format.md): binary, or CSV for a name ending in .csv.")
         .def(py::init([](const std::filesystem::path& path, std::vector<int> nodeCounts,
                          std::uint32_t frameCount, double timeStep) {
+                 if (const auto problem = SimulationFileWriter::layoutProblem(nodeCounts))
+                     throw std::invalid_argument("SimulationWriter: " + *problem);
                  auto writer = std::make_unique<SimulationFileWriter>(
                      path, SimulationFileWriter::formatFor(path), std::move(nodeCounts), frameCount,
                      timeStep);
-                 if (!writer->ok())
-                     throw std::runtime_error(path.string() + ": " + writer->error());
+                 if (!writer->ok()) raiseOSError(path.string() + ": " + writer->error());
                  return writer;
              }),
              py::arg("path"), py::arg("node_counts"), py::arg("frame_count"), py::arg("time_step"),
@@ -35,8 +40,13 @@ void bindFiles(py::module_& m) {
                     throw std::invalid_argument("SimulationWriter.frame: an (n_nodes, 3) array");
                 const std::span<const Vec3> nodes(reinterpret_cast<const Vec3*>(positions.data()),
                                                   std::size_t(positions.shape(0)));
+                if (nodes.size() != w.nodeCount()) {
+                    throw std::invalid_argument(
+                        fmt::format("SimulationWriter.frame: {} nodes for a recording of {}",
+                                    nodes.size(), w.nodeCount()));
+                }
                 if (!w.frame(step, time, nodes))
-                    throw std::runtime_error("SimulationWriter.frame: " + w.error());
+                    raiseOSError("SimulationWriter.frame: " + w.error());
             },
             py::arg("step"), py::arg("time"), py::arg("positions"),
             "One frame: solver step `step` at `time` s, every node's position ((n_nodes, 3) "
@@ -45,7 +55,7 @@ void bindFiles(py::module_& m) {
             "commit",
             [](SimulationFileWriter& w) {
                 std::string error;
-                if (!w.commit(error)) throw std::runtime_error("SimulationWriter.commit: " + error);
+                if (!w.commit(error)) raiseOSError("SimulationWriter.commit: " + error);
             },
             "Puts the file in place; every announced frame must have been written.");
 
@@ -56,10 +66,12 @@ void bindFiles(py::module_& m) {
         "commit().")
         .def(py::init([](const std::filesystem::path& path, std::uint32_t vertexCount,
                          float startFrame, float sampleRate) {
+                 if (vertexCount > std::uint32_t(INT32_MAX))
+                     throw std::invalid_argument(
+                         "PointCacheWriter: vertex_count: PC2 counts at most 2147483647");
                  auto writer =
                      std::make_unique<PointCacheWriter>(path, vertexCount, startFrame, sampleRate);
-                 if (!writer->ok())
-                     throw std::runtime_error(path.string() + ": " + writer->error());
+                 if (!writer->ok()) raiseOSError(path.string() + ": " + writer->error());
                  return writer;
              }),
              py::arg("path"), py::arg("vertex_count"), py::arg("start_frame") = 0.0f,
@@ -68,15 +80,21 @@ void bindFiles(py::module_& m) {
             "append",
             [](PointCacheWriter& w,
                const py::array_t<float, py::array::c_style | py::array::forcecast>& xyz) {
+                if (std::size_t(xyz.size()) != 3 * std::size_t(w.vertexCount())) {
+                    throw std::invalid_argument(fmt::format(
+                        "PointCacheWriter.append: a frame of {} floats for a cache of {} "
+                        "vertices (wants {})",
+                        xyz.size(), w.vertexCount(), 3 * std::size_t(w.vertexCount())));
+                }
                 if (!w.append(std::span<const float>(xyz.data(), std::size_t(xyz.size()))))
-                    throw std::runtime_error("PointCacheWriter.append: " + w.error());
+                    raiseOSError("PointCacheWriter.append: " + w.error());
             },
             py::arg("positions"), "One frame: (vertex_count, 3) positions, m.")
         .def(
             "commit",
             [](PointCacheWriter& w) {
                 std::string error;
-                if (!w.commit(error)) throw std::runtime_error("PointCacheWriter.commit: " + error);
+                if (!w.commit(error)) raiseOSError("PointCacheWriter.commit: " + error);
             },
             "Writes the header's frame count and puts the file in place.")
         .def_property_readonly("frame_count", &PointCacheWriter::sampleCount)

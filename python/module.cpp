@@ -156,8 +156,11 @@ PYBIND11_MODULE(_anemone, m) {
     m.def(
         "meadow_benchmark",
         [](int blades, int nodes, int fish, int threads, const std::string& precision) {
-            WorldDesc desc = builders::meadowBenchmark({blades, nodes, fish, 1});
-            desc.settings.solver.threads = threads;
+            const builders::MeadowBenchmark params{blades, nodes, fish, 1};
+            if (const std::string problem = builders::validate(params); !problem.empty())
+                throw std::invalid_argument("meadow_benchmark: " + problem);
+            WorldDesc desc = builders::meadowBenchmark(params);
+            desc.settings.solver.threads = threadsArgument(threads);
             desc.settings.solver.precision = enumArgument<Precision>(precision, "precision");
             return World(desc);
         },
@@ -408,7 +411,7 @@ PYBIND11_MODULE(_anemone, m) {
              ANEMONE_SETTINGS_ARGUMENTS)
         .def(py::init([](const Scene& scene, int threads, const std::string& isa) {
                  WorldDesc desc = scene.world;
-                 desc.settings.solver.threads = threads;
+                 desc.settings.solver.threads = threadsArgument(threads);
                  desc.settings.solver.instructionSet =
                      enumArgument<InstructionSet>(isa, "instruction_set");
                  return World(desc);
@@ -416,7 +419,7 @@ PYBIND11_MODULE(_anemone, m) {
              py::arg("scene"), py::arg("threads") = 0, py::arg("instruction_set") = "best")
         .def(py::init([](const WorldDesc& desc, int threads, const std::string& isa) {
                  WorldDesc built = desc;
-                 built.settings.solver.threads = threads;
+                 built.settings.solver.threads = threadsArgument(threads);
                  built.settings.solver.instructionSet =
                      enumArgument<InstructionSet>(isa, "instruction_set");
                  return World(built);

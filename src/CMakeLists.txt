@@ -42,6 +42,14 @@ set_source_files_properties(fiber/fiber_solver.cpp fiber/fiber_pass_avx2.cpp
   fiber/fiber_pass_avx512.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 set_target_properties(anemone PROPERTIES EXPORT_NAME anemone POSITION_INDEPENDENT_CODE ON)
 
+# Files written whole or not at all, through temporaries nobody else can steer: for every layer
+# that writes files (the scene layer's exports, the renderer's PNGs, the command-line tool).
+add_library(anemone_io STATIC io/replace_file.cpp)
+target_link_libraries(anemone_io PRIVATE fmt::fmt anemone_build_flags)
+target_compile_features(anemone_io PUBLIC cxx_std_20)
+anemone_strict_warnings(anemone_io)
+set_target_properties(anemone_io PROPERTIES EXPORT_NAME io POSITION_INDEPENDENT_CODE ON)
+
 # The scene layer: scene files (TOML) with diagnostics, on top of the core.
 add_library(anemone_scene
   scene/diagnostics.cpp
@@ -65,7 +73,7 @@ target_include_directories(anemone_scene PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(anemone_scene PUBLIC anemone
-  PRIVATE tomlplusplus::tomlplusplus fmt::fmt tinyobjloader::tinyobjloader_double TinyGLTF::TinyGLTF
+  PRIVATE anemone_io tomlplusplus::tomlplusplus fmt::fmt tinyobjloader::tinyobjloader_double TinyGLTF::TinyGLTF
   nlohmann_json::nlohmann_json PkgConfig::STB)
 # EXT_meshopt_compression for the glTF export, where meshoptimizer is built (not for the web).
 if(TARGET meshoptimizer::meshoptimizer)
@@ -88,7 +96,7 @@ if(ANEMONE_BUILD_RENDER)
     $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(anemone_render PUBLIC anemone
-    PRIVATE PkgConfig::EPOXY PkgConfig::STB OpenGL::EGL fmt::fmt)
+    PRIVATE anemone_io PkgConfig::EPOXY PkgConfig::STB OpenGL::EGL fmt::fmt)
   anemone_strict_warnings(anemone_render)
   set_target_properties(anemone_render PROPERTIES EXPORT_NAME render POSITION_INDEPENDENT_CODE ON)
   set(anemone_render_target anemone_render)
@@ -107,6 +115,6 @@ if(ANEMONE_BUILD_VDB)
   set(anemone_vdb_target anemone_vdb)
 endif()
 
-install(TARGETS anemone anemone_scene ${anemone_render_target} ${anemone_vdb_target} EXPORT anemoneTargets
+install(TARGETS anemone anemone_io anemone_scene ${anemone_render_target} ${anemone_vdb_target} EXPORT anemoneTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

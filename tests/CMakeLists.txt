@@ -6,6 +6,7 @@ add_executable(anemone_tests
   world_test.cpp
   scene_test.cpp
   cli_test.cpp
+  output_safety_test.cpp
   robustness_test.cpp
   model_test.cpp
   skin_test.cpp

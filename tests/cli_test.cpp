@@ -272,10 +272,17 @@ TEST(Cli, AnInterruptedRunLeavesNoTemporaryAndTheOldOutput) {
     for (const int signal : {SIGTERM, SIGINT}) {
         pid_t child = 0;
         ASSERT_EQ(::posix_spawn(&child, argv[0], nullptr, nullptr, argv.data(), environ), 0);
-        // Wait until the run has made its temporary, then interrupt it.
-        const auto temporary = out.string() + fmt::format(".tmp-{}", child);
-        for (int k = 0; k < 500 && !std::filesystem::exists(temporary); ++k) ::usleep(10000);
-        EXPECT_TRUE(std::filesystem::exists(temporary));
+        // Wait until the run has made its temporary (a random name beside the output), then
+        // interrupt it.
+        std::filesystem::path temporary;
+        for (int k = 0; k < 500 && temporary.empty(); ++k) {
+            for (const auto& entry : std::filesystem::directory_iterator(out.parent_path())) {
+                if (entry.path().filename().string().rfind("interrupted.bin.tmp-", 0) == 0)
+                    temporary = entry.path();
+            }
+            if (temporary.empty()) ::usleep(10000);
+        }
+        ASSERT_FALSE(temporary.empty());
         ::kill(child, signal);
         int status = 0;
         ::waitpid(child, &status, 0);

@@ -37,8 +37,6 @@ constexpr std::uint64_t kMemoryBudget = 1536ull << 20;
 constexpr double kMaxSnowSpecks = 1e6;
 // The paper's 8 vertices a ring.
 constexpr int kRingVertices = 8;
-// The largest exponent n a scene file accepts.
-constexpr double kMaxExponent = 64.0;
 
 // Views of the module's memory, no copy.
 template <class T>

@@ -10,7 +10,7 @@ add_executable(anemone_cli
 set_target_properties(anemone_cli PROPERTIES OUTPUT_NAME anemone)
 # io/replace_file.hpp: the one place that writes a file in full or not at all.
 target_include_directories(anemone_cli PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(anemone_cli PRIVATE anemone::anemone anemone::scene CLI11::CLI11 fmt::fmt)
+target_link_libraries(anemone_cli PRIVATE anemone::anemone anemone::scene anemone_io CLI11::CLI11 fmt::fmt)
 if(ANEMONE_BUILD_RENDER)
   target_sources(anemone_cli PRIVATE view_common.cpp render.cpp view.cpp export.cpp)
   target_compile_definitions(anemone_cli PRIVATE ANEMONE_HAVE_RENDER)

@@ -62,12 +62,15 @@ void addBenchCommand(CLI::App& app) {
         cmd->add_option("--meadow", options->meadow,
                         "Instead of a scene: a meadow of this many blades (100000 = 1M nodes) "
                         "under a current and --fish fish (builders::meadowBenchmark)")
-            ->check(numberIn(1, 10000000));
+            ->check(numberIn(double(builders::MeadowBenchmark::kBladesRange.min),
+                             double(builders::MeadowBenchmark::kBladesRange.max)));
     cmd->add_option("--fish", options->fish, "With --meadow: fish, each carrying a singularity")
-        ->check(numberIn(0, 1000000))
+        ->check(numberIn(double(builders::MeadowBenchmark::kFishRange.min),
+                         double(builders::MeadowBenchmark::kFishRange.max)))
         ->needs(meadow);
     cmd->add_option("--nodes", options->nodes, "With --meadow: nodes per blade")
-        ->check(numberIn(2, 1000))
+        ->check(numberIn(double(builders::MeadowBenchmark::kNodeCountRange.min),
+                         double(builders::MeadowBenchmark::kNodeCountRange.max)))
         ->needs(meadow);
     cmd->add_option("--cull", options->cull,
                     "Culling cut-off speed, m/s (0 = off), overriding the scene's cull_speed")

@@ -181,11 +181,12 @@ void runExport(const ExportOptions& o) {
         *mesh};
     std::string summary;
     if (!format->write(job, summary, error) || !outputs.commit(error)) {
+        // A failed write is the disk's or the folder's (full, read-only, gone), not a bug.
         std::cerr << fmt::format("{}: error: {}\n", o.out, error);
-        exitCode() = kExitFailure;
+        exitCode() = kExitBadInput;
         return;
     }
-    fmt::print("exported {}: {}\n", o.out, summary);
+    fmt::print(messages(), "exported {}: {}\n", o.out, summary);
 }
 
 }  // namespace

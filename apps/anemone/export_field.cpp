@@ -99,10 +99,11 @@ int runExportField(const Options& o) {
     }
     if (!outputs.commit(error)) {
         std::cerr << fmt::format("{}: error: {}\n", o.out, error);
-        return kExitFailure;
+        return kExitBadInput;
     }
     const auto n = box.counts();
     fmt::print(
+        messages(),
         "exported {}: {} frame{} of a {} x {} x {} vec3s grid 'velocity' ({} m voxels, "
         "t = {:g} s{}); {} bytes\n",
         frameFile(o.out, 0, o.frames), o.frames, o.frames == 1 ? "" : "s", n[0], n[1], n[2],

@@ -66,8 +66,17 @@ public:
         posix_spawn_file_actions_t actions;
         posix_spawn_file_actions_init(&actions);
         posix_spawn_file_actions_adddup2(&actions, fds[0], STDIN_FILENO);
+        // This program ignores SIGPIPE (outputs.hpp); ffmpeg gets the default back.
+        posix_spawnattr_t attributes;
+        posix_spawnattr_init(&attributes);
+        sigset_t defaults;
+        sigemptyset(&defaults);
+        sigaddset(&defaults, SIGPIPE);
+        posix_spawnattr_setsigdefault(&attributes, &defaults);
+        posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGDEF);
         const int spawned =
-            ::posix_spawnp(&child_, "ffmpeg", &actions, nullptr, argv.data(), environ);
+            ::posix_spawnp(&child_, "ffmpeg", &actions, &attributes, argv.data(), environ);
+        posix_spawnattr_destroy(&attributes);
         posix_spawn_file_actions_destroy(&actions);
         ::close(fds[0]);
         if (spawned != 0) {
@@ -79,7 +88,7 @@ public:
                         : fmt::format("cannot start ffmpeg: {}", std::strerror(spawned));
             return false;
         }
-        detail::TemporaryRegistry::instance().rememberChild(child_);
+        detail::rememberChild(child_);
         pipe_ = ::fdopen(fds[1], "w");
         return pipe_ != nullptr;
     }
@@ -94,7 +103,7 @@ public:
         int status = 0;
         while (::waitpid(child_, &status, 0) < 0 && errno == EINTR) {
         }
-        detail::TemporaryRegistry::instance().forgetChild();
+        detail::forgetChild();
         child_ = 0;
         const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
         if (!ok && error) *error = fmt::format("ffmpeg failed (status {})", status);
@@ -296,18 +305,21 @@ void addRenderCommand(CLI::App& app) {
         if (ok) ok = outputs.commit(error);
         outputS += secondsSince(s);
         if (!ok) {
+            // A failed write is the disk's or the folder's (full, read-only, gone), not a bug.
             std::cerr << fmt::format("{}: error: {}\n", o->out, error);
-            exitCode() = kExitFailure;
+            exitCode() = kExitBadInput;
             return;
         }
         const int drawn = single ? 1 : frameCount;
         const double total = secondsSince(started);
         fmt::print(
+            messages(),
             "rendered {} frames in {:.2f} s ({:.2f} frames/s): per frame {:.2f} ms simulate "
             "({} steps of {:g} s), {:.2f} ms skin, {:.2f} ms draw and read back, {:.2f} ms {}\n",
             drawn, total, drawn / total, 1e3 * simulateS / drawn, steps, dt, skinMs / drawn,
             drawMs / drawn, 1e3 * outputS / drawn, video ? "encode" : "PNG");
-        fmt::print("wrote {}{}\n", o->out, o->poster.empty() ? "" : " and " + o->poster);
+        fmt::print(messages(), "wrote {}{}\n", o->out,
+                   o->poster.empty() ? "" : " and " + o->poster);
     });
 }
 

@@ -132,28 +132,31 @@ void addSimulateCommand(CLI::App& app) {
         if (!writer.commit(error) || !outputs.commit(error)) {
             std::cerr << fmt::format("{}: error: cannot write the output: {}\n", options->out,
                                      error);
-            exitCode() = kExitFailure;
+            // A failed write is the disk's or the folder's (full, read-only, gone), not a bug.
+            exitCode() = kExitBadInput;
             return;
         }
         const double nodeSteps = double(stepCount) * double(world.totalNodeCount());
         fmt::print(
+            messages(),
             "simulated {} steps of {:g} s ({:g} s), {} fibers, {} nodes: {:.3g} node-steps/s "
             "({} threads)\n",
             stepCount, dt, world.time(), world.fiberCount(), world.totalNodeCount(),
             solverSeconds > 0.0 ? nodeSteps / solverSeconds : 0.0,
             options->threads > 0 ? options->threads : int(std::thread::hardware_concurrency()));
-        fmt::print(
-            "largest segment-length error {:.3g} (relative); largest root force {:.6g} N "
-            "(fiber {}, step {})\n",
-            worstLength, worstRoot, worstRootFiber, worstRootStep);
-        fmt::print("step report: {} steps with flags; {} clamps, {} NaN guards, {} fibers broke\n",
+        fmt::print(messages(),
+                   "largest segment-length error {:.3g} (relative); largest root force {:.6g} N "
+                   "(fiber {}, step {})\n",
+                   worstLength, worstRoot, worstRootFiber, worstRootStep);
+        fmt::print(messages(),
+                   "step report: {} steps with flags; {} clamps, {} NaN guards, {} fibers broke\n",
                    troubledSteps, clamps, guards, breaks.size());
         for (std::size_t k = 0; k < std::min<std::size_t>(breaks.size(), 20); ++k) {
-            fmt::print("  fiber {} broke at node {}, t = {:g} s\n", breaks[k].fiber, breaks[k].node,
-                       breaks[k].time);
+            fmt::print(messages(), "  fiber {} broke at node {}, t = {:g} s\n", breaks[k].fiber,
+                       breaks[k].node, breaks[k].time);
         }
-        if (breaks.size() > 20) fmt::print("  ... and {} more\n", breaks.size() - 20);
-        fmt::print("wrote {} ({} frames)\n", options->out, frames);
+        if (breaks.size() > 20) fmt::print(messages(), "  ... and {} more\n", breaks.size() - 20);
+        fmt::print(messages(), "wrote {} ({} frames)\n", options->out, frames);
         if (options->strict && troubledSteps > 0) {
             std::cerr << fmt::format("{}: error: --strict: {} steps reported trouble\n",
                                      options->scene, troubledSteps);

@@ -18,6 +18,7 @@ bl_info = {
 }
 
 import os
+import tempfile
 
 import bpy
 from bpy.app.handlers import persistent
@@ -149,10 +150,19 @@ def export_scene(context, path):
         else:
             world.field.set_carrier_path(driver.carrier, times, points)
     text = anemone.rewrite_scene(session.text, session.scene, world.field)
-    temporary = path + ".tmp-%d" % os.getpid()
-    with open(temporary, "w", encoding="utf-8") as f:
-        f.write(text)
-    os.replace(temporary, path)  # in full or not at all
+    # In full or not at all, through a temporary made exclusively under a random name beside
+    # the scene (never a link or a file someone planted at a name they could guess).
+    # A link to the scene keeps being a link: the file it points at is replaced.
+    target = os.path.realpath(path)
+    handle, temporary = tempfile.mkstemp(dir=os.path.dirname(target),
+                                         prefix=os.path.basename(target)[:200] + ".tmp-")
+    try:
+        with os.fdopen(handle, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(temporary, target)
+    except BaseException:
+        os.unlink(temporary)
+        raise
 
 
 def _reported(operator, work):

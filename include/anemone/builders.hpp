@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <string>
 
 namespace anemone::builders {
 
@@ -37,7 +38,13 @@ struct MeadowBenchmark {
     int nodeCount = 10;
     int fish = 16;
     std::uint32_t seed = 1;
+    /// What every host accepts (the CLI's bench --meadow, Python's meadow_benchmark).
+    static constexpr CountRange kBladesRange{1, 10'000'000}, kNodeCountRange{2, 1000},
+        kFishRange{0, 1'000'000};
 };
+/// Empty when `params` lies within the ranges above, else what is wrong (meadowBenchmark itself
+/// clamps, for its own callers; hosts refuse instead).
+[[nodiscard]] std::string validate(const MeadowBenchmark& params);
 [[nodiscard]] WorldDesc meadowBenchmark(const MeadowBenchmark& params);
 
 }  // namespace anemone::builders

@@ -102,6 +102,12 @@ struct FiberDesc {
 [[nodiscard]] std::vector<Vec3> straightNodes(Vec3 root, Vec3 direction, int nodeCount,
                                               double segmentLength);
 
+/// The most nodes one fiber may have, and the largest stiffness exponent n (past 64, K / l^n
+/// leaves a double's range for any length the scale allows). Every entry point (scene files,
+/// the C++ API through validate(), Python, WebAssembly) holds fibers to these.
+inline constexpr std::size_t kMaxNodesPerFiber = 100'000;
+inline constexpr double kMaxExponent = 64.0;
+
 /// Empty string when the description is usable, else what is wrong with it (for API users; the
 /// scene loader gives file positions for the same rules).
 [[nodiscard]] std::string validate(const FiberDesc& fiber);

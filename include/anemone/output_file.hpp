@@ -1,6 +1,7 @@
 // A file written in full or not at all, for the library's streaming writers (run recordings,
 // point caches): the bytes go to a temporary file beside the target, and commit() renames it onto
 // the target, so a failed or interrupted write never leaves a partial file or loses an old one.
+// The temporary is made exclusively under a random name (src/io/replace_file.hpp).
 // A caller that stages its outputs itself (the command-line tool commits all of a run's outputs
 // together) writes directly to its own temporary instead.
 #pragma once
@@ -8,9 +9,14 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <string>
 
 namespace anemone {
+namespace detail {
+struct OutputTarget;
+struct Temporary;
+}  // namespace detail
 
 class OutputFile {
 public:
@@ -42,6 +48,8 @@ public:
 
 private:
     std::filesystem::path target_, path_;
+    std::unique_ptr<detail::OutputTarget> resolved_;  ///< where commit() puts the bytes
+    std::unique_ptr<detail::Temporary> temporary_;    ///< what this file created
     Staging staging_;
     std::FILE* file_ = nullptr;
     std::string error_;

@@ -58,9 +58,8 @@ struct SceneLoadResult {
 inline constexpr std::size_t kMaxSceneFileBytes = 64u << 20;
 /// The most a glTF skeleton's buffers may hold, bytes.
 inline constexpr std::size_t kMaxImportBufferBytes = 256u << 20;
-/// The most nodes in one scene, and in one fiber.
+/// The most nodes in one scene (the most in one fiber, kMaxNodesPerFiber, is the core's).
 inline constexpr std::size_t kMaxSceneNodes = 50'000'000;
-inline constexpr std::size_t kMaxNodesPerFiber = 100'000;
 /// The deepest nesting of tables, keys and arrays a scene file may have.
 inline constexpr std::size_t kMaxSceneNesting = 64;
 
@@ -80,7 +79,9 @@ struct SceneCost {
 [[nodiscard]] std::uint64_t estimateMemory(std::size_t fibers, std::size_t nodes,
                                            Precision precision);
 [[nodiscard]] SceneCost estimateCost(const WorldDesc& world);
-/// Half the machine's physical memory: the default budget.
+/// The default budget: the least of half the machine's physical memory, three quarters of the
+/// room left under the address-space and data limits (ulimit -v, -d), and three quarters of the
+/// cgroup's memory.max.
 [[nodiscard]] std::uint64_t defaultMemoryBudget();
 
 struct SceneLoadOptions {

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -20,6 +21,12 @@ public:
     enum class Format { Binary, Csv };
     /// Csv for a name ending in ".csv", else Binary (what `anemone simulate --out` does).
     [[nodiscard]] static Format formatFor(const std::filesystem::path& path);
+
+    /// What is wrong with a recording of fibers of `nodeCounts` nodes (each 1 to
+    /// kMaxNodesPerFiber), or nullopt: the constructor refuses such a recording, and a binding
+    /// can raise it as a bad argument first.
+    [[nodiscard]] static std::optional<std::string> layoutProblem(
+        const std::vector<int>& nodeCounts);
 
     /// A recording of fibers with `nodeCounts` nodes each (their order is the file's), of
     /// exactly `frameCount` frames, stepped by `timeStep` s. Frames go to a temporary file

@@ -10,6 +10,8 @@ read_bake() and merge_bake() put them back in the scene's order.
 
 import json
 import os
+import stat
+import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -19,26 +21,58 @@ from . import _anemone
 MANIFEST = "manifest.json"
 
 
+# The largest manifest read_bake() reads: a bake of a million fibers' lists is a few tens of MB.
+MAX_MANIFEST_BYTES = 256 << 20
+
+
+def _open_regular(path):
+    """`path` opened for reading, if it is a regular file: never a FIFO that blocks, a device
+    that never ends or a folder (the rules of the command line's input files)."""
+    fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            raise ValueError(f"{path}: not a regular file (a folder, a FIFO or a device); "
+                             "give a file")
+        os.set_blocking(fd, True)
+        return os.fdopen(fd, "rb")
+    except BaseException:
+        os.close(fd)
+        raise
+
+
 def read_simulation(path):
     """A file written by `anemone simulate` (binary) or SimulationWriter, without copying: a
     dict with node_counts (per fiber), time_step, steps and times (per frame) and positions, a
-    (frames, n_nodes, 3) float64 array mapped from the file."""
-    raw = np.memmap(path, dtype=np.uint8, mode="r")
-    if bytes(raw[:8]) != b"ANEMSIM\0":
-        raise ValueError(f"{path}: not an anemone simulation file (no ANEMSIM magic)")
-    version, fibers = (int(v) for v in raw[8:16].view("<u4"))
-    if version != 1:
-        raise ValueError(f"{path}: format version {version}, this reader knows 1")
-    nodes = int(raw[16:24].view("<u8")[0])
-    frames = int(raw[24:28].view("<u4")[0])
-    time_step = float(raw[32:40].view("<f8")[0])
-    node_counts = raw[40:40 + 4 * fibers].view("<u4").astype(np.int64)
-    record = np.dtype([("step", "<u8"), ("time", "<f8"), ("xyz", "<f8", (nodes, 3))])
-    offset = 40 + 4 * fibers
-    if len(raw) != offset + frames * record.itemsize:
-        raise ValueError(f"{path}: {len(raw)} bytes, the header announces "
-                         f"{offset + frames * record.itemsize}")
-    data = np.memmap(path, dtype=record, mode="r", offset=offset, shape=(frames,))
+    (frames, n_nodes, 3) float64 array mapped from the file. A file whose header does not
+    match its size or its counts raises ValueError."""
+    with _open_regular(path) as file:
+        size = os.fstat(file.fileno()).st_size
+        if size < 40:
+            raise ValueError(f"{path}: {size} bytes, shorter than the 40-byte header")
+        raw = np.memmap(file, dtype=np.uint8, mode="r")
+        if bytes(raw[:8]) != b"ANEMSIM\0":
+            raise ValueError(f"{path}: not an anemone simulation file (no ANEMSIM magic)")
+        version, fibers = (int(v) for v in raw[8:16].view("<u4"))
+        if version != 1:
+            raise ValueError(f"{path}: format version {version}, this reader knows 1")
+        nodes = int(raw[16:24].view("<u8")[0])
+        frames = int(raw[24:28].view("<u4")[0])
+        time_step = float(raw[32:40].view("<f8")[0])
+        offset = 40 + 4 * fibers
+        if offset > size:
+            raise ValueError(f"{path}: the header announces {fibers} fibers, more than its "
+                             f"{size} bytes hold")
+        node_counts = raw[40:offset].view("<u4").astype(np.int64)
+        if int(node_counts.sum()) != nodes or (fibers and int(node_counts.min()) < 1):
+            raise ValueError(f"{path}: the header's node counts add up to "
+                             f"{int(node_counts.sum())}, it announces {nodes} nodes")
+        record_bytes = 16 + 24 * nodes
+        if size != offset + frames * record_bytes:
+            raise ValueError(f"{path}: {size} bytes, the header announces "
+                             f"{offset + frames * record_bytes}")
+        record = np.dtype([("step", "<u8"), ("time", "<f8"), ("xyz", "<f8", (nodes, 3))])
+        data = np.memmap(file, dtype=record, mode="r", offset=offset, shape=(frames,))
     return {"node_counts": node_counts, "time_step": time_step, "steps": data["step"],
             "times": data["time"], "positions": data["xyz"]}
 
@@ -122,10 +156,23 @@ def bake(scene_path, out, duration=None, fps=None, partitions=2, client=None, th
                 "fiber_count": scene.fiber_count, "node_count": scene.node_count,
                 "time_step": time_step, "steps": steps, "every": every,
                 "frame_count": len(frame_steps(steps, every)), "shards": shards}
-    temporary = out / (MANIFEST + ".tmp-%d" % os.getpid())
-    temporary.write_text(json.dumps(manifest, indent=1))
-    os.replace(temporary, out / MANIFEST)  # the manifest appears only when every shard is there
+    _write_whole(out / MANIFEST, json.dumps(manifest, indent=1).encode())
     return manifest
+
+
+def _write_whole(target, data):
+    """`data` into `target` in full or not at all, through a temporary made exclusively under a
+    random name beside it (never a planted link or file), removed if anything fails."""
+    target = os.path.realpath(target)  # a link stays a link; the file it points at is replaced
+    handle, temporary = tempfile.mkstemp(dir=os.path.dirname(target),
+                                         prefix=os.path.basename(target)[:200] + ".tmp-")
+    try:
+        with os.fdopen(handle, "wb") as file:
+            file.write(data)
+        os.replace(temporary, target)  # the manifest appears only when every shard is there
+    except BaseException:
+        os.unlink(temporary)
+        raise
 
 
 def _run(client, tasks):
@@ -144,8 +191,15 @@ def read_bake(folder):
 
 
 def merge_bake(folder, out_path):
-    """Writes a bake as one file in `anemone simulate`'s layout, frame by frame."""
+    """Writes a bake as one file in `anemone simulate`'s layout, frame by frame. The output may
+    not be the manifest or one of the shards (ValueError)."""
     manifest, shards, node_counts, rows = _open_bake(folder)
+    if os.path.exists(out_path):
+        inputs = [Path(folder) / MANIFEST] + [Path(folder) / s["file"] for s in manifest["shards"]]
+        for source in inputs:
+            if os.path.samefile(out_path, source):
+                raise ValueError(f"{out_path}: this is the bake's own {source.name}; writing it "
+                                 "would destroy it: choose another output")
     writer = _anemone.SimulationWriter(out_path, [int(n) for n in node_counts],
                                        manifest["frame_count"], manifest["time_step"])
     frame = np.empty((manifest["node_count"], 3))
@@ -160,12 +214,67 @@ def _open_bake(folder):
     """A bake's manifest, its shards (mapped), every fiber's node count in scene order, and for
     each shard the rows of the whole scene's node array its nodes go to."""
     folder = Path(folder)
-    manifest = json.loads((folder / MANIFEST).read_text())
-    shards = [read_simulation(folder / s["file"]) for s in manifest["shards"]]
-    counts = np.zeros(manifest["fiber_count"], dtype=np.int64)
-    for shard, s in zip(shards, manifest["shards"]):
+    where = folder / MANIFEST
+    with _open_regular(where) as file:
+        text = file.read(MAX_MANIFEST_BYTES + 1)
+    if len(text) > MAX_MANIFEST_BYTES:
+        raise ValueError(f"{where}: over {MAX_MANIFEST_BYTES} bytes; not a bake's manifest")
+    try:
+        manifest = json.loads(text)
+    except (ValueError, RecursionError) as error:
+        raise ValueError(f"{where}: not valid JSON: {error}") from None
+    fiber_count = _check_manifest(manifest, where)
+    shards = []
+    counts = np.zeros(fiber_count, dtype=np.int64)
+    for k, s in enumerate(manifest["shards"]):
+        shard = read_simulation(folder / s["file"])
+        if len(shard["node_counts"]) != len(s["fibers"]):
+            raise ValueError(f"{where}: shards[{k}] lists {len(s['fibers'])} fibers, its file "
+                             f"{s['file']} holds {len(shard['node_counts'])}")
+        if len(shard["steps"]) != manifest["frame_count"]:
+            raise ValueError(f"{where}: shards[{k}] has {len(shard['steps'])} frames, the "
+                             f"manifest announces {manifest['frame_count']}")
         counts[s["fibers"]] = shard["node_counts"]
+        shards.append(shard)
+    if int(counts.sum()) != manifest["node_count"]:
+        raise ValueError(f"{where}: the shards hold {int(counts.sum())} nodes, the manifest "
+                         f"announces {manifest['node_count']}")
     first = np.concatenate([[0], np.cumsum(counts)])
     rows = [np.concatenate([np.arange(first[f], first[f + 1]) for f in s["fibers"]])
             for s in manifest["shards"]]
     return manifest, shards, counts, rows
+
+
+def _check_manifest(manifest, where):
+    """The fiber count of a manifest whose shards are plain file names in its folder that share
+    out the fibers 0 .. fiber_count - 1 once each; ValueError naming the key otherwise."""
+    def fail(message):
+        raise ValueError(f"{where}: {message}")
+    if not isinstance(manifest, dict) or manifest.get("format") != "anemone-bake":
+        fail("not an anemone bake manifest (format is not \"anemone-bake\")")
+    for key in ("fiber_count", "node_count", "frame_count"):
+        if not isinstance(manifest.get(key), int) or isinstance(manifest.get(key), bool) \
+                or manifest[key] < 0:
+            fail(f"{key}: expected a whole number >= 0")
+    if not isinstance(manifest.get("time_step"), (int, float)):
+        fail("time_step: expected a number")
+    shards = manifest.get("shards")
+    if not isinstance(shards, list) or not shards:
+        fail("shards: expected a list of shards")
+    seen = np.zeros(manifest["fiber_count"], dtype=bool)
+    for k, s in enumerate(shards):
+        name = s.get("file") if isinstance(s, dict) else None
+        if not isinstance(name, str) or not name or name in (".", "..") or "/" in name \
+                or "\\" in name or "\0" in name:
+            fail(f"shards[{k}].file: expected a plain file name inside the bake's folder")
+        fibers = s.get("fibers")
+        if not isinstance(fibers, list) or not all(
+                isinstance(f, int) and not isinstance(f, bool) for f in fibers):
+            fail(f"shards[{k}].fibers: expected a list of fiber numbers")
+        for f in fibers:
+            if not 0 <= f < manifest["fiber_count"] or seen[f]:
+                fail(f"shards[{k}].fibers: fiber {f} is out of range or in two shards")
+            seen[f] = True
+    if not seen.all():
+        fail(f"shards: fiber {int(np.argmin(seen))} is in no shard")
+    return manifest["fiber_count"]

@@ -64,7 +64,7 @@ def test_a_failed_partition_raises_and_leaves_no_manifest(tmp_path):
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
                                   dashboard_address=None) as cluster, \
             distributed.Client(cluster) as client:
-        with pytest.raises(RuntimeError):
+        with pytest.raises(OSError):
             # A folder where the shard should go: it cannot be written.
             (tmp_path / "bake").mkdir()
             (tmp_path / "bake" / "shard-0000.bin").mkdir()

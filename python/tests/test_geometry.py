@@ -75,21 +75,24 @@ def test_a_point_cache_is_written_in_full_or_not_at_all(tmp_path):
     writer = anemone.PointCacheWriter(target, 5, start_frame=1.0, sample_rate=1.0)
     for f in frames:
         writer.append(f)
-    with pytest.raises(RuntimeError, match="wants 15"):
-        writer.append(np.zeros((4, 3), dtype=np.float32))
-    with pytest.raises(RuntimeError):
-        writer.commit()  # a failed append poisons the cache
+    with pytest.raises(ValueError, match="wants 15"):
+        writer.append(np.zeros((4, 3), dtype=np.float32))  # refused, and the cache goes on
+    del writer  # never committed: nothing is left
     assert not target.exists() and list(tmp_path.iterdir()) == []
     writer = anemone.PointCacheWriter(target, 5, start_frame=1.0)
     for f in frames:
         writer.append(f)
+    with pytest.raises(ValueError):
+        writer.append(np.zeros((5, 2), dtype=np.float32))
     assert not target.exists()  # nothing before commit
     writer.commit()
     start, rate, read = read_pc2(target)
     assert (start, rate) == (1.0, 1.0) and np.array_equal(read, np.stack(frames))
     assert list(tmp_path.iterdir()) == [target]
-    with pytest.raises(RuntimeError):
+    with pytest.raises(OSError):
         anemone.PointCacheWriter(tmp_path / "no-such-folder" / "x.pc2", 5)
+    with pytest.raises(ValueError, match="2147483647"):
+        anemone.PointCacheWriter(tmp_path / "huge.pc2", 2**31)
 
 
 def test_the_timeline_scrubs_back_to_the_bits_of_a_straight_run():

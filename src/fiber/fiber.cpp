@@ -38,6 +38,10 @@ std::vector<Vec3> straightNodes(Vec3 root, Vec3 direction, int nodeCount, double
 std::string validate(const FiberDesc& fiber) {
     const std::size_t n = fiber.restNodes.size();
     if (n < 2) return "a fiber needs at least 2 nodes, got " + std::to_string(n);
+    if (n > kMaxNodesPerFiber) {
+        return "a fiber has at most " + std::to_string(kMaxNodesPerFiber) + " nodes, got " +
+               std::to_string(n);
+    }
     if (fiber.radii.size() != n) {
         return "a fiber needs one radius per node: " + std::to_string(n) + " nodes but " +
                std::to_string(fiber.radii.size()) + " radii";
@@ -64,8 +68,8 @@ std::string validate(const FiberDesc& fiber) {
     if (!(fiber.stiffness > 0.0) || !std::isfinite(fiber.stiffness)) {
         return "stiffness K must be finite and > 0";
     }
-    if (!(fiber.exponent >= 0.0) || !std::isfinite(fiber.exponent)) {
-        return "exponent n must be finite and >= 0";
+    if (!(fiber.exponent >= 0.0) || !(fiber.exponent <= kMaxExponent)) {
+        return "exponent n must be >= 0 and <= 64";
     }
     if (!(fiber.density >= 0.0) || !std::isfinite(fiber.density)) {
         return "density must be finite and >= 0 (0 = the fluid's)";

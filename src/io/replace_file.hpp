@@ -1,218 +1,94 @@
 // Writing a file in full or not at all, for everything that writes files (PNG, glTF, the CLI's
-// outputs): write a temporary file beside the target, then replaceWith() puts it onto the target,
-// or removes it when that fails, so a target is never left half-written and an old one is never
-// lost. Every temporary is registered, so that a process killed by SIGINT or SIGTERM can remove
-// them from its signal handler (removeTemporariesFromSignalHandler, async-signal-safe).
+// outputs, the Python module's writers): write a temporary, then replaceWith() puts it onto the
+// target, or removes it when that fails, so a target is never left half-written and an old one is
+// never lost.
 //
-// A target that exists and is not a regular file (a character device such as /dev/null, a FIFO
-// with a reader) is never replaced by a regular file: its temporary lives in the system's
-// temporary folder and replaceWith() copies the bytes into the target in place.
+// The temporaries are made so that nobody else can steer them:
+// - each is created exclusively (O_CREAT | O_EXCL | O_NOFOLLOW, or mkdir for a folder) under a
+//   name with 64 random bits, so a link or a folder planted at a guessed name is never followed,
+//   written or removed;
+// - what was created is remembered by device and inode, and only that is ever removed (by
+//   discardTemporary, or by the signal handler, removeTemporariesFromSignalHandler): a file that
+//   someone put in its place is left alone;
+// - the registry that the signal handler reads has no fixed size (a run may stage thousands of
+//   frames), and a name is shortened so that the temporary of any legal file name is legal too.
+//
+// Where an output goes (resolveOutput):
+// - a symbolic link to a file: the file it points at is replaced, and the link stays;
+// - a device, a FIFO, a socket, and anything named under /dev or /proc (/dev/stdout,
+//   /proc/self/fd/1): written in place, never replaced; /dev/stdout, /dev/stderr, /dev/fd/N and
+//   /proc/self/fd/N write to this process's own descriptor N. Such a target's temporary lives in
+//   the system's temporary folder.
 #pragma once
 
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/stat.h>
-#include <sys/syscall.h>
-#include <sys/wait.h>
-#include <unistd.h>
+#include <sys/types.h>
 
-#include <array>
-#include <atomic>
-#include <cerrno>
-#include <climits>
-#include <cstdint>
-#include <cstring>
+#include <cstddef>
 #include <filesystem>
+#include <optional>
 #include <string>
-#include <system_error>
 
 namespace anemone::detail {
 
-/// The process's temporary files and child processes, in fixed storage a signal handler can read.
-class TemporaryRegistry {
-public:
-    static TemporaryRegistry& instance() {
-        static TemporaryRegistry registry;
-        return registry;
-    }
-    /// Remembers `path` until forget(); a path too long for a slot (or a full table) is simply
-    /// not remembered: a signal would leave that one file behind, nothing worse.
-    void remember(const std::filesystem::path& path) {
-        const std::string s = path.string();
-        if (s.size() >= kPathBytes) return;
-        for (Slot& slot : files_) {
-            bool expected = false;
-            if (!slot.claimed.compare_exchange_strong(expected, true)) continue;
-            std::memcpy(slot.path.data(), s.c_str(), s.size() + 1);
-            slot.ready.store(true);
-            return;
-        }
-    }
-    void forget(const std::filesystem::path& path) {
-        const std::string s = path.string();
-        for (Slot& slot : files_) {
-            if (slot.ready.load() && s == slot.path.data()) {
-                slot.ready.store(false);
-                slot.claimed.store(false);
-                return;
-            }
-        }
-    }
-    /// A child (ffmpeg) that writes one of the temporaries: killed before they are removed.
-    void rememberChild(pid_t pid) { child_.store(pid); }
-    void forgetChild() { child_.store(0); }
-
-    /// Only async-signal-safe calls: kill, waitpid, unlink.
-    void removeAllFromSignalHandler() {
-        if (const pid_t child = child_.load(); child > 0) {
-            ::kill(child, SIGKILL);
-            ::waitpid(child, nullptr, 0);
-        }
-        for (Slot& slot : files_) {
-            if (!slot.ready.load()) continue;
-            if (::unlink(slot.path.data()) != 0 && errno == EISDIR)
-                removeFlatFolder(slot.path.data());
-        }
-    }
-
-private:
-    /// A staged folder of frames: its files, then itself, with raw system calls only.
-    static void removeFlatFolder(const char* path) {
-#if defined(__EMSCRIPTEN__)
-        // WebAssembly has no signals, so nothing here runs in a signal handler; and no raw
-        // getdents64 system call either.
-        std::error_code ignored;
-        std::filesystem::remove_all(path, ignored);
-#else
-        const int dir = ::open(path, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-        if (dir < 0) return;
-        alignas(8) char buffer[4096];
-        for (;;) {
-            const long n = ::syscall(SYS_getdents64, dir, buffer, sizeof buffer);
-            if (n <= 0) break;
-            for (long offset = 0; offset < n;) {
-                struct Entry {
-                    std::uint64_t inode;
-                    std::int64_t next;
-                    unsigned short length;
-                    unsigned char type;
-                    char name[1];
-                };
-                const auto* entry = reinterpret_cast<const Entry*>(buffer + offset);
-                if (std::strcmp(entry->name, ".") != 0 && std::strcmp(entry->name, "..") != 0)
-                    ::unlinkat(dir, entry->name, 0);
-                offset += entry->length;
-            }
-        }
-        ::close(dir);
-        ::rmdir(path);
-#endif
-    }
-
-    static constexpr std::size_t kPathBytes = PATH_MAX;
-    struct Slot {
-        std::atomic<bool> claimed{false}, ready{false};
-        std::array<char, kPathBytes> path{};
-    };
-    std::array<Slot, 32> files_;
-    std::atomic<pid_t> child_{0};
+/// Where an output's bytes go, once links are resolved.
+struct OutputTarget {
+    std::filesystem::path path;  ///< the file to replace, or the special file to write in place
+    bool inPlace = false;        ///< written into (a device, a FIFO, /dev/..., /proc/...)
+    int descriptor = -1;         ///< for /dev/stdout and the like: this process's descriptor
 };
 
-/// Whether `target` exists and is something other than a regular file or a folder (a device, a
-/// FIFO, a socket), which is written in place and never replaced.
-inline bool isSpecialFile(const std::filesystem::path& target) {
-    std::error_code ec;
-    const auto status = std::filesystem::status(target, ec);
-    return !ec && std::filesystem::exists(status) && !std::filesystem::is_regular_file(status) &&
-           !std::filesystem::is_directory(status);
-}
+/// Where `target` puts its bytes; nullopt with `error` for a link to nothing, or a path that
+/// cannot be looked at.
+std::optional<OutputTarget> resolveOutput(const std::filesystem::path& target, std::string& error);
 
-/// "TARGET.tmp-PID" plus `extension` (for writers that look at the name's ending), registered for
-/// removal on a signal. For a special target, the same name in the system's temporary folder.
-inline std::filesystem::path temporaryBeside(const std::filesystem::path& target,
-                                             const std::string& extension = "") {
-    std::filesystem::path temporary = target;
-    if (isSpecialFile(target)) {
-        std::error_code ec;
-        temporary = std::filesystem::temp_directory_path(ec) / target.filename();
-    }
-    temporary += ".tmp-" + std::to_string(::getpid()) + extension;
-    TemporaryRegistry::instance().remember(temporary);
-    return temporary;
-}
+/// A file or folder this process created, and the identity it was created with.
+struct Temporary {
+    std::filesystem::path path;
+    dev_t device = 0;
+    ino_t inode = 0;
+    bool folder = false;
+};
 
-/// Removes a temporary that will not be used.
-inline void discardTemporary(const std::filesystem::path& temporary) {
-    std::error_code ec;
-    std::filesystem::remove_all(temporary, ec);
-    TemporaryRegistry::instance().forget(temporary);
-}
+/// Creates a new temporary for `target` (resolved by resolveOutput) beside it, or in the
+/// system's temporary folder for an in-place target: "NAME.tmp-RANDOM" plus `extension` (for
+/// writers that look at the name's ending), registered for removal on a signal. A folder is
+/// created with mode 0700.
+std::optional<Temporary> createTemporary(const OutputTarget& target, bool folder,
+                                         const std::string& extension, std::string& error);
 
-/// Opens an existing special file for writing, in place. A FIFO is opened without blocking, so
-/// one with no reader is an error instead of a hang; -1 with `error` on failure.
-inline int openSpecialForWriting(const std::filesystem::path& target, std::string& error) {
-    const int fd = ::open(target.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
-    if (fd < 0) {
-        error = errno == ENXIO ? "a FIFO that nobody reads; start its reader first"
-                               : std::strerror(errno);
-        return -1;
-    }
-    ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
-    return fd;
-}
+/// Removes a temporary that will not be used: only if it is still what was created (for a
+/// folder, the plain files in it, then itself).
+void discardTemporary(const Temporary& temporary);
 
-/// Copies the file `from` into the open descriptor `out`.
-inline bool copyInto(const std::filesystem::path& from, int out, std::string& error) {
-    const int in = ::open(from.c_str(), O_RDONLY | O_CLOEXEC);
-    bool ok = in >= 0;
-    if (!ok) error = std::strerror(errno);
-    std::array<char, 1 << 16> buffer;
-    while (ok) {
-        const ssize_t n = ::read(in, buffer.data(), buffer.size());
-        if (n == 0) break;
-        if (n < 0 && errno == EINTR) continue;
-        ok = n > 0;
-        for (ssize_t done = 0; ok && done < n;) {
-            const ssize_t w = ::write(out, buffer.data() + done, std::size_t(n - done));
-            if (w < 0 && errno == EINTR) continue;
-            ok = w > 0;
-            done += w > 0 ? w : 0;
-        }
-        if (!ok) error = std::strerror(errno);
-    }
-    if (in >= 0) ::close(in);
-    return ok;
-}
+/// Puts `temporary` onto `target` (a rename; for an in-place target, a copy into it); on
+/// failure removes `temporary` and says why in `error`. The temporary is checked to be the one
+/// created before it is used.
+bool replaceWith(const Temporary& temporary, const OutputTarget& target, std::string& error);
 
-/// Copies `from` into the existing special file `target`, in place.
-inline bool copyInPlace(const std::filesystem::path& from, const std::filesystem::path& target,
-                        std::string& error) {
-    const int out = openSpecialForWriting(target, error);
-    if (out < 0) return false;
-    const bool ok = copyInto(from, out, error);
-    ::close(out);
-    return ok;
-}
+/// The common case in one call: `bytes` into a temporary, then onto `target`.
+bool writeFileAtomically(const std::filesystem::path& target, const void* bytes, std::size_t size,
+                         const std::string& extension, std::string& error);
 
-/// Puts `temporary` onto `target` (a rename; for a special target, a copy into it); on failure
-/// removes `temporary` and says why in `error`.
-inline bool replaceWith(const std::filesystem::path& temporary, const std::filesystem::path& target,
-                        std::string& error) {
-    std::error_code ec;
-    bool ok = true;
-    if (isSpecialFile(target)) {
-        ok = copyInPlace(temporary, target, error);
-        discardTemporary(temporary);
-        return ok;
-    }
-    std::filesystem::rename(temporary, target, ec);
-    if (ec) {
-        error = ec.message();
-        discardTemporary(temporary);
-        return false;
-    }
-    TemporaryRegistry::instance().forget(temporary);
-    return true;
-}
+/// Opens an in-place target for writing: its own descriptor duplicated, a FIFO without blocking
+/// (one with no reader is an error, not a hang); -1 with `error` on failure.
+int openInPlace(const OutputTarget& target, std::string& error);
+
+/// Copies the file `from` into the open descriptor `out`; a reader that went away is named as
+/// such.
+bool copyInto(const std::filesystem::path& from, int out, std::string& error);
+
+/// Whether `path` exists and is the same file as `other` (by device and inode, links followed).
+bool sameFile(const std::filesystem::path& path, const std::filesystem::path& other);
+
+/// A child (ffmpeg) that writes one of the temporaries: killed before they are removed.
+void rememberChild(pid_t pid);
+void forgetChild();
+
+/// Makes the registry, so that a signal handler never has to: called before handlers are set.
+void prepareTemporaryRegistry();
+
+/// Only async-signal-safe calls (kill, waitpid, lstat, unlink, rmdir): kills the child, removes
+/// every registered temporary that is still what was created.
+void removeTemporariesFromSignalHandler();
 
 }  // namespace anemone::detail

@@ -166,23 +166,7 @@ bool writePng(const Image& image, const std::filesystem::path& path, std::string
         error = "the PNG encoder failed";
         return false;
     }
-    const std::filesystem::path temporary = detail::temporaryBeside(path);
-    {
-        std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-        if (!out) {
-            error = "cannot create the file (does its folder exist?)";
-            detail::discardTemporary(temporary);
-            return false;
-        }
-        out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-        out.flush();
-        if (!out) {
-            error = "writing failed (disk full?)";
-            detail::discardTemporary(temporary);
-            return false;
-        }
-    }
-    return detail::replaceWith(temporary, path, error);
+    return detail::writeFileAtomically(path, bytes.data(), bytes.size(), "", error);
 }
 
 }  // namespace anemone::render

@@ -663,16 +663,7 @@ private:
 
     static bool writeFile(const std::vector<unsigned char>& bytes,
                           const std::filesystem::path& path, std::string& error) {
-        const std::filesystem::path temporary = detail::temporaryBeside(path, ".glb");
-        std::ofstream out(temporary, std::ios::binary);
-        out.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-        out.close();
-        if (!out) {
-            detail::discardTemporary(temporary);
-            error = "cannot write the file (does its folder exist? is the disk full?)";
-            return false;
-        }
-        return detail::replaceWith(temporary, path, error);
+        return detail::writeFileAtomically(path, bytes.data(), bytes.size(), ".glb", error);
     }
 
     // One skinned mesh for `group`: a skeleton node under the z-up root, a joint chain per fiber

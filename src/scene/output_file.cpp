@@ -1,9 +1,10 @@
 // Files written in full or not at all (anemone/output_file.hpp), on src/io/replace_file.hpp.
 #include <anemone/output_file.hpp>
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <unistd.h>
 
-#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <utility>
@@ -14,19 +15,35 @@ namespace anemone {
 
 OutputFile::OutputFile(std::filesystem::path target, Staging staging)
     : target_(std::move(target)), staging_(staging) {
-    if (staging_ == Staging::Temporary) {
-        static std::atomic<unsigned> files{0};  // two writers of one target get two temporaries
-        path_ = detail::temporaryBeside(target_, fmt::format(".{}", files++));
-    } else {
+    if (staging_ == Staging::Direct) {
         path_ = target_;
+        file_ = std::fopen(path_.c_str(), "wb");
+        if (!file_) fail(fmt::format("cannot write {}: {}", path_.string(), std::strerror(errno)));
+        return;
     }
-    file_ = std::fopen(path_.c_str(), "wb");
-    if (!file_) fail(fmt::format("cannot write {}: {}", path_.string(), std::strerror(errno)));
+    std::string error;
+    const auto resolved = detail::resolveOutput(target_, error);
+    const auto temporary =
+        resolved ? detail::createTemporary(*resolved, false, "", error) : std::nullopt;
+    if (!temporary) {
+        fail(fmt::format("cannot write {}: {}", target_.string(), error));
+        return;
+    }
+    resolved_ = std::make_unique<detail::OutputTarget>(*resolved);
+    temporary_ = std::make_unique<detail::Temporary>(*temporary);
+    path_ = temporary->path;
+    // The temporary was made exclusively; opened without following a link, it is still it.
+    const int fd = ::open(path_.c_str(), O_WRONLY | O_NOFOLLOW | O_CLOEXEC);
+    file_ = fd >= 0 ? ::fdopen(fd, "wb") : nullptr;
+    if (!file_) {
+        if (fd >= 0) ::close(fd);
+        fail(fmt::format("cannot write {}: {}", path_.string(), std::strerror(errno)));
+    }
 }
 
 OutputFile::~OutputFile() {
     if (file_) std::fclose(file_);
-    if (!committed_ && staging_ == Staging::Temporary) detail::discardTemporary(path_);
+    if (!committed_ && temporary_) detail::discardTemporary(*temporary_);
 }
 
 bool OutputFile::fail(std::string message) {
@@ -55,10 +72,14 @@ bool OutputFile::commit(std::string& error) {
     file_ = nullptr;
     if (!ok()) {
         error = error_;
-        if (staging_ == Staging::Temporary) detail::discardTemporary(path_);
+        if (temporary_) detail::discardTemporary(*temporary_);
+        temporary_.reset();
         return false;
     }
-    if (staging_ == Staging::Temporary && !detail::replaceWith(path_, target_, error)) return false;
+    if (temporary_ && !detail::replaceWith(*temporary_, *resolved_, error)) {
+        temporary_.reset();
+        return false;
+    }
     committed_ = true;
     return true;
 }

@@ -24,6 +24,11 @@ constexpr std::uint64_t kSampleCountOffset = 28;  // after magic[12], version, c
 PointCacheWriter::PointCacheWriter(std::filesystem::path target, std::uint32_t vertexCount,
                                    float startFrame, float sampleRate, OutputFile::Staging staging)
     : file_(std::move(target), staging), vertexCount_(vertexCount) {
+    if (vertexCount > std::uint32_t(INT32_MAX)) {
+        file_.fail(fmt::format("{} vertices; PC2 counts them in 32 signed bits, at most {}",
+                               vertexCount, INT32_MAX));
+        return;
+    }
     const std::array<char, 12> magic{'P', 'O', 'I', 'N', 'T', 'C', 'A', 'C', 'H', 'E', '2', '\0'};
     file_.write(magic.data(), magic.size());
     file_.writeValue(std::int32_t{1});

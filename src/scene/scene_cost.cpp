@@ -2,7 +2,12 @@
 #include <anemone/scene.hpp>
 #include <anemone/skin.hpp>
 
+#include <sys/resource.h>
 #include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <string>
 
 namespace anemone {
 namespace {
@@ -53,10 +58,72 @@ std::uint64_t SceneCost::exportBytes(std::uint64_t keys) const {
     return kExportBytesPerVertex * skinVertices + kExportBytesPerJointKey * nodes * keys;
 }
 
+namespace {
+
+/// What is left under the address-space and data limits (ulimit -v, -d), less a quarter for
+/// what the estimate does not count (code, stacks, the allocator's slack); ~0 with no limit.
+std::uint64_t roomUnderResourceLimits() {
+    std::uint64_t room = ~std::uint64_t(0);
+#if !defined(__EMSCRIPTEN__)
+    // The process's mapped size now, from /proc/self/statm (pages).
+    std::uint64_t mappedPages = 0;
+    if (std::FILE* statm = std::fopen("/proc/self/statm", "r")) {
+        unsigned long long pages = 0;
+        if (std::fscanf(statm, "%llu", &pages) == 1) mappedPages = pages;
+        std::fclose(statm);
+    }
+    const std::uint64_t mapped = mappedPages * std::uint64_t(::sysconf(_SC_PAGESIZE));
+    for (const int resource : {RLIMIT_AS, RLIMIT_DATA}) {
+        struct rlimit limit {};
+        if (::getrlimit(resource, &limit) != 0 || limit.rlim_cur == RLIM_INFINITY) continue;
+        const std::uint64_t cap = limit.rlim_cur;
+        room = std::min(room, cap > mapped ? (cap - mapped) / 4 * 3 : 0);
+    }
+#endif
+    return room;
+}
+
+/// The memory.max of this process's cgroup (v2), or of the v1 memory controller; ~0 if none.
+std::uint64_t cgroupMemoryLimit() {
+    std::uint64_t limit = ~std::uint64_t(0);
+#if !defined(__EMSCRIPTEN__)
+    const auto readNumber = [](const std::string& path, std::uint64_t& value) {
+        std::FILE* file = std::fopen(path.c_str(), "r");
+        if (!file) return false;
+        unsigned long long v = 0;
+        const bool ok = std::fscanf(file, "%llu", &v) == 1;  // "max" reads as no number
+        std::fclose(file);
+        if (ok) value = v;
+        return ok;
+    };
+    std::string cgroup;  // "0::/some/path" for v2
+    if (std::FILE* file = std::fopen("/proc/self/cgroup", "r")) {
+        char line[4096];
+        while (std::fgets(line, sizeof line, file)) {
+            const std::string text(line);
+            if (text.rfind("0::", 0) == 0) cgroup = text.substr(3, text.find_last_not_of("\n") - 2);
+        }
+        std::fclose(file);
+    }
+    std::uint64_t value = 0;
+    if (!cgroup.empty() && readNumber("/sys/fs/cgroup" + cgroup + "/memory.max", value))
+        limit = std::min(limit, value);
+    if (readNumber("/sys/fs/cgroup/memory.max", value)) limit = std::min(limit, value);
+    if (readNumber("/sys/fs/cgroup/memory/memory.limit_in_bytes", value))
+        limit = std::min(limit, value);
+#endif
+    return limit;
+}
+
+}  // namespace
+
 std::uint64_t defaultMemoryBudget() {
     const long pages = ::sysconf(_SC_PHYS_PAGES), pageSize = ::sysconf(_SC_PAGESIZE);
-    if (pages <= 0 || pageSize <= 0) return 4ull << 30;
-    return std::uint64_t(pages) * std::uint64_t(pageSize) / 2;
+    const std::uint64_t physical =
+        pages > 0 && pageSize > 0 ? std::uint64_t(pages) * std::uint64_t(pageSize) : 8ull << 30;
+    const std::uint64_t cgroup = cgroupMemoryLimit();
+    return std::min({physical / 2, roomUnderResourceLimits(),
+                     cgroup == ~std::uint64_t(0) ? cgroup : cgroup / 4 * 3});
 }
 
 }  // namespace anemone

@@ -296,7 +296,7 @@ std::optional<std::vector<double>> readRadii(TableReader& table, int nodeCount) 
 
 void readMaterial(TableReader& table, FiberDesc& fiber) {
     fiber.stiffness = table.number("stiffness", 1.0, NumberRule::positive("N/m^(n+1)"));
-    fiber.exponent = table.number("exponent", 2.0, NumberRule::between(0.0, 64.0, ""));
+    fiber.exponent = table.number("exponent", 2.0, NumberRule::between(0.0, kMaxExponent, ""));
     fiber.density = table.number("density", 0.0, NumberRule::nonNegative("kg/m^3"));
     fiber.youngModulus =
         table.number("young_modulus", fiber.youngModulus, NumberRule::positive("Pa"));
@@ -650,7 +650,8 @@ bool readSeagrass(TableReader& table, WorldDesc& world, NodeBudget& budget) {
         static_cast<int>(table.integer("blades_per_shoot", grass.bladesPerShoot, 1, 64)
                              .value_or(grass.bladesPerShoot));
     grass.stiffness = table.number("stiffness", grass.stiffness, NumberRule::positive("N/m^(n+1)"));
-    grass.exponent = table.number("exponent", grass.exponent, NumberRule::between(0.0, 64.0, ""));
+    grass.exponent =
+        table.number("exponent", grass.exponent, NumberRule::between(0.0, kMaxExponent, ""));
     grass.density = table.number("material_density", grass.density, NumberRule::positive("kg/m^3"));
     grass.youngModulus =
         table.number("young_modulus", grass.youngModulus, NumberRule::positive("Pa"));
@@ -682,7 +683,7 @@ void readGuidedPlant(TableReader& t, WorldDesc& world, NodeBudget& budget) {
     p.segmentLength = t.number("segment_length", p.segmentLength, NumberRule::positive("m"));
     p.fiberRadius = t.number("fiber_radius", p.fiberRadius, NumberRule::positive("m"));
     p.stiffness = t.number("stiffness", p.stiffness, NumberRule::positive("N/m^(n+1)"));
-    p.exponent = t.number("exponent", p.exponent, NumberRule::between(0.0, 64.0, ""));
+    p.exponent = t.number("exponent", p.exponent, NumberRule::between(0.0, kMaxExponent, ""));
     p.density = t.number("material_density", p.density, NumberRule::positive("kg/m^3"));
     p.youngModulus = t.number("young_modulus", p.youngModulus, NumberRule::positive("Pa"));
     p.lean = t.number("lean", p.lean, NumberRule::between(0.0, 1.5, "rad"));
@@ -726,7 +727,7 @@ void readImport(TableReader& table, WorldDesc& world, Loading& loading) {
     detail::ImportLimits limits;
     limits.maxNodesPerChain = kMaxNodesPerFiber;
     limits.maxNodes = loading.nodes.remaining();
-    limits.buffers = {kMaxImportBufferBytes, anywhere, path.parent_path()};
+    limits.buffers = {kMaxImportBufferBytes, anywhere, path.parent_path(), &loading.sources};
     const std::optional<std::vector<detail::ImportedChain>> chains =
         !bytes                ? std::nullopt
         : extension == ".obj" ? detail::importObjPolylines(*bytes, limits, error)

@@ -1,4 +1,5 @@
 // Run recordings (anemone/simulation_file.hpp, docs/simulate-format.md).
+#include <anemone/scene.hpp>
 #include <anemone/simulation_file.hpp>
 
 #include <fmt/format.h>
@@ -9,10 +10,29 @@
 
 namespace anemone {
 
+namespace {
+/// The header counts fibers in 32 bits.
+constexpr std::size_t kMaxFibersPerRecording = 0xffffffffu;
+}  // namespace
+
 static_assert(std::endian::native == std::endian::little, "the binary layout is little-endian");
 
 SimulationFileWriter::Format SimulationFileWriter::formatFor(const std::filesystem::path& path) {
     return path.extension() == ".csv" ? Format::Csv : Format::Binary;
+}
+
+std::optional<std::string> SimulationFileWriter::layoutProblem(const std::vector<int>& nodeCounts) {
+    if (nodeCounts.size() > kMaxFibersPerRecording) {
+        return fmt::format("{} fibers; a recording holds at most {}", nodeCounts.size(),
+                           kMaxFibersPerRecording);
+    }
+    for (std::size_t f = 0; f < nodeCounts.size(); ++f) {
+        if (nodeCounts[f] < 1 || std::size_t(nodeCounts[f]) > kMaxNodesPerFiber) {
+            return fmt::format("node_counts[{}] = {}: a fiber has 1 to {} nodes", f, nodeCounts[f],
+                               kMaxNodesPerFiber);
+        }
+    }
+    return std::nullopt;
 }
 
 SimulationFileWriter::SimulationFileWriter(std::filesystem::path target, Format format,
@@ -22,6 +42,11 @@ SimulationFileWriter::SimulationFileWriter(std::filesystem::path target, Format 
       format_(format),
       nodeCounts_(std::move(nodeCounts)),
       frameCount_(frameCount) {
+    if (const auto problem = layoutProblem(nodeCounts_)) {
+        file_.fail(*problem);
+        nodeCounts_.clear();
+        return;
+    }
     for (int n : nodeCounts_) nodes_ += std::size_t(n);
     if (format_ == Format::Csv) {
         const std::string_view header = "step,time,fiber,node,x,y,z\n";

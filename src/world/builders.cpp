@@ -108,6 +108,20 @@ WorldDesc paperBenchmark() {
     return desc;
 }
 
+std::string validate(const MeadowBenchmark& params) {
+    const auto outside = [](const char* what, long long value, CountRange range) {
+        return std::string(what) + " = " + std::to_string(value) + ": expected " +
+               std::to_string(range.min) + " to " + std::to_string(range.max);
+    };
+    if (!MeadowBenchmark::kBladesRange.contains(params.blades))
+        return outside("blades", params.blades, MeadowBenchmark::kBladesRange);
+    if (!MeadowBenchmark::kNodeCountRange.contains(params.nodeCount))
+        return outside("nodes", params.nodeCount, MeadowBenchmark::kNodeCountRange);
+    if (!MeadowBenchmark::kFishRange.contains(params.fish))
+        return outside("fish", params.fish, MeadowBenchmark::kFishRange);
+    return {};
+}
+
 WorldDesc meadowBenchmark(const MeadowBenchmark& params) {
     WorldDesc desc;
     desc.settings.fluid.density = 1025.0;
