@@ -84,6 +84,16 @@ val diagnosticObject(const Diagnostic& d) {
     return o;
 }
 
+/// Throws a JavaScript Error carrying `message`: a C++ exception would reach JavaScript as a bare
+/// number (a pointer), with nothing to read.
+[[noreturn]] void throwError(const std::string& message) {
+    val::global("Error").new_(message).throw_();
+}
+
+/// The most node-steps one step() call may do: a few seconds of this module on one core, so the
+/// page never freezes on one call; more is refused with the chunk size to use instead.
+constexpr double kMaxNodeStepsPerCall = 2e8;
+
 class Simulation {
 public:
     explicit Simulation(Scene scene) : scene_(std::move(scene)) {
@@ -96,6 +106,16 @@ public:
     /// `count` solver steps of the scene's time step; returns the last step's report flags
     /// (0 = nothing to report).
     unsigned step(int count) {
+        const double nodes = double(std::max<std::size_t>(1, world_->totalNodeCount()));
+        if (count < 0) throwError("step: the count must be >= 0");
+        if (double(count) * nodes > kMaxNodeStepsPerCall) {
+            throwError("step: " + std::to_string(count) + " steps of " +
+                       std::to_string(world_->totalNodeCount()) +
+                       " nodes is more than one call may do (the page would freeze); call step(" +
+                       std::to_string(
+                           std::max(1LL, static_cast<long long>(kMaxNodeStepsPerCall / nodes))) +
+                       ") repeatedly instead");
+        }
         unsigned flags = 0;
         for (int k = 0; k < count; ++k) flags = world_->step().flags;
         world_->copyAllNodePositions(positions_);
@@ -196,20 +216,21 @@ public:
     }
     /// Carrier i's fish in its own frame, one metre long (scale it by fishLength(i)).
     val fishMesh(std::size_t i) const {
-        return meshObject(field().carriers.at(i).name,
-                          scenery::fishMesh(field().carriers.at(i).look));
+        const Carrier& c = carrierAt(i, "fishMesh");
+        return meshObject(c.name, scenery::fishMesh(c.look));
     }
     double fishLength(std::size_t i) const {
-        return scenery::fishLength(field().carriers.at(i).look, *world_);
+        return scenery::fishLength(carrierAt(i, "fishLength").look, *world_);
     }
 
     // ---- the field's objects ----------------------------------------------------------------
     std::size_t carrierCount() const { return field().carriers.size(); }
     /// {name, position, forward, left, up} of carrier i now.
     val carrier(std::size_t i) const {
+        const Carrier& c = carrierAt(i, "carrier");
         const CarrierPose pose = field().carrierPose(i, world_->time());
         val o = val::object();
-        o.set("name", field().carriers.at(i).name);
+        o.set("name", c.name);
         o.set("position", vec3(pose.position));
         o.set("forward", vec3(pose.forward));
         o.set("left", vec3(pose.left));
@@ -219,7 +240,10 @@ public:
     std::size_t singularityCount() const { return field().singularities.size(); }
     /// {name, kind, carrier (-1: none), center (in the world, now), phi, axis} of singularity i.
     val singularity(std::size_t i) const {
-        const Singularity& s = field().singularities.at(i);
+        if (i >= field().singularities.size())
+            throwError("singularity: no singularity " + std::to_string(i) + " (there are " +
+                       std::to_string(field().singularities.size()) + ")");
+        const Singularity& s = field().singularities[i];
         const double t = world_->time();
         val o = val::object();
         o.set("name", s.name);
@@ -235,7 +259,9 @@ public:
         if (i >= field().carriers.size()) return "moveCarrier: no carrier " + std::to_string(i);
         if (!finite(dx, dy, dz)) return "moveCarrier: the offset must be finite";
         Carrier& c = editableField().carriers[i];
-        c.path = offsetTrack(c.path, Vec3(dx, dy, dz));
+        const Track<Vec3> moved = offsetTrack(c.path, Vec3(dx, dy, dz));
+        if (!allFinite(moved)) return "moveCarrier: the path would leave the finite numbers";
+        c.path = moved;
         fieldEdited();
         return {};
     }
@@ -247,7 +273,10 @@ public:
             return moveCarrier(std::size_t(field().singularities[i].carrier), dx, dy, dz);
         if (!finite(dx, dy, dz)) return "moveSingularity: the offset must be finite";
         Singularity& s = editableField().singularities[i];
-        s.center = offsetTrack(s.center, Vec3(dx, dy, dz));
+        // The offsets are finite; their sum with the centre need not be (1e308 + 1e308).
+        const Track<Vec3> moved = offsetTrack(s.center, Vec3(dx, dy, dz));
+        if (!allFinite(moved)) return "moveSingularity: the centre would leave the finite numbers";
+        s.center = moved;
         fieldEdited();
         return {};
     }
@@ -358,6 +387,17 @@ public:
 private:
     static bool finite(double x, double y, double z) {
         return std::isfinite(x) && std::isfinite(y) && std::isfinite(z);
+    }
+    static bool allFinite(const Track<Vec3>& track) {
+        for (const auto& key : track.keys())
+            if (!finite(key.value.x, key.value.y, key.value.z)) return false;
+        return true;
+    }
+    const Carrier& carrierAt(std::size_t i, const char* what) const {
+        if (i >= field().carriers.size())
+            throwError(std::string(what) + ": no carrier " + std::to_string(i) + " (there are " +
+                       std::to_string(field().carriers.size()) + ")");
+        return field().carriers[i];
     }
     const FlowField& field() const { return scene_.world.field; }
     FlowField& editableField() { return scene_.world.field; }

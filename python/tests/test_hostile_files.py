@@ -125,3 +125,34 @@ def test_merge_bake_never_overwrites_its_own_inputs(tmp_path):
     assert (tmp_path / "bake" / "shard-0.bin").read_bytes() == before
     anemone.merge_bake(tmp_path / "bake", tmp_path / "merged.bin")
     assert anemone.read_simulation(tmp_path / "merged.bin")["positions"].shape == (2, 6, 3)
+
+
+def test_every_entry_point_holds_fibres_to_the_loaders_bounds():
+    desc = anemone.WorldDesc()
+    nodes = np.array([[0, 0, 0], [0, 0, 0.1], [0, 0, 0.2]], dtype=float)
+    radii = np.full(3, 0.01)
+    with pytest.raises(ValueError, match="exponent n must be >= 0 and <= 64"):
+        desc.add_fiber(nodes, radii, stiffness=1.0, exponent=65.0)
+    many = np.zeros((100001, 3))
+    many[:, 2] = np.arange(100001) * 1e-3
+    with pytest.raises(ValueError, match="at most 100000 nodes"):
+        desc.add_fiber(many, np.full(100001, 0.01), stiffness=1.0)
+    assert desc.add_fiber(nodes, radii, stiffness=1.0, exponent=64.0) == 0  # still usable
+
+
+@pytest.mark.parametrize("arguments", [{"threads": 10**6}, {"threads": -1}, {"blades": 0},
+                                       {"nodes": 1}, {"nodes": 1001}, {"fish": -1}])
+def test_counts_the_command_line_refuses_are_refused_here_too(arguments):
+    with pytest.raises(ValueError):
+        anemone.meadow_benchmark(**{"blades": 10, **arguments})
+    scene = anemone.load_scene(anemone_scene("fig12-hole.toml"))
+    if "threads" in arguments:
+        with pytest.raises(ValueError, match="threads"):
+            anemone.World(scene, threads=arguments["threads"])
+    assert anemone.World(scene).fiber_count == 1
+
+
+def anemone_scene(name):
+    source = os.environ.get("ANEMONE_SOURCE_DIR",
+                            os.path.join(os.path.dirname(__file__), "..", ".."))
+    return os.path.join(source, "scenes", name)

@@ -210,8 +210,10 @@ public:
     SignalsHeld(const SignalsHeld&) = delete;
     SignalsHeld& operator=(const SignalsHeld&) = delete;
 
+#if !defined(__EMSCRIPTEN__)
 private:
     sigset_t before_{};
+#endif
 };
 
 /// Why a temporary could not be made in `folder`, with the fix where it is the user's.

@@ -13,7 +13,12 @@ have, whatever the input:
   * it finishes within the time limit and the memory limit;
   * a run that fails leaves every file as it was and no temporary file behind; a run that
     succeeds replaces its outputs in full;
-  * an interrupted run (SIGTERM) leaves no temporary file and no damaged output.
+  * an interrupted run (any signal whose default action ends it) leaves no temporary file and
+    no damaged output;
+  * its outputs' surroundings cannot steer it: links and folders planted at temporary names
+    are never followed, written or removed; an output that is a link updates its target and
+    stays a link; two spellings of one file are one output (exit 2); stdout as an output gets
+    only the data.
 
     tests/hostile/hostile.py --cli build/release/apps/anemone/anemone --seed 1 --cases 200
     tests/hostile/hostile.py --cli ... --seed 7 --seconds 600     # open-ended, by hand
@@ -266,6 +271,10 @@ SANITIZED = False  # --sanitized: AddressSanitizer reserves terabytes of address
 
 
 def limit_resources():
+    # Every ending signal at its default, as a user's shell starts a program (a test runner in
+    # the background may have left SIGINT and SIGQUIT ignored, which the program keeps).
+    for ending in ENDING_SIGNALS:
+        signal.signal(ending, signal.SIG_DFL)
     if not SANITIZED:
         resource.setrlimit(resource.RLIMIT_AS, (MEMORY_LIMIT, MEMORY_LIMIT))
     resource.setrlimit(resource.RLIMIT_CORE, (0, 0))
@@ -377,16 +386,156 @@ def interrupted_run(r, cli, folder):
                                stdout=subprocess.DEVNULL,
                                stderr=subprocess.DEVNULL, preexec_fn=limit_resources)
     time.sleep(r.choice([0.3, 1.0, 2.0]))
-    process.send_signal(r.choice([signal.SIGTERM, signal.SIGINT]))
+    sent = r.choice(ENDING_SIGNALS)
+    process.send_signal(sent)
     process.wait(timeout=TIME_LIMIT)
     time.sleep(0.2)  # an orphaned child would still be writing
     after = snapshot(folder)
     problems = [f"temporary left after a signal: {n}" for n in after if ".tmp-" in n]
-    if process.returncode not in (0, 2, -signal.SIGTERM, -signal.SIGINT):
+    if process.returncode not in (0, 2, -sent):
         problems.append(f"exit code {process.returncode} after a signal")
     if after.get(out) != before.get(out) and process.returncode != 0:
         problems.append(f"{out} damaged by an interrupted run")
     return [f"{' '.join(argv)}: {p}" for p in problems]
+
+
+# Every signal whose default action ends the process (not the program's own faults).
+ENDING_SIGNALS = [signal.SIGHUP, signal.SIGINT, signal.SIGQUIT, signal.SIGTERM, signal.SIGUSR1,
+                  signal.SIGUSR2, signal.SIGALRM, signal.SIGVTALRM, signal.SIGPROF,
+                  signal.SIGXCPU, signal.SIGXFSZ]
+
+PRECIOUS = "precious data that is not the program's\n"
+
+
+def plant_at_temporary_names(folder, names):
+    """What an attacker who can write the folder plants where the old scheme's temporaries went
+    (NAME.tmp-PID and NAME.tmp-PID.N for the next few process ids): links to a victim file
+    outside the outputs, and folders of somebody else's data. Returns what must survive."""
+    victim = os.path.join(folder, "victim.txt")
+    with open(victim, "w") as f:
+        f.write(PRECIOUS)
+    try:
+        with open("/proc/sys/kernel/ns_last_pid") as f:
+            last = int(f.read())
+    except OSError:
+        last = os.getpid()
+    planted = []
+    for pid in range(last + 1, last + 40):
+        for name in names:
+            for suffix in ("", ".0", ".1"):
+                where = os.path.join(folder, f"{name}.tmp-{pid}{suffix}")
+                if pid % 2:
+                    os.symlink(victim, where)
+                else:
+                    os.mkdir(where)
+                    with open(os.path.join(where, "theirs.txt"), "w") as f:
+                        f.write(PRECIOUS)
+                planted.append(where)
+    return victim, planted
+
+
+def planted_intact(victim, planted):
+    problems = []
+    with open(victim) as f:
+        if f.read() != PRECIOUS:
+            problems.append("the victim behind a planted link was written")
+    for where in planted:
+        if os.path.islink(where):
+            if os.readlink(where) != victim:
+                problems.append(f"a planted link was changed: {where}")
+        elif not os.path.isdir(where):
+            problems.append(f"a planted folder was removed or replaced: {where}")
+        else:
+            try:
+                with open(os.path.join(where, "theirs.txt")) as f:
+                    intact = f.read() == PRECIOUS
+            except OSError:
+                intact = False
+            if not intact:
+                problems.append(f"somebody else's data in a planted folder was touched: {where}")
+    return problems
+
+
+def output_attack(r, cli, folder):
+    """An output's surroundings under attack: links and folders planted at temporary names,
+    outputs that are links, other spellings of one file, stdout as an output, and any ending
+    signal. Whatever the scene, the run may not touch anything but its outputs."""
+    kind = r.choice(["planted", "planted", "link", "spelling", "stdout", "signal"])
+    if kind in ("planted", "signal"):
+        victim, planted = plant_at_temporary_names(folder, ["out.bin", "frames", "out.png"])
+        argv = r.choice([
+            ["simulate", "scene.toml", "--steps", "3", "-o", "out.bin"],
+            ["render", "scene.toml", "--frames", "2", "--size", "32x32", "-o", "frames"],
+            ["render", "scene.toml", "--frames", "1", "--size", "32x32", "-o", "out.png"],
+        ])
+        if kind == "signal":
+            argv = ["simulate", "scene.toml", "--steps", "100000000", "-o", "out.bin"]
+        signalled = r.choice(ENDING_SIGNALS) if kind == "signal" else None
+        process = subprocess.Popen([cli] + argv, cwd=folder, stdin=subprocess.DEVNULL,
+                                   stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                                   preexec_fn=limit_resources)
+        if signalled is not None:
+            time.sleep(r.choice([0.2, 0.5, 1.0]))
+            process.send_signal(signalled)
+        try:
+            _, err = process.communicate(timeout=TIME_LIMIT)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            _, err = process.communicate()
+            return argv, [f"no result within {TIME_LIMIT} s"]
+        problems = planted_intact(victim, planted)
+        code = process.returncode
+        if code < 0 and -code != signalled:
+            problems.append(f"killed by signal {-code}")
+        elif code not in (0, 2) and code >= 0:
+            problems.append(f"exit code {code}")
+        if b"internal error" in err:
+            problems.append("an internal error")
+        ours = [n for n in os.listdir(folder) if ".tmp-" in n and
+                os.path.join(folder, n) not in planted]
+        if ours:
+            problems.append(f"temporaries left: {ours}")
+        return argv, problems
+    if kind == "link":
+        with open(os.path.join(folder, "target.bin"), "w") as f:
+            f.write("old\n")
+        os.symlink("target.bin", os.path.join(folder, "link.bin"))
+        argv = ["simulate", "scene.toml", "--steps", "2", "-o", "link.bin"]
+        result = subprocess.run([cli] + argv, cwd=folder, capture_output=True,
+                                timeout=TIME_LIMIT, preexec_fn=limit_resources)
+        problems = [] if result.returncode in (0, 2) else [f"exit code {result.returncode}"]
+        if not os.path.islink(os.path.join(folder, "link.bin")):
+            problems.append("the output link was replaced by a file")
+        with open(os.path.join(folder, "target.bin"), "rb") as f:
+            written = f.read(7) == b"ANEMSIM"
+        if written != (result.returncode == 0):
+            problems.append("the link's target does not hold the run's result")
+        return argv, problems
+    if kind == "spelling":
+        first = r.choice(["out.png", "./out.png"])
+        second = r.choice(["./out.png", "sub/../out.png", os.path.join(folder, "out.png")])
+        os.makedirs(os.path.join(folder, "sub"), exist_ok=True)
+        argv = ["render", "scene.toml", "--size", "32x32", "-o", first, "--poster", second]
+        before = snapshot(folder)
+        result = subprocess.run([cli] + argv, cwd=folder, capture_output=True,
+                                timeout=TIME_LIMIT, preexec_fn=limit_resources)
+        err = result.stderr.decode("utf-8", "replace")
+        problems = [] if result.returncode == 2 else [f"exit code {result.returncode}, not 2"]
+        if result.returncode == 2 and "same file" not in err and "scene.toml" not in err:
+            problems.append("two spellings of one output were not named as one file")
+        if snapshot(folder) != before:
+            problems.append("a refused run changed the folder")
+        return argv, problems
+    argv = ["simulate", "scene.toml", "--steps", "2", "-o",
+            r.choice(["/dev/stdout", "/proc/self/fd/1", "/dev/fd/1"])]
+    result = subprocess.run([cli] + argv, cwd=folder, capture_output=True, timeout=TIME_LIMIT,
+                            preexec_fn=limit_resources)
+    problems = [] if result.returncode in (0, 2) else [f"exit code {result.returncode}"]
+    if result.returncode == 0 and not result.stdout.startswith(b"ANEMSIM"):
+        problems.append("stdout as an output did not get the recording (or got messages first)")
+    if b"simulated " in result.stdout:
+        problems.append("the run's messages were mixed into the data on stdout")
+    return argv, problems
 
 
 def run_case(case, r, cli, root, pooled):
@@ -407,6 +556,9 @@ def run_case(case, r, cli, root, pooled):
             f.write(f"an older {name} that a failed run must keep\n")
     if r.random() < 0.05:
         return folder, ["interrupted"], interrupted_run(r, cli, folder), "", "signal"
+    if r.random() < 0.15:
+        argv, problems = output_attack(r, cli, folder)
+        return folder, [cli] + argv, problems, "", "outputs"
     argv, outputs = command_for(r, cli, folder)
     before = snapshot(folder)
     start = time.monotonic()

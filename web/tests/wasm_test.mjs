@@ -141,6 +141,29 @@ check('edits refuse bad values with a message', () => {
   assert.equal(sim.relaxation, 0.4);
 });
 
+check('bad indices throw an Error with a message, not a bare number, and the module goes on', () => {
+  const sim = load('fig16-fish-pass.toml');
+  for (const [call, pattern] of [[() => sim.carrier(99), /carrier: no carrier 99/],
+                                 [() => sim.fishMesh(99), /fishMesh: no carrier 99/],
+                                 [() => sim.fishLength(-1 >>> 0), /fishLength: no carrier/],
+                                 [() => sim.singularity(99), /singularity: no singularity 99/]]) {
+    assert.throws(call, (e) => e instanceof Error && pattern.test(e.message));
+  }
+  // Two finite offsets whose sum is not: refused, and the centre stays where it was.
+  const first = sim.moveSingularity(0, 1e308, 0, 0);
+  assert.ok(first === '' || /finite numbers/.test(first), first);
+  const moved = sim.singularity(0).center;
+  assert.match(sim.moveSingularity(0, 1e308, 0, 0), /would leave the finite numbers/);
+  assert.deepEqual(sim.singularity(0).center, moved);  // a refused move changes nothing
+  assert.ok(moved.every(Number.isFinite));
+  // A call that would freeze the page is refused with the chunk to use; a chunk runs.
+  assert.throws(() => sim.step(1e9), (e) => e instanceof Error && /call step\(\d+\) repeatedly/.test(e.message));
+  assert.throws(() => sim.step(-1), (e) => e instanceof Error && />= 0/.test(e.message));
+  const t = sim.time;
+  sim.step(2);
+  assert.ok(sim.time > t);
+});
+
 if (failures) {
   console.log(`${failures} check(s) failed`);
   process.exit(1);
