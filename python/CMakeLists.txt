@@ -6,7 +6,7 @@ pybind11_add_module(anemone_python NO_EXTRAS module.cpp geometry.cpp files.cpp
   description.cpp)
 set_target_properties(anemone_python PROPERTIES OUTPUT_NAME _anemone
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/anemone)
-target_link_libraries(anemone_python PRIVATE anemone::anemone anemone::scene)
+target_link_libraries(anemone_python PRIVATE anemone::anemone anemone::scene fmt::fmt)
 anemone_strict_warnings(anemone_python)
 foreach(file __init__.py __init__.pyi bake.py)
   configure_file(anemone/${file} ${CMAKE_CURRENT_BINARY_DIR}/anemone/${file} COPYONLY)

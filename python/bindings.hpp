@@ -3,6 +3,8 @@
 // IndexError), never an abort.
 #pragma once
 
+#include <chrono>
+
 #include <anemone/anemone.hpp>
 
 #include <pybind11/numpy.h>
@@ -24,6 +26,25 @@ using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
 [[noreturn]] inline void raiseOSError(const std::string& message) {
     PyErr_SetString(PyExc_OSError, message.c_str());
     throw py::error_already_set();
+}
+
+/// Runs `work(k)` for k = 0 .. count - 1 with the GIL released, taking it back about every 50 ms
+/// to let Python's signal handlers run: Ctrl-C raises KeyboardInterrupt out of a long call, and
+/// what was done up to then stays done (the world is at the step where it stopped).
+template <class Work>
+void interruptibly(long long count, Work&& work) {
+    using Clock = std::chrono::steady_clock;
+    for (long long k = 0; k < count;) {
+        {
+            py::gil_scoped_release release;
+            const Clock::time_point until = Clock::now() + std::chrono::milliseconds(50);
+            do {
+                work(k);
+                ++k;
+            } while (k < count && Clock::now() < until);
+        }
+        if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+    }
 }
 
 /// A `threads` argument, refused outside SolverSettings::kThreadsRange.

@@ -50,9 +50,7 @@ void bindGeometry(py::module_& m) {
         .def(
             "update",
             [](Skin& s, const World& world) {
-                if (world.fiberCount() != s.mesh.fibers.size())
-                    throw std::invalid_argument("Skin.update: a world with other fibers");
-                py::gil_scoped_release release;
+                py::gil_scoped_release release;  // the builder refuses a world of other fibers
                 s.builder.update(world, s.mesh);
             },
             py::arg("world"), "Rewrites positions and normals for the world's current shape.")

@@ -4,6 +4,7 @@
 #include <anemone/anemone.hpp>
 #include <anemone/scene.hpp>
 
+#include <fmt/format.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
@@ -205,12 +206,23 @@ PYBIND11_MODULE(_anemone, m) {
             [](MarineSnow& snow, const FlowField& field, double time, double maxStep) {
                 if (!(maxStep > 0.0))
                     throw std::invalid_argument("advance_to: max_step must be > 0");
-                py::gil_scoped_release release;
-                snow.advanceTo(field, time, maxStep);
+                if (!std::isfinite(time))
+                    throw std::invalid_argument("advance_to: time must be finite");
+                // In chunks of 1,000 RK4 steps, so that Ctrl-C stops a drift of any length.
+                const double from = time < snow.time() ? time : snow.time();
+                if (time < snow.time()) snow.advanceTo(field, time, maxStep);  // starts over
+                const double chunk = 1000.0 * maxStep;
+                const double chunks = std::ceil((time - from) / chunk);
+                if (!(chunks < 9e15))
+                    throw std::invalid_argument("advance_to: more RK4 steps than can be counted");
+                interruptibly(static_cast<long long>(chunks), [&](long long k) {
+                    snow.advanceTo(field, std::min(time, from + double(k + 1) * chunk), maxStep);
+                });
             },
             py::arg("field"), py::arg("time"), py::arg("max_step") = MarineSnow::kDefaultMaxStep,
             "Carries the specks to `time` (s) in RK4 steps of at most `max_step` s; an earlier "
-            "time starts over from the first spread.")
+            "time starts over from the first spread. Ctrl-C raises KeyboardInterrupt, with the "
+            "specks where they had got to.")
         .def_property_readonly(
             "positions",
             [](const MarineSnow& snow) {
@@ -467,22 +479,29 @@ PYBIND11_MODULE(_anemone, m) {
                 if (steps < 0 || every < 1)
                     throw std::invalid_argument("run: steps >= 0, every >= 1");
                 const long long frames = steps / every;
+                const double bytes = double(frames) * double(w.totalNodeCount()) * 24.0;
+                if (bytes > double(defaultMemoryBudget())) {
+                    throw std::invalid_argument(fmt::format(
+                        "run: {} frames of {} nodes need {:.3g} GB, more than the memory budget "
+                        "of {:.3g} GB; record fewer frames (a larger `every`) or run in parts",
+                        frames, w.totalNodeCount(), bytes / 1e9,
+                        double(defaultMemoryBudget()) / 1e9));
+                }
                 Array out({py::ssize_t(frames), py::ssize_t(w.totalNodeCount()), py::ssize_t(3)});
                 double* data = out.mutable_data();
-                {
-                    py::gil_scoped_release release;
-                    const std::size_t frameSize = 3 * w.totalNodeCount();
-                    for (long long s = 1; s <= steps; ++s) {
-                        w.step();
-                        if (s % every == 0)
-                            copyPositions(w, data + std::size_t(s / every - 1) * frameSize);
-                    }
-                }
+                const std::size_t frameSize = 3 * w.totalNodeCount();
+                interruptibly(steps, [&](long long k) {
+                    const long long s = k + 1;
+                    w.step();
+                    if (s % every == 0)
+                        copyPositions(w, data + std::size_t(s / every - 1) * frameSize);
+                });
                 return out;
             },
             py::arg("steps"), py::arg("every") = 1,
             "Steps `steps` times and returns the positions after every `every`-th step as a "
-            "(frames, n_nodes, 3) array (m). The GIL is released.")
+            "(frames, n_nodes, 3) array (m). The GIL is released; Ctrl-C raises "
+            "KeyboardInterrupt, with the world at the step where it stopped.")
         .def_property_readonly("time", &World::time, "simulated time, s")
         .def_property_readonly("fiber_count", &World::fiberCount)
         .def_property_readonly("node_count", &World::totalNodeCount, "nodes of every fiber")

@@ -30,12 +30,13 @@ void addCheckCommand(CLI::App& app) {
             "{}: ok: {} fibers, {} nodes, {} singularities ({} sources, {} holes, {} whirlwinds, "
             "{} directional), {} carriers, duration {:g} s; skin {} vertices, {} triangles; "
             "estimated run: {} MiB ({} MiB more to render), {:.3g} node updates a step, "
-            "{:.3g} steps\n",
+            "{:.3g} steps, {:.3g} s or more at {:.0e} node updates/s\n",
             options->scene, scene->world.fibers.size(), cost.nodes,
             scene->world.field.singularities.size(), kinds[0], kinds[1], kinds[2], kinds[3],
             scene->world.field.carriers.size(), scene->duration, cost.skinVertices,
             cost.skinTriangles, mebibytes(cost.memoryBytes), mebibytes(cost.renderBytes),
-            cost.nodeUpdatesPerStep, steps);
+            cost.nodeUpdatesPerStep, steps, cost.nodeUpdatesPerStep * steps / kNodeUpdatesPerSecond,
+            kNodeUpdatesPerSecond);
         warnIfLong(options->scene, scene->world, steps);
     });
 }

@@ -73,17 +73,21 @@ CLI::Validator numberIn(double min, double max) {
         fmt::format("NUMBER in [{:g} - {:g}]", min, max));
 }
 
-void warnIfLong(const std::string& scene, const WorldDesc& world, double steps) {
-    // A generous rate for this solver on one core (docs/performance.md measures 1e8 to 2.5e8
-    // node-steps/s on two): a warning means hours on any machine.
-    constexpr double kNodeUpdatesPerSecond = 1e8;
-    const double updates = steps * estimateCost(world).nodeUpdatesPerStep;
-    const double hours = updates / kNodeUpdatesPerSecond / 3600.0;
-    if (hours < 1.0) return;
+void warnIfLong(const std::string& scene, const WorldDesc& world, double steps, double extraUpdates,
+                const char* extra) {
+    const double stepping = steps * estimateCost(world).nodeUpdatesPerStep;
+    const double hours = (stepping + extraUpdates) / kNodeUpdatesPerSecond / 3600.0;
+    if (!(hours >= 1.0)) return;
+    const std::string work =
+        steps > 0
+            ? fmt::format(
+                  "{:.3g} steps are {:.3g} node updates{}", steps, stepping,
+                  extraUpdates > 0 ? fmt::format(", and {} {:.3g} more", extra, extraUpdates) : "")
+            : fmt::format("{} are {:.3g} node updates", extra, extraUpdates);
     std::cerr << fmt::format(
-        "{}: warning: {:.3g} steps are {:.3g} node updates: about {:.3g} hours or more; a "
-        "larger time_step, fewer substeps or a shorter run is faster\n",
-        scene, steps, updates, hours);
+        "{}: warning: {}: about {:.3g} hours or more; a larger time_step, fewer substeps{}, or a "
+        "shorter run is faster\n",
+        scene, work, hours, extraUpdates > 0 ? fmt::format(", fewer {}", extra) : "");
 }
 
 bool fitsMemoryBudget(const std::string& scene, const SceneFlags& flags, const SceneCost& cost,

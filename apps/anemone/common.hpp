@@ -77,8 +77,11 @@ inline CLI::Option* addInstructionSetOption(CLI::App& command,
                                     const SceneCost& cost, std::uint64_t extraBytes,
                                     const char* what);
 
-/// Warns on stderr when a run of `steps` steps of this scene will take hours.
-void warnIfLong(const std::string& scene, const WorldDesc& world, double steps);
+/// Warns on stderr when a run of `steps` steps of this scene, plus `extraUpdates` node updates of
+/// other work (`extra`: "marine snow", "voxels"), will take an hour or more at
+/// kNodeUpdatesPerSecond.
+void warnIfLong(const std::string& scene, const WorldDesc& world, double steps,
+                double extraUpdates = 0, const char* extra = "");
 
 /// A progress bar with ETA on stderr, when it is a terminal: "WHAT [####  ] 42% 21/50 UNIT,
 /// ETA 3.1 s"; the last call (done == total) ends the line.

@@ -72,6 +72,11 @@ int runExportField(const Options& o) {
     }
     const auto scene = loadSceneOrReport(o.scene, o.sceneFlags);
     if (!scene) return kExitBadInput;  // reported
+    const auto counts = box.counts();
+    warnIfLong(o.scene, scene->world, 0.0,
+               double(counts[0]) * double(counts[1]) * double(counts[2]) * double(o.frames) *
+                   estimateCost(scene->world).fieldEvaluation,
+               "voxels");
     RunOutputs outputs(scene->sources);
     std::vector<std::filesystem::path> staged;
     std::string error;

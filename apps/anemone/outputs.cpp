@@ -130,16 +130,32 @@ std::optional<std::string> RunOutputs::refusal(const Staged& c) const {
                 input.string());
         }
     }
+    // By spelling, by inode and by descriptor, in maps: a run may stage 100,000 frames.
+    struct stat info {};
+    const bool exists = ::stat(path.c_str(), &info) == 0;
+    const Staged* same = nullptr;
+    if (const auto it = byIdentity_.find(c.identity); it != byIdentity_.end())
+        same = &staged_[it->second];
+    if (const auto it = byInode_.find({info.st_dev, info.st_ino});
+        !same && exists && it != byInode_.end())
+        same = &staged_[it->second];
     for (const Staged& s : staged_) {
-        const bool same =
-            (c.target.descriptor >= 0 && c.target.descriptor == s.target.descriptor) ||
-            c.identity == s.identity || detail::sameFile(path, s.target.path);
-        if (same) return fmt::format("the same file as the output {}", s.given);
-        if ((s.folder && isInside(c.identity, s.identity)) ||
-            (c.folder && isInside(s.identity, c.identity))) {
+        if (!same && c.target.descriptor >= 0 && c.target.descriptor == s.target.descriptor)
+            same = &s;
+    }
+    if (same) return fmt::format("the same file as the output {}", same->given);
+    for (const std::size_t k : folders_) {
+        if (isInside(c.identity, staged_[k].identity)) {
             return fmt::format(
                 "{} lies inside the folder {}, whose files this run writes; put it elsewhere",
-                c.folder ? s.given : c.given, c.folder ? c.given : s.given);
+                c.given, staged_[k].given);
+        }
+    }
+    for (const Staged& s : staged_) {
+        if (c.folder && isInside(s.identity, c.identity)) {
+            return fmt::format(
+                "{} lies inside the folder {}, whose files this run writes; put it elsewhere",
+                s.given, c.given);
         }
     }
     return std::nullopt;
@@ -177,18 +193,29 @@ std::optional<RunOutputs::Staged> RunOutputs::stage(const std::string& given, bo
     return s;
 }
 
+void RunOutputs::remember(Staged s) {
+    const std::size_t k = staged_.size();
+    byIdentity_.emplace(s.identity, k);
+    struct stat info {};
+    if (::stat(s.target.path.c_str(), &info) == 0) byInode_.insert({{info.st_dev, info.st_ino}, k});
+    if (s.folder) folders_.push_back(k);
+    staged_.push_back(std::move(s));
+}
+
 std::optional<fs::path> RunOutputs::file(const std::string& target, std::string& error) {
     auto s = stage(target, false, error);
     if (!s) return std::nullopt;
-    staged_.push_back(*s);
-    return s->temporary.path;
+    const fs::path temporary = s->temporary.path;
+    remember(std::move(*s));
+    return temporary;
 }
 
 std::optional<fs::path> RunOutputs::folder(const std::string& target, std::string& error) {
     auto s = stage(target, true, error);
     if (!s) return std::nullopt;
-    staged_.push_back(*s);
-    return s->temporary.path;
+    const fs::path temporary = s->temporary.path;
+    remember(std::move(*s));
+    return temporary;
 }
 
 std::optional<std::string> RunOutputs::blockedTarget(const Staged& s) const {

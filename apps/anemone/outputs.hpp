@@ -8,8 +8,11 @@
 // temporaries first: installTemporaryCleanup()).
 #pragma once
 
+#include <sys/types.h>
+
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -65,8 +68,13 @@ private:
     std::optional<std::string> refusal(const Staged& candidate) const;
     std::optional<std::string> blockedTarget(const Staged& s) const;
     std::optional<Staged> stage(const std::string& target, bool folder, std::string& error);
+    void remember(Staged s);
     std::vector<std::filesystem::path> inputs_;
     std::vector<Staged> staged_;
+    /// Indices into staged_: by identity, by (device, inode) of a target that exists, folders.
+    std::map<std::filesystem::path, std::size_t> byIdentity_;
+    std::map<std::pair<dev_t, ino_t>, std::size_t> byInode_;
+    std::vector<std::size_t> folders_;
     bool committed_ = false;
 };
 

@@ -25,6 +25,9 @@ extern char** environ;  // for posix_spawnp: ffmpeg gets this process's environm
 namespace anemone::cli {
 namespace {
 
+/// The most frames one render may have, however they are asked for.
+constexpr long long kMaxFrames = 1'000'000;
+
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
@@ -140,7 +143,7 @@ void addRenderCommand(CLI::App& app) {
                     "OUT.mp4, OUT.png, or a folder (created) for frame_00000.png, ...")
         ->required();
     auto* frames = cmd->add_option("--frames,-n", o->frames, "Number of frames")
-                       ->check(numberIn(1LL, 1000000LL));
+                       ->check(numberIn(1LL, kMaxFrames));
     cmd->add_option("--duration,-d", o->duration, "Seconds of video (default: the scene's)")
         ->check(numberIn(0.0, 1e5))
         ->excludes(frames);
@@ -194,8 +197,18 @@ void addRenderCommand(CLI::App& app) {
             }
         }
         const double duration = o->duration >= 0.0 ? o->duration : scene->duration;
-        const int frameCount =
-            int(o->frames > 0 ? o->frames : std::max(1LL, std::llround(duration * o->fps)));
+        const long long frameCount64 =
+            o->frames > 0 ? o->frames : std::max(1LL, std::llround(duration * o->fps));
+        // --duration and --fps are held to the cap --frames has.
+        if (frameCount64 > kMaxFrames) {
+            std::cerr << fmt::format(
+                "--duration: {:g} s at {:g} frames/s is {} frames, more than the {} a render may "
+                "have; render a shorter piece or fewer frames per second\n",
+                duration, o->fps, frameCount64, kMaxFrames);
+            exitCode() = kExitBadInput;
+            return;
+        }
+        const int frameCount = int(frameCount64);
 
         scene->world.settings.solver.threads = o->threads;
         World world(scene->world);
@@ -246,7 +259,13 @@ void addRenderCommand(CLI::App& app) {
             o->scene, frameCount, o->fps, width, height, o->samples, world.fiberCount(),
             world.totalNodeCount(), renderer.fiberVertexCount(), context->description());
 
-        warnIfLong(o->scene, scene->world, double(frameCount) / o->fps / dt);
+        // The snow: RK4 steps of at most MarineSnow::kDefaultMaxStep, four field evaluations
+        // each, per speck.
+        const double seconds = double(frameCount) / o->fps;
+        const double snowUpdates = double(o->snow) * 4.0 *
+                                   std::ceil(seconds / MarineSnow::kDefaultMaxStep) *
+                                   cost.fieldEvaluation;
+        warnIfLong(o->scene, scene->world, seconds / dt, snowUpdates, "marine snow");
         FrameClock clock(dt);
         double simulateS = 0.0, skinMs = 0.0, drawMs = 0.0, outputS = 0.0;
         std::uint64_t steps = 0;

@@ -65,10 +65,24 @@ inline constexpr std::size_t kMaxSceneNesting = 64;
 
 /// What running a scene costs, estimated from its description before anything is built
 /// (docs/robustness.md: how the constants were measured).
+/// The work of a run, counted in node updates: one node through one pass of the paper's law in
+/// the quasi-static mode, with no singularity in the field, is 1 (about 16 ns on one core of a
+/// 2-vCPU EPYC). Measured per part (docs/robustness.md, "Costs"): the beam law costs 1.8 times
+/// that in the quasi-static mode and 11.5 times in the dynamic one (per substep); every
+/// singularity adds kFieldCostPerSingularity to each evaluation of the field.
+inline constexpr double kBeamQuasiStaticCost = 1.8, kBeamDynamicCost = 11.5;
+inline constexpr double kFieldCostPerSingularity = 0.028;
+/// A generous rate for this cost on one core: a warning at it means hours on any machine.
+inline constexpr double kNodeUpdatesPerSecond = 1e8;
+
 struct SceneCost {
     std::size_t fibers = 0, nodes = 0;
     std::uint64_t memoryBytes = 0;  ///< the description, the world and the solver's state
-    double nodeUpdatesPerStep = 0;  ///< nodes x iterations (x substeps in the dynamic mode)
+    /// nodes x iterations (x substeps in the dynamic mode), each priced by the law and mode and
+    /// the field's singularities (see above)
+    double nodeUpdatesPerStep = 0;
+    /// One evaluation of V(p, t) at one point (a voxel, a speck's RK4 stage), in node updates.
+    double fieldEvaluation = 0;
     std::uint64_t skinVertices = 0, skinTriangles = 0;  ///< at 8 vertices a ring
     /// What `render` and `view` need besides memoryBytes: the skin, on the CPU and the GPU.
     std::uint64_t renderBytes = 0;

@@ -18,7 +18,7 @@
 namespace anemone::skin {
 
 struct SkinSettings {
-    int ringVertices = 8;  ///< vertices around a tube (the paper's 8), 3 or more
+    int ringVertices = 8;  ///< vertices around a tube (the paper's 8), 3 to kMaxRingVertices
     int threads = 0;       ///< 0 = all cores
 };
 
@@ -40,6 +40,9 @@ struct Mesh {
 ///   2 R triangles per band between rings (nodes bands), R - 2 for the cap.
 /// - Column: nodes rings of R, plus the disc's centre; 2 R (nodes - 1) + R triangles.
 /// - Ribbon: 2 vertices per node; 2 (nodes - 1) triangles.
+/// The most vertices around a tube's ring (a column has four times as many).
+inline constexpr int kMaxRingVertices = 1024;
+
 struct SkinCounts {
     std::uint32_t vertices = 0, triangles = 0;
 };

@@ -156,3 +156,59 @@ def anemone_scene(name):
     source = os.environ.get("ANEMONE_SOURCE_DIR",
                             os.path.join(os.path.dirname(__file__), "..", ".."))
     return os.path.join(source, "scenes", name)
+
+
+def test_a_skin_refuses_a_world_of_other_fibres_and_ring_counts_that_wrap():
+    world = anemone.World(anemone.load_scene(anemone_scene("fig12-hole.toml")))
+    skin = anemone.Skin(world)
+    other = anemone.World(anemone.load_scene(anemone_scene("fig12-group.toml")))
+    with pytest.raises(ValueError, match="other fibers"):
+        skin.update(other)
+    for ring_vertices in (2, 1025, 2**31 - 1):
+        with pytest.raises(ValueError, match="ringVertices must be 3 to 1024"):
+            anemone.Skin(world, ring_vertices)
+    skin.update(world)  # still usable
+    assert len(skin.positions) > 0
+
+
+def test_rewrite_scene_keeps_the_loaders_nesting_limit():
+    scene = anemone.load_scene(anemone_scene("fig12-hole.toml"))
+    deep = "a" + ".a" * 1_000_000 + " = 1\n"
+    with pytest.raises(ValueError, match="nests more than 64 levels"):
+        anemone.rewrite_scene(deep, scene)
+    header = "[" + ".".join(["h"] * 1_000_000) + "]\n"
+    with pytest.raises(ValueError, match="nests more than 64 levels"):
+        anemone.rewrite_scene(header, scene)
+
+
+def test_a_long_run_stops_at_ctrl_c_and_the_module_goes_on(tmp_path):
+    import subprocess
+    import sys
+    import time
+    script = tmp_path / "long.py"
+    script.write_text(
+        "import anemone, sys\n"
+        f"world = anemone.World(anemone.load_scene({anemone_scene('fig12-hole.toml')!r}))\n"
+        "print('ready', flush=True)\n"
+        "try:\n"
+        "    world.run(10**12, every=10**12)\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted at', world.time > 0, flush=True)\n"
+        "    world.step()\n"
+        "    print('usable', flush=True)\n")
+    process = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True,
+                               env=os.environ)
+    assert process.stdout.readline().strip() == "ready"
+    time.sleep(0.5)
+    started = time.monotonic()
+    process.send_signal(2)  # SIGINT, as Ctrl-C
+    out, _ = process.communicate(timeout=30)
+    assert process.returncode == 0, out
+    assert "interrupted at True" in out and "usable" in out
+    assert time.monotonic() - started < 5
+
+
+def test_a_run_that_cannot_fit_in_memory_is_refused_before_it_starts():
+    world = anemone.World(anemone.load_scene(anemone_scene("fig12-hole.toml")))
+    with pytest.raises(ValueError, match="more than the memory budget"):
+        world.run(10**12)

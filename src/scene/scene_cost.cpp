@@ -42,8 +42,19 @@ SceneCost estimateCost(const WorldDesc& world) {
     for (const FiberDesc& f : world.fibers) cost.nodes += f.restNodes.size();
     cost.memoryBytes = estimateMemory(cost.fibers, cost.nodes, world.settings.solver.precision);
     const SolverSettings& solver = world.settings.solver;
+    const bool dynamic = solver.mode == SolverMode::Dynamic;
+    double perNode = 1.0;
+    switch (solver.bending) {
+        case BendingLaw::Paper:
+            break;
+        case BendingLaw::Beam:
+            perNode = dynamic ? kBeamDynamicCost : kBeamQuasiStaticCost;
+            break;
+    }
+    cost.fieldEvaluation = kFieldCostPerSingularity *
+                           double(std::max<std::size_t>(1, world.field.singularities.size()));
     cost.nodeUpdatesPerStep = double(cost.nodes) * solver.iterations *
-                              (solver.mode == SolverMode::Dynamic ? solver.substeps : 1);
+                              (dynamic ? solver.substeps : 1) * (perNode + cost.fieldEvaluation);
     for (const FiberDesc& f : world.fibers) {
         const skin::SkinCounts c =
             skin::skinCounts(f.look.skin, static_cast<int>(f.restNodes.size()), 8);

@@ -3,7 +3,9 @@
 #include <anemone/scene.hpp>
 
 #include <fmt/format.h>
+
 #include <toml++/toml.h>
+#include "toml_nesting.hpp"
 
 #include <sstream>
 
@@ -48,6 +50,19 @@ toml::array colour(const Colour& c) {
 }  // namespace
 
 std::string rewriteScene(std::string_view originalText, const Scene& scene, std::string& error) {
+    // The loader's limits before the TOML library, which recurses once per level of nesting.
+    if (originalText.size() > kMaxSceneFileBytes) {
+        error = fmt::format("the original is {} bytes; a scene file may have at most {} bytes",
+                            originalText.size(), kMaxSceneFileBytes);
+        return {};
+    }
+    if (const auto deep = detail::findExcessiveNesting(originalText, kMaxSceneNesting)) {
+        error = fmt::format(
+            "the original nests more than {} levels deep at line {}, column {}; a scene needs a "
+            "few",
+            kMaxSceneNesting, deep->line, deep->column);
+        return {};
+    }
     toml::table document;
     try {
         document = toml::parse(originalText);

@@ -80,8 +80,10 @@ struct SkinBuilder::Impl {
 
 SkinBuilder::SkinBuilder(const World& world, const SkinSettings& settings)
     : impl_(std::make_unique<Impl>()) {
-    if (settings.ringVertices < 3)
-        throw std::invalid_argument("anemone::skin: ringVertices must be >= 3");
+    if (settings.ringVertices < 3 || settings.ringVertices > kMaxRingVertices) {
+        throw std::invalid_argument("anemone::skin: ringVertices must be 3 to " +
+                                    std::to_string(kMaxRingVertices));
+    }
     impl_->settings = settings;
     for (const Skin skin : {Skin::Tube, Skin::Column}) {
         const int count = ringVerticesOf(skin, settings.ringVertices);
@@ -96,6 +98,20 @@ SkinBuilder::SkinBuilder(const World& world, const SkinSettings& settings)
     for (FiberId f = 0; f < world.fiberCount(); ++f) {
         const FiberDesc& d = world.fiberDesc(f);
         impl_->fibers.push_back({d.look.skin, static_cast<int>(d.restNodes.size()), d.radii});
+    }
+    // The mesh's indices are 32-bit: refuse a skin whose vertex or index count would wrap.
+    std::uint64_t vertices = 0, indices = 0;
+    for (const FiberInfo& info : impl_->fibers) {
+        const std::uint64_t r = std::uint64_t(ringVerticesOf(info.skin, settings.ringVertices));
+        const std::uint64_t n = std::uint64_t(info.nodes);
+        vertices += (n + 1) * r + 1;
+        indices += 3 * (2 * r * n + r);
+    }
+    if (vertices > 0xffffffffu || indices > 0xffffffffu) {
+        throw std::invalid_argument(
+            "anemone::skin: " + std::to_string(vertices) + " vertices and " +
+            std::to_string(indices) +
+            " indices; a skin counts them in 32 bits: fewer ring vertices or fibers");
     }
 }
 
@@ -300,6 +316,14 @@ void SkinBuilder::update(const World& world, Mesh& mesh) {
     if (mesh.fibers.size() != impl_->fibers.size()) {
         throw std::invalid_argument(
             "anemone::skin::SkinBuilder::update: the mesh is not this world's");
+    }
+    // A world of other fibers (another count, other node counts) would be read out of bounds.
+    bool same = world.fiberCount() == impl_->fibers.size();
+    for (FiberId f = 0; same && f < world.fiberCount(); ++f)
+        same = world.nodeCount(f) == impl_->fibers[f].nodes;
+    if (!same) {
+        throw std::invalid_argument(
+            "anemone::skin::SkinBuilder::update: a world with other fibers than the skin's");
     }
     impl_->workers->parallelFor(impl_->fibers.size(), [&](std::size_t f) {
         thread_local std::vector<SkinFrame> frames;
