@@ -16,6 +16,44 @@
 namespace anemone::python {
 
 void bindFiles(py::module_& m) {
+    m.def(
+        "_simulation_header",
+        [](const py::buffer& data) {
+            const py::buffer_info info = data.request();
+            if (info.ndim != 1 || info.itemsize != 1 || info.strides[0] != 1)
+                throw std::invalid_argument("_simulation_header: a contiguous byte buffer");
+            std::string error;
+            const auto header = readSimulationHeader(
+                {static_cast<const unsigned char*>(info.ptr), std::size_t(info.size)}, error);
+            if (!header) throw std::invalid_argument(error);
+            return py::dict(py::arg("node_counts") = header->nodeCounts,
+                            py::arg("node_count") = header->nodeCount,
+                            py::arg("frame_count") = header->frameCount,
+                            py::arg("time_step") = header->timeStep,
+                            py::arg("frames_offset") = header->framesOffset);
+        },
+        py::arg("data"),
+        "The checked header of a whole binary recording (read_simulation's core); ValueError "
+        "says what is wrong.");
+    m.def(
+        "_bake_manifest",
+        [](const std::string& text) {
+            std::string error;
+            const auto manifest = readBakeManifest(text, error);
+            if (!manifest) throw std::invalid_argument(error);
+            py::list shards;
+            for (const BakeManifest::Shard& shard : manifest->shards)
+                shards.append(
+                    py::dict(py::arg("file") = shard.file, py::arg("fibers") = shard.fibers));
+            return py::dict(py::arg("fiber_count") = manifest->fiberCount,
+                            py::arg("node_count") = manifest->nodeCount,
+                            py::arg("frame_count") = manifest->frameCount,
+                            py::arg("time_step") = manifest->timeStep, py::arg("shards") = shards);
+        },
+        py::arg("text"),
+        "A bake manifest's checked contents (read_bake's core); ValueError names the key that "
+        "is wrong.");
+
     py::class_<SimulationFileWriter>(
         m, "SimulationWriter",
         "Writes node positions frame by frame in the layout of `anemone simulate --out` "

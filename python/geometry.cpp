@@ -1,12 +1,15 @@
 // The module's geometry: the skin (what the renderer draws of every fiber) and the scenery meshes
 // (terrain, rocks, fish). Arrays are float32 and laid out for upload as
 // they are: Blender's foreach_set, three.js buffers, a GPU.
+#include <anemone/scene.hpp>
 #include <anemone/scenery.hpp>
 #include <anemone/skin.hpp>
 
 #include <pybind11/stl.h>
 
 #include "bindings.hpp"
+
+#include <cmath>
 
 namespace anemone::python {
 namespace {
@@ -92,7 +95,23 @@ void bindGeometry(py::module_& m) {
         [](const World& world, int stride) -> py::object {
             if (stride < 1) throw std::invalid_argument("terrain_mesh: stride >= 1");
             if (!world.obstacles().terrain) return py::none();
-            return meshDict(scenery::terrainMesh(*world.obstacles().terrain, stride));
+            // Priced before it is built: 36 bytes a vertex, twice (the mesh and the arrays), and
+            // 24 bytes of indices a vertex, against the process's memory budget.
+            const Terrain& terrain = *world.obstacles().terrain;
+            const double vertices = std::ceil(double(terrain.countX) / stride) *
+                                    std::ceil(double(terrain.countY) / stride);
+            const double bytes = vertices * (2.0 * 36.0 + 2.0 * 24.0);
+            if (bytes > double(defaultMemoryBudget())) {
+                throw std::invalid_argument(
+                    "terrain_mesh: " + std::to_string(static_cast<long long>(vertices)) +
+                    " vertices need more than the memory budget; pass a larger stride");
+            }
+            scenery::ColouredMesh mesh;
+            {
+                py::gil_scoped_release release;
+                mesh = scenery::terrainMesh(terrain, stride);
+            }
+            return meshDict(mesh);
         },
         py::arg("world"), py::arg("stride") = 1,
         "The sea floor as a dict of float32 arrays positions, normals, colours (n, 3) and uint32 "

@@ -84,7 +84,10 @@ struct SceneCost {
     /// One evaluation of V(p, t) at one point (a voxel, a speck's RK4 stage), in node updates.
     double fieldEvaluation = 0;
     std::uint64_t skinVertices = 0, skinTriangles = 0;  ///< at 8 vertices a ring
-    /// What `render` and `view` need besides memoryBytes: the skin, on the CPU and the GPU.
+    /// The terrain's, the rocks' and the fish's meshes, which render and export build too.
+    std::uint64_t sceneryVertices = 0;
+    /// What `render` and `view` need besides memoryBytes: the skin and the scenery, on the CPU
+    /// and the GPU.
     std::uint64_t renderBytes = 0;
     /// What a glTF export of `keys` keyframes needs besides memoryBytes.
     [[nodiscard]] std::uint64_t exportBytes(std::uint64_t keys) const;

@@ -12,6 +12,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace anemone {
@@ -55,5 +56,37 @@ private:
     std::uint32_t frameCount_ = 0, framesWritten_ = 0;
     std::vector<Vec3> scratch_;
 };
+
+/// The binary layout's header as a reader may trust it: the magic, the version, per-fiber node
+/// counts that add up to the total, and a file size that is exactly the header and the frames
+/// it announces. What Python's read_simulation maps the frames with.
+struct SimulationFileHeader {
+    std::uint32_t frameCount = 0;
+    std::uint64_t nodeCount = 0;
+    double timeStep = 0;
+    std::vector<std::uint32_t> nodeCounts;  ///< one per fiber
+    std::uint64_t framesOffset = 0;         ///< where frame 0 starts, bytes
+    std::uint64_t frameBytes = 0;           ///< 16 + 24 x nodeCount
+};
+/// A distributed bake's manifest.json (written by Python's anemone.bake): which fibers each
+/// shard, a recording beside it, holds.
+struct BakeManifest {
+    struct Shard {
+        std::string file;                   ///< a plain file name inside the bake's folder
+        std::vector<std::uint32_t> fibers;  ///< scene fiber numbers, in the shard's order
+    };
+    std::uint64_t fiberCount = 0, nodeCount = 0, frameCount = 0;
+    double timeStep = 0;
+    std::vector<Shard> shards;  ///< together they hold every fiber exactly once
+};
+/// Parses and checks a manifest's text (at most kMaxSceneFileBytes x 4, JSON nested at most 64
+/// levels); nullopt with `error` naming the key that is wrong otherwise.
+[[nodiscard]] std::optional<BakeManifest> readBakeManifest(std::string_view text,
+                                                           std::string& error);
+
+/// Reads the header from a whole binary recording (`bytes`, often mapped from the file); nullopt
+/// with `error` (what is wrong, in a reader's words) for anything else.
+[[nodiscard]] std::optional<SimulationFileHeader> readSimulationHeader(
+    std::span<const unsigned char> bytes, std::string& error);
 
 }  // namespace anemone

@@ -21,7 +21,8 @@ from . import _anemone
 MANIFEST = "manifest.json"
 
 
-# The largest manifest read_bake() reads: a bake of a million fibers' lists is a few tens of MB.
+# The largest manifest read_bake() reads (the C++ core's limit): a million fibers' lists are a few
+# tens of MB.
 MAX_MANIFEST_BYTES = 256 << 20
 
 
@@ -47,32 +48,19 @@ def read_simulation(path):
     (frames, n_nodes, 3) float64 array mapped from the file. A file whose header does not
     match its size or its counts raises ValueError."""
     with _open_regular(path) as file:
-        size = os.fstat(file.fileno()).st_size
-        if size < 40:
-            raise ValueError(f"{path}: {size} bytes, shorter than the 40-byte header")
+        if os.fstat(file.fileno()).st_size == 0:
+            raise ValueError(f"{path}: 0 bytes, shorter than the 40-byte header")
         raw = np.memmap(file, dtype=np.uint8, mode="r")
-        if bytes(raw[:8]) != b"ANEMSIM\0":
-            raise ValueError(f"{path}: not an anemone simulation file (no ANEMSIM magic)")
-        version, fibers = (int(v) for v in raw[8:16].view("<u4"))
-        if version != 1:
-            raise ValueError(f"{path}: format version {version}, this reader knows 1")
-        nodes = int(raw[16:24].view("<u8")[0])
-        frames = int(raw[24:28].view("<u4")[0])
-        time_step = float(raw[32:40].view("<f8")[0])
-        offset = 40 + 4 * fibers
-        if offset > size:
-            raise ValueError(f"{path}: the header announces {fibers} fibers, more than its "
-                             f"{size} bytes hold")
-        node_counts = raw[40:offset].view("<u4").astype(np.int64)
-        if int(node_counts.sum()) != nodes or (fibers and int(node_counts.min()) < 1):
-            raise ValueError(f"{path}: the header's node counts add up to "
-                             f"{int(node_counts.sum())}, it announces {nodes} nodes")
-        record_bytes = 16 + 24 * nodes
-        if size != offset + frames * record_bytes:
-            raise ValueError(f"{path}: {size} bytes, the header announces "
-                             f"{offset + frames * record_bytes}")
-        record = np.dtype([("step", "<u8"), ("time", "<f8"), ("xyz", "<f8", (nodes, 3))])
-        data = np.memmap(file, dtype=record, mode="r", offset=offset, shape=(frames,))
+        try:
+            header = _anemone._simulation_header(raw)  # the C++ core, fuzzed
+        except ValueError as error:
+            raise ValueError(f"{path}: {error}") from None
+        node_counts = np.asarray(header["node_counts"], dtype=np.int64)
+        time_step = header["time_step"]
+        record = np.dtype([("step", "<u8"), ("time", "<f8"),
+                           ("xyz", "<f8", (header["node_count"], 3))])
+        data = np.memmap(file, dtype=record, mode="r", offset=header["frames_offset"],
+                         shape=(header["frame_count"],))
     return {"node_counts": node_counts, "time_step": time_step, "steps": data["step"],
             "times": data["time"], "positions": data["xyz"]}
 
@@ -220,10 +208,10 @@ def _open_bake(folder):
     if len(text) > MAX_MANIFEST_BYTES:
         raise ValueError(f"{where}: over {MAX_MANIFEST_BYTES} bytes; not a bake's manifest")
     try:
-        manifest = json.loads(text)
-    except (ValueError, RecursionError) as error:
-        raise ValueError(f"{where}: not valid JSON: {error}") from None
-    fiber_count = _check_manifest(manifest, where)
+        manifest = _anemone._bake_manifest(text.decode("utf-8", "replace"))  # the C++ core, fuzzed
+    except ValueError as error:
+        raise ValueError(f"{where}: {error}") from None
+    fiber_count = manifest["fiber_count"]
     shards = []
     counts = np.zeros(fiber_count, dtype=np.int64)
     for k, s in enumerate(manifest["shards"]):
@@ -244,37 +232,3 @@ def _open_bake(folder):
             for s in manifest["shards"]]
     return manifest, shards, counts, rows
 
-
-def _check_manifest(manifest, where):
-    """The fiber count of a manifest whose shards are plain file names in its folder that share
-    out the fibers 0 .. fiber_count - 1 once each; ValueError naming the key otherwise."""
-    def fail(message):
-        raise ValueError(f"{where}: {message}")
-    if not isinstance(manifest, dict) or manifest.get("format") != "anemone-bake":
-        fail("not an anemone bake manifest (format is not \"anemone-bake\")")
-    for key in ("fiber_count", "node_count", "frame_count"):
-        if not isinstance(manifest.get(key), int) or isinstance(manifest.get(key), bool) \
-                or manifest[key] < 0:
-            fail(f"{key}: expected a whole number >= 0")
-    if not isinstance(manifest.get("time_step"), (int, float)):
-        fail("time_step: expected a number")
-    shards = manifest.get("shards")
-    if not isinstance(shards, list) or not shards:
-        fail("shards: expected a list of shards")
-    seen = np.zeros(manifest["fiber_count"], dtype=bool)
-    for k, s in enumerate(shards):
-        name = s.get("file") if isinstance(s, dict) else None
-        if not isinstance(name, str) or not name or name in (".", "..") or "/" in name \
-                or "\\" in name or "\0" in name:
-            fail(f"shards[{k}].file: expected a plain file name inside the bake's folder")
-        fibers = s.get("fibers")
-        if not isinstance(fibers, list) or not all(
-                isinstance(f, int) and not isinstance(f, bool) for f in fibers):
-            fail(f"shards[{k}].fibers: expected a list of fiber numbers")
-        for f in fibers:
-            if not 0 <= f < manifest["fiber_count"] or seen[f]:
-                fail(f"shards[{k}].fibers: fiber {f} is out of range or in two shards")
-            seen[f] = True
-    if not seen.all():
-        fail(f"shards: fiber {int(np.argmin(seen))} is in no shard")
-    return manifest["fiber_count"]

@@ -1,5 +1,6 @@
 // The cost model: what a scene needs, from its description, before anything is built.
 #include <anemone/scene.hpp>
+#include <anemone/scenery.hpp>
 #include <anemone/skin.hpp>
 
 #include <sys/resource.h>
@@ -61,12 +62,21 @@ SceneCost estimateCost(const WorldDesc& world) {
         cost.skinVertices += c.vertices;
         cost.skinTriangles += c.triangles;
     }
-    cost.renderBytes = kRenderBytesPerVertex * cost.skinVertices;
+    // The scenery's meshes: the terrain's grid, one icosphere a rock, one fish a carrier. Each
+    // kind's count is what its mesh function makes, measured once on a default one.
+    static const std::uint64_t rockVertices = scenery::rockMesh(Rock{}).positions.size();
+    static const std::uint64_t fishVertices = scenery::fishMesh(Carrier::Look{}).positions.size();
+    if (const auto& terrain = world.obstacles.terrain)
+        cost.sceneryVertices += std::uint64_t(terrain->countX) * std::uint64_t(terrain->countY);
+    cost.sceneryVertices +=
+        rockVertices * world.obstacles.rocks.size() + fishVertices * world.field.carriers.size();
+    cost.renderBytes = kRenderBytesPerVertex * (cost.skinVertices + cost.sceneryVertices);
     return cost;
 }
 
 std::uint64_t SceneCost::exportBytes(std::uint64_t keys) const {
-    return kExportBytesPerVertex * skinVertices + kExportBytesPerJointKey * nodes * keys;
+    return kExportBytesPerVertex * (skinVertices + sceneryVertices) +
+           kExportBytesPerJointKey * nodes * keys;
 }
 
 namespace {

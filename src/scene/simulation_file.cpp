@@ -3,10 +3,16 @@
 #include <anemone/simulation_file.hpp>
 
 #include <fmt/format.h>
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
 
 #include <bit>
+#include <cstring>
 #include <iterator>
 #include <utility>
+
+#include "skeleton_import.hpp"
 
 namespace anemone {
 
@@ -109,6 +115,148 @@ bool SimulationFileWriter::commit(std::string& error) {
             fmt::format("{} frames written of the {} announced", framesWritten_, frameCount_));
     }
     return file_.commit(error);
+}
+
+namespace {
+
+template <class T>
+T readLittleEndian(std::span<const unsigned char> bytes, std::size_t at) {
+    T value;
+    std::memcpy(&value, bytes.data() + at, sizeof(T));  // the host is little-endian (above)
+    return value;
+}
+
+}  // namespace
+
+std::optional<SimulationFileHeader> readSimulationHeader(std::span<const unsigned char> bytes,
+                                                         std::string& error) {
+    constexpr std::size_t kFixedBytes = 40;
+    if (bytes.size() < kFixedBytes) {
+        error = fmt::format("{} bytes, shorter than the 40-byte header", bytes.size());
+        return std::nullopt;
+    }
+    if (std::memcmp(bytes.data(), "ANEMSIM", 8) != 0) {
+        error = "not an anemone simulation file (no ANEMSIM magic)";
+        return std::nullopt;
+    }
+    if (const auto version = readLittleEndian<std::uint32_t>(bytes, 8); version != 1) {
+        error = fmt::format("format version {}, this reader knows 1", version);
+        return std::nullopt;
+    }
+    const auto fibers = readLittleEndian<std::uint32_t>(bytes, 12);
+    SimulationFileHeader header;
+    header.nodeCount = readLittleEndian<std::uint64_t>(bytes, 16);
+    header.frameCount = readLittleEndian<std::uint32_t>(bytes, 24);
+    header.timeStep = readLittleEndian<double>(bytes, 32);
+    header.framesOffset = kFixedBytes + 4 * std::uint64_t(fibers);
+    if (header.framesOffset > bytes.size()) {
+        error = fmt::format("the header announces {} fibers, more than its {} bytes hold", fibers,
+                            bytes.size());
+        return std::nullopt;
+    }
+    std::uint64_t sum = 0;
+    header.nodeCounts.resize(fibers);
+    for (std::uint32_t f = 0; f < fibers; ++f) {
+        header.nodeCounts[f] = readLittleEndian<std::uint32_t>(bytes, kFixedBytes + 4 * f);
+        if (header.nodeCounts[f] < 1) {
+            error = fmt::format("fiber {} has no nodes", f);
+            return std::nullopt;
+        }
+        sum += header.nodeCounts[f];
+    }
+    if (sum != header.nodeCount) {
+        error = fmt::format("the header's node counts add up to {}, it announces {} nodes", sum,
+                            header.nodeCount);
+        return std::nullopt;
+    }
+    // Every product checked, so that no hostile count wraps: the size must be exactly it.
+    std::uint64_t frameBytes = 0, framesBytes = 0, total = 0;
+    const bool fits = sum <= bytes.size() && !__builtin_mul_overflow(sum, 24u, &frameBytes) &&
+                      !__builtin_add_overflow(frameBytes, 16u, &frameBytes) &&
+                      !__builtin_mul_overflow(frameBytes, header.frameCount, &framesBytes) &&
+                      !__builtin_add_overflow(framesBytes, header.framesOffset, &total);
+    if (!fits || total != bytes.size()) {
+        error = fits ? fmt::format("{} bytes, the header announces {}", bytes.size(), total)
+                     : fmt::format("{} bytes, far fewer than the header announces", bytes.size());
+        return std::nullopt;
+    }
+    header.frameBytes = frameBytes;
+    return header;
+}
+
+std::optional<BakeManifest> readBakeManifest(std::string_view text, std::string& error) {
+    constexpr std::size_t kMaxManifestBytes = 256u << 20;  // a million fibers' lists: tens of MB
+    if (text.size() > kMaxManifestBytes) {
+        error = fmt::format("{} bytes; a bake's manifest has at most {}", text.size(),
+                            kMaxManifestBytes);
+        return std::nullopt;
+    }
+    if (detail::jsonNestsDeeperThan(text, 64)) {
+        error = "nests more than 64 levels deep; not a bake's manifest";
+        return std::nullopt;
+    }
+    const nlohmann::json json = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+    if (json.is_discarded()) {
+        error = "not valid JSON";
+        return std::nullopt;
+    }
+    const auto fail = [&](std::string message) -> std::optional<BakeManifest> {
+        error = std::move(message);
+        return std::nullopt;
+    };
+    if (!json.is_object() || json.value("format", "") != "anemone-bake")
+        return fail("not an anemone bake manifest (format is not \"anemone-bake\")");
+    BakeManifest manifest;
+    for (const auto& [key, target] : {std::pair{"fiber_count", &manifest.fiberCount},
+                                      std::pair{"node_count", &manifest.nodeCount},
+                                      std::pair{"frame_count", &manifest.frameCount}}) {
+        const auto it = json.find(key);
+        if (it == json.end() || !it->is_number_unsigned())
+            return fail(fmt::format("{}: expected a whole number >= 0", key));
+        *target = it->get<std::uint64_t>();
+    }
+    if (manifest.fiberCount > 0xffffffffu)
+        return fail("fiber_count: more fibers than a recording holds");
+    const auto timeStep = json.find("time_step");
+    if (timeStep == json.end() || !timeStep->is_number() || !std::isfinite(timeStep->get<double>()))
+        return fail("time_step: expected a finite number");
+    manifest.timeStep = timeStep->get<double>();
+    const auto shards = json.find("shards");
+    if (shards == json.end() || !shards->is_array() || shards->empty())
+        return fail("shards: expected a list of shards");
+    std::vector<bool> seen(manifest.fiberCount, false);
+    std::uint64_t listed = 0;
+    for (std::size_t k = 0; k < shards->size(); ++k) {
+        const nlohmann::json& shard = (*shards)[k];
+        const auto file = shard.is_object() ? shard.find("file") : shard.end();
+        const std::string name =
+            file != shard.end() && file->is_string() ? file->get<std::string>() : "";
+        if (name.empty() || name == "." || name == ".." ||
+            name.find_first_of(std::string_view("/\\\0", 3)) != std::string::npos)
+            return fail(fmt::format(
+                "shards[{}].file: expected a plain file name inside the bake's folder", k));
+        const auto fibers = shard.find("fibers");
+        if (fibers == shard.end() || !fibers->is_array())
+            return fail(fmt::format("shards[{}].fibers: expected a list of fiber numbers", k));
+        BakeManifest::Shard out{name, {}};
+        for (const nlohmann::json& fiber : *fibers) {
+            if (!fiber.is_number_unsigned() || fiber.get<std::uint64_t>() >= manifest.fiberCount ||
+                seen[fiber.get<std::size_t>()]) {
+                return fail(
+                    fmt::format("shards[{}].fibers: fiber {} is out of range or in two shards", k,
+                                fiber.dump()));
+            }
+            seen[fiber.get<std::size_t>()] = true;
+            out.fibers.push_back(fiber.get<std::uint32_t>());
+        }
+        listed += out.fibers.size();
+        manifest.shards.push_back(std::move(out));
+    }
+    if (listed != manifest.fiberCount) {
+        const auto missing = std::find(seen.begin(), seen.end(), false) - seen.begin();
+        return fail(fmt::format("shards: fiber {} is in no shard", missing));
+    }
+    return manifest;
 }
 
 }  // namespace anemone

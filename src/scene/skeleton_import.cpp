@@ -145,29 +145,6 @@ bool skipImage(tinygltf::Image*, const int, std::string*, std::string*, int, int
     return true;  // only joints are used: an embedded image is never decoded
 }
 
-/// Whether JSON text nests arrays and objects deeper than `maxDepth` (strings skipped). The JSON
-/// library under tinygltf recurses once per level, so 2,000,000 brackets overflow the stack.
-bool jsonNestsDeeperThan(std::string_view json, std::size_t maxDepth) {
-    std::size_t depth = 0;
-    bool inString = false;
-    for (std::size_t k = 0; k < json.size(); ++k) {
-        const char c = json[k];
-        if (inString) {
-            if (c == '\\')
-                ++k;
-            else if (c == '"')
-                inString = false;
-        } else if (c == '"') {
-            inString = true;
-        } else if (c == '[' || c == '{') {
-            if (++depth > maxDepth) return true;
-        } else if ((c == ']' || c == '}') && depth > 0) {
-            --depth;
-        }
-    }
-    return false;
-}
-
 /// The JSON of a glTF: the whole text, or a binary glTF's first chunk (empty when the header is
 /// not one; tinygltf then says what is wrong).
 std::string_view gltfJson(const std::string& bytes, bool binary) {
@@ -363,6 +340,28 @@ std::optional<std::vector<ImportedChain>> importGltfSkin(const std::string& byte
         return std::nullopt;
     }
     return chains;
+}
+
+// A state machine over the text (strings and their escapes skipped), no recursion.
+bool jsonNestsDeeperThan(std::string_view json, std::size_t maxDepth) {
+    std::size_t depth = 0;
+    bool inString = false;
+    for (std::size_t k = 0; k < json.size(); ++k) {
+        const char c = json[k];
+        if (inString) {
+            if (c == '\\')
+                ++k;
+            else if (c == '"')
+                inString = false;
+        } else if (c == '"') {
+            inString = true;
+        } else if (c == '[' || c == '{') {
+            if (++depth > maxDepth) return true;
+        } else if ((c == ']' || c == '}') && depth > 0) {
+            --depth;
+        }
+    }
+    return false;
 }
 
 }  // namespace anemone::detail

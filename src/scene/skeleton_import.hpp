@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "input_file.hpp"
@@ -40,5 +41,10 @@ std::optional<std::vector<ImportedChain>> importGltfSkin(const std::string& byte
                                                          const std::filesystem::path& folder,
                                                          const ImportLimits& limits,
                                                          std::string& error);
+
+/// Whether JSON text nests arrays and objects deeper than `maxDepth` (strings skipped), measured
+/// without recursion: the JSON library recurses once per level (2,000,000 brackets overflow the
+/// stack), so every JSON this program reads is measured first.
+[[nodiscard]] bool jsonNestsDeeperThan(std::string_view json, std::size_t maxDepth);
 
 }  // namespace anemone::detail
