@@ -303,3 +303,32 @@ TEST(MemoryBudget, FollowsTheAddressSpaceLimit) {
 
 }  // namespace
 }  // namespace anemone
+
+namespace anemone {
+namespace {
+
+/// `check` on a 100,000-node grid in the dynamic mode for 5,000 s, with the law given.
+CliRun checkGrid(const char* law) {
+    const fs::path file = scratch(fmt::format("cost-{}.toml", law).c_str());
+    std::ofstream(file) << fmt::format(
+        "[scene]\nduration = 5000.0\n[solver]\nmode = \"dynamic\"\nbending = \"{}\"\n"
+        "[[fiber_grid]]\ncount = [100, 100]\ncenter = [0, 0, 0]\nspacing = [0.01, 0.01]\n"
+        "node_count = 10\nsegment_length = 0.01\nradius = 0.001\nstiffness = 1.0\n",
+        law);
+    return runArgv({"check", file.string()});
+}
+
+TEST(CostModel, TheBeamLawsDynamicModeIsPricedAsTheHoursItTakes) {
+    // 2e5 steps of 1e6 node updates (10 substeps): about 0.3 hours for the paper's law, and
+    // 11.5 times that for the beam law, past the hour that warns.
+    const CliRun paper = checkGrid("paper"), beam = checkGrid("beam");
+    ASSERT_EQ(paper.exitCode, 0) << paper.output;
+    ASSERT_EQ(beam.exitCode, 0) << beam.output;
+    EXPECT_EQ(paper.output.find("warning"), std::string::npos) << paper.output;
+    EXPECT_NE(beam.output.find("hours or more"), std::string::npos) << beam.output;
+    EXPECT_NE(paper.output.find("s or more at 1e+08 node updates/s"), std::string::npos)
+        << paper.output;
+}
+
+}  // namespace
+}  // namespace anemone
