@@ -109,6 +109,11 @@ void addSimulateCommand(CLI::App& app) {
         FiberId worstRootFiber = 0;
         std::uint64_t worstRootStep = 0, clamps = 0, guards = 0, troubledSteps = 0;
         std::vector<FiberBreak> breaks;
+        const auto started = std::chrono::steady_clock::now();
+        const auto secondsSince = [](std::chrono::steady_clock::time_point t) {
+            return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+        };
+        double nextProgress = 0.0;
         for (std::uint64_t step = 1; step <= stepCount; ++step) {
             const auto start = std::chrono::steady_clock::now();
             const StepReport report = world.step(dt);
@@ -128,6 +133,13 @@ void addSimulateCommand(CLI::App& app) {
                 }
             }
             if (step % every == 0 || step == stepCount) writer.frame(step, world);
+            // A bar (on a terminal) about twice a second, once the run has taken two seconds.
+            const double elapsed = secondsSince(started);
+            if (elapsed > 2.0 && (elapsed > nextProgress || step == stepCount)) {
+                showProgress("simulate", static_cast<long long>(step),
+                             static_cast<long long>(stepCount), elapsed, "steps");
+                nextProgress = elapsed + 0.5;
+            }
         }
         if (!writer.commit(error) || !outputs.commit(error)) {
             std::cerr << fmt::format("{}: error: cannot write the output: {}\n", options->out,
