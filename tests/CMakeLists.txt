@@ -91,6 +91,10 @@ if(ANEMONE_SANITIZE)
   set(hostile_arguments --sanitized --cases 80)
 else()
   set(hostile_arguments --cases 200)
+  # The Python module's cases too (the sanitized module would need the sanitizer preloaded).
+  if(ANEMONE_BUILD_PYTHON)
+    list(APPEND hostile_arguments --python-path ${PROJECT_BINARY_DIR}/python)
+  endif()
 endif()
 add_test(NAME hostile_inputs
   COMMAND ${DEBIAN_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/hostile/hostile.py

@@ -538,6 +538,92 @@ def output_attack(r, cli, folder):
     return argv, problems
 
 
+# ---- the Python module --------------------------------------------------------------------
+
+PYTHON_PATH = None  # --python-path: the folder holding the built `anemone` package
+
+# Hostile calls into the module, each a line of Python with {v} for a random value; every one
+# must return or raise one of the exceptions a Python user expects, never crash the process.
+PYTHON_CALLS = [
+    "anemone.SimulationWriter('out.bin', [{i}, {i}], {i}, {v})",
+    "w = anemone.SimulationWriter('out.bin', [3], 2, 0.05); w.frame(0, 0.0, np.zeros(({i}, 3)))",
+    "anemone.read_simulation({path})",
+    "anemone.read_bake({path})",
+    "anemone.merge_bake('.', {path})",
+    "anemone.PointCacheWriter('out.pc2', {i})",
+    "anemone.WorldDesc().add_fiber(np.array([[0, 0, 0], [0, 0, 0.1]]), np.full(2, 0.01), "
+    "stiffness={v}, exponent={v})",
+    "anemone.meadow_benchmark(blades={i}, nodes={i}, fish={i}, threads={i})",
+    "anemone.World(scene, threads={i})",
+    "anemone.Skin(anemone.World(scene), {i})",
+    "anemone.rewrite_scene({text}, scene)",
+    "anemone.terrain_mesh(anemone.World(scene), {i})",
+    "anemone.World(scene).run({i}, every=1)",  # a long one is interruptible, not refused
+    "anemone.World(scene).field.velocity(np.full((3, 3), {v}), {v})",
+]
+PYTHON_INTS = [-2**63, -2**31, -1, 0, 1, 2, 3, 7, 1025, 100001, 2**31, 2**32, 2**63 - 1]
+PYTHON_PATHS = ["'fifo'", "'folder'", "'garbage.bin'", "'short.bin'", "'/dev/zero'", "'link'",
+                "'out.bin'", "'manifest.json'"]
+PYTHON_TEXTS = ["'a' + '.a' * 1000000 + ' = 1'", "'[' + '.'.join(['h'] * 200000) + ']'",
+                "'[[fiber]]\\nnodes = 1'", "'\\x00' * 1000"]
+PYTHON_ALLOWED = "(ValueError, TypeError, OSError, IndexError, OverflowError, MemoryError)"
+
+
+def python_case(r, folder, scene):
+    """A Python script of 1 to 4 hostile calls among hostile files; it must end with exit 0
+    (every call returned or raised an expected exception) and the module still usable."""
+    os.mkfifo(os.path.join(folder, "fifo"))
+    os.mkdir(os.path.join(folder, "folder"))
+    with open(os.path.join(folder, "garbage.bin"), "wb") as f:
+        f.write(b"ANEMSIM\0" + bytes(r.randrange(256) for _ in range(r.choice([0, 8, 40, 300]))))
+    with open(os.path.join(folder, "short.bin"), "wb") as f:
+        f.write(b"ANEMSIM\0\1\0\0\0")
+    os.symlink("/etc/hostname", os.path.join(folder, "link"))
+    with open(os.path.join(folder, "manifest.json"), "w") as f:
+        f.write(r.choice(['{"format": "anemone-bake", "shards": [{"file": "/etc/passwd"}]}',
+                          "[" * 100000, '{"format": "anemone-bake", "fiber_count": 1e300}',
+                          "garbage"]))
+    lines = []
+    for _ in range(r.randint(1, 4)):
+        template = r.choice(PYTHON_CALLS)
+        call = template.format(i=r.choice(PYTHON_INTS), v=repr(r.choice(HUGE_NUMBERS)),
+                               path=r.choice(PYTHON_PATHS), text=r.choice(PYTHON_TEXTS))
+        call = call.replace("inf", "float('inf')").replace("nan", "float('nan')")
+        lines.append(f"try:\n    {call}\nexcept {PYTHON_ALLOWED} as e:\n"
+                     f"    print('refused:', type(e).__name__, str(e)[:200])")
+    script = ("import numpy as np\nimport anemone\n"
+              f"scene = anemone.load_scene({scene!r})\n" + "\n".join(lines) +
+              "\nanemone.World(scene).step()\nprint('usable')\n")
+    with open(os.path.join(folder, "case.py"), "w") as f:
+        f.write(script)
+    before = snapshot(folder)
+    env = dict(os.environ, PYTHONPATH=PYTHON_PATH)
+    start = time.monotonic()
+    try:
+        result = subprocess.run([sys.executable, "case.py"], cwd=folder, capture_output=True,
+                                timeout=TIME_LIMIT, preexec_fn=limit_resources, env=env)
+    except subprocess.TimeoutExpired:
+        return ["python", script], [f"no result within {TIME_LIMIT} s"], ""
+    err = result.stderr.decode("utf-8", "replace")
+    problems = []
+    if result.returncode < 0:
+        problems.append(f"killed by signal {-result.returncode}")
+    elif result.returncode != 0:
+        problems.append(f"exit code {result.returncode} (an unexpected exception)")
+    elif b"usable" not in result.stdout:
+        problems.append("the module was not usable afterwards")
+    after = snapshot(folder)
+    for name in after:
+        if ".tmp-" in name:
+            problems.append(f"temporary left: {name}")
+    for name, old in before.items():
+        if name not in ("out.bin", "out.pc2") and after.get(name) != old:
+            problems.append(f"{name} changed")
+    if time.monotonic() - start >= TIME_LIMIT:
+        problems.append(f"no result within {TIME_LIMIT} s")
+    return ["python", script], problems, err
+
+
 def run_case(case, r, cli, root, pooled):
     folder = os.path.join(root, f"case-{case}")
     os.makedirs(folder)
@@ -559,6 +645,11 @@ def run_case(case, r, cli, root, pooled):
     if r.random() < 0.15:
         argv, problems = output_attack(r, cli, folder)
         return folder, [cli] + argv, problems, "", "outputs"
+    if PYTHON_PATH and r.random() < 0.15:
+        scene_file = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..",
+                                  "scenes", "fig12-hole.toml")
+        argv, problems, err = python_case(r, folder, os.path.abspath(scene_file))
+        return folder, argv, problems, err, "python"
     argv, outputs = command_for(r, cli, folder)
     before = snapshot(folder)
     start = time.monotonic()
@@ -581,6 +672,8 @@ def main():
     parser.add_argument("--cases", type=int, default=100)
     parser.add_argument("--seconds", type=float, default=0, help="run until then (open-ended)")
     parser.add_argument("--keep", help="folder for failing cases (default: a temporary one)")
+    parser.add_argument("--python-path",
+                        help="also throw hostile calls at the Python module found here")
     parser.add_argument("--sanitized", action="store_true",
                         help="the program is built with AddressSanitizer")
     args = parser.parse_args()
@@ -591,8 +684,10 @@ def main():
             os.fstat(fd)
         except OSError:
             os.dup2(os.open(os.devnull, os.O_RDWR), fd)
-    global SANITIZED
+    global SANITIZED, PYTHON_PATH
     SANITIZED = args.sanitized
+    if args.python_path and os.path.isdir(os.path.join(args.python_path, "anemone")):
+        PYTHON_PATH = os.path.abspath(args.python_path)
     if SANITIZED:
         os.environ["ASAN_OPTIONS"] = (os.environ.get("ASAN_OPTIONS", "") +
                                       f":hard_rss_limit_mb={MEMORY_LIMIT >> 20}:detect_leaks=0")
@@ -604,12 +699,13 @@ def main():
     failures, case, start, codes = 0, 0, time.monotonic(), {}
     while (case < args.cases) if args.seconds <= 0 else (time.monotonic() - start < args.seconds):
         folder, argv, problems, err, code = run_case(case, r, cli, root, pooled)
-        command = f"{argv[1] if len(argv) > 1 else argv[0]}:{code}"
+        command = "python" if argv[0] == "python" else \
+            f"{argv[1] if len(argv) > 1 else argv[0]}:{code}"
         codes[command] = codes.get(command, 0) + 1
         if problems:
             failures += 1
             kept = os.path.join(keep, os.path.basename(folder))
-            shutil.copytree(folder, kept, symlinks=True, ignore=shutil.ignore_patterns("*.obj"))
+            shutil.copytree(folder, kept, symlinks=True, ignore=shutil.ignore_patterns("*.obj", "fifo"))
             print(f"FAIL case {case} (seed {args.seed}): {' '.join(map(str, argv))}")
             for p in problems:
                 print(f"    {p}")
