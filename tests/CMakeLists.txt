@@ -33,7 +33,7 @@ gtest_discover_tests(anemone_tests DISCOVERY_TIMEOUT 60)
 # The renderer and the commands that show or export a scene: offscreen GL (EGL surfaceless),
 # ffmpeg/ffprobe, the Khronos glTF validator (npm ci --prefix tools/gltf) and Xvfb.
 if(ANEMONE_BUILD_RENDER)
-  add_executable(anemone_render_tests render_test.cpp render_cli_test.cpp)
+  add_executable(anemone_render_tests render_test.cpp render_cli_test.cpp render_output_test.cpp)
   target_link_libraries(anemone_render_tests PRIVATE anemone::render anemone::scene
     GTest::gtest_main fmt::fmt PkgConfig::STB TinyGLTF::TinyGLTF)
   target_include_directories(anemone_render_tests PRIVATE ${PROJECT_SOURCE_DIR}/src)

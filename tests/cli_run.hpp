@@ -12,6 +12,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -91,6 +93,38 @@ inline std::filesystem::path scratch(const char* name) {
         std::filesystem::temp_directory_path() / fmt::format("anemone-cli-{}", ::getpid());
     std::filesystem::create_directories(dir);
     return dir / name;
+}
+
+/// For the output tests: a fresh folder, a file's bytes, the names in a folder, and whether a
+/// temporary is among them.
+/// A shipped scene's path, unquoted (scene() quotes it for a shell).
+inline std::string scenePath(const char* name) {
+    return (kSource / "scenes" / name).string();
+}
+
+inline std::filesystem::path freshFolder(const char* name) {
+    const std::filesystem::path dir = scratch(name);
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    return dir;
+}
+
+inline std::string slurp(const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+inline std::set<std::string> namesIn(const std::filesystem::path& dir) {
+    std::set<std::string> names;
+    for (const auto& entry : std::filesystem::directory_iterator(dir))
+        names.insert(entry.path().filename());
+    return names;
+}
+
+inline bool anyTemporaryIn(const std::filesystem::path& dir) {
+    for (const std::string& name : namesIn(dir))
+        if (name.find(".tmp-") != std::string::npos) return true;
+    return false;
 }
 
 }  // namespace

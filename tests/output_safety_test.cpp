@@ -1,7 +1,8 @@
 // Outputs nobody else can steer: temporaries made exclusively under random names and removed only
 // when they are still what was made, links written through, outputs that collide with inputs or
 // with each other under other spellings, every ending signal, memory limits (src/io/
-// replace_file.hpp, apps/anemone/outputs.cpp; docs/robustness.md, "Outputs and signals").
+// replace_file.hpp, apps/anemone/outputs.cpp; docs/robustness.md, "Outputs and signals"). The
+// cases that render are in render_output_test.cpp.
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -26,35 +27,6 @@ namespace anemone {
 namespace {
 
 namespace fs = std::filesystem;
-
-/// A shipped scene's path, unquoted (scene() quotes it for a shell).
-std::string scenePath(const char* name) {
-    return (kSource / "scenes" / name).string();
-}
-
-fs::path freshFolder(const char* name) {
-    const fs::path dir = scratch(name);
-    fs::remove_all(dir);
-    fs::create_directories(dir);
-    return dir;
-}
-
-std::string slurp(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-std::set<std::string> namesIn(const fs::path& dir) {
-    std::set<std::string> names;
-    for (const auto& entry : fs::directory_iterator(dir)) names.insert(entry.path().filename());
-    return names;
-}
-
-bool anyTemporaryIn(const fs::path& dir) {
-    for (const std::string& name : namesIn(dir))
-        if (name.find(".tmp-") != std::string::npos) return true;
-    return false;
-}
 
 TEST(Temporaries, AreMadeExclusivelyUnderRandomNamesAndNeverFollowALink) {
     const fs::path dir = freshFolder("exclusive");
@@ -169,37 +141,6 @@ TEST(Outputs, StdoutAsAnOutputGetsTheDataAndTheMessagesGoToStderr) {
                   .exitCode,
               0);
     EXPECT_EQ(slurp(data), slurp(dir / "plain.bin"));
-}
-
-TEST(Outputs, OtherSpellingsOfOneFileAreOneFile) {
-    const fs::path dir = freshFolder("spellings");
-    const std::string a = (dir / "a.png").string(), dotA = (dir / "." / "a.png").string();
-    const CliRun r = runArgv(
-        {"render", scenePath("fig12-hole.toml"), "--size", "32x32", "-o", a, "--poster", dotA});
-    EXPECT_EQ(r.exitCode, 2) << r.output;
-    EXPECT_NE(r.output.find("the same file as the output"), std::string::npos) << r.output;
-    // A poster inside the frames folder would be overwritten by a frame.
-    fs::create_directory(dir / "frames");
-    const CliRun inside =
-        runArgv({"render", scenePath("fig12-hole.toml"), "--size", "32x32", "--frames", "2", "-o",
-                 (dir / "frames").string(), "--poster", (dir / "frames/frame_00000.png").string()});
-    EXPECT_EQ(inside.exitCode, 2) << inside.output;
-    EXPECT_NE(inside.output.find("lies inside the folder"), std::string::npos) << inside.output;
-    EXPECT_TRUE(namesIn(dir) == (std::set<std::string>{"frames"}));
-    EXPECT_TRUE(namesIn(dir / "frames").empty());
-}
-
-TEST(Outputs, AFolderInTheWayOfAFrameFailsTheRunBeforeAnyFrameIsReplaced) {
-    const fs::path dir = freshFolder("in-the-way");
-    fs::create_directory(dir / "frames");
-    std::ofstream(dir / "frames/frame_00000.png") << "old";
-    fs::create_directory(dir / "frames/frame_00001.png");
-    const CliRun r = runArgv({"render", scenePath("fig12-hole.toml"), "--size", "32x32", "--frames",
-                              "2", "-o", (dir / "frames").string()});
-    EXPECT_EQ(r.exitCode, 2) << r.output;
-    EXPECT_NE(r.output.find("is a folder in the way of a file"), std::string::npos) << r.output;
-    EXPECT_EQ(slurp(dir / "frames/frame_00000.png"), "old");
-    EXPECT_FALSE(anyTemporaryIn(dir));
 }
 
 TEST(Outputs, AnOutputMayNotReplaceABufferAnImportedGltfReads) {
