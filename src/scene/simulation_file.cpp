@@ -215,8 +215,9 @@ std::optional<BakeManifest> readBakeManifest(std::string_view text, std::string&
             return fail(fmt::format("{}: expected a whole number >= 0", key));
         *target = it->get<std::uint64_t>();
     }
-    if (manifest.fiberCount > 0xffffffffu)
-        return fail("fiber_count: more fibers than a recording holds");
+    if (manifest.fiberCount > kMaxSceneNodes / 2)  // a fiber has 2 nodes or more
+        return fail(fmt::format("fiber_count: more than the {} fibers a scene may have",
+                                kMaxSceneNodes / 2));
     const auto timeStep = json.find("time_step");
     if (timeStep == json.end() || !timeStep->is_number() || !std::isfinite(timeStep->get<double>()))
         return fail("time_step: expected a finite number");
@@ -224,7 +225,7 @@ std::optional<BakeManifest> readBakeManifest(std::string_view text, std::string&
     const auto shards = json.find("shards");
     if (shards == json.end() || !shards->is_array() || shards->empty())
         return fail("shards: expected a list of shards");
-    std::vector<bool> seen(manifest.fiberCount, false);
+    std::vector<bool> seen(static_cast<std::size_t>(manifest.fiberCount), false);
     std::uint64_t listed = 0;
     for (std::size_t k = 0; k < shards->size(); ++k) {
         const nlohmann::json& shard = (*shards)[k];
