@@ -108,7 +108,7 @@ public:
     unsigned step(int count) {
         const double nodes = double(std::max<std::size_t>(1, world_->totalNodeCount()));
         if (count < 0) throwError("step: the count must be >= 0");
-        if (double(count) * nodes > kMaxNodeStepsPerCall) {
+        if (count > 1 && double(count) * nodes > kMaxNodeStepsPerCall) {  // one step always runs
             throwError("step: " + std::to_string(count) + " steps of " +
                        std::to_string(world_->totalNodeCount()) +
                        " nodes is more than one call may do (the page would freeze); call step(" +

@@ -184,7 +184,9 @@ std::optional<SimulationFileHeader> readSimulationHeader(std::span<const unsigne
     return header;
 }
 
-std::optional<BakeManifest> readBakeManifest(std::string_view text, std::string& error) {
+namespace {
+
+std::optional<BakeManifest> parseBakeManifest(std::string_view text, std::string& error) {
     constexpr std::size_t kMaxManifestBytes = 256u << 20;  // a million fibers' lists: tens of MB
     if (text.size() > kMaxManifestBytes) {
         error = fmt::format("{} bytes; a bake's manifest has at most {}", text.size(),
@@ -204,7 +206,9 @@ std::optional<BakeManifest> readBakeManifest(std::string_view text, std::string&
         error = std::move(message);
         return std::nullopt;
     };
-    if (!json.is_object() || json.value("format", "") != "anemone-bake")
+    const auto format = json.is_object() ? json.find("format") : json.end();
+    if (format == json.end() || !format->is_string() ||
+        format->get<std::string>() != "anemone-bake")
         return fail("not an anemone bake manifest (format is not \"anemone-bake\")");
     BakeManifest manifest;
     for (const auto& [key, target] : {std::pair{"fiber_count", &manifest.fiberCount},
@@ -243,9 +247,9 @@ std::optional<BakeManifest> readBakeManifest(std::string_view text, std::string&
         for (const nlohmann::json& fiber : *fibers) {
             if (!fiber.is_number_unsigned() || fiber.get<std::uint64_t>() >= manifest.fiberCount ||
                 seen[fiber.get<std::size_t>()]) {
-                return fail(
-                    fmt::format("shards[{}].fibers: fiber {} is out of range or in two shards", k,
-                                fiber.dump()));
+                return fail(fmt::format(
+                    "shards[{}].fibers: fiber {} is out of range or in two shards", k,
+                    fiber.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace)));
             }
             seen[fiber.get<std::size_t>()] = true;
             out.fibers.push_back(fiber.get<std::uint32_t>());
@@ -258,6 +262,19 @@ std::optional<BakeManifest> readBakeManifest(std::string_view text, std::string&
         return fail(fmt::format("shards: fiber {} is in no shard", missing));
     }
     return manifest;
+}
+
+}  // namespace
+
+std::optional<BakeManifest> readBakeManifest(std::string_view text, std::string& error) {
+    // Every type is checked before it is read; this catches what a check may have missed, so that
+    // a hostile manifest still gets a message, never an abort.
+    try {
+        return parseBakeManifest(text, error);
+    } catch (const nlohmann::json::exception& e) {
+        error = fmt::format("not a bake manifest: {}", e.what());
+        return std::nullopt;
+    }
 }
 
 }  // namespace anemone
