@@ -66,8 +66,12 @@ SceneCost estimateCost(const WorldDesc& world) {
     // kind's count is what its mesh function makes, measured once on a default one.
     static const std::uint64_t rockVertices = scenery::rockMesh(Rock{}).positions.size();
     static const std::uint64_t fishVertices = scenery::fishMesh(Carrier::Look{}).positions.size();
-    if (const auto& terrain = world.obstacles.terrain)
-        cost.sceneryVertices += std::uint64_t(terrain->countX) * std::uint64_t(terrain->countY);
+    if (const auto& terrain = world.obstacles.terrain) {
+        const std::uint64_t samples =
+            std::uint64_t(terrain->countX) * std::uint64_t(terrain->countY);
+        cost.sceneryVertices += samples;
+        cost.memoryBytes += sizeof(double) * samples;  // the heights every run keeps
+    }
     cost.sceneryVertices +=
         rockVertices * world.obstacles.rocks.size() + fishVertices * world.field.carriers.size();
     cost.renderBytes = kRenderBytesPerVertex * (cost.skinVertices + cost.sceneryVertices);
