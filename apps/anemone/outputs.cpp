@@ -139,24 +139,22 @@ std::optional<std::string> RunOutputs::refusal(const Staged& c) const {
     if (const auto it = byInode_.find({info.st_dev, info.st_ino});
         !same && exists && it != byInode_.end())
         same = &staged_[it->second];
-    for (const Staged& s : staged_) {
-        if (!same && c.target.descriptor >= 0 && c.target.descriptor == s.target.descriptor)
-            same = &s;
+    if (c.target.descriptor >= 0) {
+        for (const Staged& s : staged_)
+            if (!same && c.target.descriptor == s.target.descriptor) same = &s;
     }
     if (same) return fmt::format("the same file as the output {}", same->given);
-    for (const std::size_t k : folders_) {
-        if (isInside(c.identity, staged_[k].identity)) {
-            return fmt::format(
-                "{} lies inside the folder {}, whose files this run writes; put it elsewhere",
-                c.given, staged_[k].given);
-        }
-    }
-    for (const Staged& s : staged_) {
-        if (c.folder && isInside(s.identity, c.identity)) {
-            return fmt::format(
-                "{} lies inside the folder {}, whose files this run writes; put it elsewhere",
-                s.given, c.given);
-        }
+    // A file inside a folder output, or (for a folder) an output already staged inside it.
+    const auto inside = [](const Staged& file, const Staged& folder) {
+        return fmt::format(
+            "{} lies inside the folder {}, whose files this run writes; put it elsewhere",
+            file.given, folder.given);
+    };
+    for (const std::size_t k : folders_)
+        if (isInside(c.identity, staged_[k].identity)) return inside(c, staged_[k]);
+    if (c.folder) {
+        for (const Staged& s : staged_)
+            if (isInside(s.identity, c.identity)) return inside(s, c);
     }
     return std::nullopt;
 }
@@ -193,29 +191,27 @@ std::optional<RunOutputs::Staged> RunOutputs::stage(const std::string& given, bo
     return s;
 }
 
-void RunOutputs::remember(Staged s) {
+std::optional<fs::path> RunOutputs::stageAndRemember(const std::string& target, bool folder,
+                                                     std::string& error) {
+    std::optional<Staged> s = stage(target, folder, error);
+    if (!s) return std::nullopt;
+    const fs::path temporary = s->temporary.path;
     const std::size_t k = staged_.size();
-    byIdentity_.emplace(s.identity, k);
+    byIdentity_.emplace(s->identity, k);
     struct stat info {};
-    if (::stat(s.target.path.c_str(), &info) == 0) byInode_.insert({{info.st_dev, info.st_ino}, k});
-    if (s.folder) folders_.push_back(k);
-    staged_.push_back(std::move(s));
+    if (::stat(s->target.path.c_str(), &info) == 0)
+        byInode_.insert({{info.st_dev, info.st_ino}, k});
+    if (folder) folders_.push_back(k);
+    staged_.push_back(std::move(*s));
+    return temporary;
 }
 
 std::optional<fs::path> RunOutputs::file(const std::string& target, std::string& error) {
-    auto s = stage(target, false, error);
-    if (!s) return std::nullopt;
-    const fs::path temporary = s->temporary.path;
-    remember(std::move(*s));
-    return temporary;
+    return stageAndRemember(target, false, error);
 }
 
 std::optional<fs::path> RunOutputs::folder(const std::string& target, std::string& error) {
-    auto s = stage(target, true, error);
-    if (!s) return std::nullopt;
-    const fs::path temporary = s->temporary.path;
-    remember(std::move(*s));
-    return temporary;
+    return stageAndRemember(target, true, error);
 }
 
 std::optional<std::string> RunOutputs::blockedTarget(const Staged& s) const {

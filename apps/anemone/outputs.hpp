@@ -68,7 +68,9 @@ private:
     std::optional<std::string> refusal(const Staged& candidate) const;
     std::optional<std::string> blockedTarget(const Staged& s) const;
     std::optional<Staged> stage(const std::string& target, bool folder, std::string& error);
-    void remember(Staged s);
+    /// stage(), then the staged output indexed (below); its temporary.
+    std::optional<std::filesystem::path> stageAndRemember(const std::string& target, bool folder,
+                                                          std::string& error);
     std::vector<std::filesystem::path> inputs_;
     std::vector<Staged> staged_;
     /// Indices into staged_: by identity, by (device, inode) of a target that exists, folders.

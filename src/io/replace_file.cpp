@@ -216,6 +216,17 @@ private:
 #endif
 };
 
+/// Writes all `size` bytes to `fd`, going on after interruptions and short writes.
+bool writeAll(int fd, const char* bytes, std::size_t size) {
+    for (std::size_t done = 0; done < size;) {
+        const ssize_t w = ::write(fd, bytes + done, size - done);
+        if (w < 0 && errno == EINTR) continue;
+        if (w <= 0) return false;
+        done += std::size_t(w);
+    }
+    return true;
+}
+
 /// Why a temporary could not be made in `folder`, with the fix where it is the user's.
 std::string creationError(const fs::path& folder, int error) {
     if (error == EACCES || error == EPERM || error == EROFS) {
@@ -377,13 +388,7 @@ bool copyInto(const fs::path& from, int out, std::string& error) {
         const ssize_t n = ::read(in, buffer.data(), buffer.size());
         if (n == 0) break;
         if (n < 0 && errno == EINTR) continue;
-        ok = n > 0;
-        for (ssize_t done = 0; ok && done < n;) {
-            const ssize_t w = ::write(out, buffer.data() + done, std::size_t(n - done));
-            if (w < 0 && errno == EINTR) continue;
-            ok = w > 0;
-            done += w > 0 ? w : 0;
-        }
+        ok = n > 0 && writeAll(out, buffer.data(), std::size_t(n));
         if (!ok) {
             error = errno == EPIPE ? "the reader went away before the end (broken pipe)"
                                    : std::strerror(errno);
@@ -426,14 +431,7 @@ namespace {
 /// Writes all of `bytes` into the file `path` (not followed if a link), from its start.
 bool writeWhole(const fs::path& path, const void* bytes, std::size_t size, std::string& error) {
     const int fd = ::open(path.c_str(), O_WRONLY | O_TRUNC | O_NOFOLLOW | O_CLOEXEC);
-    bool ok = fd >= 0;
-    const auto* p = static_cast<const char*>(bytes);
-    for (std::size_t done = 0; ok && done < size;) {
-        const ssize_t w = ::write(fd, p + done, size - done);
-        if (w < 0 && errno == EINTR) continue;
-        ok = w > 0;
-        done += w > 0 ? std::size_t(w) : 0;
-    }
+    bool ok = fd >= 0 && writeAll(fd, static_cast<const char*>(bytes), size);
     if (!ok) error = fmt::format("writing failed: {}", std::strerror(errno));
     if (fd >= 0 && ::close(fd) != 0 && ok) {
         ok = false;
