@@ -58,7 +58,8 @@ py::dict reportDict(const StepReport& r) {
     }
     return py::dict(py::arg("time") = r.time, py::arg("node_steps") = r.nodeSteps,
                     py::arg("ok") = r.ok(), py::arg("clamp_count") = r.clampCount,
-                    py::arg("nan_guard_count") = r.nanGuardCount, py::arg("breaks") = breaks);
+                    py::arg("nan_guard_count") = r.nanGuardCount,
+                    py::arg("unsettled_count") = r.unsettledCount, py::arg("breaks") = breaks);
 }
 
 }  // namespace
@@ -472,7 +473,8 @@ PYBIND11_MODULE(_anemone, m) {
             },
             py::arg("dt") = py::none(),
             "Advances by dt s (default: the time step) and returns the step's report: time, "
-            "node_steps, ok, clamp_count, nan_guard_count, breaks. The GIL is released.")
+            "node_steps, ok, clamp_count, nan_guard_count, unsettled_count, breaks. The GIL is "
+            "released.")
         .def(
             "run",
             [](World& w, long long steps, long long every) {

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <numbers>
 #include <string>
+#include <tuple>
 
 namespace anemone {
 namespace {
@@ -95,6 +96,64 @@ INSTANTIATE_TEST_SUITE_P(ModesAndPrecisions, BeamLaw,
                              return std::string(nameOf(param.param.mode)) + "_" +
                                     std::string(nameOf(param.param.precision));
                          });
+
+// The quasi-static solve under the loads a meadow feels, with the world's default relaxation
+// and turn limit (docs/paper-map.md#adaptive-relaxation): it converges, and to the elastica. The
+// references are solve_bvp's (python/validation/convergence.py, elastica_tip): the tip across and
+// along the beam over L, for P L^2 / (E I) = 100 and q L^3 / (E I) = 1000.
+struct StrongLoad {
+    bool uniform;
+    double load, across, along;
+};
+
+class StrongLoads : public ::testing::TestWithParam<std::tuple<StrongLoad, Precision>> {};
+
+TEST_P(StrongLoads, TheDefaultSettingsConvergeToTheElastica) {
+    const auto [c, precision] = GetParam();
+    WorldSettings settings;
+    settings.solver.bending = BendingLaw::Beam;
+    settings.solver.precision = precision;
+    settings.solver.threads = 1;
+    World world(settings);
+    FiberDesc f;
+    f.restNodes = straightNodes({0, 0, 0}, {0, 0, 1}, kNodes, kLength / (kNodes - 1));
+    f.radii.assign(kNodes, kRadius);
+    f.youngModulus = kYoung;
+    f.density = 0.0;
+    world.addFiber(f);
+    const double EI = bendingStiffness(), h = kLength / (kNodes - 1);
+    if (c.uniform) {
+        const double q = c.load * EI / std::pow(kLength, 3);
+        for (int i = 1; i < kNodes; ++i)
+            world.setExternalForce(0, i, {q * h * (i == kNodes - 1 ? 0.5 : 1.0), 0, 0});
+    } else {
+        world.setExternalForce(0, kNodes - 1, {c.load * EI / (kLength * kLength), 0, 0});
+    }
+    const double tolerance = (precision == Precision::Double ? 1e-9 : 2e-6) * kLength;
+    Vec3 tip = world.nodePosition(0, kNodes - 1);
+    int steps = 0;
+    for (; steps < 3000; ++steps) {
+        world.step();
+        const Vec3 now = world.nodePosition(0, kNodes - 1);
+        const bool still = glm::length(now - tip) < tolerance;
+        tip = now;
+        if (still) break;
+    }
+    EXPECT_LT(steps, 3000) << "did not settle";
+    EXPECT_TRUE(world.step().ok());  // settled: no flip, no clamp
+    EXPECT_NEAR(tip.x / kLength, c.across, 5e-3);
+    EXPECT_NEAR(tip.z / kLength, c.along, 5e-3);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    TipAndUniform, StrongLoads,
+    ::testing::Combine(::testing::Values(StrongLoad{false, 100.0, 0.941421, 0.141421},
+                                         StrongLoad{true, 1000.0, 0.981141, 0.045986}),
+                       ::testing::Values(Precision::Double, Precision::Single)),
+    [](const auto& param) {
+        return std::string(std::get<0>(param.param).uniform ? "uniform" : "tip") + "_" +
+               std::string(nameOf(std::get<1>(param.param)));
+    });
 
 TEST(BeamLaw, TheDiscreteErrorIsSecondOrderInTheSpacing) {
     // With the root's joint standing for half a segment the tip deflection is the trapezoidal

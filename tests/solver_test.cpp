@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 #include "test_scenes.hpp"
@@ -103,20 +104,37 @@ TEST(PaperSolver, RelaxedIterationReachesTheFixedPointOfEquation10) {
     EXPECT_NEAR(std::tan(alpha), F * std::cos(alpha) / kL, 1e-9);
 }
 
-TEST(PaperSolver, LiteralUpdateOscillatesUnderStrongForceWhereRelaxationSettles) {
-    // docs/paper-map.md#units, #relaxation: with F/(kL) large the unrelaxed fixed-point iteration
-    // keeps oscillating.
-    auto swing = [](double relaxation) {
+TEST(PaperSolver, ALiteralUpdateThatFlipsIsReportedAndBacksOffUntilItSettles) {
+    // docs/paper-map.md#units, #relaxation, #adaptive-relaxation: with F/(kL) large the
+    // unrelaxed fixed-point iteration flips between two shapes. The solver sees the zig-zag,
+    // reports it and cuts that fiber's relaxation until it converges.
+    struct Run {
+        double swing = 0.0;                // the last step's move, m
+        std::uint64_t unsettledSteps = 0;  // steps whose report counted an unsettled fiber
+        bool lastOk = false;
+    };
+    auto run = [](double relaxation) {
         WorldDesc desc = uniformField(2.0, relaxation);
         desc.fibers.push_back(chain({1.0}, {0.05, 0.05}, 0.2, 1.0));  // F/(kL) = 5000
         World world(desc);
-        for (int k = 0; k < 300; ++k) world.step(0.05);
+        Run r;
+        for (int k = 0; k < 300; ++k) {
+            const StepReport report = world.step(0.05);
+            r.unsettledSteps += report.unsettledCount > 0 ? 1 : 0;
+            EXPECT_EQ(report.unsettledCount > 0, (report.flags & StepReport::kUnsettled) != 0);
+        }
         const double before = world.nodePosition(0, 1).x;
-        world.step(0.05);
-        return std::abs(world.nodePosition(0, 1).x - before);
+        r.lastOk = world.step(0.05).ok();
+        r.swing = std::abs(world.nodePosition(0, 1).x - before);
+        return r;
     };
-    EXPECT_GT(swing(1.0), 1e-3);
-    EXPECT_LT(swing(0.5), 1e-10);
+    const Run literal = run(1.0), relaxed = run(0.5);
+    EXPECT_GT(literal.unsettledSteps, 0u);
+    EXPECT_LT(literal.unsettledSteps, 10u);
+    EXPECT_LT(literal.swing, 1e-10);
+    EXPECT_TRUE(literal.lastOk);
+    EXPECT_EQ(relaxed.unsettledSteps, 0u);
+    EXPECT_LT(relaxed.swing, 1e-10);
 }
 
 TEST(PaperSolver, ASourceBendsTheFiberAwayAndAHoleTowardsIt) {

@@ -107,7 +107,7 @@ void addSimulateCommand(CLI::App& app) {
 
         double worstLength = 0.0, worstRoot = 0.0, solverSeconds = 0.0;
         FiberId worstRootFiber = 0;
-        std::uint64_t worstRootStep = 0, clamps = 0, guards = 0, troubledSteps = 0;
+        std::uint64_t worstRootStep = 0, clamps = 0, guards = 0, unsettled = 0, troubledSteps = 0;
         std::vector<FiberBreak> breaks;
         const auto started = std::chrono::steady_clock::now();
         const auto secondsSince = [](std::chrono::steady_clock::time_point t) {
@@ -121,6 +121,7 @@ void addSimulateCommand(CLI::App& app) {
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
             clamps += report.clampCount;
             guards += report.nanGuardCount;
+            unsettled += report.unsettledCount;
             troubledSteps += report.ok() ? 0 : 1;
             breaks.insert(breaks.end(), report.breaks.begin(), report.breaks.end());
             worstLength = std::max(worstLength, world.maxSegmentLengthError());
@@ -161,8 +162,9 @@ void addSimulateCommand(CLI::App& app) {
                    "(fiber {}, step {})\n",
                    worstLength, worstRoot, worstRootFiber, worstRootStep);
         fmt::print(messages(),
-                   "step report: {} steps with flags; {} clamps, {} NaN guards, {} fibers broke\n",
-                   troubledSteps, clamps, guards, breaks.size());
+                   "step report: {} steps with flags; {} clamps, {} NaN guards, {} fiber-steps "
+                   "unsettled (flipped), {} fibers broke\n",
+                   troubledSteps, clamps, guards, unsettled, breaks.size());
         for (std::size_t k = 0; k < std::min<std::size_t>(breaks.size(), 20); ++k) {
             fmt::print(messages(), "  fiber {} broke at node {}, t = {:g} s\n", breaks[k].fiber,
                        breaks[k].node, breaks[k].time);

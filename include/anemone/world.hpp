@@ -49,12 +49,17 @@ struct StepReport {
         kClampFired = 1u << 0,  ///< a joint's tan(a) or spring elongation hit its ceiling (1e100)
         kNanGuarded = 1u << 1,  ///< a non-finite force or velocity was replaced by zero
         kFiberBroke = 1u << 2,  ///< a fiber broke (see `breaks`)
+        /// Paper mode: some fiber's solve flipped back and forth instead of converging; its
+        /// relaxation was halved (see `unsettledCount`, docs/paper-map.md#adaptive-relaxation)
+        kUnsettled = 1u << 3,
     };
     double time = 0.0;  ///< simulated time after the step, s
     std::uint64_t nodeSteps = 0;
     unsigned flags = 0;
     std::uint64_t clampCount = 0;  ///< joint updates that hit a ceiling
     std::uint64_t nanGuardCount = 0;
+    /// Fibers whose quasi-static solve flipped during this step (not yet converged)
+    std::uint64_t unsettledCount = 0;
     std::vector<FiberBreak> breaks;  ///< fibers that broke during this step
 
     [[nodiscard]] bool ok() const { return flags == 0; }

@@ -123,6 +123,7 @@ class StepReport(TypedDict):
     ok: bool
     clamp_count: int
     nan_guard_count: int
+    unsettled_count: int
     breaks: list[dict]
 
 class World:

@@ -141,12 +141,11 @@ struct JointPolicy;
 template <class Real>
 struct JointPolicy<SolverMode::Paper, Real> {
     static constexpr bool kUsesDragSlope = false;
-    Real relaxation, maxTurnChord, maxTurnChord2;
+    Real relaxation, maxTurnChord;
 
     explicit JointPolicy(const SolverConstants& constants)
         : relaxation(static_cast<Real>(constants.relaxation)),
-          maxTurnChord(static_cast<Real>(constants.maxTurnChord)),
-          maxTurnChord2(maxTurnChord * maxTurnChord) {}
+          maxTurnChord(static_cast<Real>(constants.maxTurnChord)) {}
 
     // With no direction to bend in (bends false), r itself.
     static void target(Real tangent, bool bends, Real toward, Real rx, Real ry, Real rz, Real bx,
@@ -158,24 +157,28 @@ struct JointPolicy<SolverMode::Paper, Real> {
     }
 
     // The relaxed update (#relaxation) between unit directions; both lie within 90 degrees of r,
-    // so the blend never vanishes.
+    // so the blend never vanishes. A fiber that has flipped takes only its fraction of the step
+    // and of the turn limit (#adaptive-relaxation); at 1 the products are the settings'
+    // themselves, bit for bit.
     template <class Pass>
     void move(Pass& pass, std::size_t slot, std::size_t /*modelSlot*/, std::size_t k, int l,
               Real /*attached*/, Real& ex, Real& ey, Real& ez, Real& e2) {
         FiberStateT<Real>& state = pass.state;
+        const Real scale = state.relaxationScale[pass.laneBase + static_cast<std::size_t>(l)];
+        const Real rate = relaxation * scale, turnChord = maxTurnChord * scale;
         const Real toX = pass.targetX[k], toY = pass.targetY[k], toZ = pass.targetZ[k];
         const Real oldX = state.localX[slot + l], oldY = state.localY[slot + l],
                    oldZ = state.localZ[slot + l];
-        const Real stepX = relaxation * (toX - oldX), stepY = relaxation * (toY - oldY),
-                   stepZ = relaxation * (toZ - oldZ);
+        const Real stepX = rate * (toX - oldX), stepY = rate * (toY - oldY),
+                   stepZ = rate * (toZ - oldZ);
         // A joint turns at most maxTurn per pass (the chord of that angle): under a saturating
         // load every joint would otherwise jump towards 90 degrees at once and the chain curl up
         // into a folded fixed point. Only the direction is kept, so old + (maxTurnChord / chord)
         // step is taken as chord old + maxTurnChord step.
         const Real chord2 = stepX * stepX + stepY * stepY + stepZ * stepZ;
-        const bool limited = chord2 > maxTurnChord2;
+        const bool limited = chord2 > turnChord * turnChord;
         const Real oldScale = limited ? std::sqrt(chord2) : Real(1);
-        const Real stepScale = limited ? maxTurnChord : Real(1);
+        const Real stepScale = limited ? turnChord : Real(1);
         ex = oldScale * oldX + stepScale * stepX;
         ey = oldScale * oldY + stepScale * stepY;
         ez = oldScale * oldZ + stepScale * stepZ;
@@ -939,6 +942,14 @@ struct BlockPass {
             s.frameY[base + l] = frameY[l];
             s.frameZ[base + l] = frameZ[l];
         }
+        // The tip as the last pass left it, for the flip test.
+        Real oldTipX[kLanes], oldTipY[kLanes], oldTipZ[kLanes];
+        const std::size_t tip = slotOf(n - 1);
+        ANEMONE_LANES {
+            oldTipX[l] = s.posX[tip + l];
+            oldTipY[l] = s.posY[tip + l];
+            oldTipZ[l] = s.posZ[tip + l];
+        }
         // Every joint's turn first, independent from node to node (the force pass's scratch is
         // free again); the chain from the root then only composes and rotates.
         Real* const turnW = acrossX;
@@ -992,6 +1003,59 @@ struct BlockPass {
                 s.frameY[o] = attached ? frameY[l] : s.frameY[o];
                 s.frameZ[o] = attached ? frameZ[l] : s.frameZ[o];
             }
+        }
+        if constexpr (kMode == SolverMode::Paper) watchForFlips(oldTipX, oldTipY, oldTipZ);
+    }
+
+    // Paper (#adaptive-relaxation): the relaxed fixed point is unstable for a fiber whose load
+    // is strong for the relaxation it takes; it then flips between two shapes, pass after pass,
+    // instead of converging. The tip shows it: it goes back along its last move, by nearly as
+    // much, twice in a row (a zig-zag; a sway's turn reverses once). Then the fiber's
+    // relaxation (and turn limit) is cut to a quarter, half the fraction that flipped becomes
+    // the most it takes back, and the flip is counted. A fiber whose tip keeps moving one way
+    // takes back 1 % more a pass up to that ceiling, and the ceiling rises 0.1 % a pass up to
+    // the settings' own, for a load that has eased. Moves under kFlipFloor of the fiber's
+    // length (rounding, a settled fiber) change nothing. At 1 the fraction stays 1, so a fiber
+    // that never flips keeps the bits of the plain relaxed update.
+    static constexpr Real kFlipFloor = Real(1e-4), kFlipRatio = Real(0.9);
+    static constexpr Real kBackOff = Real(0.25), kRecovery = Real(1.01);
+    static constexpr Real kCeilingRecovery = Real(1.001);
+    static constexpr Real kMinRelaxationScale = Real(1.0 / 4096.0);
+
+    void watchForFlips(const Real* oldTipX, const Real* oldTipY, const Real* oldTipZ) {
+        FiberStateT<Real>& s = state;
+        const std::size_t tip = slotOf(nodeCount - 1), lb = laneBase;
+        ANEMONE_LANES {
+            const std::size_t lane = lb + static_cast<std::size_t>(l);
+            const Real mx = s.posX[tip + l] - oldTipX[l], my = s.posY[tip + l] - oldTipY[l],
+                       mz = s.posZ[tip + l] - oldTipZ[l];
+            const Real px = s.tipMoveX[lane], py = s.tipMoveY[lane], pz = s.tipMoveZ[lane];
+            const Real along = mx * px + my * py + mz * pz;
+            const Real move2 = mx * mx + my * my + mz * mz;
+            const Real last2 = px * px + py * py + pz * pz;
+            const Real floor = kFlipFloor * model.span[lane];
+            const bool whole = !kBreaking || brokenAt[l] >= nodeCount;
+            const bool moving = whole && move2 > floor * floor;
+            const bool reverses =
+                moving && along < Real(0) && move2 > kFlipRatio * kFlipRatio * last2;
+            const bool flips = reverses && s.tipReversed[lane] != 0u;
+            const bool steady = moving && along > Real(0);
+            s.tipReversed[lane] = reverses ? 1u : 0u;
+            const Real scale = s.relaxationScale[lane], ceiling = s.relaxationCeiling[lane];
+            // The beam law's loads are the strong ones (a meadow in a current): it backs off at
+            // the first reversal already, a pass before a flip would show (not counted: a
+            // sway's turn looks the same).
+            const bool backOff = flips || (beam && reverses);
+            s.relaxationScale[lane] = backOff
+                                          ? std::max(kBackOff * scale, kMinRelaxationScale)
+                                          : (steady ? std::min(kRecovery * scale, ceiling) : scale);
+            s.relaxationCeiling[lane] =
+                flips ? std::max(Real(0.5) * scale, kMinRelaxationScale)
+                      : (steady ? std::min(kCeilingRecovery * ceiling, Real(1)) : ceiling);
+            s.flipHits[lane] += flips ? 1u : 0u;
+            s.tipMoveX[lane] = mx;
+            s.tipMoveY[lane] = my;
+            s.tipMoveZ[lane] = mz;
         }
     }
 };

@@ -83,6 +83,8 @@ struct FiberModelT {
     LaneArray<std::int64_t> anchorSlot, anchorLane;
     LaneArray<Real> anchorOffsetX, anchorOffsetY, anchorOffsetZ;
     LaneArray<Real> breakingForceSquared;  ///< per lane, N^2 (infinity = never breaks)
+    /// Per lane: the fiber's length, sum of L_i, m (the scale of the quasi-static flip test).
+    LaneArray<Real> span;
     /// Interpolated lanes: the state slots and model entries of node 0 of up to kGuides guides
     /// and their weights (nlane * kGuides, empty when no fiber is interpolated); a weight of 0
     /// marks an unused guide.
@@ -121,22 +123,59 @@ struct FiberStateT {
     LaneArray<int> brokenAt, newBreak;
     /// Per lane: how often a ceiling or a non-finite guard fired in the last step.
     LaneArray<std::uint32_t> clampHits, guardHits;
+    /// Paper mode, per lane (docs/paper-map.md#adaptive-relaxation): the fraction of the step's
+    /// relaxation this fiber takes (1 until its solve first flips) and the most it may take back,
+    /// the tip's move in the last pass, relative to the root, whether that move went back along
+    /// the one before, and how often the fiber flipped in the last step.
+    LaneArray<Real> relaxationScale, relaxationCeiling, tipMoveX, tipMoveY, tipMoveZ;
+    LaneArray<std::uint32_t> tipReversed, flipHits;
 };
 
 /// Calls f on every array of a state, whatever its element type: the one list of them.
 template <class State, class F>
 void forEachStateArray(State& s, F&& f) {
-    for (auto* a :
-         {&s.rootX,      &s.rootY,      &s.rootZ,      &s.rootQw,    &s.rootQx,    &s.rootQy,
-          &s.rootQz,     &s.rootAxisX,  &s.rootAxisY,  &s.rootAxisZ, &s.posX,      &s.posY,
-          &s.posZ,       &s.localX,     &s.localY,     &s.localZ,    &s.frameW,    &s.frameX,
-          &s.frameY,     &s.frameZ,     &s.externalX,  &s.externalY, &s.externalZ, &s.moment,
-          &s.rootForceX, &s.rootForceY, &s.rootForceZ, &s.tanX,      &s.tanY,      &s.tanZ,
-          &s.rateX,      &s.rateY,      &s.rateZ}) {
+    for (auto* a : {&s.rootX,
+                    &s.rootY,
+                    &s.rootZ,
+                    &s.rootQw,
+                    &s.rootQx,
+                    &s.rootQy,
+                    &s.rootQz,
+                    &s.rootAxisX,
+                    &s.rootAxisY,
+                    &s.rootAxisZ,
+                    &s.posX,
+                    &s.posY,
+                    &s.posZ,
+                    &s.localX,
+                    &s.localY,
+                    &s.localZ,
+                    &s.frameW,
+                    &s.frameX,
+                    &s.frameY,
+                    &s.frameZ,
+                    &s.externalX,
+                    &s.externalY,
+                    &s.externalZ,
+                    &s.moment,
+                    &s.rootForceX,
+                    &s.rootForceY,
+                    &s.rootForceZ,
+                    &s.tanX,
+                    &s.tanY,
+                    &s.tanZ,
+                    &s.rateX,
+                    &s.rateY,
+                    &s.rateZ,
+                    &s.relaxationScale,
+                    &s.relaxationCeiling,
+                    &s.tipMoveX,
+                    &s.tipMoveY,
+                    &s.tipMoveZ}) {
         f(*a);
     }
     for (auto* a : {&s.brokenAt, &s.newBreak}) f(*a);
-    for (auto* a : {&s.clampHits, &s.guardHits}) f(*a);
+    for (auto* a : {&s.clampHits, &s.guardHits, &s.tipReversed, &s.flipHits}) f(*a);
 }
 
 /// Where a fiber sits in a packing.

@@ -176,7 +176,7 @@ void pack(std::span<const FiberDesc> fibers, double density, BendingLaw bending,
 
     for (LaneArray<Real>* v : perNodeArrays(model)) v->assign(slotCount, Real(0));
     for (auto* v : {&model.anchorOffsetX, &model.anchorOffsetY, &model.anchorOffsetZ,
-                    &model.breakingForceSquared}) {
+                    &model.breakingForceSquared, &model.span}) {
         v->assign(laneCount, Real(0));
     }
     model.anchorSlot.assign(laneCount, -1);
@@ -205,6 +205,12 @@ void pack(std::span<const FiberDesc> fibers, double density, BendingLaw bending,
     state.newBreak.assign(laneCount, -1);
     state.clampHits.assign(laneCount, 0);
     state.guardHits.assign(laneCount, 0);
+    state.tipReversed.assign(laneCount, 0);
+    state.flipHits.assign(laneCount, 0);
+    state.relaxationScale.assign(laneCount, Real(1));
+    state.relaxationCeiling.assign(laneCount, Real(1));
+    for (auto* v : {&state.tipMoveX, &state.tipMoveY, &state.tipMoveZ})
+        v->assign(laneCount, Real(0));
 
     for (const auto& block : model.blocks) {
         for (int lane = 0; lane < kLanes; ++lane) {
@@ -237,6 +243,10 @@ void pack(std::span<const FiberDesc> fibers, double density, BendingLaw bending,
                 model.anchorOffsetZ[laneIndex] = real(offset.z);
             }
             model.breakingForceSquared[laneIndex] = real(f.breakingForce * f.breakingForce);
+            double span = 0.0;
+            for (std::size_t i = 1; i < f.restNodes.size(); ++i)
+                span += glm::length(f.restNodes[i] - f.restNodes[i - 1]);
+            model.span[laneIndex] = positive(span);
             if (lane < block.activeLanes && std::isfinite(f.breakingForce))
                 model.breakingEnabled = true;
             state.brokenAt[laneIndex] = block.nodeCount;

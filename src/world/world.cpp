@@ -367,6 +367,7 @@ StepReport World::Impl::step(detail::Packing<Real>& packing, double dt) {
     std::fill(state.newBreak.begin(), state.newBreak.end(), -1);
     std::fill(state.clampHits.begin(), state.clampHits.end(), 0u);
     std::fill(state.guardHits.begin(), state.guardHits.end(), 0u);
+    std::fill(state.flipHits.begin(), state.flipHits.end(), 0u);
     // 2. Every block of fibers, in parallel; anchored fibers after the fibers they ride on.
     // Blocks are sorted by level, so each level is a contiguous range.
     for (int pass = 0; pass < passes; ++pass) {
@@ -398,6 +399,7 @@ StepReport World::Impl::step(detail::Packing<Real>& packing, double dt) {
             const std::size_t lane = block.laneBase + static_cast<std::size_t>(l);
             report.clampCount += state.clampHits[lane];
             report.nanGuardCount += state.guardHits[lane];
+            report.unsettledCount += state.flipHits[lane] > 0 ? 1u : 0u;
             if (state.newBreak[lane] >= 0) {
                 report.breaks.push_back(
                     {block.fibers[static_cast<std::size_t>(l)], state.newBreak[lane], w.time});
@@ -406,6 +408,7 @@ StepReport World::Impl::step(detail::Packing<Real>& packing, double dt) {
     }
     if (report.clampCount) report.flags |= StepReport::kClampFired;
     if (report.nanGuardCount) report.flags |= StepReport::kNanGuarded;
+    if (report.unsettledCount) report.flags |= StepReport::kUnsettled;
     if (!report.breaks.empty()) {
         report.flags |= StepReport::kFiberBroke;
         std::sort(report.breaks.begin(), report.breaks.end(),
