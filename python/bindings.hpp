@@ -101,58 +101,12 @@ py::array_t<T> viewOf(const T* data, std::size_t rows, std::size_t columns, py::
 
 // ---- what World and WorldDesc share (description.cpp) ----------------------------------------
 
-/// Settings from the keyword arguments World(...) and WorldDesc(...) take
-/// (ANEMONE_SETTINGS_ARGUMENTS), checked against the ranges a scene file has (ValueError
-/// otherwise).
-struct SettingsArguments {
-    std::string mode, precision, bending;
-    double timeStep, relaxation;
-    int iterations;
-    double maxJointTurn;
-    int substeps;
-    double structuralDamping, density, viscosity;
-    std::string drag;
-    std::vector<double> gravity;
-    int threads;
-};
-WorldSettings settingsOf(const SettingsArguments& a);
-
-/// A py::init for a class built from settings: make(settings) builds it.
-template <class Make>
-auto settingsConstructor(Make make) {
-    return py::init([make](const std::string& mode, const std::string& precision,
-                           const std::string& bending, double timeStep, double relaxation,
-                           int iterations, double maxJointTurn, int substeps,
-                           double structuralDamping, double density, double viscosity,
-                           const std::string& drag, const py::object& gravity, int threads) {
-        // Any sequence of three numbers (taken as an object: a list of ints would not match a
-        // typed parameter when pybind11 picks the constructor overload).
-        const Array g = Array::ensure(gravity);
-        if (!g) throw std::invalid_argument("gravity: three numbers, m/s^2");
-        return make(settingsOf({mode, precision, bending, timeStep, relaxation, iterations,
-                                maxJointTurn, substeps, structuralDamping, density, viscosity, drag,
-                                std::vector<double>(g.data(), g.data() + g.size()), threads}));
-    });
-}
-// The arguments of settingsConstructor, with the defaults of WorldSettings. Not keyword-only:
-// pybind11 (2.10) converts an int to a float in its second pass over an overload set only for
-// arguments that may be positional, and World has three constructors.
-#define ANEMONE_SETTINGS_ARGUMENTS                                                            \
-    py::arg("mode") = std::string(nameOf(SolverSettings{}.mode)),                             \
-    py::arg("precision") = std::string(nameOf(SolverSettings{}.precision)),                   \
-    py::arg("bending") = std::string(nameOf(SolverSettings{}.bending)),                       \
-    py::arg("time_step") = SolverSettings{}.timeStep,                                         \
-    py::arg("relaxation") = SolverSettings{}.relaxation,                                      \
-    py::arg("iterations") = SolverSettings{}.iterations,                                      \
-    py::arg("max_joint_turn") = SolverSettings{}.maxJointTurn,                                \
-    py::arg("substeps") = SolverSettings{}.substeps,                                          \
-    py::arg("structural_damping") = SolverSettings{}.structuralDamping,                       \
-    py::arg("density") = FluidSettings{}.density,                                             \
-    py::arg("viscosity") = FluidSettings{}.viscosity,                                         \
-    py::arg("drag") = std::string(nameOf(FluidSettings{}.drag)),                              \
-    py::arg("gravity") = py::make_tuple(FluidSettings{}.gravity.x, FluidSettings{}.gravity.y, \
-                                        FluidSettings{}.gravity.z),                           \
-    py::arg("threads") = SolverSettings{}.threads
+/// Settings from the keyword arguments World(...) and WorldDesc(...) take: any setting of the
+/// table (anemone/settings.hpp) by its key, the rest at their defaults; each checked against the
+/// range a scene file has (ValueError otherwise, TypeError for a key that is no setting).
+WorldSettings settingsOf(const py::kwargs& keywords);
+/// Every setting of the table by its key (enums by name, gravity as a list).
+py::dict settingsDict(const WorldSettings& settings);
 
 /// A fiber from add_fiber's arguments, checked (ValueError naming `what`).
 FiberDesc fiberOf(const Array& nodes, const Array& radii, double stiffness, double exponent,

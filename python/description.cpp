@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <type_traits>
 
 #include "bindings.hpp"
 
@@ -40,45 +41,90 @@ void requireRoom(const WorldDesc& desc, double adding, const char* what) {
 
 }  // namespace
 
-WorldSettings settingsOf(const SettingsArguments& a) {
+namespace {
+
+std::string numberText(double v) {
+    std::ostringstream out;
+    out << v;
+    return out.str();
+}
+
+// One keyword's value as the setting's type, in its range.
+template <class E>
+requires std::is_enum_v<E> E settingValue(const py::handle& value, const E&, AnyValue,
+                                          const std::string& key) {
+    if (!py::isinstance<py::str>(value))
+        throw std::invalid_argument(key + ": expected " + choiceList<E>() + ", a string");
+    return enumArgument<E>(value.cast<std::string>(), key.c_str());
+}
+double settingValue(const py::handle& value, const double&, const SettingRange& range,
+                    const std::string& key) {
+    const bool number = (py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value)) &&
+                        !py::isinstance<py::bool_>(value);
+    if (!number) throw std::invalid_argument(key + ": expected a number");
+    const double v = value.cast<double>();
+    require(range.contains(v), key + ": " + numberText(v) + " is out of range " +
+                                   (range.minExclusive ? "(" : "[") + numberText(range.min) + ", " +
+                                   numberText(range.max) + "]");
+    return v;
+}
+int settingValue(const py::handle& value, const int&, const CountRange& range,
+                 const std::string& key) {
+    if (!py::isinstance<py::int_>(value) || py::isinstance<py::bool_>(value))
+        throw std::invalid_argument(key + ": expected a whole number");
+    const long long v = value.cast<long long>();
+    require(range.contains(v), key + ": " + std::to_string(v) + " is out of range [" +
+                                   std::to_string(range.min) + ", " + std::to_string(range.max) +
+                                   "]");
+    return static_cast<int>(v);
+}
+Vec3 settingValue(const py::handle& value, const Vec3&, AnyValue any, const std::string& key) {
+    // Any sequence of three numbers.
+    const Array a = Array::ensure(value);
+    if (!a) throw std::invalid_argument(key + ": three numbers, " + any.unit);
+    const Vec3 v = vec3Of(std::vector<double>(a.data(), a.data() + a.size()), key.c_str());
+    for (int axis = 0; axis < 3; ++axis) finite(v[axis], key.c_str());
+    return v;
+}
+
+}  // namespace
+
+WorldSettings settingsOf(const py::kwargs& keywords) {
     WorldSettings settings;
-    SolverSettings& solver = settings.solver;
-    using Ranges = SolverSettings;
-    auto number = [](double v) {
-        std::ostringstream out;
-        out << v;
-        return out.str();
-    };
-    auto inRange = [&](double value, SettingRange range, const char* what) {
-        require(range.contains(value), std::string(what) + ": " + number(value) +
-                                           " is out of range " + (range.minExclusive ? "(" : "[") +
-                                           number(range.min) + ", " + number(range.max) + "]");
-        return value;
-    };
-    auto countInRange = [](int value, CountRange range, const char* what) {
-        require(range.contains(value), std::string(what) + ": " + std::to_string(value) +
-                                           " is out of range [" + std::to_string(range.min) + ", " +
-                                           std::to_string(range.max) + "]");
-        return value;
-    };
-    solver.mode = enumArgument<SolverMode>(a.mode, "mode");
-    solver.precision = enumArgument<Precision>(a.precision, "precision");
-    solver.bending = enumArgument<BendingLaw>(a.bending, "bending");
-    solver.timeStep = inRange(a.timeStep, Ranges::kTimeStepRange, "time_step");
-    solver.relaxation = inRange(a.relaxation, Ranges::kRelaxationRange, "relaxation");
-    solver.iterations = countInRange(a.iterations, Ranges::kIterationsRange, "iterations");
-    solver.maxJointTurn = inRange(a.maxJointTurn, Ranges::kMaxJointTurnRange, "max_joint_turn");
-    solver.substeps = countInRange(a.substeps, Ranges::kSubstepsRange, "substeps");
-    solver.structuralDamping =
-        inRange(a.structuralDamping, Ranges::kStructuralDampingRange, "structural_damping");
-    solver.threads = countInRange(a.threads, Ranges::kThreadsRange, "threads");
-    FluidSettings& fluid = settings.fluid;
-    fluid.density = inRange(a.density, FluidSettings::kDensityRange, "density");
-    fluid.viscosity = inRange(a.viscosity, FluidSettings::kViscosityRange, "viscosity");
-    fluid.drag = enumArgument<DragModel>(a.drag, "drag");
-    fluid.gravity = vec3Of(a.gravity, "gravity");
-    for (int axis = 0; axis < 3; ++axis) finite(fluid.gravity[axis], "gravity");
+    for (const auto& [name, value] : keywords) {
+        const std::string key = py::str(name);
+        bool known = false;
+        forEachSetting(settings, [&](const SettingInfo& info, auto& member, const auto& range) {
+            if (info.key != key) return;
+            known = true;
+            member = settingValue(value, member, range, key);
+        });
+        if (!known) {
+            std::string keys;
+            forEachSetting(settings, [&](const SettingInfo& info, const auto&, const auto&) {
+                keys += (keys.empty() ? "" : ", ") + std::string(info.key);
+            });
+            throw py::type_error("unexpected keyword argument '" + key + "'; the settings are " +
+                                 keys);
+        }
+    }
     return settings;
+}
+
+py::dict settingsDict(const WorldSettings& settings) {
+    py::dict out;
+    forEachSetting(settings, [&](const SettingInfo& info, const auto& value, const auto&) {
+        using Value = std::decay_t<decltype(value)>;
+        const py::str key(std::string(info.key));
+        if constexpr (std::is_enum_v<Value>) {
+            out[key] = std::string(nameOf(value));
+        } else if constexpr (std::is_same_v<Value, Vec3>) {
+            out[key] = py::make_tuple(value.x, value.y, value.z);
+        } else {
+            out[key] = value;
+        }
+    });
+    return out;
 }
 
 FiberDesc fiberOf(const Array& nodes, const Array& radii, double stiffness, double exponent,
@@ -108,15 +154,60 @@ void bindDescription(py::module_& m) {
         },
         "The anemone species presets (docs/species.md), as scene files name them.");
 
+    m.def(
+        "settings_table",
+        [] {
+            py::list rows;
+            const WorldSettings defaults;
+            forEachSetting(defaults,
+                           [&](const SettingInfo& info, const auto& value, const auto& range) {
+                               using Value = std::decay_t<decltype(value)>;
+                               using Range = std::decay_t<decltype(range)>;
+                               py::dict row;
+                               row["section"] = std::string(info.section);
+                               row["key"] = std::string(info.key);
+                               row["doc"] = std::string(info.doc);
+                               row["saved"] = info.saved;
+                               row["min"] = py::none();
+                               row["max"] = py::none();
+                               row["min_exclusive"] = false;
+                               row["unit"] = "";
+                               row["choices"] = py::none();
+                               if constexpr (std::is_enum_v<Value>) {
+                                   row["default"] = std::string(nameOf(value));
+                                   py::list choices;
+                                   for (const std::string_view name : enumNames<Value>())
+                                       choices.append(std::string(name));
+                                   row["choices"] = choices;
+                               } else if constexpr (std::is_same_v<Value, Vec3>) {
+                                   row["default"] = py::make_tuple(value.x, value.y, value.z);
+                                   row["unit"] = range.unit;
+                               } else {
+                                   row["default"] = value;
+                                   row["min"] = double(range.min);
+                                   row["max"] = double(range.max);
+                                   if constexpr (std::is_same_v<Range, SettingRange>) {
+                                       row["min_exclusive"] = range.minExclusive;
+                                       row["unit"] = range.unit;
+                                   }
+                               }
+                               rows.append(row);
+                           });
+            return rows;
+        },
+        "The world's settings (anemone/settings.hpp's table): section and key as scene files "
+        "and World(...) name them, a line of doc, whether scene files save it, the default, the "
+        "range and unit, or an enum's choices.");
+
     py::class_<WorldDesc>(m, "WorldDesc",
                           "A world being described in Python, before it is built: World(desc). "
                           "Add the sea floor first, so that anemones and seagrass stand on it.")
-        .def(settingsConstructor([](const WorldSettings& settings) {
+        .def(py::init([](const py::kwargs& settings) {
                  WorldDesc desc;
-                 desc.settings = settings;
+                 desc.settings = settingsOf(settings);
                  return desc;
              }),
-             py::kw_only(), ANEMONE_SETTINGS_ARGUMENTS)
+             "Settings by their scene-file keys (docs/scene-format.md), the rest at defaults.")
         .def_readwrite("field", &WorldDesc::field,
                        "The flow field: add singularities and carriers to it.")
         .def_property_readonly("fiber_count", [](const WorldDesc& d) { return d.fibers.size(); })

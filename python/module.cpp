@@ -420,8 +420,9 @@ PYBIND11_MODULE(_anemone, m) {
     py::class_<World>(m, "World",
                       "Fibers in a flow field and the solver that moves them. Build one from a "
                       "Scene, or empty with settings and add fibers and singularities.")
-        .def(settingsConstructor([](const WorldSettings& settings) { return World(settings); }),
-             ANEMONE_SETTINGS_ARGUMENTS)
+        .def(py::init([](const py::kwargs& settings) { return World(settingsOf(settings)); }),
+             "An empty world: settings by their scene-file keys (docs/scene-format.md), the rest "
+             "at their defaults.")
         .def(py::init([](const Scene& scene, int threads, const std::string& isa) {
                  WorldDesc desc = scene.world;
                  desc.settings.solver.threads = threadsArgument(threads);
@@ -629,21 +630,7 @@ PYBIND11_MODULE(_anemone, m) {
             [](const World& w) { return std::string(nameOf(w.instructionSet())); },
             "The build of the solver's kernels the steps run with.")
         .def_property_readonly(
-            "settings",
-            [](const World& w) {
-                const WorldSettings& s = w.settings();
-                return py::dict(py::arg("mode") = std::string(nameOf(s.solver.mode)),
-                                py::arg("bending") = std::string(nameOf(s.solver.bending)),
-                                py::arg("precision") = std::string(nameOf(s.solver.precision)),
-                                py::arg("time_step") = s.solver.timeStep,
-                                py::arg("relaxation") = s.solver.relaxation,
-                                py::arg("iterations") = s.solver.iterations,
-                                py::arg("substeps") = s.solver.substeps,
-                                py::arg("cull_speed") = s.solver.cullSpeed,
-                                py::arg("density") = s.fluid.density,
-                                py::arg("viscosity") = s.fluid.viscosity,
-                                py::arg("drag") = std::string(nameOf(s.fluid.drag)));
-            },
+            "settings", [](const World& w) { return settingsDict(w.settings()); },
             "The settings as the scene format names them.")
         .def(
             "set_solver_mode",

@@ -1,6 +1,8 @@
 // The world's settings: every option of the fluid and the solver, with its default and its valid
-// range stated once. The scene loader, the viewer's sliders, the CLI and the solver all read the
-// ranges from here, and the enums' names from their nameOf (anemone/enum_names.hpp).
+// range stated once, and one table of them (forEachSetting) that gives each its scene-file key
+// and its line of doc. The scene loader and writer, Python's keywords and settings dict, the
+// viewer's sliders, the CLI and the solver all read the ranges from here, and the enums' names
+// from their nameOf (anemone/enum_names.hpp).
 #pragma once
 
 #include <anemone/enum_names.hpp>
@@ -198,5 +200,73 @@ struct WorldSettings {
     FluidSettings fluid;
     SolverSettings solver;
 };
+
+// ---- the table of settings ---------------------------------------------------------------------
+
+/// How a setting is named and described outside C++: the scene file's `[section]` and key (also
+/// Python's keyword and settings-dict key), its unit and one line of doc (docs/scene-format.md
+/// has a row for each saved one, checked by a test).
+struct SettingInfo {
+    std::string_view section;  ///< "fluid" or "solver"
+    std::string_view key;
+    std::string_view doc;
+    /// Written to and read from scene files. Threads and the instruction set are not: they are
+    /// the machine's, not the scene's.
+    bool saved = true;
+};
+
+/// The range of a setting that has none of its own (an enum's names are its range).
+struct AnyValue {
+    const char* unit = "";
+};
+
+/// Calls visit(info, member, range) for every setting of `settings` (a WorldSettings, const or
+/// not), in the scene format's order: member is a double, int, enum or Vec3 lvalue; range is a
+/// SettingRange (double, Vec3: per component), a CountRange (int) or AnyValue (enum, Vec3). A
+/// new setting is a member above and a line here; the loader, the writer, Python and the docs
+/// test follow.
+template <class Settings, class Visit>
+constexpr void forEachSetting(Settings& s, Visit&& visit) {
+    using Solver = SolverSettings;
+    using Fluid = FluidSettings;
+    visit(SettingInfo{"solver", "mode", "paper (quasi-static) or dynamic"}, s.solver.mode,
+          AnyValue{});
+    visit(SettingInfo{"solver", "bending", "paper (eq. 10-12) or beam (Euler-Bernoulli)"},
+          s.solver.bending, AnyValue{});
+    visit(SettingInfo{"solver", "time_step", "the step step() takes with no argument"},
+          s.solver.timeStep, Solver::kTimeStepRange);
+    visit(SettingInfo{"solver", "relaxation",
+                      "paper mode: the fraction of the way to the target "
+                      "per 50 ms"},
+          s.solver.relaxation, Solver::kRelaxationRange);
+    visit(SettingInfo{"solver", "iterations", "paper mode: passes per step"}, s.solver.iterations,
+          Solver::kIterationsRange);
+    visit(SettingInfo{"solver", "max_joint_turn", "paper mode: a joint's largest turn per pass"},
+          s.solver.maxJointTurn, Solver::kMaxJointTurnRange);
+    visit(SettingInfo{"solver", "substeps", "dynamic mode: substeps per step"}, s.solver.substeps,
+          Solver::kSubstepsRange);
+    visit(SettingInfo{"solver", "structural_damping", "dynamic mode: each joint's damping ratio"},
+          s.solver.structuralDamping, Solver::kStructuralDampingRange);
+    visit(SettingInfo{"solver", "cull_speed",
+                      "culling: the speed below which a singularity's "
+                      "reach ends; 0 = exact"},
+          s.solver.cullSpeed, Solver::kCullSpeedRange);
+    visit(SettingInfo{"solver", "precision", "double (the reference) or single (fast)"},
+          s.solver.precision, AnyValue{});
+    visit(SettingInfo{"solver", "threads", "worker threads; 0 = all cores", false},
+          s.solver.threads, Solver::kThreadsRange);
+    visit(SettingInfo{"solver", "instruction_set",
+                      "the kernels' build: best, baseline, avx2, "
+                      "avx512",
+                      false},
+          s.solver.instructionSet, AnyValue{});
+    visit(SettingInfo{"fluid", "density", "rho"}, s.fluid.density, Fluid::kDensityRange);
+    visit(SettingInfo{"fluid", "viscosity", "mu; the quadratic drag's Reynolds number"},
+          s.fluid.viscosity, Fluid::kViscosityRange);
+    visit(SettingInfo{"fluid", "drag", "linear (eq. 9) or quadratic (eq. 6-8)"}, s.fluid.drag,
+          AnyValue{});
+    visit(SettingInfo{"fluid", "gravity", "acts on the fiber's density less the fluid's"},
+          s.fluid.gravity, AnyValue{"m/s^2"});
+}
 
 }  // namespace anemone

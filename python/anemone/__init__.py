@@ -5,7 +5,8 @@ Units are SI and z is up, as in the scene files (docs/scene-format.md)."""
 
 from ._anemone import (Diagnostic, Field, MarineSnow, PointCacheWriter, Scene, SimulationWriter, Skin,
                        Timeline, World, WorldDesc, WorldState, _load_scene, fish_mesh,
-                       meadow_benchmark, rewrite_scene, rock_meshes, species_names, terrain_mesh)
+                       meadow_benchmark, rewrite_scene, rock_meshes, settings_table, species_names,
+                       terrain_mesh)
 
 from .bake import bake, bake_partition, merge_bake, partition, read_bake, read_simulation
 
@@ -13,7 +14,7 @@ __all__ = ["bake", "bake_partition", "merge_bake", "partition", "read_bake", "re
            "Diagnostic", "Field", "MarineSnow", "PointCacheWriter", "Scene", "SceneError", "SimulationWriter",
            "Skin", "Timeline",
            "World", "WorldDesc", "WorldState", "species_names", "fish_mesh", "load_scene", "meadow_benchmark", "rewrite_scene",
-           "rock_meshes", "terrain_mesh"]
+           "rock_meshes", "settings_table", "terrain_mesh"]
 
 
 class SceneError(Exception):

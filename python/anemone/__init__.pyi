@@ -1,7 +1,7 @@
 # Types of the anemone module (the compiled part is anemone._anemone). tests/test_docs.py checks
 # that every public name of the module and of its classes is declared here.
 from os import PathLike
-from typing import Any, Optional, Sequence, TypedDict, overload
+from typing import Any, Optional, Sequence, TypedDict, Unpack, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -86,15 +86,45 @@ class Field:
     def carrier_pose(self, index: int, time: float) -> dict: ...
     def center_at(self, index: int, time: float) -> list[float]: ...
 
+class Settings(TypedDict, total=False):
+    """The world's settings by their scene-file keys (settings_table() lists them with their
+    ranges; tests/test_docs.py checks that these keys are the table's)."""
+    mode: str
+    bending: str
+    time_step: float
+    relaxation: float
+    iterations: int
+    max_joint_turn: float
+    substeps: int
+    structural_damping: float
+    cull_speed: float
+    precision: str
+    threads: int
+    instruction_set: str
+    density: float
+    viscosity: float
+    drag: str
+    gravity: Sequence[float]
+
+class SettingRow(TypedDict):
+    section: str
+    key: str
+    doc: str
+    saved: bool
+    default: Any
+    min: Optional[float]
+    max: Optional[float]
+    min_exclusive: bool
+    unit: str
+    choices: Optional[list[str]]
+
+def settings_table() -> list[SettingRow]: ...
+
 class WorldDesc:
     field: Field
     fiber_count: int
     node_count: int
-    def __init__(self, *, mode: str = ..., precision: str = ..., bending: str = ...,
-                 time_step: float = ..., relaxation: float = ..., iterations: int = ...,
-                 max_joint_turn: float = ..., substeps: int = ...,
-                 structural_damping: float = ..., density: float = ..., viscosity: float = ...,
-                 drag: str = ..., gravity: Sequence[float] = ..., threads: int = ...) -> None: ...
+    def __init__(self, **settings: Unpack[Settings]) -> None: ...
     def add_fiber(self, nodes: npt.ArrayLike, radii: npt.ArrayLike, stiffness: float = ...,
                   exponent: float = ..., density: float = ..., young_modulus: float = ...,
                   thickness: float = ...) -> int: ...
@@ -134,18 +164,14 @@ class World:
     fiber_groups: list[str]
     field: Field
     instruction_set: str
-    settings: dict
+    settings: Settings
     @overload
     def __init__(self, scene: Scene, threads: int = ..., instruction_set: str = ...) -> None: ...
     @overload
     def __init__(self, desc: WorldDesc, threads: int = ...,
                  instruction_set: str = ...) -> None: ...
     @overload
-    def __init__(self, *, mode: str = ..., precision: str = ..., bending: str = ...,
-                 time_step: float = ..., relaxation: float = ..., iterations: int = ...,
-                 max_joint_turn: float = ..., substeps: int = ...,
-                 structural_damping: float = ..., density: float = ..., viscosity: float = ...,
-                 drag: str = ..., gravity: Sequence[float] = ..., threads: int = ...) -> None: ...
+    def __init__(self, **settings: Unpack[Settings]) -> None: ...
     def add_fiber(self, nodes: npt.ArrayLike, radii: npt.ArrayLike, stiffness: float = ...,
                   exponent: float = ..., density: float = ..., young_modulus: float = ...,
                   thickness: float = ...) -> int: ...

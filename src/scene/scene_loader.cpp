@@ -11,6 +11,7 @@
 #include <array>
 #include <fstream>
 #include <sstream>
+#include <type_traits>
 #include <unordered_map>
 
 #include "diagnostics.hpp"
@@ -996,6 +997,33 @@ void withTable(TableReader& root, std::string_view key, Read&& read) {
     read(reader);
 }
 
+// One setting of the table (anemone/settings.hpp), by its type; an absent key keeps the default.
+template <class E>
+requires std::is_enum_v<E>
+void readSetting(TableReader& t, std::string_view key, E& value, AnyValue) {
+    value = t.enumeration(key, value);
+}
+void readSetting(TableReader& t, std::string_view key, double& value, const SettingRange& range) {
+    value = t.number(key, value, NumberRule::of(range));
+}
+void readSetting(TableReader& t, std::string_view key, int& value, const CountRange& range) {
+    value = t.count(key, value, range);
+}
+void readSetting(TableReader& t, std::string_view key, Vec3& value, AnyValue any) {
+    value = t.vec3(key, NumberRule::any(any.unit)).value_or(value);
+}
+
+// [fluid] and [solver]: every saved setting of the table.
+void readSettings(TableReader& root, WorldSettings& settings) {
+    for (const std::string_view section : {std::string_view("fluid"), std::string_view("solver")}) {
+        withTable(root, section, [&](TableReader& t) {
+            forEachSetting(settings, [&](const SettingInfo& info, auto& member, const auto& range) {
+                if (info.section == section && info.saved) readSetting(t, info.key, member, range);
+            });
+        });
+    }
+}
+
 Scene readScene(TableReader& root, std::string_view fileName, const SceneLoadOptions& options) {
     Scene scene;
     scene.name = std::filesystem::path(fileName).stem().string();
@@ -1014,35 +1042,7 @@ Scene readScene(TableReader& root, std::string_view fileName, const SceneLoadOpt
         scene.camera = std::move(camera);
     });
     WorldSettings& settings = scene.world.settings;
-    withTable(root, "fluid", [&](TableReader& t) {
-        FluidSettings& fluid = settings.fluid;
-        fluid.density =
-            t.number("density", fluid.density, NumberRule::of(FluidSettings::kDensityRange));
-        fluid.viscosity =
-            t.number("viscosity", fluid.viscosity, NumberRule::of(FluidSettings::kViscosityRange));
-        fluid.drag = t.enumeration("drag", fluid.drag);
-        settings.fluid.gravity =
-            t.vec3("gravity", NumberRule::any("m/s^2")).value_or(settings.fluid.gravity);
-    });
-    withTable(root, "solver", [&](TableReader& t) {
-        SolverSettings& solver = settings.solver;
-        using Ranges = SolverSettings;
-        solver.mode = t.enumeration("mode", solver.mode);
-        solver.bending = t.enumeration("bending", solver.bending);
-        solver.timeStep =
-            t.number("time_step", solver.timeStep, NumberRule::of(Ranges::kTimeStepRange));
-        solver.relaxation =
-            t.number("relaxation", solver.relaxation, NumberRule::of(Ranges::kRelaxationRange));
-        solver.iterations = t.count("iterations", solver.iterations, Ranges::kIterationsRange);
-        solver.maxJointTurn = t.number("max_joint_turn", solver.maxJointTurn,
-                                       NumberRule::of(Ranges::kMaxJointTurnRange));
-        solver.substeps = t.count("substeps", solver.substeps, Ranges::kSubstepsRange);
-        solver.structuralDamping = t.number("structural_damping", solver.structuralDamping,
-                                            NumberRule::of(Ranges::kStructuralDampingRange));
-        solver.cullSpeed =
-            t.number("cull_speed", solver.cullSpeed, NumberRule::of(Ranges::kCullSpeedRange));
-        solver.precision = t.enumeration("precision", solver.precision);
-    });
+    readSettings(root, settings);
     NodeBudget nodes(options.memoryBudget > 0 ? options.memoryBudget : defaultMemoryBudget(),
                      settings.solver.precision);
     Loading loading{options, std::filesystem::path(fileName).parent_path(), nodes, scene.sources};

@@ -8,6 +8,7 @@
 #include "toml_nesting.hpp"
 
 #include <sstream>
+#include <type_traits>
 
 namespace anemone {
 namespace {
@@ -71,24 +72,20 @@ std::string rewriteScene(std::string_view originalText, const Scene& scene, std:
         return {};
     }
     const WorldSettings& settings = scene.world.settings;
-    toml::table solver;
-    solver.insert("mode", nameOf(settings.solver.mode));
-    solver.insert("bending", nameOf(settings.solver.bending));
-    solver.insert("time_step", settings.solver.timeStep);
-    solver.insert("relaxation", settings.solver.relaxation);
-    solver.insert("iterations", settings.solver.iterations);
-    solver.insert("max_joint_turn", settings.solver.maxJointTurn);
-    solver.insert("substeps", settings.solver.substeps);
-    solver.insert("structural_damping", settings.solver.structuralDamping);
-    solver.insert("cull_speed", settings.solver.cullSpeed);
-    solver.insert("precision", nameOf(settings.solver.precision));
+    toml::table solver, fluid;
+    forEachSetting(settings, [&](const SettingInfo& info, const auto& value, const auto&) {
+        if (!info.saved) return;
+        toml::table& section = info.section == "fluid" ? fluid : solver;
+        using Value = std::decay_t<decltype(value)>;
+        if constexpr (std::is_enum_v<Value>) {
+            section.insert(info.key, nameOf(value));
+        } else if constexpr (std::is_same_v<Value, Vec3>) {
+            section.insert(info.key, vec3(value));
+        } else {
+            section.insert(info.key, value);
+        }
+    });
     document.insert_or_assign("solver", std::move(solver));
-
-    toml::table fluid;
-    fluid.insert("density", settings.fluid.density);
-    fluid.insert("viscosity", settings.fluid.viscosity);
-    fluid.insert("drag", nameOf(settings.fluid.drag));
-    fluid.insert("gravity", vec3(settings.fluid.gravity));
     document.insert_or_assign("fluid", std::move(fluid));
 
     if (scene.camera) {
