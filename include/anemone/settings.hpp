@@ -19,6 +19,19 @@ enum class DragModel {
     Quadratic,  ///< eq. 6-8: F = 1/2 rho |V|^2 L 2r C_D(Re) V/|V|, Re = rho |V| 2r / mu
 };
 
+/// Which part of the flow a fiber's drag acts on (docs/validation.md#drag-direction).
+enum class DragDirection {
+    /// The paper's law under the paper's bending, the normal one under the beam law (the
+    /// calibrated law, for which the along-the-flow drag is 5 to 15 % of the length off).
+    Auto,
+    /// The whole relative flow, as the paper (eq. 6-9): a blade lying along the flow is pushed
+    /// as hard as one across it.
+    Flow,
+    /// Pressure drag (the drag law) on the flow's component across each segment, and skin
+    /// friction (`skinFriction`) along it: a slender body in a current, as in the flume studies.
+    Normal,
+};
+
 enum class SolverMode {
     /// The paper's quasi-static algorithm (section 4), with relaxation
     /// (docs/paper-map.md#relaxation).
@@ -66,6 +79,17 @@ constexpr std::string_view nameOf(DragModel v) {
             return "linear";
         case DragModel::Quadratic:
             return "quadratic";
+    }
+    return {};
+}
+constexpr std::string_view nameOf(DragDirection v) {
+    switch (v) {
+        case DragDirection::Auto:
+            return "auto";
+        case DragDirection::Flow:
+            return "flow";
+        case DragDirection::Normal:
+            return "normal";
     }
     return {};
 }
@@ -144,11 +168,20 @@ struct FluidSettings {
     static constexpr double kInfinity = std::numeric_limits<double>::infinity();
     static constexpr SettingRange kDensityRange{0.0, kInfinity, true, "kg/m^3"};
     static constexpr SettingRange kViscosityRange{0.0, kInfinity, true, "N s/m^2"};
+    static constexpr SettingRange kSkinFrictionRange{0.0, 1.0, false, ""};
 
     double density = 1025.0;     ///< rho, kg/m^3 (sea water; the paper used 1000)
     double viscosity = 1.15e-3;  ///< mu, N s/m^2 (only the quadratic drag uses it)
     DragModel drag = DragModel::Linear;
     Vec3 gravity{0, 0, -9.81};  ///< m/s^2; acts on the difference of fiber and fluid density
+    DragDirection dragDirection = DragDirection::Auto;
+    /// Normal drag: the skin-friction coefficient C_f along a segment, on its wetted perimeter
+    /// pi d: 1/2 rho C_f pi d |V_t| V_t per length (quadratic drag); the linear drag takes the
+    /// same share of its normal coefficient, pi C_f / 1.2. 0.01 is a cylinder's at Re ~ 1e4.
+    double skinFriction = 0.01;
+
+    /// The direction a bending law drags with (Auto resolved).
+    [[nodiscard]] constexpr DragDirection dragDirectionFor(BendingLaw bending) const;
 };
 
 struct SolverSettings {
@@ -195,6 +228,23 @@ struct SolverSettings {
     /// A set the processor cannot run falls back to the best it can.
     InstructionSet instructionSet = InstructionSet::Best;
 };
+
+constexpr DragDirection FluidSettings::dragDirectionFor(BendingLaw bending) const {
+    switch (dragDirection) {
+        case DragDirection::Auto:
+            switch (bending) {
+                case BendingLaw::Paper:
+                    return DragDirection::Flow;
+                case BendingLaw::Beam:
+                    return DragDirection::Normal;
+            }
+            return DragDirection::Flow;
+        case DragDirection::Flow:
+        case DragDirection::Normal:
+            return dragDirection;
+    }
+    return dragDirection;
+}
 
 struct WorldSettings {
     FluidSettings fluid;
@@ -267,6 +317,12 @@ constexpr void forEachSetting(Settings& s, Visit&& visit) {
           AnyValue{});
     visit(SettingInfo{"fluid", "gravity", "acts on the fiber's density less the fluid's"},
           s.fluid.gravity, AnyValue{"m/s^2"});
+    visit(SettingInfo{"fluid", "drag_direction",
+                      "the flow the drag acts on: auto, flow (the "
+                      "paper's) or normal (across the segment)"},
+          s.fluid.dragDirection, AnyValue{});
+    visit(SettingInfo{"fluid", "skin_friction", "normal drag: C_f along the segment"},
+          s.fluid.skinFriction, Fluid::kSkinFrictionRange);
 }
 
 }  // namespace anemone

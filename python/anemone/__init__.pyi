@@ -105,6 +105,8 @@ class Settings(TypedDict, total=False):
     viscosity: float
     drag: str
     gravity: Sequence[float]
+    drag_direction: str
+    skin_friction: float
 
 class SettingRow(TypedDict):
     section: str

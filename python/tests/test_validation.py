@@ -58,6 +58,15 @@ def test_a_buoyant_blade_in_a_current_follows_solve_bvp_within_one_percent(resul
         assert row["error_shape"] < 1e-2
 
 
+def test_the_normal_drag_follows_its_elastica_where_the_along_the_flow_drag_does_not(results):
+    # The paper's drag pushes a bent blade as hard as a straight one: several % of the length
+    # off the elastica whose drag acts across the blade; the normal drag is on it.
+    assert {row["direction"] for row in results["drag"]} == {"flow", "normal"}
+    for row in results["direction"]:
+        assert row["normal"] < 5e-3, row
+        assert row["flow"] > 5e-2, row
+
+
 def test_the_error_falls_as_the_square_of_the_spacing(results):
     rows = results["convergence"]
     assert [r["nodes"] for r in rows] == list(beam.NODE_COUNTS)

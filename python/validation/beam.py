@@ -71,11 +71,15 @@ class Settings:
     relaxation: float = 0.3  # the fixed point oscillates at 0.5 for P L^2 / (E I) = 10
     stiffness: float = 1.0  # K of the paper's law
     current: float = 0.0  # m/s along +x
+    drag_direction: str = "flow"  # the cases against dead loads; "normal" against elastica_flow
+    skin_friction: float = 0.01
 
 
 def build(beam: Cantilever, settings: Settings) -> anemone.World:
     world = anemone.World(bending=settings.bending, mode=settings.mode, drag=settings.drag,
-                          relaxation=settings.relaxation, max_joint_turn=0.15, threads=1)
+                          relaxation=settings.relaxation, max_joint_turn=0.15, threads=1,
+                          drag_direction=settings.drag_direction,
+                          skin_friction=settings.skin_friction)
     z = np.linspace(0.0, beam.length, beam.nodes)
     nodes = np.stack([np.zeros_like(z), np.zeros_like(z), z], axis=1)
     world.add_fiber(nodes, np.full(beam.nodes, beam.radius), stiffness=settings.stiffness,
@@ -178,6 +182,63 @@ def elastica_bvp(beam: Cantilever, distributed=(0.0, 0.0), tip=(0.0, 0.0), point
     return at, np.stack([y[2], y[3]], axis=1)
 
 
+def normal_drag_coefficients(beam: Cantilever, drag: str, skin_friction: float):
+    """The solver's normal-drag law per length (docs/validation.md#drag-direction): the
+    coefficient on the flow across the fiber and on the flow along it, for |V| V (quadratic) or V
+    (linear)."""
+    if drag == "linear":
+        across = 0.5 * WATER * beam.radius  # eq. 9: A V per length
+        return across, across * math.pi * skin_friction / 1.2
+    across = WATER * beam.radius * 1.2  # 1/2 rho 2r C_D, C_D = 1.2 (Re < 5e5)
+    return across, 0.5 * WATER * skin_friction * math.pi * 2.0 * beam.radius
+
+
+def elastica_flow_bvp(beam: Cantilever, drag: str, current: float, skin_friction: float,
+                      points: int = 400, continuation: int = 1):
+    """The elastica of a buoyant cantilever in a uniform current U along +x whose drag acts on
+    the flow's component across the fiber, with skin friction along it: the loads follow the
+    shape. With theta the tangent's angle from z, t = (sin theta, cos theta) and
+    n = (cos theta, -sin theta), U_n = U cos(theta) n and U_t = U sin(theta) t. The force carried
+    at s, N(s), obeys N' = -q(theta), N(L) = 0, and E I theta'' = N x t as in elastica_bvp.
+    Strong currents are reached by continuation from weak ones. Returns s, (x, z) and the
+    horizontal force at the root, N_x(0)."""
+    L, EI = beam.length, beam.bending_stiffness
+    across, along = normal_drag_coefficients(beam, drag, skin_friction)
+    fiber_density = beam.density if beam.density > 0 else WATER
+    qz_buoyancy = (WATER - fiber_density) * math.pi * beam.radius**2 * GRAVITY
+
+    def loads(theta, u):
+        un, ut = u * np.cos(theta), u * np.sin(theta)
+        if drag == "linear":
+            fn, ft = across * un, along * ut
+        else:
+            fn, ft = across * np.abs(un) * un, along * np.abs(ut) * ut
+        return fn * np.cos(theta) + ft * np.sin(theta), -fn * np.sin(theta) + ft * np.cos(
+            theta) + qz_buoyancy
+
+    s = np.linspace(0.0, L, 60)
+    guess = np.zeros((6, s.size))
+    guess[3] = s
+    solution = None
+    for u in np.linspace(current / continuation, current, continuation):
+        def rhs(t, y, u=u):
+            theta, dtheta, x, z, nx, nz = y
+            qx, qz = loads(theta, u)
+            return np.vstack([dtheta, (nz * np.sin(theta) - nx * np.cos(theta)) / EI,
+                              np.sin(theta), np.cos(theta), -qx, -qz])
+
+        def boundary(y0, y1):
+            return np.array([y0[0], y1[1], y0[2], y0[3], y1[4], y1[5]])
+
+        solution = solve_bvp(rhs, boundary, s, guess, tol=1e-10, max_nodes=200000)
+        if not solution.success:
+            raise RuntimeError(f"solve_bvp at U = {u:g}: {solution.message}")
+        s, guess = solution.x, solution.y
+    at = np.linspace(0.0, L, points)
+    y = solution.sol(at)
+    return at, np.stack([y[2], y[3]], axis=1), float(y[4, 0])
+
+
 def natural_frequency(beam: Cantilever) -> float:
     """Euler-Bernoulli's first natural frequency of a cantilever, Hz, with the mass per length of
     the fiber plus the water it carries along (rho_fluid pi r^2)."""
@@ -230,18 +291,41 @@ def drag_bent(beam: Cantilever, drag: str, current: float,
     settings = settings or Settings()
     settings.drag, settings.current = drag, current
     shape = settle(build(beam, settings))
-    s, reference = elastica_bvp(beam, drag_loads(beam, drag, current))
+    if settings.drag_direction == "normal":
+        s, reference, _ = elastica_flow_bvp(beam, drag, current, settings.skin_friction,
+                                            continuation=8)
+    else:
+        s, reference = elastica_bvp(beam, drag_loads(beam, drag, current))
     arc = np.linspace(0.0, beam.length, beam.nodes)
     x_at = np.interp(arc, s, reference[:, 0])
     z_at = np.interp(arc, s, reference[:, 1])
     tip_distance = math.hypot(reference[-1, 0], reference[-1, 1])
-    return {"drag": drag, "current": current,
+    return {"drag": drag, "direction": settings.drag_direction, "current": current,
             "tip": [float(reference[-1, 0]), float(reference[-1, 1])],
             "solver_tip": [float(shape[-1, 0]), float(shape[-1, 2])],
             "error_tip": math.hypot(shape[-1, 0] - reference[-1, 0],
                                     shape[-1, 2] - reference[-1, 1]) / tip_distance,
             "error_shape": float(np.max(np.hypot(shape[:, 0] - x_at, shape[:, 2] - z_at)))
             / beam.length, "reference_shape": reference, "solver_shape": shape}
+
+
+def drag_direction(beam: Cantilever, drag: str, load: float) -> dict:
+    """A neutrally buoyant cantilever in a current whose along-the-flow drag per length would be
+    q = load E I / L^3: the tip under the paper's along-the-flow drag and under the normal drag,
+    both against the elastica with normal drag (no skin friction)."""
+    EI, L = beam.bending_stiffness, beam.length
+    q = load * EI / L**3
+    current = q / (0.5 * WATER * beam.radius) if drag == "linear" else math.sqrt(
+        q / (WATER * beam.radius * 1.2))
+    _, reference, _ = elastica_flow_bvp(beam, drag, current, 0.0, continuation=10)
+    row = {"drag": drag, "load": load, "current": current,
+           "tip": [float(reference[-1, 0]), float(reference[-1, 1])]}
+    for direction in ("flow", "normal"):
+        settings = Settings(drag=drag, current=current, drag_direction=direction,
+                            skin_friction=0.0)
+        tip = settle(build(beam, settings))[-1]
+        row[direction] = math.hypot(tip[0] - reference[-1, 0], tip[2] - reference[-1, 1]) / L
+    return row
 
 
 def convergence(beam: Cantilever, alpha: float, counts) -> list[dict]:
@@ -367,7 +451,10 @@ def run_all() -> dict:
                  "young_modulus": beam.young_modulus, "nodes": beam.nodes},
         "small": small_deflection(beam),
         "large": large_deflection(beam, ALPHAS),
-        "drag": [drag_bent(blade, "linear", 0.2), drag_bent(blade, "quadratic", 0.2)],
+        "drag": [drag_bent(blade, "linear", 0.2), drag_bent(blade, "quadratic", 0.2),
+                 drag_bent(blade, "linear", 0.2, Settings(drag_direction="normal")),
+                 drag_bent(blade, "quadratic", 0.2, Settings(drag_direction="normal"))],
+        "direction": [drag_direction(beam, "linear", 10.0), drag_direction(beam, "quadratic", 30.0)],
         "convergence": convergence(beam, 1.0, NODE_COUNTS),
         "paper": paper_law(beam, ALPHAS),
         "sway": sway_frequency(Cantilever(length=0.5, radius=0.005, young_modulus=6.5e7,
@@ -395,12 +482,18 @@ def markdown(results: dict) -> str:
         lines.append(f"| {row['alpha']:g} | {row['deflection']:.5f} | "
                      f"{row['solver_deflection']:.5f} | {percent(row['error_deflection'])} | "
                      f"{percent(paper_row['error_deflection'])} |")
-    lines += ["", "| drag | tip (x, z), solve_bvp, m | beam law, m | tip error / tip distance "
-              "| largest shape error / L |", "|---|---|---|---|---|"]
+    lines += ["", "| drag | direction | tip (x, z), solve_bvp, m | beam law, m | tip error / tip "
+              "distance | largest shape error / L |", "|---|---|---|---|---|---|"]
     for row in results["drag"]:
-        lines.append(f"| {row['drag']} | ({row['tip'][0]:.4f}, {row['tip'][1]:.4f}) | "
+        lines.append(f"| {row['drag']} | {row['direction']} | "
+                     f"({row['tip'][0]:.4f}, {row['tip'][1]:.4f}) | "
                      f"({row['solver_tip'][0]:.4f}, {row['solver_tip'][1]:.4f}) | "
                      f"{100 * row['error_tip']:.3f} % | {100 * row['error_shape']:.3f} % |")
+    lines += ["", "| drag, load q L^3 / (E I) | current, m/s | tip error / L, along-the-flow drag "
+              "| tip error / L, normal drag |", "|---|---|---|---|"]
+    for row in results["direction"]:
+        lines.append(f"| {row['drag']}, {row['load']:g} | {row['current']:.3f} | "
+                     f"{100 * row['flow']:.2f} % | {100 * row['normal']:.3f} % |")
     lines += ["", "| nodes | tip error at P L^2 / (E I) = 1 | order |", "|---|---|---|"]
     for row in results["convergence"]:
         order = f"{row['order']:.2f}" if "order" in row else ""

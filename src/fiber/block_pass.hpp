@@ -97,6 +97,26 @@ inline void dragForce(Real reynoldsPerSpeedRadius, Real area, Real radius, Real 
     }
 }
 
+// Drag with a direction (docs/validation.md#drag-direction): with `normal`, the drag law acts on
+// the flow's part across the unit segment direction d and skin friction `friction` A |V_t| V_t
+// (quadratic; linear: friction A V_t) on its part along d; otherwise the law acts on the whole
+// flow, bit for bit as dragForce. The slope is the law's across the segment (a joint moves its
+// node across).
+template <DragModel kDrag, class Real>
+inline void directedDrag(bool normal, Real friction, Real reynoldsPerSpeedRadius, Real area,
+                         Real radius, Real vx, Real vy, Real vz, Real dx, Real dy, Real dz,
+                         Real& fx, Real& fy, Real& fz, Real& slope) {
+    const Real along = vx * dx + vy * dy + vz * dz;
+    const Real tx = along * dx, ty = along * dy, tz = along * dz;
+    dragForce<kDrag>(reynoldsPerSpeedRadius, area, radius, normal ? vx - tx : vx,
+                     normal ? vy - ty : vy, normal ? vz - tz : vz, fx, fy, fz, slope);
+    const Real skin =
+        kDrag == DragModel::Linear ? friction * area : friction * area * std::abs(along);
+    fx = normal ? fx + skin * tx : fx;
+    fy = normal ? fy + skin * ty : fy;
+    fz = normal ? fz + skin * tz : fz;
+}
+
 // Ceiling of tan(a) and of the spring elongation T: keeps every cosine, sine and product finite
 // for any force (its square stays finite); a joint there is bent 90 degrees to within 1e-18 rad.
 template <class Real>
@@ -289,6 +309,8 @@ struct BlockPass {
     const Real passDuration;       // s
     const Real gravityX, gravityY, gravityZ;
     const Real reynoldsPerSpeedRadius;
+    const bool normalDrag;      // docs/validation.md#drag-direction
+    const Real skinFriction;    // normal drag: along the segment, on the drag area
     const int* const brokenAt;  // per lane of the block
     PassScratch<Real>& scratch;
 
@@ -329,6 +351,8 @@ struct BlockPass {
           gravityY(static_cast<Real>(theConstants.fluid->gravity.y)),
           gravityZ(static_cast<Real>(theConstants.fluid->gravity.z)),
           reynoldsPerSpeedRadius(static_cast<Real>(theConstants.reynoldsPerSpeedRadius)),
+          normalDrag(theConstants.normalDrag),
+          skinFriction(static_cast<Real>(theConstants.skinFriction)),
           brokenAt(&theState.brokenAt[theBlock.laneBase]),
           scratch(passScratch<Real>()),
           beam(theConstants.bending == BendingLaw::Beam) {}
@@ -497,12 +521,14 @@ struct BlockPass {
         if (nonFinite != 0) beam ? beamChain<true>() : chain<true>();
     }
 
-    // The loads on node i, N: drag (eq. 9 or 6-8), weight less buoyancy, the host's force; and
-    // the drag's slope.
-    void nodeLoad(std::size_t mo, std::size_t k, Real& fx, Real& fy, Real& fz, Real& slope) const {
+    // The loads on node i, N: drag (eq. 9 or 6-8) given the direction d of the segment the node
+    // stands for, weight less buoyancy, the host's force; and the drag's slope.
+    void nodeLoad(std::size_t mo, std::size_t k, Real dx, Real dy, Real dz, Real& fx, Real& fy,
+                  Real& fz, Real& slope) const {
         const FiberModelT<Real>& m = model;
-        dragForce<kDrag>(reynoldsPerSpeedRadius, m.dragArea[mo], m.radius[mo], velocityX[k],
-                         velocityY[k], velocityZ[k], fx, fy, fz, slope);
+        directedDrag<kDrag>(normalDrag, skinFriction, reynoldsPerSpeedRadius, m.dragArea[mo],
+                            m.radius[mo], velocityX[k], velocityY[k], velocityZ[k], dx, dy, dz, fx,
+                            fy, fz, slope);
         const Real weight = m.buoyantMass[mo];
         fx = fx + weight * gravityX + externalX[k];
         fy = fy + weight * gravityY + externalY[k];
@@ -530,9 +556,10 @@ struct BlockPass {
         FiberStateT<Real>& s = state;
         const int n = nodeCount;
         Real sumX[kLanes], sumY[kLanes], sumZ[kLanes], momentX[kLanes], momentY[kLanes],
-            momentZ[kLanes];
+            momentZ[kLanes], aboveX[kLanes], aboveY[kLanes], aboveZ[kLanes];
         ANEMONE_LANES {
             sumX[l] = sumY[l] = sumZ[l] = momentX[l] = momentY[l] = momentZ[l] = Real(0);
+            aboveX[l] = aboveY[l] = aboveZ[l] = Real(0);
             breakCandidate[l] = brokenAt[l];
             guards[l] = 0u;
         }
@@ -545,15 +572,28 @@ struct BlockPass {
                 const std::size_t o = slot + static_cast<std::size_t>(l);
                 const std::size_t mo = modelSlot + static_cast<std::size_t>(l);
                 const std::size_t k = o - block.base;
-                Real fx, fy, fz, slope;
-                nodeLoad(mo, k, fx, fy, fz, slope);
-                fx = attached * fx + sumX[l];
-                fy = attached * fy + sumY[l];
-                fz = attached * fz + sumZ[l];
                 // The lever of segment i, N_{i-1}N_i.
                 const Real lx = s.posX[o] - s.posX[parentSlot + l];
                 const Real ly = s.posY[o] - s.posY[parentSlot + l];
                 const Real lz = s.posZ[o] - s.posZ[parentSlot + l];
+                // The node stands for half of each segment beside it (the trapezoidal lumping):
+                // its drag's direction is their bisector (segment i's alone at the tip).
+                const Real inverseLength = model.inverseLength[mo];
+                const Real dx = lx * inverseLength, dy = ly * inverseLength,
+                           dz = lz * inverseLength;
+                const Real bx = dx + aboveX[l], by = dy + aboveY[l], bz = dz + aboveZ[l];
+                const Real b2 = bx * bx + by * by + bz * bz;
+                const Real inverseB = b2 > Real(1e-12) ? Real(1) / std::sqrt(b2) : Real(0);
+                const bool top = i == n - 1;
+                aboveX[l] = dx;
+                aboveY[l] = dy;
+                aboveZ[l] = dz;
+                Real fx, fy, fz, slope;
+                nodeLoad(mo, k, top ? dx : bx * inverseB, top ? dy : by * inverseB,
+                         top ? dz : bz * inverseB, fx, fy, fz, slope);
+                fx = attached * fx + sumX[l];
+                fy = attached * fy + sumY[l];
+                fz = attached * fz + sumZ[l];
                 Real mx = momentX[l] + (ly * fz - lz * fy);
                 Real my = momentY[l] + (lz * fx - lx * fz);
                 Real mz = momentZ[l] + (lx * fy - ly * fx);
@@ -652,7 +692,7 @@ struct BlockPass {
                 const std::size_t k = o - block.base;
                 // Net force (eq. 13).
                 Real fx, fy, fz, slope;
-                nodeLoad(mo, k, fx, fy, fz, slope);
+                nodeLoad(mo, k, dirX[l], dirY[l], dirZ[l], fx, fy, fz, slope);
                 if constexpr (Joints::kUsesDragSlope) dragSlope[k] = attached * slope;
                 fx = attached * fx + carryLX[l] + carryMX[l];
                 fy = attached * fy + carryLY[l] + carryMY[l];
@@ -878,9 +918,12 @@ struct BlockPass {
         const FiberModelT<Real>& m = model;
         const std::size_t lb = laneBase, root = block.modelBase;
         ANEMONE_LANES {
+            // The root stands for its virtual segment along its axis (#root-segment).
             Real fx, fy, fz, slope;
-            dragForce<kDrag>(reynoldsPerSpeedRadius, m.dragArea[root + l], m.radius[root + l],
-                             velocityX[l], velocityY[l], velocityZ[l], fx, fy, fz, slope);
+            directedDrag<kDrag>(normalDrag, skinFriction, reynoldsPerSpeedRadius,
+                                m.dragArea[root + l], m.radius[root + l], velocityX[l],
+                                velocityY[l], velocityZ[l], s.rootAxisX[lb + l],
+                                s.rootAxisY[lb + l], s.rootAxisZ[lb + l], fx, fy, fz, slope);
             const Real weight = m.buoyantMass[root + l];
             fx += weight * gravityX + externalX[l] + carryLX[l] + carryMX[l];
             fy += weight * gravityY + externalY[l] + carryLY[l] + carryMY[l];

@@ -239,6 +239,12 @@ struct SolverConstants {
     const CullIndex* cull = nullptr;
     bool externalForces = false;  ///< any host force set: otherwise the solver reads none
     BendingLaw bending = BendingLaw::Paper;
+    /// The drag acts on the flow across each segment, with skin friction along it
+    /// (DragDirection::Normal as the bending law resolves it); else on the whole flow.
+    bool normalDrag = false;
+    /// Normal drag: skin friction's coefficient on the drag area A, times |V_t| V_t (quadratic)
+    /// or V_t (linear).
+    double skinFriction = 0.0;
 };
 
 /// The spring elongation T = e / (e . r) - r of a joint whose direction is e and rest direction r

@@ -327,6 +327,16 @@ StepReport World::Impl::step(detail::Packing<Real>& packing, double dt) {
     constants.reynoldsPerSpeedRadius = fluid.density * 2.0 / fluid.viscosity;
     constants.externalForces = w.externalForces;
     constants.bending = solver.bending;
+    constants.normalDrag = fluid.dragDirectionFor(solver.bending) == DragDirection::Normal;
+    {
+        // Skin friction's coefficient on A |V_t| V_t (quadratic) or A V_t (linear), A the drag
+        // area 1/2 rho L r: 1/2 rho C_f pi 2r L = 2 pi C_f A, and the linear law's share
+        // pi C_f / 1.2 of its normal coefficient (docs/validation.md#drag-direction).
+        const double friction = FluidSettings::kSkinFrictionRange.clamp(fluid.skinFriction);
+        constexpr double kPi = 3.14159265358979323846;
+        constants.skinFriction =
+            fluid.drag == DragModel::Quadratic ? 2.0 * kPi * friction : kPi * friction / 1.2;
+    }
     constants.obstacles = &w.obstacles;
     if (solver.mode == SolverMode::Dynamic && w.jointsHeldFor != SolverMode::Dynamic) {
         detail::jointsToSpringElongations(packing);
