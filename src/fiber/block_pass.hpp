@@ -97,24 +97,28 @@ inline void dragForce(Real reynoldsPerSpeedRadius, Real area, Real radius, Real 
     }
 }
 
-// Drag with a direction (docs/validation.md#drag-direction): with `normal`, the drag law acts on
+// Drag with a direction (docs/validation.md#drag-direction): with kNormal, the drag law acts on
 // the flow's part across the unit segment direction d and skin friction `friction` A |V_t| V_t
 // (quadratic; linear: friction A V_t) on its part along d; otherwise the law acts on the whole
 // flow, bit for bit as dragForce. The slope is the law's across the segment (a joint moves its
 // node across).
-template <DragModel kDrag, class Real>
-inline void directedDrag(bool normal, Real friction, Real reynoldsPerSpeedRadius, Real area,
-                         Real radius, Real vx, Real vy, Real vz, Real dx, Real dy, Real dz,
-                         Real& fx, Real& fy, Real& fz, Real& slope) {
-    const Real along = vx * dx + vy * dy + vz * dz;
-    const Real tx = along * dx, ty = along * dy, tz = along * dz;
-    dragForce<kDrag>(reynoldsPerSpeedRadius, area, radius, normal ? vx - tx : vx,
-                     normal ? vy - ty : vy, normal ? vz - tz : vz, fx, fy, fz, slope);
-    const Real skin =
-        kDrag == DragModel::Linear ? friction * area : friction * area * std::abs(along);
-    fx = normal ? fx + skin * tx : fx;
-    fy = normal ? fy + skin * ty : fy;
-    fz = normal ? fz + skin * tz : fz;
+template <DragModel kDrag, bool kNormal, class Real>
+inline void directedDrag(Real friction, Real reynoldsPerSpeedRadius, Real area, Real radius,
+                         Real vx, Real vy, Real vz, Real dx, Real dy, Real dz, Real& fx, Real& fy,
+                         Real& fz, Real& slope) {
+    if constexpr (!kNormal) {
+        dragForce<kDrag>(reynoldsPerSpeedRadius, area, radius, vx, vy, vz, fx, fy, fz, slope);
+    } else {
+        const Real along = vx * dx + vy * dy + vz * dz;
+        const Real tx = along * dx, ty = along * dy, tz = along * dz;
+        dragForce<kDrag>(reynoldsPerSpeedRadius, area, radius, vx - tx, vy - ty, vz - tz, fx, fy,
+                         fz, slope);
+        const Real skin =
+            kDrag == DragModel::Linear ? friction * area : friction * area * std::abs(along);
+        fx += skin * tx;
+        fy += skin * ty;
+        fz += skin * tz;
+    }
 }
 
 // Ceiling of tan(a) and of the spring elongation T: keeps every cosine, sine and product finite
@@ -161,11 +165,23 @@ struct JointPolicy;
 template <class Real>
 struct JointPolicy<SolverMode::Paper, Real> {
     static constexpr bool kUsesDragSlope = false;
+    static constexpr int kLanes = kLanesOf<Real>;
     Real relaxation, maxTurnChord;
+    // Per lane of the block: the fiber's fraction of both (#adaptive-relaxation), read once.
+    Real rate[kLanes], turnChord[kLanes];
 
     explicit JointPolicy(const SolverConstants& constants)
         : relaxation(static_cast<Real>(constants.relaxation)),
           maxTurnChord(static_cast<Real>(constants.maxTurnChord)) {}
+
+    template <class Pass>
+    void prepare(const Pass& pass) {
+        const Real* scale = &pass.state.relaxationScale[pass.laneBase];
+        ANEMONE_LANES {
+            rate[l] = relaxation * scale[l];
+            turnChord[l] = maxTurnChord * scale[l];
+        }
+    }
 
     // With no direction to bend in (bends false), r itself.
     static void target(Real tangent, bool bends, Real toward, Real rx, Real ry, Real rz, Real bx,
@@ -184,21 +200,20 @@ struct JointPolicy<SolverMode::Paper, Real> {
     void move(Pass& pass, std::size_t slot, std::size_t /*modelSlot*/, std::size_t k, int l,
               Real /*attached*/, Real& ex, Real& ey, Real& ez, Real& e2) {
         FiberStateT<Real>& state = pass.state;
-        const Real scale = state.relaxationScale[pass.laneBase + static_cast<std::size_t>(l)];
-        const Real rate = relaxation * scale, turnChord = maxTurnChord * scale;
+
         const Real toX = pass.targetX[k], toY = pass.targetY[k], toZ = pass.targetZ[k];
         const Real oldX = state.localX[slot + l], oldY = state.localY[slot + l],
                    oldZ = state.localZ[slot + l];
-        const Real stepX = rate * (toX - oldX), stepY = rate * (toY - oldY),
-                   stepZ = rate * (toZ - oldZ);
+        const Real stepX = rate[l] * (toX - oldX), stepY = rate[l] * (toY - oldY),
+                   stepZ = rate[l] * (toZ - oldZ);
         // A joint turns at most maxTurn per pass (the chord of that angle): under a saturating
         // load every joint would otherwise jump towards 90 degrees at once and the chain curl up
         // into a folded fixed point. Only the direction is kept, so old + (maxTurnChord / chord)
         // step is taken as chord old + maxTurnChord step.
         const Real chord2 = stepX * stepX + stepY * stepY + stepZ * stepZ;
-        const bool limited = chord2 > turnChord * turnChord;
+        const bool limited = chord2 > turnChord[l] * turnChord[l];
         const Real oldScale = limited ? std::sqrt(chord2) : Real(1);
-        const Real stepScale = limited ? turnChord : Real(1);
+        const Real stepScale = limited ? turnChord[l] : Real(1);
         ex = oldScale * oldX + stepScale * stepX;
         ey = oldScale * oldY + stepScale * stepY;
         ez = oldScale * oldZ + stepScale * stepZ;
@@ -227,6 +242,9 @@ struct JointPolicy<SolverMode::Dynamic, Real> {
         : structuralDamping(static_cast<Real>(
               SolverSettings::kStructuralDampingRange.clamp(constants.solver->structuralDamping))) {
     }
+
+    template <class Pass>
+    void prepare(const Pass& /*pass*/) {}
 
     static void target(Real /*tangent*/, bool /*bends*/, Real toward, Real /*rx*/, Real /*ry*/,
                        Real /*rz*/, Real bx, Real by, Real bz, Real& tx, Real& ty, Real& tz) {
@@ -515,20 +533,31 @@ struct BlockPass {
         dragSlope = targetZ + blockSlots;
         // The net forces are almost always finite: the chain runs without the guard on its
         // critical path, and once more with it where some force was not.
-        beam ? beamChain<false>() : chain<false>();
+        runChain<false>();
         unsigned nonFinite = 0;
         ANEMONE_LANES nonFinite += guards[l];
-        if (nonFinite != 0) beam ? beamChain<true>() : chain<true>();
+        if (nonFinite != 0) runChain<true>();
+    }
+
+    // The chain of the bending law, with the drag's direction fixed for the whole loop.
+    template <bool kGuard>
+    void runChain() {
+        if (beam) {
+            normalDrag ? beamChain<kGuard, true>() : beamChain<kGuard, false>();
+        } else {
+            normalDrag ? chain<kGuard, true>() : chain<kGuard, false>();
+        }
     }
 
     // The loads on node i, N: drag (eq. 9 or 6-8) given the direction d of the segment the node
     // stands for, weight less buoyancy, the host's force; and the drag's slope.
+    template <bool kNormal>
     void nodeLoad(std::size_t mo, std::size_t k, Real dx, Real dy, Real dz, Real& fx, Real& fy,
                   Real& fz, Real& slope) const {
         const FiberModelT<Real>& m = model;
-        directedDrag<kDrag>(normalDrag, skinFriction, reynoldsPerSpeedRadius, m.dragArea[mo],
-                            m.radius[mo], velocityX[k], velocityY[k], velocityZ[k], dx, dy, dz, fx,
-                            fy, fz, slope);
+        directedDrag<kDrag, kNormal>(skinFriction, reynoldsPerSpeedRadius, m.dragArea[mo],
+                                     m.radius[mo], velocityX[k], velocityY[k], velocityZ[k], dx, dy,
+                                     dz, fx, fy, fz, slope);
         const Real weight = m.buoyantMass[mo];
         fx = fx + weight * gravityX + externalX[k];
         fy = fy + weight * gravityY + externalY[k];
@@ -551,7 +580,7 @@ struct BlockPass {
     // sum_{j >= i} (N_j - N_{i-1}) x F_j with every lever arm. A joint bends by M_i (its unit
     // vector and norm go to `across`); S_i is the force carried to node i (breaking) and, at the
     // end, to the root. Dynamic: the drag slopes, for moveBeamJoints.
-    template <bool kGuard>
+    template <bool kGuard, bool kNormal>
     void beamChain() {
         FiberStateT<Real>& s = state;
         const int n = nodeCount;
@@ -589,8 +618,8 @@ struct BlockPass {
                 aboveY[l] = dy;
                 aboveZ[l] = dz;
                 Real fx, fy, fz, slope;
-                nodeLoad(mo, k, top ? dx : bx * inverseB, top ? dy : by * inverseB,
-                         top ? dz : bz * inverseB, fx, fy, fz, slope);
+                nodeLoad<kNormal>(mo, k, top ? dx : bx * inverseB, top ? dy : by * inverseB,
+                                  top ? dz : bz * inverseB, fx, fy, fz, slope);
                 fx = attached * fx + sumX[l];
                 fy = attached * fy + sumY[l];
                 fz = attached * fz + sumZ[l];
@@ -635,7 +664,7 @@ struct BlockPass {
 
     // kGuard: a net force that is not finite (a NaN or an infinity, which would otherwise reach
     // every node below) is replaced by zero, and counted. Without, it is only counted.
-    template <bool kGuard>
+    template <bool kGuard, bool kNormal>
     void chain() {
         FiberStateT<Real>& s = state;
         const FiberModelT<Real>& m = model;
@@ -692,7 +721,7 @@ struct BlockPass {
                 const std::size_t k = o - block.base;
                 // Net force (eq. 13).
                 Real fx, fy, fz, slope;
-                nodeLoad(mo, k, dirX[l], dirY[l], dirZ[l], fx, fy, fz, slope);
+                nodeLoad<kNormal>(mo, k, dirX[l], dirY[l], dirZ[l], fx, fy, fz, slope);
                 if constexpr (Joints::kUsesDragSlope) dragSlope[k] = attached * slope;
                 fx = attached * fx + carryLX[l] + carryMX[l];
                 fy = attached * fy + carryLY[l] + carryMY[l];
@@ -804,6 +833,7 @@ struct BlockPass {
         }
         FiberStateT<Real>& s = state;
         Joints joints(constants);
+        joints.prepare(*this);
         for (int i = nodeCount - 1; i >= 1; --i) {
             const std::size_t slot = slotOf(i);
             const std::size_t modelSlot = modelSlotOf(i);
@@ -914,16 +944,20 @@ struct BlockPass {
     // The root: what the chain carries plus the drag and weight at the root itself
     // (#root-segment); then the lanes' counters and breaks go to the state.
     void collectRootForces() {
+        normalDrag ? collectRootForcesWith<true>() : collectRootForcesWith<false>();
+    }
+    template <bool kNormal>
+    void collectRootForcesWith() {
         FiberStateT<Real>& s = state;
         const FiberModelT<Real>& m = model;
         const std::size_t lb = laneBase, root = block.modelBase;
         ANEMONE_LANES {
             // The root stands for its virtual segment along its axis (#root-segment).
             Real fx, fy, fz, slope;
-            directedDrag<kDrag>(normalDrag, skinFriction, reynoldsPerSpeedRadius,
-                                m.dragArea[root + l], m.radius[root + l], velocityX[l],
-                                velocityY[l], velocityZ[l], s.rootAxisX[lb + l],
-                                s.rootAxisY[lb + l], s.rootAxisZ[lb + l], fx, fy, fz, slope);
+            directedDrag<kDrag, kNormal>(skinFriction, reynoldsPerSpeedRadius, m.dragArea[root + l],
+                                         m.radius[root + l], velocityX[l], velocityY[l],
+                                         velocityZ[l], s.rootAxisX[lb + l], s.rootAxisY[lb + l],
+                                         s.rootAxisZ[lb + l], fx, fy, fz, slope);
             const Real weight = m.buoyantMass[root + l];
             fx += weight * gravityX + externalX[l] + carryLX[l] + carryMX[l];
             fy += weight * gravityY + externalY[l] + carryLY[l] + carryMY[l];
@@ -1068,6 +1102,7 @@ struct BlockPass {
     void watchForFlips(const Real* oldTipX, const Real* oldTipY, const Real* oldTipZ) {
         FiberStateT<Real>& s = state;
         const std::size_t tip = slotOf(nodeCount - 1), lb = laneBase;
+        Real flipped[kLanes];
         ANEMONE_LANES {
             const std::size_t lane = lb + static_cast<std::size_t>(l);
             const Real mx = s.posX[tip + l] - oldTipX[l], my = s.posY[tip + l] - oldTipY[l],
@@ -1081,9 +1116,9 @@ struct BlockPass {
             const bool moving = whole && move2 > floor * floor;
             const bool reverses =
                 moving && along < Real(0) && move2 > kFlipRatio * kFlipRatio * last2;
-            const bool flips = reverses && s.tipReversed[lane] != 0u;
+            const bool flips = reverses && s.tipReversed[lane] > Real(0);
             const bool steady = moving && along > Real(0);
-            s.tipReversed[lane] = reverses ? 1u : 0u;
+            s.tipReversed[lane] = reverses ? Real(1) : Real(0);
             const Real scale = s.relaxationScale[lane], ceiling = s.relaxationCeiling[lane];
             // The beam law's loads are the strong ones (a meadow in a current): it backs off at
             // the first reversal already, a pass before a flip would show (not counted: a
@@ -1095,11 +1130,12 @@ struct BlockPass {
             s.relaxationCeiling[lane] =
                 flips ? std::max(Real(0.5) * scale, kMinRelaxationScale)
                       : (steady ? std::min(kCeilingRecovery * ceiling, Real(1)) : ceiling);
-            s.flipHits[lane] += flips ? 1u : 0u;
+            flipped[l] = flips ? Real(1) : Real(0);
             s.tipMoveX[lane] = mx;
             s.tipMoveY[lane] = my;
             s.tipMoveZ[lane] = mz;
         }
+        for (int l = 0; l < kLanes; ++l) s.flipHits[lb + l] += flipped[l] > Real(0) ? 1u : 0u;
     }
 };
 

@@ -128,7 +128,8 @@ struct FiberStateT {
     /// the tip's move in the last pass, relative to the root, whether that move went back along
     /// the one before, and how often the fiber flipped in the last step.
     LaneArray<Real> relaxationScale, relaxationCeiling, tipMoveX, tipMoveY, tipMoveZ;
-    LaneArray<std::uint32_t> tipReversed, flipHits;
+    LaneArray<Real> tipReversed;  ///< 1 or 0 (a Real, so that the test runs in the lanes)
+    LaneArray<std::uint32_t> flipHits;
 };
 
 /// Calls f on every array of a state, whatever its element type: the one list of them.
@@ -175,7 +176,7 @@ void forEachStateArray(State& s, F&& f) {
         f(*a);
     }
     for (auto* a : {&s.brokenAt, &s.newBreak}) f(*a);
-    for (auto* a : {&s.clampHits, &s.guardHits, &s.tipReversed, &s.flipHits}) f(*a);
+    for (auto* a : {&s.clampHits, &s.guardHits, &s.flipHits}) f(*a);
 }
 
 /// Where a fiber sits in a packing.

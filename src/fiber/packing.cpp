@@ -205,11 +205,10 @@ void pack(std::span<const FiberDesc> fibers, double density, BendingLaw bending,
     state.newBreak.assign(laneCount, -1);
     state.clampHits.assign(laneCount, 0);
     state.guardHits.assign(laneCount, 0);
-    state.tipReversed.assign(laneCount, 0);
     state.flipHits.assign(laneCount, 0);
     state.relaxationScale.assign(laneCount, Real(1));
     state.relaxationCeiling.assign(laneCount, Real(1));
-    for (auto* v : {&state.tipMoveX, &state.tipMoveY, &state.tipMoveZ})
+    for (auto* v : {&state.tipMoveX, &state.tipMoveY, &state.tipMoveZ, &state.tipReversed})
         v->assign(laneCount, Real(0));
 
     for (const auto& block : model.blocks) {
