@@ -216,12 +216,8 @@ def elastica_flow_bvp(beam: Cantilever, drag: str, current: float, skin_friction
         return fn * np.cos(theta) + ft * np.sin(theta), -fn * np.sin(theta) + ft * np.cos(
             theta) + qz_buoyancy
 
-    s = np.linspace(0.0, L, 60)
-    guess = np.zeros((6, s.size))
-    guess[3] = s
-    solution = None
-    for u in np.linspace(current / continuation, current, continuation):
-        def rhs(t, y, u=u):
+    def solve(u, mesh, guess):
+        def rhs(t, y):
             theta, dtheta, x, z, nx, nz = y
             qx, qz = loads(theta, u)
             return np.vstack([dtheta, (nz * np.sin(theta) - nx * np.cos(theta)) / EI,
@@ -230,10 +226,25 @@ def elastica_flow_bvp(beam: Cantilever, drag: str, current: float, skin_friction
         def boundary(y0, y1):
             return np.array([y0[0], y1[1], y0[2], y0[3], y1[4], y1[5]])
 
-        solution = solve_bvp(rhs, boundary, s, guess, tol=1e-10, max_nodes=200000)
-        if not solution.success:
-            raise RuntimeError(f"solve_bvp at U = {u:g}: {solution.message}")
-        s, guess = solution.x, solution.y
+        return solve_bvp(rhs, boundary, mesh, guess, tol=1e-8, max_nodes=20000)
+
+    mesh = np.linspace(0.0, L, 60)
+    guess = np.zeros((6, mesh.size))
+    guess[3] = mesh
+    # Continuation in the drag (U^2, as the Cauchy number): `continuation` even steps, each
+    # halved where solve_bvp does not find the next shape from the last one.
+    targets = list(current * np.sqrt(np.linspace(1.0 / continuation, 1.0, continuation)))
+    done, solution = 0.0, None
+    while targets:
+        u = targets[0]
+        attempt = solve(u, mesh, guess)
+        if attempt.success:
+            solution, done = attempt, targets.pop(0)
+            mesh, guess = attempt.x, attempt.y
+        elif u - done > 1e-6 * current:
+            targets.insert(0, math.sqrt(0.5 * (done**2 + u**2)))
+        else:
+            raise RuntimeError(f"solve_bvp at U = {u:g}: {attempt.message}")
     at = np.linspace(0.0, L, points)
     y = solution.sol(at)
     return at, np.stack([y[2], y[3]], axis=1), float(y[4, 0])
