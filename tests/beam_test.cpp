@@ -23,6 +23,15 @@ double bendingStiffness() {
     return kYoung * std::numbers::pi * std::pow(kRadius, 4) / 4.0;
 }
 
+// The round cantilever on the z axis.
+FiberDesc cantileverFiber() {
+    FiberDesc f;
+    f.restNodes = straightNodes({0, 0, 0}, {0, 0, 1}, kNodes, kLength / (kNodes - 1));
+    f.radii.assign(kNodes, kRadius);
+    f.youngModulus = kYoung;
+    return f;
+}
+
 // A round cantilever on the z axis in still water, neutrally buoyant: only host forces load it.
 World cantilever(SolverMode mode, Precision precision) {
     WorldSettings settings;
@@ -35,11 +44,7 @@ World cantilever(SolverMode mode, Precision precision) {
     settings.fluid.drag = DragModel::Quadratic;
     settings.solver.structuralDamping = 1.0;
     World world(settings);
-    FiberDesc f;
-    f.restNodes = straightNodes({0, 0, 0}, {0, 0, 1}, kNodes, kLength / (kNodes - 1));
-    f.radii.assign(kNodes, kRadius);
-    f.youngModulus = kYoung;
-    world.addFiber(f);
+    world.addFiber(cantileverFiber());
     return world;
 }
 
@@ -115,12 +120,7 @@ TEST_P(StrongLoads, TheDefaultSettingsConvergeToTheElastica) {
     settings.solver.precision = precision;
     settings.solver.threads = 1;
     World world(settings);
-    FiberDesc f;
-    f.restNodes = straightNodes({0, 0, 0}, {0, 0, 1}, kNodes, kLength / (kNodes - 1));
-    f.radii.assign(kNodes, kRadius);
-    f.youngModulus = kYoung;
-    f.density = 0.0;
-    world.addFiber(f);
+    world.addFiber(cantileverFiber());
     const double EI = bendingStiffness(), h = kLength / (kNodes - 1);
     if (c.uniform) {
         const double q = c.load * EI / std::pow(kLength, 3);

@@ -22,9 +22,12 @@ void addCheckCommand(CLI::App& app) {
         const auto scene = loadSceneOrReport(options->scene, options->sceneFlags);
         if (!scene) return;  // reported, exit code 2
         const SceneCost cost = estimateCost(scene->world);
-        std::array<int, 4> kinds{};
+        std::array<int, enumeratorCount<SingularityKind>()> kinds{};
         for (const Singularity& s : scene->world.field.singularities)
-            ++kinds[static_cast<int>(s.kind)];
+            ++kinds[static_cast<std::size_t>(s.kind)];
+        const auto count = [&](SingularityKind kind) {
+            return kinds[static_cast<std::size_t>(kind)];
+        };
         const double steps = scene->duration / scene->world.settings.solver.timeStep;
         fmt::print(
             "{}: ok: {} fibers, {} nodes, {} singularities ({} sources, {} holes, {} whirlwinds, "
@@ -32,11 +35,12 @@ void addCheckCommand(CLI::App& app) {
             "estimated run: {} MiB ({} MiB more to render), {:.3g} node updates a step, "
             "{:.3g} steps, {:.3g} s or more at {:.0e} node updates/s\n",
             options->scene, scene->world.fibers.size(), cost.nodes,
-            scene->world.field.singularities.size(), kinds[0], kinds[1], kinds[2], kinds[3],
-            scene->world.field.carriers.size(), scene->duration, cost.skinVertices,
-            cost.skinTriangles, mebibytes(cost.memoryBytes), mebibytes(cost.renderBytes),
-            cost.nodeUpdatesPerStep, steps, cost.nodeUpdatesPerStep * steps / kNodeUpdatesPerSecond,
-            kNodeUpdatesPerSecond);
+            scene->world.field.singularities.size(), count(SingularityKind::Source),
+            count(SingularityKind::Hole), count(SingularityKind::Whirlwind),
+            count(SingularityKind::Directional), scene->world.field.carriers.size(),
+            scene->duration, cost.skinVertices, cost.skinTriangles, mebibytes(cost.memoryBytes),
+            mebibytes(cost.renderBytes), cost.nodeUpdatesPerStep, steps,
+            cost.nodeUpdatesPerStep * steps / kNodeUpdatesPerSecond, kNodeUpdatesPerSecond);
         warnIfLong(options->scene, scene->world, steps);
     });
 }

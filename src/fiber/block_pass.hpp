@@ -1157,20 +1157,31 @@ struct BlockPass {
     };
 
 // The pass of one build for a step's drag, mode and breaking. A new solver mode or drag model
-// adds its line here.
-template <class Build, class Real>
-PassFunction<Real> passOf(DragModel drag, SolverMode mode, bool breaking) {
-    auto pick = [&]<DragModel kDrag, SolverMode kMode>() -> PassFunction<Real> {
+// is a case in the switch over it here (-Wswitch names the one that is missing).
+template <class Build, class Real, DragModel kDrag>
+PassFunction<Real> passWithDrag(SolverMode mode, bool breaking) {
+    auto pick = [&]<SolverMode kMode>() -> PassFunction<Real> {
         return breaking ? &Build::template run<kDrag, kMode, true, Real>
                         : &Build::template run<kDrag, kMode, false, Real>;
     };
-    const bool linear = drag == DragModel::Linear;
-    if (mode == SolverMode::Paper) {
-        return linear ? pick.template operator()<DragModel::Linear, SolverMode::Paper>()
-                      : pick.template operator()<DragModel::Quadratic, SolverMode::Paper>();
+    switch (mode) {
+        case SolverMode::Paper:
+            return pick.template operator()<SolverMode::Paper>();
+        case SolverMode::Dynamic:
+            return pick.template operator()<SolverMode::Dynamic>();
     }
-    return linear ? pick.template operator()<DragModel::Linear, SolverMode::Dynamic>()
-                  : pick.template operator()<DragModel::Quadratic, SolverMode::Dynamic>();
+    return nullptr;
+}
+
+template <class Build, class Real>
+PassFunction<Real> passOf(DragModel drag, SolverMode mode, bool breaking) {
+    switch (drag) {
+        case DragModel::Linear:
+            return passWithDrag<Build, Real, DragModel::Linear>(mode, breaking);
+        case DragModel::Quadratic:
+            return passWithDrag<Build, Real, DragModel::Quadratic>(mode, breaking);
+    }
+    return nullptr;
 }
 
 }  // namespace
