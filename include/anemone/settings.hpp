@@ -22,7 +22,8 @@ enum class DragModel {
 /// Which part of the flow a fiber's drag acts on (docs/validation.md#drag-direction).
 enum class DragDirection {
     /// The paper's law under the paper's bending, the normal one under the beam law (the
-    /// calibrated law, for which the along-the-flow drag is 5 to 15 % of the length off).
+    /// calibrated law, for which the along-the-flow drag is 8 to 31 % of the length off in the
+    /// cases of docs/validation.md#drag-direction).
     Auto,
     /// The whole relative flow, as the paper (eq. 6-9): a blade lying along the flow is pushed
     /// as hard as one across it.

@@ -50,7 +50,7 @@ struct StepReport {
         kNanGuarded = 1u << 1,  ///< a non-finite force or velocity was replaced by zero
         kFiberBroke = 1u << 2,  ///< a fiber broke (see `breaks`)
         /// Paper mode: some fiber's solve flipped back and forth instead of converging; its
-        /// relaxation was halved (see `unsettledCount`, docs/paper-map.md#adaptive-relaxation)
+        /// relaxation was cut (see `unsettledCount`, docs/paper-map.md#adaptive-relaxation)
         kUnsettled = 1u << 3,
     };
     double time = 0.0;  ///< simulated time after the step, s

@@ -88,7 +88,8 @@ inline void dragForce(Real reynoldsPerSpeedRadius, Real area, Real radius, Real 
         // 1/2 rho |V|^2 L 2r C_D V/|V| = 2 A C_D |V| V, Re = rho |V| 2r / mu (eq. 8, corrected).
         const Real speed = std::sqrt(vx * vx + vy * vy + vz * vz);
         const Real reynolds = reynoldsPerSpeedRadius * speed * radius;
-        const Real dragCoefficient = reynolds < Real(5e5) ? Real(1.2) : Real(0.5);  // eq. 7
+        const Real dragCoefficient =
+            reynolds < Real(5e5) ? Real(kCylinderDragCoefficient) : Real(0.5);  // eq. 7
         const Real scale = Real(2) * area * dragCoefficient * speed;
         fx = scale * vx;
         fy = scale * vy;
@@ -200,7 +201,6 @@ struct JointPolicy<SolverMode::Paper, Real> {
     void move(Pass& pass, std::size_t slot, std::size_t /*modelSlot*/, std::size_t k, int l,
               Real /*attached*/, Real& ex, Real& ey, Real& ez, Real& e2) {
         FiberStateT<Real>& state = pass.state;
-
         const Real toX = pass.targetX[k], toY = pass.targetY[k], toZ = pass.targetZ[k];
         const Real oldX = state.localX[slot + l], oldY = state.localY[slot + l],
                    oldZ = state.localZ[slot + l];
@@ -606,20 +606,26 @@ struct BlockPass {
                 const Real ly = s.posY[o] - s.posY[parentSlot + l];
                 const Real lz = s.posZ[o] - s.posZ[parentSlot + l];
                 // The node stands for half of each segment beside it (the trapezoidal lumping):
-                // its drag's direction is their bisector (segment i's alone at the tip).
-                const Real inverseLength = model.inverseLength[mo];
-                const Real dx = lx * inverseLength, dy = ly * inverseLength,
-                           dz = lz * inverseLength;
-                const Real bx = dx + aboveX[l], by = dy + aboveY[l], bz = dz + aboveZ[l];
-                const Real b2 = bx * bx + by * by + bz * bz;
-                const Real inverseB = b2 > Real(1e-12) ? Real(1) / std::sqrt(b2) : Real(0);
-                const bool top = i == n - 1;
-                aboveX[l] = dx;
-                aboveY[l] = dy;
-                aboveZ[l] = dz;
+                // its drag's direction is their bisector (segment i's alone at the tip). Only the
+                // normal drag reads it.
+                Real ux = Real(0), uy = Real(0), uz = Real(0);
+                if constexpr (kNormal) {
+                    const Real inverseLength = model.inverseLength[mo];
+                    const Real dx = lx * inverseLength, dy = ly * inverseLength,
+                               dz = lz * inverseLength;
+                    const Real bx = dx + aboveX[l], by = dy + aboveY[l], bz = dz + aboveZ[l];
+                    const Real b2 = bx * bx + by * by + bz * bz;
+                    const Real inverseB = b2 > Real(1e-12) ? Real(1) / std::sqrt(b2) : Real(0);
+                    const bool top = i == n - 1;
+                    ux = top ? dx : bx * inverseB;
+                    uy = top ? dy : by * inverseB;
+                    uz = top ? dz : bz * inverseB;
+                    aboveX[l] = dx;
+                    aboveY[l] = dy;
+                    aboveZ[l] = dz;
+                }
                 Real fx, fy, fz, slope;
-                nodeLoad<kNormal>(mo, k, top ? dx : bx * inverseB, top ? dy : by * inverseB,
-                                  top ? dz : bz * inverseB, fx, fy, fz, slope);
+                nodeLoad<kNormal>(mo, k, ux, uy, uz, fx, fy, fz, slope);
                 fx = attached * fx + sumX[l];
                 fy = attached * fy + sumY[l];
                 fz = attached * fz + sumZ[l];
@@ -1019,13 +1025,15 @@ struct BlockPass {
             s.frameY[base + l] = frameY[l];
             s.frameZ[base + l] = frameZ[l];
         }
-        // The tip as the last pass left it, for the flip test.
+        // Paper: the tip as the last pass left it, for the flip test.
         Real oldTipX[kLanes], oldTipY[kLanes], oldTipZ[kLanes];
-        const std::size_t tip = slotOf(n - 1);
-        ANEMONE_LANES {
-            oldTipX[l] = s.posX[tip + l];
-            oldTipY[l] = s.posY[tip + l];
-            oldTipZ[l] = s.posZ[tip + l];
+        if constexpr (kMode == SolverMode::Paper) {
+            const std::size_t tip = slotOf(n - 1);
+            ANEMONE_LANES {
+                oldTipX[l] = s.posX[tip + l];
+                oldTipY[l] = s.posY[tip + l];
+                oldTipZ[l] = s.posZ[tip + l];
+            }
         }
         // Every joint's turn first, independent from node to node (the force pass's scratch is
         // free again); the chain from the root then only composes and rotates.

@@ -35,6 +35,10 @@ namespace anemone::detail {
 
 class CullIndex;
 
+/// The drag coefficient of a cylinder across the flow below Re = 5e5 (eq. 7), which the
+/// quadratic drag uses and the linear drag's skin friction is scaled by.
+inline constexpr double kCylinderDragCoefficient = 1.2;
+
 /// Lanes per block: 64 bytes of one array (8 doubles, 16 floats).
 template <class Real>
 inline constexpr int kLanesOf = static_cast<int>(64 / sizeof(Real));
@@ -172,7 +176,8 @@ void forEachStateArray(State& s, F&& f) {
                     &s.relaxationCeiling,
                     &s.tipMoveX,
                     &s.tipMoveY,
-                    &s.tipMoveZ}) {
+                    &s.tipMoveZ,
+                    &s.tipReversed}) {
         f(*a);
     }
     for (auto* a : {&s.brokenAt, &s.newBreak}) f(*a);

@@ -11,6 +11,7 @@
 #include <atomic>
 #include <cmath>
 #include <mutex>
+#include <numbers>
 #include <stdexcept>
 #include <type_traits>
 
@@ -333,9 +334,10 @@ StepReport World::Impl::step(detail::Packing<Real>& packing, double dt) {
         // area 1/2 rho L r: 1/2 rho C_f pi 2r L = 2 pi C_f A, and the linear law's share
         // pi C_f / 1.2 of its normal coefficient (docs/validation.md#drag-direction).
         const double friction = FluidSettings::kSkinFrictionRange.clamp(fluid.skinFriction);
-        constexpr double kPi = 3.14159265358979323846;
-        constants.skinFriction =
-            fluid.drag == DragModel::Quadratic ? 2.0 * kPi * friction : kPi * friction / 1.2;
+        constexpr double kPi = std::numbers::pi;
+        constants.skinFriction = fluid.drag == DragModel::Quadratic
+                                     ? 2.0 * kPi * friction
+                                     : kPi * friction / detail::kCylinderDragCoefficient;
     }
     constants.obstacles = &w.obstacles;
     if (solver.mode == SolverMode::Dynamic && w.jointsHeldFor != SolverMode::Dynamic) {
