@@ -4,6 +4,7 @@ add_library(anemone
   field/field.cpp
   field/culling.cpp
   field/seabed.cpp
+  field/canopy.cpp
   field/marine_snow.cpp
   fiber/fiber.cpp
   fiber/fiber_solver.cpp

@@ -20,6 +20,7 @@ add_executable(anemone_tests
   beam_test.cpp
   marine_snow_test.cpp
   seabed_test.cpp
+  canopy_test.cpp
 )
 target_link_libraries(anemone_tests PRIVATE anemone::anemone anemone::scene GTest::gtest_main fmt::fmt)
 target_compile_definitions(anemone_tests PRIVATE

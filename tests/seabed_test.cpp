@@ -89,6 +89,7 @@ Vec3 rockNormalByDifferences(const Rock& rock, Vec3 p, double h = 1e-6) {
 WorldDesc inTheOpenSea(WorldDesc desc) {
     desc.settings.seabed.flow = SeabedFlow::Open;
     desc.settings.seabed.boundaryLayer = BoundaryLayer::None;
+    desc.settings.canopy.shelter = CanopyShelter::None;
     return desc;
 }
 

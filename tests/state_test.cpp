@@ -195,6 +195,7 @@ TEST(EnumNames, EveryEnumeratorHasANameThatParsesBack) {
     expectRoundTrip<BendingLaw>(2);
     expectRoundTrip<SeabedFlow>(2);
     expectRoundTrip<BoundaryLayer>(2);
+    expectRoundTrip<CanopyShelter>(2);
     EXPECT_EQ(choiceList<SolverMode>(), "\"paper\" or \"dynamic\"");
     static_assert(parseName<SolverMode>("dynamic") == SolverMode::Dynamic);
 }

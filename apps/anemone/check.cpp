@@ -1,6 +1,7 @@
 // anemone check SCENE: validate a scene and print one summary line.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <array>
 
 #include "common.hpp"
@@ -28,6 +29,20 @@ void addCheckCommand(CLI::App& app) {
         if (s.boundaryLayer == BoundaryLayer::Log && world.obstacles.terrain) {
             text += fmt::format(", a log layer {:g} m high over z0 = {:g} mm", s.layerHeight,
                                 1e3 * s.roughness);
+        }
+        if (const Canopy* canopy = seabed.canopy.get(); canopy && !canopy->empty()) {
+            std::size_t standing = 0;
+            double densest = 0.0, tallest = 0.0;
+            for (std::size_t c = 0; c < canopy->height.size(); ++c) {
+                if (!(canopy->height[c] > 0.0)) continue;
+                ++standing;
+                densest = std::max(densest, canopy->shelter[c] / Canopy::kShelterPerFrontalDrag);
+                tallest = std::max(tallest, canopy->height[c]);
+            }
+            text += fmt::format(
+                ", a canopy in {} of {} columns {:g} m wide, up to {:.2g} m high, C_D a h up to "
+                "{:.2g}",
+                standing, canopy->height.size(), canopy->columnSize, tallest, densest);
         }
         return text;
     };

@@ -10,6 +10,7 @@
 #include <anemone/settings.hpp>
 #include <anemone/track.hpp>
 
+#include <glm/vec2.hpp>
 #include <glm/vec3.hpp>
 
 #include <memory>
@@ -168,17 +169,48 @@ private:
 /// the exact field): within 4 cullSpeed per local singularity of the exact one.
 [[nodiscard]] Vec3 sampleVelocity(const FieldSnapshot& snapshot, Vec3 point, double cullSpeed);
 
-/// What the water flows round (docs/flow.md): the terrain and rocks, and how it meets them. The
-/// scene loader, World(desc) and Python's WorldDesc set it from the obstacles and
-/// SeabedSettings (seabedOf, anemone/world.hpp); with no obstacles the field is the paper's, bit
+/// The fibers standing on a terrain as the water feels them (docs/flow.md#canopies): square
+/// columns over the terrain, each with the height h of its canopy above the floor and its
+/// shelter s = 5 C_D a h (a the fibers' frontal area per volume, so a h is their frontal area
+/// per area of seabed). Below h the current is exp(-s (1 - z / h)) of what it is above, z the
+/// height above the floor; h and s are interpolated bilinearly between the columns' centres.
+/// A World rebuilds its canopy from its fibers' shapes every step; seabedOf builds one from
+/// their rest shapes.
+struct Canopy {
+    /// Nepf et al. (2007): the canopy's shear-layer vortices reach delta_e = 0.23 / (C_D a) into
+    /// it, the depth at which the shear stress has fallen to a tenth of its value at the top. In
+    /// a profile u ~ exp(k (z - h)) with a constant mixing length the stress goes as
+    /// u'^2 ~ exp(2 k (z - h)), a tenth at h - z = ln(10) / (2 k): k = ln(10) / (2 delta_e), and
+    /// s = k h = 5.006 C_D a h.
+    static constexpr double kPenetrationDepth = 0.23;  ///< delta_e C_D a
+    static constexpr double kShelterPerFrontalDrag = 2.302585092994046 / (2.0 * kPenetrationDepth);
+
+    glm::dvec2 origin{0, 0};   ///< m, the (x, y) of column (0, 0)'s corner: the terrain's origin
+    double columnSize = 0.25;  ///< m, the side of a column
+    int countX = 0, countY = 0;
+    std::vector<double> height;   ///< h per column, (countY x countX) row-major, m; 0: none
+    std::vector<double> shelter;  ///< s per column, the same layout
+
+    [[nodiscard]] bool empty() const { return height.empty(); }
+};
+
+/// What the water flows round (docs/flow.md): the terrain and rocks, and how it meets them, and
+/// the canopy of the fibers that stand on the terrain. The scene loader, World(desc) and
+/// Python's WorldDesc set it from the obstacles, the fibers and the SeabedSettings and
+/// CanopySettings (seabedOf, anemone/world.hpp); with no obstacles the field is the paper's, bit
 /// for bit.
 struct Seabed {
     std::shared_ptr<const Obstacles> obstacles;  ///< null or empty: the open sea
     SeabedSettings settings;
+    /// null or empty: no canopy. Read only over a terrain (its heights are above the floor).
+    std::shared_ptr<const Canopy> canopy;
 
     /// Whether anything here changes the field: obstacles to flow round, or a terrain for the
-    /// boundary layer.
+    /// boundary layer or a canopy.
     [[nodiscard]] bool shapesTheFlow() const;
+    /// The same for a seabed of these obstacles and settings, with a canopy or without.
+    [[nodiscard]] static bool shapesTheFlow(const Obstacles& obstacles,
+                                            const SeabedSettings& settings, bool canopy);
 };
 
 /// The field: singularities and the carriers they ride on, and the seabed it flows over.

@@ -77,6 +77,13 @@ inline constexpr double kFieldCostPerSingularity = 0.028;
 /// and each rock's doublet: on the reef, a step's extra 1.12 ms over 31,444 nodes on one core is
 /// 2.2 node updates a node.
 inline constexpr double kSeabedPassCost = 2.0;
+/// A canopy (docs/flow.md#canopies) adds this per node and step: its rebuild from the fibers'
+/// segments and its shelter in each evaluation of the field. On the reef, one core steps 13 ns
+/// a node slower with the canopy sheltered than open (0.8 of 16 ns).
+inline constexpr double kCanopyPassCost = 0.8;
+/// What one column of a canopy holds: its height and shelter, the sums they come from, and the
+/// last step's canopy while the next is built.
+inline constexpr std::uint64_t kCanopyBytesPerColumn = 48;
 /// A generous rate for this cost on one core: a warning at it means hours on any machine.
 inline constexpr double kNodeUpdatesPerSecond = 1e8;
 

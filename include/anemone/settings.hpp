@@ -71,6 +71,13 @@ enum class BoundaryLayer {
     Log,
     None,  ///< the water is as fast at the sand as above it
 };
+/// Whether the fibers standing on the terrain slow the water among them (docs/flow.md#canopies).
+enum class CanopyShelter {
+    /// The current inside a canopy decays exponentially down from its top, over a depth set by
+    /// the canopy's frontal area per volume a (Nepf et al. 2007's penetration 0.23 / (C_D a)).
+    Exponential,
+    None,  ///< the fibers are not felt by the water
+};
 /// The solver's arithmetic (decision 0007, docs/performance.md).
 enum class Precision {
     Double,  ///< the reference: double precision, 8 fibers per SIMD block
@@ -125,6 +132,15 @@ constexpr std::string_view nameOf(BoundaryLayer v) {
         case BoundaryLayer::Log:
             return "log";
         case BoundaryLayer::None:
+            return "none";
+    }
+    return {};
+}
+constexpr std::string_view nameOf(CanopyShelter v) {
+    switch (v) {
+        case CanopyShelter::Exponential:
+            return "exponential";
+        case CanopyShelter::None:
             return "none";
     }
     return {};
@@ -300,10 +316,24 @@ struct SeabedSettings {
     /// is taken away smoothly, all of it at the surface.
     double wallLayer = 0.05;
 };
+/// How the fibers on a terrain slow the current among them (docs/flow.md#canopies). Nothing here
+/// acts without a terrain: the canopy's height is measured above it.
+struct CanopySettings {
+    static constexpr double kInfinity = std::numeric_limits<double>::infinity();
+    static constexpr SettingRange kColumnSizeRange{0.0, kInfinity, true, "m"};
+    static constexpr SettingRange kDragCoefficientRange{0.0, kInfinity, true, ""};
+    CanopyShelter shelter = CanopyShelter::Exponential;
+    /// The side of the square columns over the terrain in which the fibers' frontal area is
+    /// summed, m: several stems wide, so that a column holds a canopy rather than a stem.
+    double columnSize = 0.25;
+    /// The canopy's bulk drag coefficient C_D (about 1 for stems and blades in a current).
+    double dragCoefficient = 1.0;
+};
 struct WorldSettings {
     FluidSettings fluid;
     SolverSettings solver;
     SeabedSettings seabed;
+    CanopySettings canopy;
 };
 
 // ---- the table of settings ---------------------------------------------------------------------
@@ -315,12 +345,12 @@ struct WorldSettings {
 [[nodiscard]] std::string settingsConflict(const WorldSettings& settings);
 
 /// The scene file's sections that hold settings, in the order a file lists them.
-inline constexpr std::string_view kSettingSections[] = {"solver", "fluid", "seabed"};
+inline constexpr std::string_view kSettingSections[] = {"solver", "fluid", "seabed", "canopy"};
 /// How a setting is named and described outside C++: the scene file's `[section]` and key (also
 /// Python's keyword and settings-dict key), its unit and one line of doc (docs/scene-format.md
 /// has a row for each saved one, checked by a test).
 struct SettingInfo {
-    std::string_view section;  ///< "fluid", "solver" or "seabed"
+    std::string_view section;  ///< one of kSettingSections
     std::string_view key;
     std::string_view doc;
     /// Written to and read from scene files. Threads and the instruction set are not: they are
@@ -343,6 +373,7 @@ constexpr void forEachSetting(Settings& s, Visit&& visit) {
     using Solver = SolverSettings;
     using Fluid = FluidSettings;
     using Seabed = SeabedSettings;
+    using Canopy = CanopySettings;
     visit(SettingInfo{"solver", "mode", "paper (quasi-static) or dynamic"}, s.solver.mode,
           AnyValue{});
     visit(SettingInfo{"solver", "bending", "paper (eq. 10-12) or beam (Euler-Bernoulli)"},
@@ -403,6 +434,16 @@ constexpr void forEachSetting(Settings& s, Visit&& visit) {
                       "the layer in which the flow into a surface is "
                       "taken away"},
           s.seabed.wallLayer, Seabed::kWallLayerRange);
+    visit(SettingInfo{"canopy", "shelter",
+                      "exponential (the fibers on the terrain slow the "
+                      "current among them) or none"},
+          s.canopy.shelter, AnyValue{});
+    visit(SettingInfo{"canopy", "column_size",
+                      "the side of the columns the fibers' frontal area is "
+                      "summed in"},
+          s.canopy.columnSize, Canopy::kColumnSizeRange);
+    visit(SettingInfo{"canopy", "canopy_drag", "the canopy's bulk drag coefficient C_D"},
+          s.canopy.dragCoefficient, Canopy::kDragCoefficientRange);
 }
 
 }  // namespace anemone

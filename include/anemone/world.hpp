@@ -30,12 +30,23 @@ struct WorldDesc {
 /// so that the water always flows round the world's own terrain and rocks; the scene loader sets
 /// desc.field.seabed to it too, for what samples the field without a World (anemone field,
 /// export-field).
+/// Its canopy is the fibers' rest shapes' (CanopySettings; a World rebuilds it every step).
 [[nodiscard]] Seabed seabedOf(const WorldDesc& desc);
+/// Whether seabedOf(desc) shapes the flow (Seabed::shapesTheFlow), without building it.
+[[nodiscard]] bool seabedShapesTheFlow(const WorldDesc& desc);
+/// The most columns a canopy may have (CanopySettings::cellSize over the terrain): World(desc)
+/// refuses more, the scene loader as many as the memory budget does not hold.
+inline constexpr std::size_t kMaxCanopyColumns = 100'000'000;
+
+/// Whether fibers with these settings and obstacles have a canopy the water feels (a terrain,
+/// and CanopyShelter::Exponential): then every fiber's shape shapes the flow every other one feels.
+[[nodiscard]] bool hasCanopy(const WorldSettings& settings, const Obstacles& obstacles);
 
 /// Which fibers move together. A fiber, the fiber it is anchored on and the guides it follows
 /// share a family (transitively); the id is the family's smallest fiber index. Families meet only
 /// through the analytic field, so a run splits by families into independent runs that give the
-/// same bits (distributed bakes, docs/python.md).
+/// same bits (distributed bakes, docs/python.md). Under a canopy (hasCanopy) they also meet
+/// through it, which every fiber shapes: all are one family.
 [[nodiscard]] std::vector<FiberId> fiberFamilies(const WorldDesc& desc);
 
 /// The description with only `fibers` (increasing indices, whole families), their anchors and

@@ -112,6 +112,9 @@ class Settings(TypedDict, total=False):
     roughness: float
     layer_height: float
     wall_layer: float
+    shelter: str
+    column_size: float
+    canopy_drag: float
 
 class SettingRow(TypedDict):
     section: str

@@ -1,5 +1,7 @@
 """Distributed bakes: the reef split by fiber families over a 2-worker Dask LocalCluster, merged
-back, against the single-process `anemone simulate` bit for bit."""
+back, against the single-process `anemone simulate` bit for bit. The shipped reef's canopy joins
+all its fibers in one family (each one's shape shapes the water the others feel), so the split
+runs on the reef with its canopy's shelter off."""
 
 import filecmp
 import os
@@ -13,13 +15,27 @@ import anemone
 
 SOURCE = Path(os.environ.get("ANEMONE_SOURCE_DIR", Path(__file__).resolve().parents[2]))
 CLI = os.environ.get("ANEMONE_CLI", str(SOURCE / "build/release/apps/anemone/anemone"))
-REEF = SOURCE / "scenes" / "reef.toml"
+SHIPPED_REEF = SOURCE / "scenes" / "reef.toml"
+
+
+@pytest.fixture
+def REEF(tmp_path):
+    """The reef with no canopy shelter: families that meet only through the analytic field."""
+    path = tmp_path / "reef-open-canopy.toml"
+    path.write_text(SHIPPED_REEF.read_text() + '\n[canopy]\nshelter = "none"\n')
+    return path
 
 # Debian's tornado (under distributed) warns about its own API; nothing of ours.
 pytestmark = pytest.mark.filterwarnings("ignore:make_current is deprecated:DeprecationWarning")
 
 
-def test_partitions_keep_families_whole_and_balance_the_nodes():
+def test_a_canopy_makes_the_whole_reef_one_family():
+    scene = anemone.load_scene(SHIPPED_REEF)
+    assert set(scene.fiber_families) == {0}
+    assert anemone.partition(scene, 4) == [list(range(scene.fiber_count))]
+
+
+def test_partitions_keep_families_whole_and_balance_the_nodes(REEF):
     scene = anemone.load_scene(REEF)
     families = scene.fiber_families
     assert len(set(families)) < scene.fiber_count  # the reef's tentacles ride on their feet
@@ -39,7 +55,7 @@ def test_partitions_keep_families_whole_and_balance_the_nodes():
         scene.select_fibers([tentacle])
 
 
-def test_a_bake_on_two_workers_equals_the_single_process_run(tmp_path):
+def test_a_bake_on_two_workers_equals_the_single_process_run(tmp_path, REEF):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster, \
@@ -59,7 +75,7 @@ def test_a_bake_on_two_workers_equals_the_single_process_run(tmp_path):
     assert np.abs(positions[-1] - positions[0]).max() > 1e-3  # the reef moved
 
 
-def test_a_failed_partition_raises_and_leaves_no_manifest(tmp_path):
+def test_a_failed_partition_raises_and_leaves_no_manifest(tmp_path, REEF):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False,
                                   dashboard_address=None) as cluster, \

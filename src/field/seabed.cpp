@@ -130,6 +130,7 @@ void prepareSeabed(const Seabed& seabed, SnapshotData& out) {
         }
     }
     out.seabed.obstacles = seabed.obstacles;
+    out.seabed.canopy = seabed.canopy;
     out.seabed.settings = seabed.settings;
     out.seabed.logLayer = logLayer(seabed.settings.roughness, seabed.settings.layerHeight);
 }
@@ -139,9 +140,15 @@ void prepareSeabed(const Seabed& seabed, SnapshotData& out) {
 namespace anemone {
 
 bool Seabed::shapesTheFlow() const {
-    if (!obstacles || obstacles->empty()) return false;
+    return obstacles && shapesTheFlow(*obstacles, settings, canopy && !canopy->empty());
+}
+
+bool Seabed::shapesTheFlow(const Obstacles& obstacles, const SeabedSettings& settings,
+                           bool canopy) {
+    if (obstacles.empty()) return false;
+    const bool overTerrain = obstacles.terrain.has_value();
     return settings.flow == SeabedFlow::Solid ||
-           (settings.boundaryLayer == BoundaryLayer::Log && obstacles->terrain);
+           (overTerrain && (canopy || settings.boundaryLayer == BoundaryLayer::Log));
 }
 
 }  // namespace anemone

@@ -94,9 +94,56 @@ inline void floorLanes(const Terrain& t, const Real* __restrict px, const Real* 
     }
 }
 
+/// The canopy's shelter (Canopy, anemone/field.hpp) at `kLanes` points `height` above the floor:
+/// the column centres' h and s interpolated bilinearly (the edge columns continue beyond the
+/// edges), and the flow below h multiplied by exp(-s (1 - z / h)).
+template <int kLanes, class Real>
+inline void applyCanopyLanes(const Canopy& canopy, const Real* __restrict px,
+                             const Real* __restrict py, const Real* __restrict height,
+                             Real* __restrict vx, Real* __restrict vy, Real* __restrict vz) {
+    const Real originX = static_cast<Real>(canopy.origin.x),
+               originY = static_cast<Real>(canopy.origin.y);
+    const Real perCell = static_cast<Real>(1.0 / canopy.columnSize);
+    const Real lastX = static_cast<Real>(canopy.countX - 1),
+               lastY = static_cast<Real>(canopy.countY - 1);
+    const int countX = canopy.countX, countY = canopy.countY;
+    Real top[kLanes], shelter[kLanes];
+    ANEMONE_INDEPENDENT_ITERATIONS for (int l = 0; l < kLanes; ++l) {
+        Real fx = (px[l] - originX) * perCell - Real(0.5),
+             fy = (py[l] - originY) * perCell - Real(0.5);
+        fx = fx > Real(0) ? fx : Real(0);  // NaN: the first column
+        fy = fy > Real(0) ? fy : Real(0);
+        fx = fx < lastX ? fx : lastX;
+        fy = fy < lastY ? fy : lastY;
+        const int ix = static_cast<int>(fx), iy = static_cast<int>(fy);
+        const int nextX = ix + 1 < countX ? ix + 1 : ix, nextY = iy + 1 < countY ? iy + 1 : iy;
+        const Real u = fx - static_cast<Real>(ix), v = fy - static_cast<Real>(iy);
+        const std::size_t c00 = static_cast<std::size_t>(iy) * countX + ix,
+                          c10 = static_cast<std::size_t>(iy) * countX + nextX,
+                          c01 = static_cast<std::size_t>(nextY) * countX + ix,
+                          c11 = static_cast<std::size_t>(nextY) * countX + nextX;
+        const auto bilinear = [&](const std::vector<double>& at) {
+            const Real low = static_cast<Real>(at[c00]) + u * static_cast<Real>(at[c10] - at[c00]);
+            const Real high = static_cast<Real>(at[c01]) + u * static_cast<Real>(at[c11] - at[c01]);
+            return low + v * (high - low);
+        };
+        top[l] = bilinear(canopy.height);
+        shelter[l] = bilinear(canopy.shelter);
+    }
+    for (int l = 0; l < kLanes; ++l) {  // libm's exp, lane by lane, inside canopies only
+        const Real h = top[l];
+        if (!(height[l] < h)) continue;
+        const Real z = height[l] > Real(0) ? height[l] : Real(0);
+        const Real f = std::exp(-shelter[l] * (Real(1) - z / h));
+        vx[l] *= f;
+        vy[l] *= f;
+        vz[l] *= f;
+    }
+}
+
 /// What sampleLanes ends with when a seabed shapes the flow, after the singularities, their
 /// images and the rocks' doublets are summed into v: the wall layer at the floor and at the
-/// rocks, then the boundary layer's factor.
+/// rocks, then the boundary layer's factor and the canopy's shelter.
 template <int kLanes, class Real>
 inline void applySeabedLanes(const SeabedSnapshot& seabed, const Real* __restrict px,
                              const Real* __restrict py, const Real* __restrict pz,
@@ -179,6 +226,8 @@ inline void applySeabedLanes(const SeabedSnapshot& seabed, const Real* __restric
             vz[l] *= f;
         }
     }
+    if (obstacles.terrain && seabed.canopy && !seabed.canopy->empty())
+        applyCanopyLanes<kLanes>(*seabed.canopy, px, py, height, vx, vy, vz);
 }
 
 }  // namespace anemone::detail

@@ -82,17 +82,20 @@ struct LogLayer {
     double inverseLogAtTheTop = 0.0;            ///< 1 / ln(1 + delta/z0)
 };
 
-/// The seabed as the kernel reads it: the doublets above, and the obstacles and settings for the
-/// wall layer and the boundary layer (seabed.cpp). Inactive (no obstacles) for the open sea.
+/// The seabed as the kernel reads it: the doublets above, and the obstacles, settings and canopy
+/// for the wall layer, the boundary layer and the canopy's shelter (seabed.cpp). Inactive (no
+/// obstacles) for the open sea.
 struct SeabedSnapshot {
     std::shared_ptr<const Obstacles> obstacles;
     SeabedSettings settings;
     LogLayer logLayer;  ///< from the settings, once per snapshot
     RockDoublets doublets;
+    std::shared_ptr<const Canopy> canopy;  ///< null: none (read only over a terrain)
 
     [[nodiscard]] bool active() const { return obstacles != nullptr; }
     void clear() {
         obstacles.reset();
+        canopy.reset();
         for (auto* a : doublets.arrays()) a->clear();
     }
 };

@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <string>
 
+#include "../field/canopy.hpp"
+
 namespace anemone {
 namespace {
 
@@ -54,17 +56,26 @@ SceneCost estimateCost(const WorldDesc& world) {
     }
     cost.fieldEvaluation = kFieldCostPerSingularity *
                            double(std::max<std::size_t>(1, world.field.singularities.size()));
-    if (const Seabed seabed = seabedOf(world); seabed.shapesTheFlow()) {
+    if (seabedShapesTheFlow(world)) {
         double terms = 0.0;  // the floor's images and the rocks' doublets
-        if (seabed.settings.flow == SeabedFlow::Solid) {
+        if (world.settings.seabed.flow == SeabedFlow::Solid) {
             for (const Singularity& s : world.field.singularities)
                 terms += s.kind == SingularityKind::Directional || !world.obstacles.terrain ? 0 : 1;
             terms += double(world.obstacles.rocks.size());
         }
         cost.fieldEvaluation += kSeabedPassCost + kFieldCostPerSingularity * terms;
     }
+    double canopyPerNode = 0.0;
+    if (hasCanopy(world.settings, world.obstacles) && !world.fibers.empty()) {
+        canopyPerNode = kCanopyPassCost;
+        cost.memoryBytes += static_cast<std::uint64_t>(std::min(
+            1e18, double(kCanopyBytesPerColumn) *
+                      detail::canopyColumnCount(*world.obstacles.terrain, world.settings.canopy)));
+    }
     cost.nodeUpdatesPerStep = double(cost.nodes) * solver.iterations *
-                              (dynamic ? solver.substeps : 1) * (perNode + cost.fieldEvaluation);
+                                  (dynamic ? solver.substeps : 1) *
+                                  (perNode + cost.fieldEvaluation) +
+                              double(cost.nodes) * canopyPerNode;
     for (const FiberDesc& f : world.fibers) {
         const skin::SkinCounts c =
             skin::skinCounts(f.look.skin, static_cast<int>(f.restNodes.size()), 8);

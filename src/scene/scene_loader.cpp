@@ -14,6 +14,7 @@
 #include <type_traits>
 #include <unordered_map>
 
+#include "../field/canopy.hpp"
 #include "diagnostics.hpp"
 #include "input_file.hpp"
 #include "scene_reader.hpp"
@@ -1032,6 +1033,32 @@ void readSettings(TableReader& root, WorldSettings& settings) {
     }
 }
 
+/// A canopy's columns (CanopySettings::columnSize over the terrain) that the memory budget does not
+/// hold: an error at the column size, and no shelter, so that nothing builds it.
+void refuseCanopyOverBudget(TableReader& root, WorldDesc& world, std::uint64_t memoryBudget) {
+    CanopySettings& canopy = world.settings.canopy;
+    if (!hasCanopy(world.settings, world.obstacles)) return;
+    const double columns = detail::canopyColumnCount(*world.obstacles.terrain, canopy);
+    const double bytes = columns * double(kCanopyBytesPerColumn);
+    if (columns <= double(kMaxCanopyColumns) && bytes <= double(memoryBudget)) return;
+    const std::string message = fmt::format(
+        "a canopy of {:g} m columns over this terrain has {:.4g} of them ({}); make column_size "
+        "larger, or the shelter \"none\"",
+        canopy.columnSize, columns,
+        columns > double(kMaxCanopyColumns)
+            ? fmt::format("more than the {} a canopy may have", kMaxCanopyColumns)
+            : fmt::format("{:.4g} MiB, more than the memory budget of {} MiB", bytes / 1048576.0,
+                          memoryBudget >> 20));
+    withTable(root, "canopy", [&](TableReader& t) {
+        const toml::node* key = t.find("column_size");
+        root.values().sink().error(key ? key->source() : t.table().source(),
+                                   t.pathOf("column_size"), message);
+    });
+    if (!root.table().contains("canopy"))
+        root.values().sink().error(root.table().source(), "canopy", message);
+    canopy.shelter = CanopyShelter::None;
+}
+
 Scene readScene(TableReader& root, std::string_view fileName, const SceneLoadOptions& options) {
     Scene scene;
     scene.name = std::filesystem::path(fileName).stem().string();
@@ -1051,8 +1078,9 @@ Scene readScene(TableReader& root, std::string_view fileName, const SceneLoadOpt
     });
     WorldSettings& settings = scene.world.settings;
     readSettings(root, settings);
-    NodeBudget nodes(options.memoryBudget > 0 ? options.memoryBudget : defaultMemoryBudget(),
-                     settings.solver.precision);
+    const std::uint64_t memoryBudget =
+        options.memoryBudget > 0 ? options.memoryBudget : defaultMemoryBudget();
+    NodeBudget nodes(memoryBudget, settings.solver.precision);
     Loading loading{options, std::filesystem::path(fileName).parent_path(), nodes, scene.sources};
     // The ground first: anemones, meadows and rocks stand on it.
     withTable(root, "terrain", [&](TableReader& t) { readTerrain(t, scene.world); });
@@ -1090,6 +1118,7 @@ Scene readScene(TableReader& root, std::string_view fileName, const SceneLoadOpt
             scene.world.field.singularities.push_back(std::move(*s));
         }
     });
+    refuseCanopyOverBudget(root, scene.world, memoryBudget);
     scene.world.field.seabed = seabedOf(scene.world);
     return scene;
 }

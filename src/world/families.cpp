@@ -28,6 +28,7 @@ void join(std::vector<FiberId>& parent, FiberId a, FiberId b) {
 
 std::vector<FiberId> fiberFamilies(const WorldDesc& desc) {
     std::vector<FiberId> parent(desc.fibers.size());
+    if (hasCanopy(desc.settings, desc.obstacles)) return parent;  // all family 0
     std::iota(parent.begin(), parent.end(), FiberId{0});
     for (FiberId f = 0; f < desc.fibers.size(); ++f) {
         const FiberDesc& fiber = desc.fibers[f];

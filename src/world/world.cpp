@@ -14,11 +14,13 @@
 #include <mutex>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 #include <type_traits>
 
 #include "../core/instruction_set.hpp"
 #include "../core/parallel.hpp"
 #include "../fiber/fiber_blocks.hpp"
+#include "../field/canopy.hpp"
 #include "../field/culling.hpp"
 
 namespace anemone {
@@ -44,6 +46,7 @@ struct World::Impl {
     std::size_t nodeTotal = 0;             // nodes of every fiber
     SolverMode jointsHeldFor = SolverMode::Paper;  // which mode the joint state is current for
     std::unique_ptr<detail::WorkerThreads> workers;
+    detail::CanopyColumns canopyColumns;  // scratch of updateCanopy
 
     explicit Impl(const WorldSettings& s) : settings(s) { startWorkers(); }
     // A copy steps as the original would; only the scratch and the thread pool are its own.
@@ -90,14 +93,51 @@ struct World::Impl {
 
     template <class Real>
     StepReport step(detail::Packing<Real>& packing, double dt);
+    template <class Real>
+    void updateCanopy(const detail::Packing<Real>& packing);
 };
+
+namespace {
+
+/// The canopy of the fibers' rest shapes; null where there is none.
+std::shared_ptr<const Canopy> restCanopy(const WorldDesc& desc) {
+    if (!hasCanopy(desc.settings, desc.obstacles) || desc.fibers.empty()) return nullptr;
+    const Terrain& terrain = *desc.obstacles.terrain;
+    detail::CanopyColumns columns;
+    columns.reset(terrain, desc.settings.canopy);
+    for (const FiberDesc& f : desc.fibers) {
+        const std::vector<Vec3>& at = f.restNodes;
+        if (at.empty() || f.radii.size() != at.size()) continue;  // refused by addFiber
+        const double floor = terrain.heightAt(at[0].x, at[0].y);
+        for (std::size_t i = 1; i < at.size(); ++i) {
+            const Vec3 middle = 0.5 * (at[i - 1] + at[i]);
+            columns.add(middle.x, middle.y, middle.z - floor, std::abs(at[i].z - at[i - 1].z),
+                        f.radii[i - 1] + f.radii[i]);
+        }
+    }
+    auto canopy = std::make_shared<Canopy>();
+    columns.finish(*canopy);
+    return canopy;
+}
+
+}  // namespace
+
+bool hasCanopy(const WorldSettings& settings, const Obstacles& obstacles) {
+    return obstacles.terrain && settings.canopy.shelter == CanopyShelter::Exponential;
+}
 
 Seabed seabedOf(const WorldDesc& desc) {
     Seabed seabed;
     if (!desc.obstacles.empty())
         seabed.obstacles = std::make_shared<const Obstacles>(desc.obstacles);
     seabed.settings = desc.settings.seabed;
+    seabed.canopy = restCanopy(desc);
     return seabed;
+}
+
+bool seabedShapesTheFlow(const WorldDesc& desc) {
+    const bool canopy = hasCanopy(desc.settings, desc.obstacles) && !desc.fibers.empty();
+    return Seabed::shapesTheFlow(desc.obstacles, desc.settings.seabed, canopy);
 }
 
 World::World() : World(WorldSettings{}) {}
@@ -122,6 +162,14 @@ World::World(const WorldSettings& settings) {
     impl_ = std::make_unique<Impl>(settings);
 }
 World::World(const WorldDesc& desc) : World(desc.settings) {
+    if (hasCanopy(desc.settings, desc.obstacles) &&
+        detail::canopyColumnCount(*desc.obstacles.terrain, desc.settings.canopy) >
+            double(kMaxCanopyColumns)) {
+        throw std::invalid_argument(
+            "anemone::World: the canopy's column_size makes more than " +
+            std::to_string(kMaxCanopyColumns) +
+            " columns over the terrain; make it larger, or the canopy's shelter none");
+    }
     impl_->field = desc.field;
     impl_->field.seabed = seabedOf(desc);
     impl_->obstacles = desc.obstacles;
@@ -373,7 +421,9 @@ StepReport World::Impl::step(detail::Packing<Real>& packing, double dt) {
         detail::jointsToSpringElongations(packing);
     }
     w.jointsHeldFor = solver.mode;
-    // 1. Every track and carrier at the new time (Dynamic: at the end of every substep).
+    // 1. The canopy of the fibers as they stand now, then every track and carrier at the new
+    // time (Dynamic: at the end of every substep).
+    w.updateCanopy(packing);
     const double start = w.time;
     w.time += dt;
     int passes = 1;
@@ -456,6 +506,47 @@ StepReport World::Impl::step(detail::Packing<Real>& packing, double dt) {
                   [](const FiberBreak& a, const FiberBreak& b) { return a.fiber < b.fiber; });
     }
     return report;
+}
+
+template <class Real>
+void World::Impl::updateCanopy(const detail::Packing<Real>& packing) {
+    if (!hasCanopy(settings, obstacles) || fibers.empty()) return;
+    const Terrain& terrain = *obstacles.terrain;
+    const detail::FiberModelT<Real>& model = packing.model;
+    const detail::FiberStateT<Real>& state = packing.state;
+    constexpr int kLanes = detail::FiberModelT<Real>::kLanes;
+    canopyColumns.reset(terrain, settings.canopy);
+    for (const auto& b : model.blocks) {
+        // Node by node across the block's lanes, in the arrays' order; a broken-off piece drifts
+        // away and is not counted.
+        double rootX[kLanes], rootY[kLanes], rootAboveFloor[kLanes];
+        int attached[kLanes];
+        for (int l = 0; l < b.activeLanes; ++l) {
+            const std::size_t lane = b.laneBase + static_cast<std::size_t>(l);
+            rootX[l] = state.rootX[lane];
+            rootY[l] = state.rootY[lane];
+            rootAboveFloor[l] = state.rootZ[lane] - terrain.heightAt(rootX[l], rootY[l]);
+            attached[l] = std::min(b.nodeCount, state.brokenAt[lane]);
+        }
+        for (int i = 1; i < b.nodeCount; ++i) {
+            const std::size_t o = b.base + static_cast<std::size_t>(i) * kLanes;
+            const std::size_t m = b.modelBase + static_cast<std::size_t>(i) * kLanes;
+            for (int l = 0; l < b.activeLanes; ++l) {
+                if (i >= attached[l]) continue;
+                const std::size_t at = o + static_cast<std::size_t>(l), below = at - kLanes;
+                const double z = double(state.posZ[at]), zBelow = double(state.posZ[below]);
+                canopyColumns.add(rootX[l] + 0.5 * double(state.posX[at] + state.posX[below]),
+                                  rootY[l] + 0.5 * double(state.posY[at] + state.posY[below]),
+                                  rootAboveFloor[l] + 0.5 * (z + zBelow), std::abs(z - zBelow),
+                                  double(model.radius[m + static_cast<std::size_t>(l)] +
+                                         model.radius[m + static_cast<std::size_t>(l) - kLanes]));
+            }
+        }
+    }
+    // A new canopy every step: a copy of the field (a host's, another World's) keeps its own.
+    auto canopy = std::make_shared<Canopy>();
+    canopyColumns.finish(*canopy);
+    field.seabed.canopy = std::move(canopy);
 }
 
 double World::time() const {
