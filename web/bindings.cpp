@@ -197,7 +197,9 @@ constexpr double kMaxNodeStepsPerCall = 2e8;
 class Simulation {
 public:
     explicit Simulation(Scene scene)
-        : scene_(std::move(scene)), sceneSeabed_(scene_.world.settings.seabed) {
+        : scene_(std::move(scene)),
+          sceneSeabed_(scene_.world.settings.seabed),
+          sceneCanopy_(scene_.world.settings.canopy) {
         scene_.world.settings.solver.threads = 1;
         if (const std::string error = rebuild(/*keepMotion=*/false); !error.empty())
             throw std::runtime_error(error);
@@ -479,14 +481,17 @@ public:
     std::string setRelaxation(double relaxation) {
         return setSetting("relaxation", val(relaxation));
     }
-    /// The scene's own seabed (true: by default no flow into the terrain and rocks, and the
-    /// boundary layer) or the paper's open sea (false), to compare (docs/flow.md).
+    /// The scene's own seabed (true: by default no flow into the terrain and rocks, the boundary
+    /// layer and the canopy's shelter) or the paper's open sea (false), to compare
+    /// (docs/flow.md).
     std::string setSeabed(bool scenes) {
         WorldSettings next = scene_.world.settings;
         next.seabed = sceneSeabed_;
+        next.canopy = sceneCanopy_;
         if (!scenes) {
             next.seabed.flow = SeabedFlow::Open;
             next.seabed.boundaryLayer = BoundaryLayer::None;
+            next.canopy.shelter = CanopyShelter::None;
         }
         return applySettings(next);
     }
@@ -606,6 +611,7 @@ private:
 
     Scene scene_;
     SeabedSettings sceneSeabed_;  // as the scene file has it
+    CanopySettings sceneCanopy_;
     double stiffnessScale_ = 1.0, exponent_ = 0.0;
     std::unique_ptr<World> world_;
     std::unique_ptr<skin::SkinBuilder> skinBuilder_;
