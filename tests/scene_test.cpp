@@ -179,8 +179,8 @@ INSTANTIATE_TEST_SUITE_P(
                 "0 is out of range; expected a number > 0 (m)"},
         BadFile{"negative-canopy-drag.toml", 2, 15, "canopy.canopy_drag",
                 "-1 is out of range; expected a number > 0"},
-        BadFile{"canopy-over-budget.toml", 6, 15, "canopy.column_size",
-                "a canopy of 1e-05 m columns over this terrain has 1.6e+15 of them (more than the "
+        BadFile{"canopy-over-budget.toml", 5, 15, "canopy.column_size",
+                "a canopy of 1e-05 m columns over this terrain has 1.6e+11 of them (more than the "
                 "100000000 a canopy may have); make column_size larger"},
         BadFile{"deep-nesting.toml", 1, 69, "", "nest more than 64 levels deep"},
         BadFile{"collapsed-segments.toml", 2, 1, "fiber_grid[0]",
