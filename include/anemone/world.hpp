@@ -34,7 +34,7 @@ struct WorldDesc {
 [[nodiscard]] Seabed seabedOf(const WorldDesc& desc);
 /// Whether seabedOf(desc) shapes the flow (Seabed::shapesTheFlow), without building it.
 [[nodiscard]] bool seabedShapesTheFlow(const WorldDesc& desc);
-/// The most columns a canopy may have (CanopySettings::cellSize over the terrain): World(desc)
+/// The most columns a canopy may have (CanopySettings::columnSize over the terrain): World(desc)
 /// refuses more, the scene loader as many as the memory budget does not hold.
 inline constexpr std::size_t kMaxCanopyColumns = 100'000'000;
 

@@ -6,9 +6,9 @@ namespace anemone::detail {
 namespace {
 
 /// Columns along one axis of `samples` terrain samples: enough to cover them, at least one.
-double columnsAlong(const Terrain& terrain, int samples, double cellSize) {
+double columnsAlong(const Terrain& terrain, int samples, double columnSize) {
     const double extent = std::max(0, samples - 1) * terrain.cellSize;
-    return std::max(1.0, std::ceil(extent / cellSize));
+    return std::max(1.0, std::ceil(extent / columnSize));
 }
 
 }  // namespace
@@ -24,8 +24,8 @@ void CanopyColumns::reset(const Terrain& terrain, const CanopySettings& settings
     };
     originX_ = terrain.origin.x;
     originY_ = terrain.origin.y;
-    cellSize_ = settings.columnSize;
-    perCell_ = 1.0 / settings.columnSize;
+    columnSize_ = settings.columnSize;
+    perColumn_ = 1.0 / settings.columnSize;
     dragCoefficient_ = settings.dragCoefficient;
     countX_ = along(terrain.countX);
     countY_ = along(terrain.countY);
@@ -37,13 +37,13 @@ void CanopyColumns::reset(const Terrain& terrain, const CanopySettings& settings
 
 void CanopyColumns::finish(Canopy& out) const {
     out.origin = {originX_, originY_};
-    out.columnSize = cellSize_;
+    out.columnSize = columnSize_;
     out.countX = countX_;
     out.countY = countY_;
     out.height.resize(frontalArea_.size());
     out.shelter.resize(frontalArea_.size());
     const double shelterPerArea =
-        Canopy::kShelterPerFrontalDrag * dragCoefficient_ / (cellSize_ * cellSize_);
+        Canopy::kShelterPerFrontalDrag * dragCoefficient_ / (columnSize_ * columnSize_);
     for (std::size_t c = 0; c < frontalArea_.size(); ++c) {
         const double area = frontalArea_[c];
         const bool stands = area > 0.0;

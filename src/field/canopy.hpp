@@ -21,7 +21,7 @@ namespace anemone::detail {
 /// Sums fiber segments into the columns of a canopy.
 class CanopyColumns {
 public:
-    /// Empty columns over `terrain` (countX x countY of `settings.cellSize`, from its origin, so
+    /// Empty columns over `terrain` (countX x countY of `settings.columnSize`, from its origin, so
     /// that they cover it). Keeps the capacity of earlier ones.
     void reset(const Terrain& terrain, const CanopySettings& settings);
 
@@ -31,7 +31,7 @@ public:
     /// changes smoothly as a fiber sways from column to column (a segment outside the terrain is
     /// not counted).
     void add(double x, double y, double heightAboveFloor, double verticalExtent, double diameter) {
-        const double cx = (x - originX_) * perCell_, cy = (y - originY_) * perCell_;
+        const double cx = (x - originX_) * perColumn_, cy = (y - originY_) * perColumn_;
         if (!(cx >= 0.0 && cx < double(countX_) && cy >= 0.0 && cy < double(countY_))) return;
         const double fx = cx - 0.5, fy = cy - 0.5;  // from column (0, 0)'s centre
         const double floorX = std::floor(fx), floorY = std::floor(fy);
@@ -56,11 +56,11 @@ public:
 
     /// The canopy from the segments added: per column h = 2 sum(d |dz| z) / sum(d |dz|) (a stand
     /// of upright stems of height h has its frontal area's centroid at h / 2) and
-    /// s = Canopy::kShelterPerFrontalDrag C_D sum(d |dz|) / cell^2.
+    /// s = Canopy::kShelterPerFrontalDrag C_D sum(d |dz|) / columnSize^2.
     void finish(Canopy& out) const;
 
 private:
-    double originX_ = 0, originY_ = 0, cellSize_ = 1, perCell_ = 1, dragCoefficient_ = 1;
+    double originX_ = 0, originY_ = 0, columnSize_ = 1, perColumn_ = 1, dragCoefficient_ = 1;
     int countX_ = 0, countY_ = 0;
     std::vector<double> frontalArea_, areaHeight_;
 };
