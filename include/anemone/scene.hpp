@@ -78,9 +78,9 @@ inline constexpr double kFieldCostPerSingularity = 0.028;
 /// 2.2 node updates a node.
 inline constexpr double kSeabedPassCost = 2.0;
 /// A canopy (docs/flow.md#canopies) adds this per node and step: its rebuild from the fibers'
-/// segments and its shelter in each evaluation of the field. On the reef, one core steps 13 ns
-/// a node slower with the canopy sheltered than open (0.8 of 16 ns).
-inline constexpr double kCanopyPassCost = 0.8;
+/// segments and its shelter in each evaluation of the field. On the reef, one core steps 18 ns
+/// a node slower with the canopy's shelter on than off (1.15 of 16 ns).
+inline constexpr double kCanopyPassCost = 1.2;
 /// What one column of a canopy holds: its height and shelter, the sums they come from, and the
 /// last step's canopy while the next is built.
 inline constexpr std::uint64_t kCanopyBytesPerColumn = 48;
